@@ -15,7 +15,8 @@ namespace vitrail::render {
 enum class RayKind : uint8_t {
     Camera = 0,  // a camera path's next segment (throughput in beta)
     Shadow = 1,  // next-event estimation: beta is the unoccluded, un-MIS-weighted contribution
-    Photon = 2,  // reserved (photon mapping)
+    Photon = 2,  // a photon path's next segment (photon mapping: power in beta; see photon_kernels.h)
+    Gather = 3,  // a final-gathering ray of the photon integrator (weight in beta)
 };
 
 enum PathFlags : uint8_t {
@@ -25,6 +26,7 @@ enum PathFlags : uint8_t {
     kFlagNoMis = 8,        // direct integrator: emitters found by this ray count fully
     kFlagSkyShadow = 16,   // Shadow toward the sky: beta is f*Le*cos, divided at arrival by light_pdf,
                            // the one-sample MIS pdf of dome and portal sampling (grows past each pane)
+    kFlagDiffuse = 32,     // Photon: a non-specular scattering happened (later photons are indirect)
 };
 
 struct PathState {

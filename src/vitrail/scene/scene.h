@@ -111,6 +111,12 @@ public:
     sun::SunState sun_state;         // of the last set_sun_time()
     Bounds3f bounds;
     SceneStats stats;
+    // A replicated scene (ddm::replicated_scene) holds only some triangles of the full scene:
+    // full_prim[g] is the full scene's global id of its global primitive g (empty: identity).
+    std::vector<uint32_t> full_prim;
+    // Total area of the non-specular triangles of the full scene, m^2 (where photons are
+    // stored; photon mapping's automatic radius). A replicated scene carries the full scene's.
+    double non_specular_area_m2 = 0;
 
     // Adds a mesh (materials already resolved to indices into `materials`).
     void add_mesh(SceneMesh mesh);
@@ -128,6 +134,8 @@ public:
     // A reference luminance (cd/m^2) for the film's fixed-point scale: the brightest of a white
     // Lambertian surface under the sun, the emitters and the environment.
     double reference_luminance() const;
+    // The full scene's global id of global primitive g (see full_prim).
+    uint32_t full_scene_prim(uint32_t g) const { return full_prim.empty() || g >= full_prim.size() ? g : full_prim[g]; }
     int64_t memory_bytes() const;
 
 private:

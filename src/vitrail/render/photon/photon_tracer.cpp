@@ -78,7 +78,7 @@ PhotonEmitter::PhotonEmitter(const scene::Scene& scene) : m_scene(scene) {
             const Vec3f n = cross(bb - a, c - a);
             const float len = length(n);
             if (!(len > 0)) continue;
-            m_glass.push_back({mi, t, m.prim_offset + t, 0.5f * len, n / len});
+            m_glass.push_back({mi, t, scene.full_scene_prim(m.prim_offset + t), 0.5f * len, n / len});
         }
     }
     double acc = 0;
@@ -220,7 +220,7 @@ EmittedPhoton PhotonEmitter::emit(uint32_t pass, uint64_t index, const std::vect
             if (!(pick > 0)) return e;
             e.ray = {offset_ray_origin(q, nl), d, 0.0f, kInfinity};
             e.power = mat.emission.sample(e.wavelengths) * (kPi * tri.area * sides / pick * inv_n);
-            e.source_prim = m_scene.meshes[tri.mesh].prim_offset + tri.prim;
+            e.source_prim = m_scene.full_scene_prim(m_scene.meshes[tri.mesh].prim_offset + tri.prim);
             break;
         }
         case Kind::Environment: {
@@ -250,124 +250,179 @@ EmittedPhoton PhotonEmitter::emit(uint32_t pass, uint64_t index, const std::vect
     return e;
 }
 
+PhotonKernels::PhotonKernels(const scene::Scene& scene, const PhotonEmitter& emitter, const PhotonTraceOptions& options)
+    : m_scene(scene), m_emitter(emitter), m_opt(options), m_begin(emitter.shares(options.photons)) {
+    m_opt.max_depth = std::max(1, m_opt.max_depth);
+}
+
+bool PhotonKernels::photon_path(uint64_t index, PathState& ps) const {
+    const EmittedPhoton e = m_emitter.emit(m_opt.pass, index, m_begin);
+    if (!e.valid) return false;
+    ps = PathState{};
+    ps.org = e.ray.org;
+    ps.dir = e.ray.dir;
+    ps.t_lo = e.ray.t_lo;
+    ps.t_hi = e.ray.t_hi;
+    ps.set_throughput(e.power);
+    ps.pixel = static_cast<uint32_t>(index);
+    ps.sample = static_cast<uint32_t>(index >> 32);
+    ps.branch = e.required_prim;
+    ps.prev_prim = e.source_prim;
+    ps.lambda_u = group_lambda_u(m_scene.settings.seed, m_opt.pass, e.group);
+    ps.medium = kNoMedium;
+    ps.kind = static_cast<uint8_t>(RayKind::Photon);
+    ps.pass = m_opt.pass;
+    return true;
+}
+
+void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, float t_hit, std::vector<PathState>& next,
+                         PhotonStore& store, PhotonCounters& c) const {
+    ++c.rays;
+    if (!sp) {
+        ++c.escaped;
+        return;
+    }
+    if (sp->global_prim == ps.prev_prim) {
+        // Never re-hit the triangle just left (a flat triangle cannot be hit again).
+        PathState again = ps;
+        again.t_lo = t_hit * (1.0f + 0x1p-16f) + 1e-7f;
+        next.push_back(again);
+        return;
+    }
+    const auto& settings = m_scene.settings;
+    const uint32_t depth = ps.depth;
+    const uint64_t index = uint64_t(ps.pixel) | (uint64_t(ps.sample) << 32);
+    SampledWavelengths w = ps.wavelengths(settings.wavelengths);
+    SampledSpectrum beta = ps.throughput();
+    if (ps.medium != kNoMedium) {
+        // Beer-Lambert inside the dielectric (the origin never moves: t_hit is the length).
+        beta *= m_scene.materials[ps.medium].medium_transmittance(t_hit, w);
+        if (beta.is_black()) return;
+    }
+    if (depth == 0 && ps.branch != geometry::kInvalidId && sp->global_prim != ps.branch) {
+        ++c.rejected;
+        return;
+    }
+    const scene::Material& mat = m_scene.materials[sp->material];
+    const Vec3f wo_world = -ps.dir;
+    const bool front = dot(wo_world, sp->ng) > 0;
+    const Vec3f ng = front ? sp->ng : -sp->ng;
+    const Vec3f ns = front ? sp->ns : -sp->ns;
+    const Frame frame(ns);
+    const Vec3f wo = frame.to_local(wo_world);
+    const bool diffuse = ps.flags & kFlagDiffuse, specular = ps.flags & kFlagSpecular;
+    if (!mat.is_specular()) {
+        const uint8_t flags = diffuse ? kPhotonIndirect : (specular ? kPhotonCaustic : kPhotonDirect);
+        const bool to_global = (flags & m_opt.global_flags) != 0;
+        const bool to_caustic = m_opt.caustic_map && flags == kPhotonCaustic;
+        if (to_global || to_caustic) {
+            Photon ph{};
+            ph.p[0] = sp->p.x;
+            ph.p[1] = sp->p.y;
+            ph.p[2] = sp->p.z;
+            for (int j = 0; j < 4; ++j) ph.power[j] = beta[j];
+            ph.key = photon_key(m_opt.pass, index, depth);
+            ph.wi_oct = encode_direction(wo_world);
+            ph.group = static_cast<uint8_t>(index % kWavelengthGroups);
+            ph.flags = flags;
+            if (to_global) store.global.push_back(ph);
+            if (to_caustic) store.caustic.push_back(ph);
+        }
+    }
+    if (static_cast<int>(depth) + 1 >= m_opt.max_depth) return;
+    const uint64_t stream = photon_stream(settings.seed, m_opt.pass, index);
+    const uint32_t base = vertex_dim(depth);
+    auto u = [&](uint32_t d) { return sample_1d(stream, base + d); };
+    const optics::BsdfSample bs =
+        mat.sample(wo, u(kDimLobe), {u(kDimBsdf1), u(kDimBsdf2)}, w, sp->uv, front, optics::TransportMode::kImportance);
+    if (!bs.valid()) return;
+    const Vec3f wi = frame.to_world(bs.wi);
+    const bool transmit = bs.is_transmission();
+    if ((dot(wi, ng) > 0) == transmit) return;
+    SampledSpectrum nbeta = beta * bs.f * (std::fabs(bs.wi.z) / bs.pdf);
+    PathState n = ps;
+    if ((bs.flags & optics::kBsdfDispersive) && !w.secondary_terminated()) {
+        // Only the hero wavelength follows a dispersive refraction (Wilkie et al. 2014).
+        for (int j = 1; j < 4; ++j) nbeta[j] = 0.0f;
+        nbeta[0] *= 4.0f;
+        n.flags |= kFlagSecondaryDropped;
+    }
+    const bool pass_through = transmit && mat.passes_shadow_rays() && bs.is_specular();
+    if (!pass_through) n.flags |= bs.is_specular() ? kFlagSpecular : kFlagDiffuse;
+    if (transmit && !pass_through) n.medium = (front && mat.has_interior()) ? static_cast<uint16_t>(sp->material) : kNoMedium;
+    if (static_cast<int>(depth) + 1 >= settings.rr_start_depth) {
+        // Keep the photon's power about constant: survive with the throughput ratio.
+        const float q = std::min(1.0f, nbeta.max_value() / std::max(beta.max_value(), 1e-30f));
+        if (!(q > 0) || u(kDimRoulette) >= q) return;
+        nbeta /= q;
+    }
+    if (!nbeta.is_finite() || nbeta.is_black()) return;
+    n.set_throughput(nbeta);
+    n.org = offset_ray_origin(sp->p, transmit ? -ng : ng);
+    n.dir = wi;
+    n.t_lo = 0.0f;
+    n.t_hi = kInfinity;
+    n.depth = static_cast<uint8_t>(depth + 1);
+    n.prev_prim = sp->global_prim;
+    n.branch = geometry::kInvalidId;
+    next.push_back(n);
+}
+
 PhotonTraceResult trace_photons(const scene::Scene& scene, const PhotonEmitter& emitter, const PhotonTraceOptions& opt) {
+    return trace_photons(scene, PhotonKernels(scene, emitter, opt));
+}
+
+PhotonTraceResult trace_photons(const scene::Scene& scene, const PhotonKernels& kernels) {
+    const PhotonTraceOptions& opt = kernels.options();
     struct Local {
-        std::vector<Photon> global, caustic;
-        uint64_t rejected = 0, escaped = 0, rays = 0;
+        PhotonStore store;
+        PhotonCounters c;
+        std::vector<PathState> cur, next;
+        std::vector<geometry::Ray> rays;
+        std::vector<geometry::Hit> hits;
     };
     tbb::enumerable_thread_specific<Local> locals;
     const double t0 = now_s();
-    const auto& settings = scene.settings;
     const auto& accel = scene.accel();
-    const int max_depth = std::max(1, opt.max_depth);
-
-    const std::vector<uint64_t> begin = emitter.shares(opt.photons);
     tbb::parallel_for(tbb::blocked_range<uint64_t>(0, opt.photons, 1024), [&](const tbb::blocked_range<uint64_t>& r) {
         Local& L = locals.local();
-        for (uint64_t i = r.begin(); i != r.end(); ++i) {
-            const EmittedPhoton e = emitter.emit(opt.pass, i, begin);
-            if (!e.valid) continue;
-            const uint64_t stream = photon_stream(settings.seed, opt.pass, i);
-            SampledWavelengths w = e.wavelengths;
-            SampledSpectrum beta = e.power;
-            geometry::Ray ray = e.ray;
-            uint32_t prev = e.source_prim;
-            bool specular = false, diffuse = false;
-            const scene::Material* inside = nullptr;  // absorbing dielectric the photon travels in
-            for (int depth = 0; depth < max_depth; ++depth) {
-                geometry::Hit h = accel.intersect(ray);
-                ++L.rays;
-                // Never re-hit the triangle just left (a flat triangle cannot be hit again).
-                while (h.valid() && scene.meshes[h.mesh].prim_offset + h.prim == prev) {
-                    ray.t_lo = h.t * (1.0f + 0x1p-16f) + 1e-7f;
-                    h = accel.intersect(ray);
-                    ++L.rays;
+        L.cur.clear();
+        PathState ps;
+        for (uint64_t i = r.begin(); i != r.end(); ++i)
+            if (kernels.photon_path(i, ps)) L.cur.push_back(ps);
+        while (!L.cur.empty()) {
+            const size_t n = L.cur.size();
+            L.rays.resize(n);
+            L.hits.resize(n);
+            for (size_t k = 0; k < n; ++k) L.rays[k] = L.cur[k].ray();
+            accel.intersect(L.rays, L.hits);
+            L.next.clear();
+            for (size_t k = 0; k < n; ++k) {
+                if (!L.hits[k].valid()) {
+                    kernels.step(L.cur[k], nullptr, 0.0f, L.next, L.store, L.c);
+                    continue;
                 }
-                if (!h.valid()) {
-                    ++L.escaped;
-                    break;
-                }
-                if (inside) {
-                    // Beer-Lambert inside the dielectric (the origin never moves: h.t is the length).
-                    beta *= inside->medium_transmittance(h.t, w);
-                    if (beta.is_black()) break;
-                }
-                const scene::SurfacePoint sp = scene.surface(ray, h);
-                if (depth == 0 && e.required_prim != geometry::kInvalidId && sp.global_prim != e.required_prim) {
-                    ++L.rejected;
-                    break;
-                }
-                const scene::Material& mat = scene.materials[sp.material];
-                const Vec3f wo_world = -ray.dir;
-                const bool front = dot(wo_world, sp.ng) > 0;
-                const Vec3f ng = front ? sp.ng : -sp.ng;
-                const Vec3f ns = front ? sp.ns : -sp.ns;
-                const Frame frame(ns);
-                const Vec3f wo = frame.to_local(wo_world);
-                if (!mat.is_specular()) {
-                    const uint8_t flags = diffuse ? kPhotonIndirect : (specular ? kPhotonCaustic : kPhotonDirect);
-                    const bool to_global = (flags & opt.global_flags) != 0;
-                    const bool to_caustic = opt.caustic_map && flags == kPhotonCaustic;
-                    if (to_global || to_caustic) {
-                        Photon ph{};
-                        ph.p[0] = sp.p.x;
-                        ph.p[1] = sp.p.y;
-                        ph.p[2] = sp.p.z;
-                        for (int j = 0; j < 4; ++j) ph.power[j] = beta[j];
-                        ph.key = photon_key(opt.pass, i, static_cast<uint32_t>(depth));
-                        ph.wi_oct = encode_direction(wo_world);
-                        ph.group = static_cast<uint8_t>(e.group);
-                        ph.flags = flags;
-                        if (to_global) L.global.push_back(ph);
-                        if (to_caustic) L.caustic.push_back(ph);
-                    }
-                }
-                const uint32_t base = vertex_dim(static_cast<uint32_t>(depth));
-                auto u = [&](uint32_t d) { return sample_1d(stream, base + d); };
-                const optics::BsdfSample bs = mat.sample(wo, u(kDimLobe), {u(kDimBsdf1), u(kDimBsdf2)}, w, sp.uv, front,
-                                                         optics::TransportMode::kImportance);
-                if (!bs.valid()) break;
-                const Vec3f wi = frame.to_world(bs.wi);
-                const bool transmit = bs.is_transmission();
-                if ((dot(wi, ng) > 0) == transmit) break;
-                SampledSpectrum nbeta = beta * bs.f * (std::fabs(bs.wi.z) / bs.pdf);
-                if ((bs.flags & optics::kBsdfDispersive) && !w.secondary_terminated()) {
-                    // Only the hero wavelength follows a dispersive refraction (Wilkie et al. 2014).
-                    for (int j = 1; j < 4; ++j) nbeta[j] = 0.0f;
-                    nbeta[0] *= 4.0f;
-                    w.terminate_secondary();
-                }
-                const bool pass_through = transmit && mat.passes_shadow_rays() && bs.is_specular();
-                if (!pass_through) (bs.is_specular() ? specular : diffuse) = true;
-                if (transmit && !pass_through) inside = (front && mat.has_interior()) ? &mat : nullptr;
-                if (depth + 1 >= settings.rr_start_depth) {
-                    // Keep the photon's power about constant: survive with the throughput ratio.
-                    const float q = std::min(1.0f, nbeta.max_value() / std::max(beta.max_value(), 1e-30f));
-                    if (!(q > 0) || u(kDimRoulette) >= q) break;
-                    nbeta /= q;
-                }
-                if (!nbeta.is_finite() || nbeta.is_black()) break;
-                beta = nbeta;
-                ray = {offset_ray_origin(sp.p, transmit ? -ng : ng), wi, 0.0f, kInfinity};
-                prev = sp.global_prim;
+                const scene::SurfacePoint sp = scene.surface(L.rays[k], L.hits[k]);
+                kernels.step(L.cur[k], &sp, L.hits[k].t, L.next, L.store, L.c);
             }
+            std::swap(L.cur, L.next);
         }
     });
     PhotonTraceResult res;
     res.shot = opt.photons;
     size_t ng = 0, nc = 0;
     for (auto& L : locals) {
-        ng += L.global.size();
-        nc += L.caustic.size();
+        ng += L.store.global.size();
+        nc += L.store.caustic.size();
     }
     res.global.reserve(ng);
     res.caustic.reserve(nc);
     for (auto& L : locals) {
-        res.global.insert(res.global.end(), L.global.begin(), L.global.end());
-        res.caustic.insert(res.caustic.end(), L.caustic.begin(), L.caustic.end());
-        res.rejected += L.rejected;
-        res.escaped += L.escaped;
-        res.rays += L.rays;
+        res.global.insert(res.global.end(), L.store.global.begin(), L.store.global.end());
+        res.caustic.insert(res.caustic.end(), L.store.caustic.begin(), L.store.caustic.end());
+        res.rejected += L.c.rejected;
+        res.escaped += L.c.escaped;
+        res.rays += L.c.rays;
     }
     res.trace_s = now_s() - t0;
     return res;

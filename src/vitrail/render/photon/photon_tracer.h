@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "vitrail/geometry/ray.h"
+#include "vitrail/render/path_state.h"
 #include "vitrail/render/photon/photon_map.h"
 #include "vitrail/scene/scene.h"
 
@@ -95,6 +96,52 @@ struct PhotonTraceOptions {
     bool caustic_map = false;    // also store caustic photons in `caustic`
 };
 
+// The photons a pass stores, by map.
+struct PhotonStore {
+    std::vector<Photon> global, caustic;
+};
+
+struct PhotonCounters {
+    uint64_t rays = 0;      // segments traced (one per closest-hit answer, whoever answered it)
+    uint64_t rejected = 0;  // aimed at a pane but met another surface first
+    uint64_t escaped = 0;   // left the scene without a hit
+    PhotonCounters& operator+=(const PhotonCounters& o) {
+        rays += o.rays;
+        rejected += o.rejected;
+        escaped += o.escaped;
+        return *this;
+    }
+};
+
+// The photon pass's kernels over PathState records of kind Photon, so that every driver (the
+// whole scene in trace_photons, or the domain decomposition's sub-domain queues) traces the
+// same photons bit for bit. A photon record carries: power in beta; photon index =
+// pixel | sample << 32; branch = the primitive its first segment must hit (a pane it was aimed
+// at; kInvalidId: any); prev_prim = the surface it left (never hit again by that segment);
+// medium = the absorbing dielectric it travels in; depth = scattering vertices so far; flags
+// kFlagSpecular / kFlagDiffuse = a specular / non-specular scattering happened,
+// kFlagSecondaryDropped; pass; lambda_u = its wavelength group's hero sample.
+class PhotonKernels {
+public:
+    PhotonKernels(const scene::Scene& scene, const PhotonEmitter& emitter, const PhotonTraceOptions& options);
+
+    const PhotonTraceOptions& options() const { return m_opt; }
+    const PhotonEmitter& emitter() const { return m_emitter; }
+    // Photon `index` of the pass as a record (false: the emitter emits nothing for it).
+    bool photon_path(uint64_t index, PathState& out) const;
+    // sp: the surface at the closest hit of ps.ray() at distance t_hit (nullptr: none). Stores
+    // the photon in `store` and appends the next segment to `next` (or the same segment with
+    // t_lo moved past the surface it left, when that surface was hit again).
+    void step(const PathState& ps, const scene::SurfacePoint* sp, float t_hit, std::vector<PathState>& next,
+              PhotonStore& store, PhotonCounters& c) const;
+
+private:
+    const scene::Scene& m_scene;
+    const PhotonEmitter& m_emitter;
+    PhotonTraceOptions m_opt;
+    std::vector<uint64_t> m_begin;
+};
+
 struct PhotonTraceResult {
     std::vector<Photon> global, caustic;
     uint64_t shot = 0;       // photons emitted (the normalisation)
@@ -104,8 +151,9 @@ struct PhotonTraceResult {
     double trace_s = 0;
 };
 
-// Traces photons [0, options.photons) of one pass (oneTBB; the result does not depend on the
-// thread count: the maps sort what is stored).
+// Traces photons [0, options.photons) of one pass through the whole scene with PhotonKernels
+// (oneTBB; the result does not depend on the thread count: the maps sort what is stored).
+PhotonTraceResult trace_photons(const scene::Scene& scene, const PhotonKernels& kernels);
 PhotonTraceResult trace_photons(const scene::Scene& scene, const PhotonEmitter& emitter, const PhotonTraceOptions& options);
 
 }  // namespace vitrail::render::photon

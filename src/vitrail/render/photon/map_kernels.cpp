@@ -1,0 +1,163 @@
+#include "vitrail/render/photon/map_kernels.h"
+
+#include <cmath>
+
+#include "vitrail/core/rng.h"
+#include "vitrail/render/photon/photon_tracer.h"
+
+namespace vitrail::render::photon {
+
+using spectral::SampledSpectrum;
+using spectral::SampledWavelengths;
+
+namespace {
+constexpr Filter kFilter = Filter::Epanechnikov;
+constexpr uint32_t kGatherBranch = 0x40000000u;
+}  // namespace
+
+int camera_group(uint32_t pixel, uint32_t sample) {
+    return static_cast<int>((mix64(pixel) + sample) % kWavelengthGroups);
+}
+
+MapKernels::MapKernels(const scene::Scene& scene, const Kernels& kernels, Film& film, const MapSettings& settings)
+    : m_scene(scene), m_kernels(kernels), m_film(film), m_set(settings) {}
+
+PathState MapKernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
+    PathState ps = m_kernels.camera_path(x, y, sample);
+    ps.lambda_u = group_lambda_u(m_scene.settings.seed, m_set.pass, camera_group(ps.pixel, sample));
+    ps.pass = m_set.pass;
+    return ps;
+}
+
+bool MapKernels::reads_maps(const PathState& ps, const scene::Material& mat) const {
+    return ps.kind == static_cast<uint8_t>(RayKind::Camera) && !mat.is_specular() && ps.depth + 1 <= m_scene.settings.max_depth;
+}
+
+SampledSpectrum MapKernels::estimate(const PhotonMap& map, float radius, uint8_t mask, int group, const scene::SurfacePoint& sp,
+                                     const scene::Material& mat, Vec3f wo_world, const SampledWavelengths& w,
+                                     MapCounters& c) const {
+    SampledSpectrum L(0.0f);
+    if (map.empty()) return L;
+    const bool front = dot(wo_world, sp.ng) > 0;
+    const Frame frame(front ? sp.ns : -sp.ns);
+    const Vec3f wo = frame.to_local(wo_world);
+    PhotonQuery q{sp.p, radius, m_set.knn, static_cast<uint8_t>(group), mask};
+    float r2 = 0;
+    thread_local std::vector<const Photon*> found;
+    map.query(q, found, r2);
+    ++c.lookups;
+    for (const Photon* ph : found) {
+        const Vec3f wi = frame.to_local(decode_direction(ph->wi_oct));
+        const SampledSpectrum f = mat.eval(wo, wi, w, sp.uv, front);
+        if (f.is_black()) continue;
+        const float dx = ph->p[0] - sp.p.x, dy = ph->p[1] - sp.p.y, dz = ph->p[2] - sp.p.z;
+        const float k = filter_weight(kFilter, dx * dx + dy * dy + dz * dz, r2);
+        SampledSpectrum power;
+        for (int j = 0; j < 4; ++j) power[j] = ph->power[j];
+        L += f * power * k;
+    }
+    return L;
+}
+
+void MapKernels::deposit(const PathState& ps, const SampledSpectrum& L, const SampledWavelengths& w, MapCounters& c) const {
+    if (!L.is_finite()) {
+        ++c.invalid_samples;
+        return;
+    }
+    if (L.is_black()) return;
+    m_film.add(ps.pixel, L, w);
+    ++c.deposits;
+}
+
+void MapKernels::at_vertex(const PathState& ps, const scene::SurfacePoint& sp, const MapSet& maps,
+                           std::vector<PathState>& gather, MapCounters& c) const {
+    const scene::Material& mat = m_scene.materials[sp.material];
+    const SampledWavelengths w = ps.wavelengths(m_scene.settings.wavelengths);
+    const int group = camera_group(ps.pixel, ps.sample);
+    const Vec3f wo_world = -ps.dir;
+    SampledSpectrum L(0.0f);
+    if (m_set.caustic && maps.caustic)
+        L += estimate(*maps.caustic, m_set.caustic_radius, kPhotonCaustic, group, sp, mat, wo_world, w, c);
+    if (maps.global && m_set.fg_rays <= 0)
+        L += estimate(*maps.global, m_set.global_radius, m_set.global_mask, group, sp, mat, wo_world, w, c);
+    deposit(ps, L * ps.throughput(), w, c);
+    if (!maps.global || m_set.fg_rays <= 0) return;
+
+    // Final gathering (Jensen 2001, §9.3.4): cosine-distributed rays from the camera vertex.
+    const bool front = dot(wo_world, sp.ng) > 0;
+    const Vec3f ng = front ? sp.ng : -sp.ng;
+    const Frame frame(front ? sp.ns : -sp.ns);
+    const Vec3f wo = frame.to_local(wo_world);
+    const SampledSpectrum beta = ps.throughput() / static_cast<float>(m_set.fg_rays);
+    for (int j = 0; j < m_set.fg_rays; ++j) {
+        const uint32_t branch = kGatherBranch | (uint32_t(ps.depth) << 16) | uint32_t(j);
+        const uint64_t stream = sample_stream(m_scene.settings.seed, ps.pixel, ps.sample, branch);
+        auto u = [&](uint32_t d) { return sample_1d(stream, d); };
+        const optics::BsdfSample bs = mat.sample(wo, u(0), {u(1), u(2)}, w, sp.uv, front);
+        if (!bs.valid()) continue;
+        const Vec3f wi = frame.to_world(bs.wi);
+        const bool transmit = bs.is_transmission();
+        if ((dot(wi, ng) > 0) == transmit) continue;
+        PathState g = ps;
+        g.set_throughput(beta * bs.f * (std::fabs(bs.wi.z) / bs.pdf));
+        g.org = geometry::offset_ray_origin(sp.p, transmit ? -ng : ng);
+        g.dir = wi;
+        g.t_lo = 0.0f;
+        g.t_hi = kInfinity;
+        g.kind = static_cast<uint8_t>(RayKind::Gather);
+        g.branch = branch;
+        g.depth = 0;
+        g.prev_prim = sp.global_prim;
+        g.medium = kNoMedium;
+        gather.push_back(g);
+    }
+}
+
+void MapKernels::gather_step(const PathState& ps, const scene::SurfacePoint* sp, float t_hit, const MapSet& maps,
+                             std::vector<PathState>& next, MapCounters& c) const {
+    ++c.gather_rays;
+    if (!sp) return;  // sky and sun seen by a gather ray: direct light (next-event estimation)
+    if (sp->global_prim == ps.prev_prim) {
+        PathState again = ps;
+        again.t_lo = t_hit * (1.0f + 0x1p-16f) + 1e-7f;
+        next.push_back(again);
+        return;
+    }
+    const SampledWavelengths w = ps.wavelengths(m_scene.settings.wavelengths);
+    SampledSpectrum weight = ps.throughput();
+    if (ps.medium != kNoMedium) weight *= m_scene.materials[ps.medium].medium_transmittance(t_hit, w);
+    const scene::Material& my = m_scene.materials[sp->material];
+    if (!my.is_specular()) {
+        if (maps.global)
+            deposit(ps,
+                    weight * estimate(*maps.global, m_set.global_radius, m_set.global_mask, camera_group(ps.pixel, ps.sample),
+                                      *sp, my, -ps.dir, w, c),
+                    w, c);
+        return;
+    }
+    const int d = ps.depth;
+    if (d + 1 > m_scene.settings.max_depth) return;
+    const uint64_t stream = sample_stream(m_scene.settings.seed, ps.pixel, ps.sample, ps.branch);
+    auto u = [&](uint32_t k) { return sample_1d(stream, k); };
+    const bool fy = dot(-ps.dir, sp->ng) > 0;
+    const Vec3f ngy = fy ? sp->ng : -sp->ng;
+    const Frame fry(fy ? sp->ns : -sp->ns);
+    const optics::BsdfSample b2 = my.sample(fry.to_local(-ps.dir), u(3 + 3 * d), {u(4 + 3 * d), u(5 + 3 * d)}, w, sp->uv, fy);
+    if (!b2.valid()) return;
+    const Vec3f wi2 = fry.to_world(b2.wi);
+    const bool tr2 = b2.is_transmission();
+    if ((dot(wi2, ngy) > 0) == tr2) return;
+    PathState n = ps;
+    n.set_throughput(weight * b2.f * (std::fabs(b2.wi.z) / b2.pdf));
+    const bool crossing = tr2 && !(my.passes_shadow_rays() && b2.is_specular());
+    if (crossing) n.medium = (fy && my.has_interior()) ? static_cast<uint16_t>(sp->material) : kNoMedium;
+    n.org = geometry::offset_ray_origin(sp->p, tr2 ? -ngy : ngy);
+    n.dir = wi2;
+    n.t_lo = 0.0f;
+    n.t_hi = kInfinity;
+    n.depth = static_cast<uint8_t>(d + 1);
+    n.prev_prim = sp->global_prim;
+    next.push_back(n);
+}
+
+}  // namespace vitrail::render::photon
