@@ -2,6 +2,12 @@
 // The one wrapper around Embree 3 (every rtc* call of vitrail is in accel.cpp).
 // Meshes are shared with Embree, not copied: the caller keeps them alive and unchanged while
 // the Accel exists. Closest-hit and occlusion queries, one ray or a batch.
+//
+// Closest hits do not depend on the BVH: of the triangles a ray meets at the same smallest t
+// (coplanar, overlapping faces: a block standing on a floor), the one with the lowest global
+// primitive id wins. Embree alone keeps whichever its traversal met last, which differs
+// between the whole scene's BVH and a sub-domain's; an intersection filter makes the choice
+// (a hit farther than the one kept is refused, an equal one replaces it only with a lower id).
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -19,6 +25,9 @@ struct AccelMeshView {
     size_t vertex_count = 0;
     const uint32_t* indices = nullptr;
     size_t triangle_count = 0;
+    // Global primitive ids: global_prim[i] when given, otherwise prim_offset + i.
+    const uint32_t* global_prim = nullptr;
+    uint32_t prim_offset = 0;
 };
 
 class Accel {
@@ -59,6 +68,8 @@ std::unique_ptr<Accel> build_accel(const Meshes& meshes) {
         v.vertex_count = m.vertex_count();
         v.indices = m.indices.data();
         v.triangle_count = m.triangle_count();
+        if constexpr (requires { m.global_prim; }) v.global_prim = m.global_prim.data();
+        else v.prim_offset = m.prim_offset;
         accel->add_mesh(v);
     }
     accel->commit();

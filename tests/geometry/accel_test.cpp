@@ -1,0 +1,100 @@
+// The Embree wrapper's closest hits: the nearest surface, and among coincident surfaces at the
+// same t the lowest global primitive id whatever the order the meshes were added in (so a
+// sub-domain's BVH and the whole scene's pick the same face of a block standing on a floor).
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "vitrail/geometry/accel.h"
+
+namespace vitrail::geometry {
+namespace {
+
+// A unit square in the plane z = h, as two triangles (padded positions).
+struct Quad {
+    std::vector<float> positions;
+    std::vector<uint32_t> indices{0, 1, 2, 0, 2, 3};
+    explicit Quad(float h, float shift = 0) {
+        positions = {shift, 0, h, 1 + shift, 0, h, 1 + shift, 1, h, shift, 1, h, 0};
+    }
+    AccelMeshView view(uint32_t offset, const uint32_t* global = nullptr) const {
+        return {positions.data(), 4, indices.data(), 2, global, offset};
+    }
+};
+
+std::vector<Ray> rays_down() {
+    std::vector<Ray> rays;
+    for (int i = 0; i < 16; ++i)
+        for (int j = 0; j < 16; ++j)
+            rays.push_back({{(i + 0.5f) / 16, (j + 0.5f) / 16, 2.0f}, {0, 0, -1}, 0.0f, 1e30f});
+    return rays;
+}
+
+// Global id of a hit given each mesh's first global id.
+uint32_t global_of(const Hit& h, const std::vector<uint32_t>& offsets) { return offsets[h.mesh] + h.prim; }
+
+TEST(Accel, CoincidentFacesResolveToTheLowestGlobalIdInAnyOrder) {
+    const Quad floor(0.0f), block(0.0f);  // the same square twice
+    const std::vector<Ray> rays = rays_down();
+    for (int order = 0; order < 2; ++order) {
+        // Floor: global ids 10, 11; block bottom: 3, 4 (added first or second).
+        Accel a;
+        std::vector<uint32_t> offsets;
+        if (order == 0) {
+            a.add_mesh(floor.view(10));
+            a.add_mesh(block.view(3));
+            offsets = {10, 3};
+        } else {
+            a.add_mesh(block.view(3));
+            a.add_mesh(floor.view(10));
+            offsets = {3, 10};
+        }
+        a.commit();
+        std::vector<Hit> hits(rays.size());
+        a.intersect(rays, hits);
+        for (size_t i = 0; i < rays.size(); ++i) {
+            ASSERT_TRUE(hits[i].valid());
+            EXPECT_FLOAT_EQ(hits[i].t, 2.0f);
+            const uint32_t g = global_of(hits[i], offsets);
+            EXPECT_TRUE(g == 3 || g == 4) << "order " << order << " ray " << i << " global " << g;
+            const Hit one = a.intersect(rays[i]);
+            EXPECT_EQ(global_of(one, offsets), g);
+        }
+    }
+}
+
+TEST(Accel, PerTriangleGlobalIdsAndNearerFacesWin) {
+    // Sub-model style ids (a table per triangle); a face 1 cm above the coincident pair wins
+    // over both, whatever their ids.
+    const Quad a0(0.0f), b0(0.0f), top(0.01f);
+    const uint32_t ga[2] = {7, 2}, gb[2] = {5, 9}, gt[2] = {100, 101};
+    Accel acc;
+    acc.add_mesh(a0.view(0, ga));
+    acc.add_mesh(b0.view(0, gb));
+    acc.commit();
+    const std::vector<Ray> rays = rays_down();
+    std::vector<Hit> hits(rays.size());
+    acc.intersect(rays, hits);
+    for (size_t i = 0; i < rays.size(); ++i) {
+        ASSERT_TRUE(hits[i].valid());
+        const uint32_t g = (hits[i].mesh == 0 ? ga : gb)[hits[i].prim];
+        // Triangle 0 of each quad covers x > y, triangle 1 x < y: the lower id of the two there
+        // (on the diagonal all four meet: 2).
+        const bool upper_left = rays[i].org.x <= rays[i].org.y;
+        EXPECT_EQ(g, upper_left ? 2u : 5u) << "ray " << i;
+    }
+    Accel acc2;
+    acc2.add_mesh(a0.view(0, ga));
+    acc2.add_mesh(top.view(0, gt));
+    acc2.add_mesh(b0.view(0, gb));
+    acc2.commit();
+    acc2.intersect(rays, hits);
+    for (const Hit& h : hits) {
+        ASSERT_TRUE(h.valid());
+        EXPECT_EQ(h.mesh, 1u);
+        EXPECT_NEAR(h.t, 1.99f, 1e-5f);
+    }
+}
+
+}  // namespace
+}  // namespace vitrail::geometry
