@@ -2,9 +2,14 @@
 // (threads {1, 2} x sub-domains {1, 2, 4, 8}) in threads mode with CPU time, hand-overs per
 // path, bytes per ray, busy imbalance and resident sub-model memory per K; virtual ranks
 // {1, 2, 4} (round-robin owners) with a modelled GigE cluster time; swapping overhead under
-// budgets of 1/2, 1/4, 1/8 of the scene with an emulated disk. Prints figures, asserts nothing.
+// budgets of 1/2, 1/4, 1/8 of the scene. Prints figures, asserts nothing.
 //
-//   bench_ddm [--bays N] [--width W] [--height H] [--spp S] [--disk-mib-s B] [benchmark flags]
+//   bench_ddm [--bays N] [--segments S] [--width W] [--height H] [--spp S] [--disk-mib-s B]
+//             [--only table|swap] [--repeat N] [--swap-domains K] [--budget-div D]
+//             [--real-disk 0|1] [benchmark flags]
+//
+// --segments is the nave generator's curve tessellation (triangles grow as its square):
+// 24 bays x 12 segments = 258 k triangles (default), x 48 segments = 3.0 M triangles.
 //
 // Cluster model (ddm.md §14, assumed GigE figures): rank r owns the sub-domains k % R == r;
 // its compute is the measured CPU time of the whole render times its share of BVH queries,
@@ -12,17 +17,34 @@
 // different owners (96-byte records, counted), in 64 KiB messages costing 50 us each plus
 // bytes / 117 MB/s. Bounds: max_r max(cpu_r, comm_r) (perfect overlap) and
 // max_r (cpu_r + comm_r) (none).
-#include <benchmark/benchmark.h>
+//
+// Swapping (how the I/O is kept honest): the K sub-model files are written once to a
+// temporary folder, then before every budgeted run each file is fdatasync'ed and dropped from
+// the page cache (posix_fadvise DONTNEED), and the loader drops each file again after reading
+// it, so every load (a reload after an eviction too) reads the disk. 'emul' rows also hold
+// each load until file bytes / --disk-mib-s has elapsed since it began (read and BVH build
+// overlap that time: a load takes max(bytes / bandwidth, read + build)); 'disk' rows read at
+// this machine's disk speed. Each budgeted run is compared with an in-core run made just
+// before it (the machine is shared: medians of --repeat pairs); wall_s is the trace phase,
+// cpu_s the process CPU time (workers, loader, Embree builds), cpu_x its ratio to in-core.
+#include <fcntl.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
+#include <filesystem>
 #include <string>
+
+#include <benchmark/benchmark.h>
 
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/ddm/partition.h"
 #include "vitrail/ddm/route.h"
 #include "vitrail/render/path_state.h"
+#include "vitrail/scene/nave.h"
 #include "vitrail/scene/scene_loader.h"
 
 using namespace vitrail;
@@ -30,33 +52,51 @@ using namespace vitrail;
 namespace {
 
 struct Args {
-    int bays = 24, width = 160, height = 120, spp = 4;
+    int bays = 24, segments = 12, width = 160, height = 120, spp = 4, repeat = 3, swap_domains = 16;
     double disk_mib_s = 200;
+    bool real_disk = true;
+    int budget_div = 0;  // 0: budgets 1/2, 1/4, 1/8; else only 1/budget_div  // also the rows at this machine's disk speed
+    std::string only;  // "", "table" or "swap"
 };
 
+double process_cpu_s() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+// Writes back and drops a file's pages from the page cache, so that the next read goes to
+// the disk (posix_fadvise DONTNEED only drops clean pages: fdatasync first).
+void drop_page_cache(const std::filesystem::path& file) {
+    const int fd = ::open(file.c_str(), O_RDONLY);
+    if (fd < 0) return;
+    (void)::fdatasync(fd);
+    (void)::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+    ::close(fd);
+}
+
 struct RunFigures {
-    double wall_s = 0, cpu_s = 0, imbalance = 1;
-    uint64_t camera = 0, rays = 0, queries = 0, handovers = 0, loads = 0, evictions = 0, spilled = 0;
+    double wall_s = 0, cpu_s = 0, process_cpu_s = 0, imbalance = 1;
+    uint64_t camera = 0, rays = 0, queries = 0, handovers = 0, loads = 0, evictions = 0, spilled = 0, bytes_loaded = 0;
     double io_stall_s = 0;
     int64_t peak_resident = 0;
     uint64_t checksum = 0;
     ddm::DdmCounters counters;
 };
 
-RunFigures run(const scene::Scene& s, int K, int threads, int64_t budget = 0, double disk = 0) {
-    ddm::Partition p = ddm::partition_scene(s, K);
-    ddm::SubModelSource src;
-    src.directory = &p.directory;
-    src.in_memory = &p.sub_models;
+// One render over `src`; wall_s is the trace phase (sub-model set-up excluded), cpu_s the
+// workers' thread CPU time, process_cpu_s every thread's (loader and Embree builds included).
+RunFigures run(const scene::Scene& s, ddm::SubModelSource src, int threads, int64_t budget = 0, double disk = 0) {
     ddm::DdmOptions o;
     o.threads = threads;
     o.memory_budget_bytes = budget;
     o.emulated_disk_mib_s = disk;
     render::RenderStats st;
     RunFigures f;
-    const double t0 = render::now_s();
+    const double c0 = process_cpu_s();
     f.checksum = ddm::render_domains(s, src, o, st, &f.counters)->checksum();
-    f.wall_s = render::now_s() - t0;
+    f.process_cpu_s = process_cpu_s() - c0;
+    f.wall_s = st.phase_s["trace"];
     const auto& j = st.extra["ddm"];
     f.cpu_s = j["cpu_s"].get<double>();
     f.imbalance = j["busy_imbalance"].get<double>();
@@ -67,9 +107,17 @@ RunFigures run(const scene::Scene& s, int K, int threads, int64_t budget = 0, do
     f.loads = f.counters.loads;
     f.evictions = f.counters.evictions;
     f.spilled = f.counters.spilled_records;
+    f.bytes_loaded = f.counters.bytes_loaded;
     f.io_stall_s = f.counters.io_stall_s;
     f.peak_resident = f.counters.peak_resident_bytes;
     return f;
+}
+
+RunFigures run_in_core(const scene::Scene& s, ddm::Partition& p, int threads) {
+    ddm::SubModelSource src;
+    src.directory = &p.directory;
+    src.in_memory = &p.sub_models;
+    return run(s, src, threads);
 }
 
 void modelled_cluster(const RunFigures& f, int K, int R, int threads_per_node, double* bound_overlap, double* bound_serial,
@@ -100,34 +148,42 @@ void modelled_cluster(const RunFigures& f, int K, int R, int threads_per_node, d
     *rank_imbalance = csum > 0 ? cmax / (csum / R) : 1;
 }
 
-void print_tables(const Args& a) {
-    scene::Scene s = scene::load_builtin_nave(a.bays);
+// The built-in nave with a chosen tessellation (load_builtin_nave with NaveParams::segments).
+scene::Scene build_nave(const Args& a) {
+    scene::NaveParams params;
+    params.bays = a.bays;
+    params.segments = a.segments;
+    scene::GeneratedNave nave = scene::generate_nave(params);
+    const Json j = scene::nave_scene_json(nave, params, "nave.obj");
+    scene::MeshMap mem;
+    mem["nave.obj"] = std::move(nave.mesh);
+    scene::Scene s = scene::load_scene_json(j, "built-in nave", ".", mem);
     s.camera.width = a.width;
     s.camera.height = a.height;
     s.settings.spp = a.spp;
     s.settings.integrator = scene::IntegratorKind::Path;
     s.camera.prepare();
-    std::printf("bench_ddm: generated nave, %d bays, %zu triangles, %.1f MiB of mesh arrays; %dx%d, %d spp, path\n",
-                a.bays, s.stats.triangles, s.stats.mesh_bytes / 1048576.0, a.width, a.height, a.spp);
-    std::printf("(a nave of several million triangles takes minutes to build and render on 2 cores: scaled down;\n"
-                " pass --bays 200 for ~2 M triangles)\n\n");
+    return s;
+}
 
+void print_table1(const Args& a, const scene::Scene& s, uint64_t* ref) {
     std::printf("Table 1 (threads mode, one process): CPU s = sum of worker thread CPU time\n");
     std::printf("%3s %3s %8s %8s %10s %10s %9s %10s %12s %s\n", "T", "K", "wall_s", "cpu_s", "handovers", "hand/path",
                 "B/ray", "imbalance", "max_SD_MiB", "same_image");
-    uint64_t ref = 0;
     RunFigures by_k[9];
-    for (int T : {1, 2})
-        for (int K : {1, 2, 4, 8}) {
-            const RunFigures f = run(s, K, T);
-            if (T == 1 && K == 1) ref = f.checksum;
+    for (int K : {1, 2, 4, 8}) {
+        ddm::Partition p = ddm::partition_scene(s, K);
+        for (int T : {1, 2}) {
+            const RunFigures f = run_in_core(s, p, T);
+            if (T == 1 && K == 1) *ref = f.checksum;
             if (T == 2) by_k[K] = f;
-            const ddm::Partition p = ddm::partition_scene(s, K);
             std::printf("%3d %3d %8.2f %8.2f %10llu %10.2f %9.1f %10.2f %12.2f %s\n", T, K, f.wall_s, f.cpu_s,
                         (unsigned long long)f.handovers, double(f.handovers) / f.camera,
                         double(f.handovers) * sizeof(render::PathState) / f.rays, f.imbalance,
-                        p.directory.largest_resident_bytes() / 1048576.0, f.checksum == ref ? "yes" : "NO");
+                        p.directory.largest_resident_bytes() / 1048576.0, f.checksum == *ref ? "yes" : "NO");
+            std::fflush(stdout);
         }
+    }
 
     std::printf("\nPeak resident memory per K (sub-models, no budget): total and per virtual rank (R = 4)\n");
     std::printf("%3s %12s %12s %12s %10s\n", "K", "total_MiB", "max_SD_MiB", "rank_MiB", "dup_tris");
@@ -152,28 +208,95 @@ void print_tables(const Args& a) {
             std::printf("%3d %3d %12.1f %12.2f %12.3f %14.3f\n", R, K, bpp, imb, bo, bs);
         }
     std::printf("(measured MPI runs: mpirun -np R vitrail render DIR --stats F.json gives per-rank figures)\n");
+}
 
-    std::printf("\nSwapping under a memory budget (K = 16, T = 2, loader reads at an emulated %.0f MiB/s so the\n"
-                " page cache does not hide the I/O: the loader sleeps until bytes / bandwidth has elapsed)\n",
-                a.disk_mib_s);
-    std::printf("%8s %8s %8s %8s %10s %10s %10s %s\n", "budget", "wall_s", "ratio", "loads", "evictions", "spilled",
-                "io_stall_s", "same_image");
-    const ddm::Partition p16 = ddm::partition_scene(s, 16);
-    const int64_t total = p16.directory.total_resident_bytes();
-    const RunFigures in_core = run(s, 16, 2);
-    std::printf("%8s %8.2f %8.2f %8llu %10llu %10llu %10.2f %s\n", "all", in_core.wall_s, 1.0, 0ull, 0ull, 0ull, 0.0,
-                in_core.checksum == ref ? "yes" : "NO");
-    for (int div : {2, 4, 8}) {
-        const int64_t b = total / div;
-        if (b < p16.directory.largest_resident_bytes()) {
-            std::printf("%8s  budget below the largest sub-model\n", ("1/" + std::to_string(div)).c_str());
-            continue;
-        }
-        const RunFigures f = run(s, 16, 2, b, a.disk_mib_s);
-        std::printf("%8s %8.2f %8.2f %8llu %10llu %10llu %10.2f %s\n", ("1/" + std::to_string(div)).c_str(), f.wall_s,
-                    f.wall_s / in_core.wall_s, (unsigned long long)f.loads, (unsigned long long)f.evictions,
-                    (unsigned long long)f.spilled, f.io_stall_s, f.checksum == ref ? "yes" : "NO");
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
+
+void print_swapping(const Args& a, const scene::Scene& s, uint64_t ref) {
+    const int K = a.swap_domains;
+    ddm::Partition p = ddm::partition_scene(s, K);
+    const int64_t total = p.directory.total_resident_bytes();
+    // The sub-model files, written once, synced, and dropped from the page cache before every
+    // run (the loader drops each file again after reading it).
+    const std::filesystem::path folder =
+        std::filesystem::temp_directory_path() / ("vitrail-bench-ddm-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(folder);
+    ddm::Directory dir = p.directory;
+    for (int k = 0; k < K; ++k) {
+        dir.sub_models[k].file = "sd_" + std::to_string(k) + ".vsm";
+        dir.sub_models[k].file_bytes = ddm::write_sub_model(*p.sub_models[k], dir, folder / dir.sub_models[k].file);
     }
+    auto drop_all = [&] {
+        for (int k = 0; k < K; ++k) drop_page_cache(folder / dir.sub_models[k].file);
+    };
+    drop_all();
+    ddm::SubModelSource files;
+    files.directory = &dir;
+    files.folder = folder;
+
+    std::printf("\nSwapping under a memory budget (K = %d, T = 2, %.1f MiB resident in all; median of %d runs,\n"
+                " each ratio against an in-core run made just before it). Reads are honest: the files are\n"
+                " synced and dropped from the page cache (fadvise DONTNEED) before each run and by the loader\n"
+                " after each read; 'emul' rows also hold each load until file bytes / %.0f MiB/s has elapsed\n"
+                " (read and BVH build overlap it), 'disk' rows read at this machine's disk speed.\n",
+                K, total / 1048576.0, a.repeat, a.disk_mib_s);
+    std::printf("%8s %5s %8s %7s %8s %7s %6s %6s %10s %8s %9s %10s %s\n", "budget", "disk", "wall_s", "ratio", "cpu_s",
+                "cpu_x", "loads", "evict", "MiB_loaded", "ms/load", "spilled", "io_stall_s", "same_image");
+    for (double disk : {a.disk_mib_s, 0.0}) {
+        if (disk == 0 && !a.real_disk) continue;
+        for (int div : {2, 4, 8}) {
+            if (a.budget_div > 0 && div != a.budget_div) continue;
+            const int64_t b = total / div;
+            const std::string label = "1/" + std::to_string(div);
+            if (b < p.directory.largest_resident_bytes()) {
+                std::printf("%8s  budget below the largest sub-model\n", label.c_str());
+                continue;
+            }
+            std::vector<double> wall, ratio, cpu, cpu_x, stall, loads, evict, mib, spilled, ms_load;
+            bool same = true;
+            for (int r = 0; r < a.repeat; ++r) {
+                const RunFigures in_core = run_in_core(s, p, 2);
+                drop_all();
+                const RunFigures f = run(s, files, 2, b, disk);
+                same = same && f.checksum == ref && in_core.checksum == ref;
+                wall.push_back(f.wall_s);
+                ratio.push_back(f.wall_s / in_core.wall_s);
+                cpu.push_back(f.process_cpu_s);
+                cpu_x.push_back(f.process_cpu_s / in_core.process_cpu_s);
+                stall.push_back(f.io_stall_s);
+                loads.push_back(double(f.loads));
+                evict.push_back(double(f.evictions));
+                mib.push_back(f.bytes_loaded / 1048576.0);
+                spilled.push_back(double(f.spilled));
+                ms_load.push_back(f.loads ? 1e3 * f.counters.load_s / f.loads : 0.0);
+            }
+            std::printf("%8s %5s %8.2f %7.2f %8.2f %7.2f %6.0f %6.0f %10.1f %8.1f %9.0f %10.2f %s\n", label.c_str(),
+                        disk > 0 ? "emul" : "disk", median(wall), median(ratio), median(cpu), median(cpu_x),
+                        median(loads), median(evict), median(mib), median(ms_load), median(spilled), median(stall),
+                        same ? "yes" : "NO");
+            std::fflush(stdout);
+        }
+    }
+    std::error_code ec;
+    std::filesystem::remove_all(folder, ec);
+}
+
+void print_tables(const Args& a) {
+    const scene::Scene s = build_nave(a);
+    std::printf("bench_ddm: generated nave, %d bays, %d segments, %zu triangles, %.1f MiB of mesh arrays; %dx%d, %d spp, "
+                "path\n\n",
+                a.bays, a.segments, s.stats.triangles, s.stats.mesh_bytes / 1048576.0, a.width, a.height, a.spp);
+    std::fflush(stdout);
+    uint64_t ref = 0;
+    if (a.only.empty() || a.only == "table") print_table1(a, s, &ref);
+    if (a.only == "swap") {
+        ddm::Partition p1 = ddm::partition_scene(s, 1);
+        ref = run_in_core(s, p1, 2).checksum;
+    }
+    if (a.only.empty() || a.only == "swap") print_swapping(a, s, ref);
     std::printf("\n");
 }
 
@@ -205,7 +328,13 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--width")) next(v), a.width = int(v);
         else if (!std::strcmp(argv[i], "--height")) next(v), a.height = int(v);
         else if (!std::strcmp(argv[i], "--spp")) next(v), a.spp = int(v);
+        else if (!std::strcmp(argv[i], "--segments")) next(v), a.segments = int(v);
+        else if (!std::strcmp(argv[i], "--repeat")) next(v), a.repeat = std::max(1, int(v));
+        else if (!std::strcmp(argv[i], "--swap-domains")) next(v), a.swap_domains = int(v);
         else if (!std::strcmp(argv[i], "--disk-mib-s")) next(a.disk_mib_s);
+        else if (!std::strcmp(argv[i], "--budget-div")) next(v), a.budget_div = int(v);
+        else if (!std::strcmp(argv[i], "--real-disk")) next(v), a.real_disk = v != 0;
+        else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) a.only = argv[++i];
         else rest.push_back(argv[i]);
     }
     print_tables(a);

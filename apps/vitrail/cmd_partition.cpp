@@ -9,6 +9,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/core/log.h"
 #include "vitrail/ddm/partition.h"
+#include "vitrail/ddm/replicated_file.h"
 
 namespace vitrail::app {
 namespace {
@@ -36,8 +37,11 @@ void run_partition(const PartitionArgs& a) {
     so.bays = a.bays;
     so.up_axis = a.up_axis[0];
     if (!a.scene.empty() && ddm::is_partition_dir(a.scene)) input_error("{}: already a partition folder", a.scene);
-    const scene::Scene scene = load_scene_arg(a.scene, so);
+    scene::LoadRecord record;
+    so.load.record = &record;
+    scene::Scene scene = load_scene_arg(a.scene, so);
     ddm::Partition p = ddm::partition_scene(scene, a.domains);
+    p.replicated = ddm::make_replicated_part(std::move(scene), std::move(record));
     p.directory.source = {{"scene", a.scene.empty() ? std::string() : fs::absolute(a.scene).lexically_normal().string()},
                           {"bays", a.bays},
                           {"up", a.up_axis}};

@@ -8,6 +8,7 @@
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/ddm/mpi_transport.h"
 #include "vitrail/ddm/partition.h"
+#include "vitrail/ddm/replicated_file.h"
 
 namespace vitrail::app {
 namespace fs = std::filesystem;
@@ -32,9 +33,9 @@ bool is_partition_arg(const std::string& arg) {
 scene::Scene load_render_scene(const std::string& arg, const SceneArgOptions& so, const DomainArgs&) {
     if (!is_partition_arg(arg)) return load_scene_arg(arg, so);
     const ddm::Directory d = ddm::read_directory(arg);
-    // The replicated part is re-read from the scene the partition was made from (camera,
-    // settings, materials, lights are small; its geometry is checked against the partition's
-    // hash, then dropped).
+    // The replicated part: the source scene's description (camera, settings, materials, lights)
+    // is read again, its geometry is not: the partition's replicated file (emitters, portals,
+    // the full scene's bounds) stands in for the mesh files, so no process holds it whole.
     SceneArgOptions src_opt = so;
     std::string src;
     try {
@@ -45,14 +46,11 @@ scene::Scene load_render_scene(const std::string& arg, const SceneArgOptions& so
     } catch (const nlohmann::json::exception& e) {
         input_error("{}/partition.json: malformed source: {}", arg, e.what());
     }
-    scene::Scene full = load_scene_arg(src, src_opt);
-    if (ddm::scene_geometry_hash(full) != d.scene_hash)
-        input_error("{}: the partition was made from a different version of {} (geometry hash differs); "
-                    "run 'vitrail partition' again",
-                    arg, src.empty() ? "the built-in nave" : src);
-    scene::Scene rep = ddm::replicated_scene(std::move(full));
-    rep.source = arg;
-    return rep;
+    return ddm::load_replicated_scene(arg, d, [&](const scene::LoadOptions& lo) {
+        SceneArgOptions o = src_opt;
+        o.load = lo;
+        return load_scene_arg(src, o);
+    });
 }
 
 std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, const render::RenderOptions& ro,
@@ -67,6 +65,7 @@ std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, con
     o.threads = ro.threads;
     o.spectral_bins = ro.spectral_bins;
     o.on_progress = ro.on_progress;
+    o.on_intermediate = ro.on_intermediate;
     o.memory_budget_bytes = static_cast<int64_t>(a.memory_budget_mib * 1048576.0);
 
     ddm::Directory dir;

@@ -4,12 +4,14 @@
 #include <string>
 
 #include "vitrail/scene/scene.h"
+#include "vitrail/scene/scene_loader.h"
 
 namespace vitrail::app {
 
 struct SceneArgOptions {
     char up_axis = 'y';  // for bare models
     int bays = 6;        // for the built-in nave
+    scene::LoadOptions load;  // record the load, or load without geometry (scene_loader.h)
 };
 
 scene::Scene load_scene_arg(const std::string& arg, const SceneArgOptions& options);

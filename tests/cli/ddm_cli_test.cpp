@@ -1,7 +1,8 @@
 // End-to-end tests of the domain decomposition: `vitrail partition`, `vitrail render DIR`,
 // --domains and --memory-budget give the same image as one domain (the EXR files are equal
 // byte for byte); bad partitions and budgets are clear errors (exit 2); under mpirun with 2
-// and 4 ranks the image is the same; a rank killed with SIGKILL ends the job quickly.
+// and 4 ranks the image is the same, for every integrator, on the nave and on a glass block's
+// caustics; a rank killed with SIGKILL ends the job quickly.
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <sys/wait.h>
@@ -176,6 +177,73 @@ TEST(DdmCli, MpiRanksGiveTheSameImage) {
         EXPECT_GT(st["ddm"]["inter_rank_records"].get<double>(), 0);
         EXPECT_EQ(st["ddm"]["records_created"], st["ddm"]["records_retired"]);  // conservation over ranks
         EXPECT_EQ(st["ddm"]["per_rank"].size(), static_cast<size_t>(R));
+    }
+}
+
+TEST(DdmCli, PhotonIntegratorsAreDecomposedInThreadsAndUnderMpi) {
+    // sppm (3 passes) and photon (final gathering) on the nave: --domains 3, the partition
+    // folder, and 2 or 4 ranks give the one-domain image byte for byte.
+    const std::string photon = " --photons 20000 --passes 3 --final-gather 2";
+    for (const char* integ : {"sppm", "photon"}) {
+        const std::string opts = kImageBase + " --integrator " + integ + photon;
+        const std::string ref = tmp(std::string("pref_") + integ + ".exr");
+        auto r = run_vitrail("render " + opts + " --threads 2 --stats " + tmp("pref.json") + " -o " + ref);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto st_ref = nlohmann::json::parse(slurp(tmp("pref.json")));
+        EXPECT_GT(st_ref["photons_stored_global"].get<double>(), 0);
+        r = run_vitrail("render --domains 3 " + opts + " --threads 2 -o " + tmp("pk3.exr"));
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        EXPECT_TRUE(slurp(tmp("pk3.exr")) == slurp(ref)) << integ << " --domains 3";
+        r = run_vitrail("render " + partition_dir() + " " + opts + " --threads 2 --stats " + tmp("pdir.json") + " -o " +
+                        tmp("pdir.exr"));
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        EXPECT_TRUE(slurp(tmp("pdir.exr")) == slurp(ref)) << integ << " partition folder";
+        const auto st = nlohmann::json::parse(slurp(tmp("pdir.json")));
+        EXPECT_EQ(st["photons_stored_global"], st_ref["photons_stored_global"]);
+        EXPECT_GT(st["ddm"]["photon_ghosts"].get<double>(), 0);
+        if (!have_mpirun()) continue;
+        for (int R : {2, 4}) {
+            const std::string out = tmp(std::string("pmpi_") + integ + std::to_string(R) + ".exr");
+            fs::remove(out);
+            const std::string log = tmp("pmpi.log");
+            const int rc = shell(mpirun(R) + "render " + partition_dir() + " " + opts + " --threads 1 --stats " +
+                                 tmp("pmpi.json") + " -o " + out + " >" + log + " 2>&1");
+            ASSERT_EQ(rc, 0) << slurp(log);
+            EXPECT_TRUE(slurp(out) == slurp(ref)) << integ << " R=" << R;
+            const auto sm = nlohmann::json::parse(slurp(tmp("pmpi.json")));
+            EXPECT_EQ(sm["ddm"]["records_created"], sm["ddm"]["records_retired"]) << integ << " R=" << R;
+            EXPECT_EQ(sm["photons_stored_global"], st_ref["photons_stored_global"]);
+            EXPECT_EQ(sm["rays"], st_ref["rays"]) << integ << " R=" << R;
+        }
+    }
+}
+
+TEST(DdmCli, CausticsUnderAGlassBlockAreIdenticalUnderMpi) {
+    // examples/dielectric.json: sunlight refracted by a BK7 block makes caustics on the floor.
+    // Paths and photons cross the block (dispersion: the hero wavelength only) and are handed
+    // over; the block stands on the floor (coincident faces: the tie-break of geometry/accel).
+    if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
+    const std::string scene = (fs::path(test::test_data("")) / ".." / ".." / "examples" / "dielectric.json").string();
+    for (const char* integ : {"direct", "path", "photon", "sppm"}) {
+        const bool photons = std::string(integ) == "photon" || std::string(integ) == "sppm";
+        const std::string opts = " --width 40 --height 30 --spp 2 -q --integrator " + std::string(integ) +
+                                 (photons ? " --photons 20000 --passes 2 --gather-radius 0.05" : "");
+        const std::string ref = tmp(std::string("cref_") + integ + ".exr");
+        auto r = run_vitrail("render '" + scene + "'" + opts + " --threads 2 --stats " + tmp("cref.json") + " -o " + ref);
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto st = nlohmann::json::parse(slurp(tmp("cref.json")));
+        if (photons) {
+            EXPECT_GT(st[std::string(integ) == "photon" ? "photons_stored_caustic" : "photons_stored_global"].get<double>(), 0);
+        }
+        for (int R : {2, 4}) {
+            const std::string out = tmp(std::string("cmpi_") + integ + std::to_string(R) + ".exr");
+            fs::remove(out);
+            const std::string log = tmp("cmpi.log");
+            const int rc = shell(mpirun(R) + "render '" + scene + "' --domains 5" + opts + " --threads 1 -o " + out + " >" +
+                                 log + " 2>&1");
+            ASSERT_EQ(rc, 0) << slurp(log);
+            EXPECT_TRUE(slurp(out) == slurp(ref)) << integ << " R=" << R;
+        }
     }
 }
 

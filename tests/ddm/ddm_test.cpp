@@ -382,5 +382,94 @@ TEST(DdmRender, BudgetBelowLargestSubModelIsAnErrorBeforeRendering) {
     }
 }
 
+// ---------------------------------------------------------------- photon mapping
+
+// photon (with or without final gathering) and sppm settings small enough for tests.
+void photon_settings(scene::Scene& s, const std::string& integrator, int fg_rays) {
+    ASSERT_TRUE(scene::integrator_from_string(integrator, s.settings.integrator));
+    s.settings.photon.photons = 20000;
+    s.settings.photon.final_gather_rays = fg_rays;
+    s.settings.photon.passes = 3;
+    s.settings.spp = integrator == "sppm" ? 3 : 2;
+}
+
+// Checks the decomposed renders against one domain; returns the photons the maps were made of.
+uint64_t expect_photon_identical(const scene::Scene& s, const std::string& what, std::initializer_list<int> Ks,
+                                 std::initializer_list<int> threads, const char* count = "photons_stored_global") {
+    render::RenderOptions ro;
+    ro.threads = 2;
+    render::RenderStats st;
+    const uint64_t ref = render::render_image(s, ro, st)->checksum();
+    const uint64_t stored = st.extra[count].get<uint64_t>();
+    EXPECT_GT(stored, 0u) << what;
+    for (int K : Ks)
+        for (int T : threads) {
+            const DdmResult r = ddm_render(s, K, T);
+            EXPECT_EQ(r.checksum, ref) << what << " K=" << K << " T=" << T;
+            EXPECT_EQ(r.stats.extra[count].get<uint64_t>(), stored) << what << " K=" << K;
+            // Conservation over the photon and camera runs: every record retired once.
+            EXPECT_EQ(r.counters.created, r.counters.retired) << what << " K=" << K;
+            EXPECT_EQ(r.counters.stuck, 0u);
+            EXPECT_EQ(r.stats.extra["ddm"]["live_at_end"].get<int64_t>(), 0);
+            if (K > 1) {
+                EXPECT_GT(r.counters.handovers, 0u);
+                EXPECT_GT(r.stats.extra["ddm"]["photon_ghosts"].get<uint64_t>(), 0u) << what << " K=" << K;
+            }
+        }
+    return stored;
+}
+
+TEST(DdmPhoton, PhotonAndSppmIdenticalToOneDomainInAGlazedRoom) {
+    // Sun and sky photons aimed at the pane, handed over between sub-domains, stored where they
+    // land; the maps of a sub-domain hold its photons and the ghosts of its neighbours'.
+    for (const auto& [integ, fg] : std::vector<std::pair<std::string, int>>{{"photon", 0}, {"photon", 4}, {"sppm", 0}}) {
+        scene::Scene s = room_scene("path", true);
+        photon_settings(s, integ, fg);
+        expect_photon_identical(s, integ + " fg=" + std::to_string(fg), {2, 3, 8}, {1, 2});
+    }
+}
+
+TEST(DdmPhoton, SppmIdenticalOnTheNaveAndUnderABudget) {
+    scene::Scene s = scene::load_builtin_nave(2);
+    s.camera.width = 32;
+    s.camera.height = 24;
+    ASSERT_STREQ(s.camera.prepare(), "");
+    photon_settings(s, "sppm", 0);
+    s.settings.photon.passes = 2;
+    expect_photon_identical(s, "nave sppm", {3, 8}, {2});
+    // A quarter of the scene resident: photon and camera runs both swap.
+    ddm::Partition p = ddm::partition_scene(s, 8);
+    const int64_t budget = std::max(p.directory.total_resident_bytes() / 4, p.directory.largest_resident_bytes());
+    const DdmResult r = ddm_render(s, 8, 2, budget);
+    EXPECT_EQ(r.checksum, reference_checksum(s, 2));
+    EXPECT_GT(r.counters.loads, 8u);
+    EXPECT_EQ(r.counters.created, r.counters.retired);
+}
+
+TEST(DdmPhoton, CausticUnderAGlassSphereIdenticalToOneDomain) {
+    // Photons refracted twice by a glass ball (handed over inside it) make a caustic on the
+    // floor, read from the caustic map by the photon integrator and the global map by sppm.
+    scene::MeshMap mm;
+    mm["plane"] = quad_mesh({-2, -2, 0}, {4, 0, 0}, {0, 4, 0}, "floor");
+    mm["sphere"] = test::sphere_mesh({0, 0, 0.5f}, 0.4f, 24, 12, "glass");
+    for (const char* integ : {"photon", "sppm"}) {
+        Json j = {{"vitrail", 1},
+                  {"camera",
+                   {{"eye", {0.3, -1.5, 2}}, {"look_at", {0, 0, 0.2}}, {"up", {0, 0, 1}}, {"fov_deg", 40}, {"width", 20},
+                    {"height", 16}}},
+                  {"render", {{"spp", 2}, {"integrator", integ}, {"max_depth", 10}}},
+                  {"materials",
+                   {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}}, {"glass", {{"type", "dielectric"}, {"ior", 1.5}}}}},
+                  {"meshes", Json::array({{{"file", "plane"}}, {{"file", "sphere"}}})},
+                  {"lights", Json::array({{{"type", "sun"}, {"direction", {0.2, 0.1, 1}}, {"irradiance", 1.0},
+                                           {"angular_diameter_deg", 2}}})}};
+        scene::Scene s = test::scene_from(j, mm);
+        photon_settings(s, integ, 0);
+        s.settings.photon.gather_radius_m = 0.03f;
+        expect_photon_identical(s, std::string("caustic ") + integ, {2, 8}, {2},
+                                std::string(integ) == "photon" ? "photons_stored_caustic" : "photons_stored_global");
+    }
+}
+
 }  // namespace
 }  // namespace vitrail

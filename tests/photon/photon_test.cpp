@@ -382,35 +382,13 @@ TEST(PhotonIntegrators, BadSettingsAreInputErrors) {
     EXPECT_THROW(render_room(s), InputError);
 }
 
-// A UV sphere of radius r at c (outward normals).
-TriangleMesh sphere_mesh(Vec3f c, float r, int nu, int nv, const std::string& material) {
-    TriangleMesh m;
-    m.name = "sphere";
-    for (int j = 0; j <= nv; ++j)
-        for (int i = 0; i <= nu; ++i) {
-            const float th = kPi * j / nv, ph = 2 * kPi * i / nu;
-            const Vec3f n{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
-            m.positions.push_back(c + n * r);
-            m.normals.push_back(n);
-        }
-    for (int j = 0; j < nv; ++j)
-        for (int i = 0; i < nu; ++i) {
-            const uint32_t a = j * (nu + 1) + i, b = a + 1, cc = a + nu + 1, d = cc + 1;
-            if (j > 0) m.indices.insert(m.indices.end(), {a, cc, b});
-            if (j < nv - 1) m.indices.insert(m.indices.end(), {b, cc, d});
-        }
-    m.material.assign(m.indices.size() / 3, 0);
-    m.material_names = {material};
-    return m;
-}
-
 TEST(PhotonEmission, GlassSphereFocusesTheFluxItIntercepts) {
     // Photons through a clear glass sphere (no absorption) reach the floor with the flux the
     // sphere intercepts, E pi r^2, less what Fresnel reflection sends away (a few percent):
     // refraction must not scale photon power by eta^2 (photons carry flux, not radiance).
     scene::MeshMap mm;
     mm["plane"] = quad_mesh({-2, -2, 0}, {4, 0, 0}, {0, 4, 0}, "floor");
-    mm["sphere"] = sphere_mesh({0, 0, 0.5f}, 0.4f, 64, 32, "glass");
+    mm["sphere"] = test::sphere_mesh({0, 0, 0.5f}, 0.4f, 64, 32, "glass");
     Json j = {{"vitrail", 1},
               {"camera", {{"eye", {0, -3, 1}}, {"look_at", {0, 0, 0}}, {"width", 8}, {"height", 8}}},
               {"render", {{"max_depth", 30}}},
@@ -444,7 +422,7 @@ TEST(PhotonEmission, GlassSphereFocusesTheFluxItIntercepts) {
 TEST(SppmIntegrator, CausticUnderAGlassSphereMatchesPathReference) {
     scene::MeshMap mm;
     mm["plane"] = quad_mesh({-2, -2, 0}, {4, 0, 0}, {0, 4, 0}, "floor");
-    mm["sphere"] = sphere_mesh({0, 0, 0.5f}, 0.4f, 48, 24, "glass");
+    mm["sphere"] = test::sphere_mesh({0, 0, 0.5f}, 0.4f, 48, 24, "glass");
     auto make = [&](const std::string& integ) {
         Json j = {{"vitrail", 1},
                   {"camera",

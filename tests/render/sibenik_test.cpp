@@ -13,7 +13,9 @@ TEST(Sibenik, LoadsAndRendersFromInside) {
     const std::string dir = test::shared_dir();
     const std::string obj = dir + "/scenes/sibenik/sibenik.obj";
     if (dir.empty() || !std::filesystem::exists(obj)) GTEST_SKIP() << "../shared/scenes/sibenik not found";
-    scene::Scene s = scene::load_bare_model(obj, {'y'});
+    scene::BareModelOptions bo;
+    bo.up_axis = 'y';
+    scene::Scene s = scene::load_bare_model(obj, bo);
     // 75,284 triangles after splitting quads (../shared/scenes/README.md), less the degenerate ones.
     EXPECT_GT(s.stats.triangles + s.stats.degenerate_skipped, 75000u);
     EXPECT_EQ(s.stats.triangles + s.stats.degenerate_skipped, 75284u);

@@ -1,5 +1,6 @@
 #include "support/scenes.h"
 
+#include <cmath>
 #include <map>
 
 namespace vitrail::test {
@@ -10,6 +11,27 @@ geometry::TriangleMesh quad_mesh(Vec3f p0, Vec3f u, Vec3f v, const std::string& 
     m.positions = {p0, p0 + u, p0 + u + v, p0 + v};
     m.indices = {0, 1, 2, 0, 2, 3};
     m.material = {0, 0};
+    m.material_names = {material};
+    return m;
+}
+
+geometry::TriangleMesh sphere_mesh(Vec3f c, float r, int nu, int nv, const std::string& material) {
+    geometry::TriangleMesh m;
+    m.name = "sphere";
+    for (int j = 0; j <= nv; ++j)
+        for (int i = 0; i <= nu; ++i) {
+            const float th = kPi * j / nv, ph = 2 * kPi * i / nu;
+            const Vec3f n{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
+            m.positions.push_back(c + n * r);
+            m.normals.push_back(n);
+        }
+    for (int j = 0; j < nv; ++j)
+        for (int i = 0; i < nu; ++i) {
+            const uint32_t a = j * (nu + 1) + i, b = a + 1, cc = a + nu + 1, d = cc + 1;
+            if (j > 0) m.indices.insert(m.indices.end(), {a, cc, b});
+            if (j < nv - 1) m.indices.insert(m.indices.end(), {b, cc, d});
+        }
+    m.material.assign(m.indices.size() / 3, 0);
     m.material_names = {material};
     return m;
 }

@@ -13,6 +13,8 @@ namespace vitrail::test {
 geometry::TriangleMesh box_mesh(Vec3f lo, Vec3f hi, bool inward, const std::string& material);
 // A quad p0, p0+u, p0+u+v, p0+v (normal = u x v).
 geometry::TriangleMesh quad_mesh(Vec3f p0, Vec3f u, Vec3f v, const std::string& material);
+// A UV sphere of radius r at c (outward normals), nu x nv facets.
+geometry::TriangleMesh sphere_mesh(Vec3f c, float r, int nu, int nv, const std::string& material);
 // Concatenates meshes (material names merged).
 geometry::TriangleMesh merge(const geometry::TriangleMesh& a, const geometry::TriangleMesh& b);
 

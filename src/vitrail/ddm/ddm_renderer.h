@@ -32,6 +32,7 @@ struct DdmOptions {
     size_t queue_memory_records = 0;   // per absent sub-domain, before spilling (0: from the budget)
     double emulated_disk_mib_s = 0;    // > 0: the loader sleeps bytes / bandwidth (overlap tests)
     std::function<void(const render::Progress&)> on_progress;
+    std::function<void(const render::Film&, int pass)> on_intermediate;  // sppm: see RenderOptions
 };
 
 // Where the sub-models come from: a partition in memory (all resident) or a folder.
@@ -61,7 +62,7 @@ struct DdmCounters {
 
 // Renders `scene` (its replicated part is enough: camera, settings, materials, lights) over
 // the sub-models of `source`. Errors (InputError) before rendering when the budget is smaller
-// than the largest sub-model. Integrators: direct and path.
+// than the largest sub-model. Every integrator: direct, path, photon and sppm.
 std::unique_ptr<render::Film> render_domains(const scene::Scene& scene, SubModelSource source,
                                              const DdmOptions& options, render::RenderStats& stats,
                                              DdmCounters* counters_out = nullptr);

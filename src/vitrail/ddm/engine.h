@@ -3,6 +3,7 @@
 // of PathState records, worker threads tracing chunks of the resident sub-domains, the loader
 // thread of the out-of-core mode, queue spill files, and the ray-conservation counters. Used by
 // ddm_renderer.cpp (threads mode) and mpi_transport.cpp (one engine per rank, in rounds).
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,6 +22,8 @@
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/ddm/route.h"
 #include "vitrail/render/kernels.h"
+#include "vitrail/render/photon/map_kernels.h"
+#include "vitrail/render/photon/photon_tracer.h"
 
 namespace vitrail::ddm::detail {
 namespace fs = std::filesystem;
@@ -58,8 +61,22 @@ struct Slot {
     int64_t bytes = 0;
 };
 
+// What one run of the engine traces: camera paths (the kernels of scene.settings.integrator,
+// or the direct kernels plus photon-map reads), or the photons of one pass.
+struct PassConfig {
+    bool direct_kernels = false;                     // Kernels(scene, film, true): photon mapping
+    const render::photon::MapKernels* maps = nullptr;  // camera vertices read their sub-domain's maps
+    std::vector<render::photon::MapSet> sd_maps;     // per sub-domain (own photons and ghosts)
+    int sample_begin = 0, samples = 0;               // camera samples of each pixel (0: settings.spp)
+    const render::photon::PhotonKernels* photons = nullptr;  // a photon pass instead of camera paths
+    uint64_t photons_per_item = 4096;
+};
+
 struct Local {
     std::vector<std::vector<PathState>> out;  // per destination sub-domain
+    std::vector<render::photon::PhotonStore> store;  // photons stored, per sub-domain where they landed
+    render::photon::PhotonCounters pc;
+    render::photon::MapCounters mc;
     std::vector<PathState> cur, next_local, cam, sh, shadows, next, again;
     std::vector<geometry::Ray> rays;
     std::vector<geometry::Hit> hits;
@@ -73,14 +90,22 @@ struct Local {
 
 class Run {
 public:
-    Run(const scene::Scene& scene, const Directory& dir, const DdmOptions& opt, render::Film& film)
-        : m_scene(scene), m_dir(dir), m_opt(opt), m_kernels(scene, film), m_K(dir.domains), m_queues(m_K), m_slots(m_K) {
+    Run(const scene::Scene& scene, const Directory& dir, const DdmOptions& opt, render::Film& film, PassConfig cfg = {})
+        : m_scene(scene), m_dir(dir), m_opt(opt), m_cfg(std::move(cfg)),
+          m_kernels(m_cfg.direct_kernels ? render::Kernels(scene, film, true) : render::Kernels(scene, film)),
+          m_K(dir.domains), m_queues(m_K), m_slots(m_K), m_store(m_K) {
         const auto& cam = scene.camera;
         m_tiles_x = (cam.width + kTile - 1) / kTile;
         m_tiles_y = (cam.height + kTile - 1) / kTile;
-        m_spp_chunk = std::min(scene.settings.spp, 64);
-        m_chunks = (scene.settings.spp + m_spp_chunk - 1) / m_spp_chunk;
+        m_samples = m_cfg.samples > 0 ? m_cfg.samples : scene.settings.spp;
+        m_spp_chunk = std::max(1, std::min(m_samples, 64));
+        m_chunks = (m_samples + m_spp_chunk - 1) / m_spp_chunk;
         m_items = m_tiles_x * m_tiles_y * m_chunks;
+        if (m_cfg.photons) {
+            const uint64_t n = m_cfg.photons->options().photons, per = std::max<uint64_t>(1, m_cfg.photons_per_item);
+            m_items = static_cast<int>((n + per - 1) / per);
+        }
+        if (m_cfg.maps && m_cfg.sd_maps.size() != static_cast<size_t>(m_K)) throw std::logic_error("Run: one map set per sub-domain");
         m_pass_through = m_kernels.scene_has_pass_through();
         m_counters.queries_per_sd.assign(m_K, 0);
     }
@@ -154,6 +179,10 @@ public:
     }
 
     const render::KernelCounters& kernel_counters() const { return m_kc; }
+    const render::photon::PhotonCounters& photon_counters() const { return m_pc; }
+    const render::photon::MapCounters& map_counters() const { return m_mc; }
+    // The photons stored by a photon pass, by the sub-domain where they landed.
+    std::vector<render::photon::PhotonStore>& photon_stores() { return m_store; }
     const scene::Scene& scene() const { return m_scene; }
     DdmCounters& counters() { return m_counters; }
     int64_t live() const { return m_live; }
@@ -238,6 +267,18 @@ private:
             if (!L.out[k].empty()) push(k, std::move(L.out[k]));
         m_live += L.live_delta();
         m_kc += L.kc;
+        m_pc += L.pc;
+        m_mc += L.mc;
+        L.pc = {};
+        L.mc = {};
+        for (int k = 0; k < static_cast<int>(L.store.size()); ++k) {
+            for (int m = 0; m < 2; ++m) {
+                auto& from = m ? L.store[k].caustic : L.store[k].global;
+                auto& to = m ? m_store[k].caustic : m_store[k].global;
+                to.insert(to.end(), from.begin(), from.end());
+                from.clear();
+            }
+        }
         m_counters.created += L.created;
         m_counters.retired += L.retired;
         m_counters.handovers += L.handovers;
@@ -256,15 +297,35 @@ private:
 
     // ---- tracing (no lock) ----
     void retire_escaped(PathState& ps, Local& L) {
-        if (ps.kind == static_cast<uint8_t>(RayKind::Camera)) {
-            L.shadows.clear();
-            L.next.clear();
-            m_kernels.shade(ps, nullptr, 0.0f, L.shadows, L.next, L.kc);
-        } else {
-            L.again.clear();
-            m_kernels.shadow_step(ps, nullptr, 0.0f, L.again, L.kc);
+        if (ps.kind != static_cast<uint8_t>(RayKind::Shadow)) {
+            closest_hit(ps, nullptr, 0.0f, -1, L);
+            return;
+        }
+        L.again.clear();
+        m_kernels.shadow_step(ps, nullptr, 0.0f, L.again, L.kc);
+        ++L.retired;
+    }
+
+    // The closest hit of a camera, photon or gathering segment in sub-domain k (sp = nullptr,
+    // k = -1: it left the scene): the kernels of its kind, then its new segments start from k.
+    void closest_hit(const PathState& ps, const scene::SurfacePoint* sp, float t, int k, Local& L) {
+        L.shadows.clear();
+        L.next.clear();
+        switch (static_cast<RayKind>(ps.kind)) {
+            case RayKind::Photon: m_cfg.photons->step(ps, sp, t, L.next, L.store[sp ? k : 0], L.pc); break;
+            case RayKind::Gather:
+                m_cfg.maps->gather_step(ps, sp, t, sp ? m_cfg.sd_maps[k] : render::photon::MapSet{}, L.next, L.mc);
+                break;
+            default:
+                if (sp && m_cfg.maps && m_cfg.maps->reads_maps(ps, m_scene.materials[sp->material]))
+                    m_cfg.maps->at_vertex(ps, *sp, m_cfg.sd_maps[k], L.next, L.mc);
+                m_kernels.shade(ps, sp, t, L.shadows, L.next, L.kc);
         }
         ++L.retired;
+        L.kc.shadow_rays += L.shadows.size();
+        L.created += L.shadows.size() + L.next.size();
+        for (const auto& c : L.shadows) start(c, k, L);
+        for (const auto& c : L.next) start(c, k, L);
     }
 
     void dispatch(PathState& ps, int from, Local& L) {
@@ -309,27 +370,43 @@ private:
     }
 
     void generate(int item, Local& L) {
+        if (m_cfg.photons) {
+            const uint64_t per = std::max<uint64_t>(1, m_cfg.photons_per_item);
+            const uint64_t i0 = uint64_t(item) * per, i1 = std::min(i0 + per, m_cfg.photons->options().photons);
+            PathState ps;
+            for (uint64_t i = i0; i < i1; ++i) {
+                if (m_cfg.photons->photon_path(i, ps)) start(ps, -1, L);
+                else ++L.retired;  // emits nothing
+            }
+            return;
+        }
         const auto& cam = m_scene.camera;
         const int tiles = m_tiles_x * m_tiles_y;
         const int tile = item % tiles, chunk = item / tiles;
         const int x0 = (tile % m_tiles_x) * kTile, y0 = (tile / m_tiles_x) * kTile;
         const int x1 = std::min(x0 + kTile, cam.width), y1 = std::min(y0 + kTile, cam.height);
-        const int s0 = chunk * m_spp_chunk, s1 = std::min(s0 + m_spp_chunk, m_scene.settings.spp);
+        const int s0 = chunk * m_spp_chunk, s1 = std::min(s0 + m_spp_chunk, m_samples);
+        const int b = m_cfg.sample_begin;
         for (int y = y0; y < y1; ++y)
             for (int x = x0; x < x1; ++x)
                 for (int s = s0; s < s1; ++s) {
                     ++L.kc.camera_rays;
-                    start(m_kernels.camera_path(x, y, s), -1, L);
+                    start(m_cfg.maps ? m_cfg.maps->camera_path(x, y, b + s) : m_kernels.camera_path(x, y, b + s), -1, L);
                 }
     }
 
     uint64_t item_rays(int item) const {
+        if (m_cfg.photons) {
+            const uint64_t per = std::max<uint64_t>(1, m_cfg.photons_per_item);
+            const uint64_t i0 = uint64_t(item) * per;
+            return std::min(i0 + per, m_cfg.photons->options().photons) - i0;
+        }
         const auto& cam = m_scene.camera;
         const int tiles = m_tiles_x * m_tiles_y;
         const int tile = item % tiles, chunk = item / tiles;
         const int x0 = (tile % m_tiles_x) * kTile, y0 = (tile / m_tiles_x) * kTile;
         const int x1 = std::min(x0 + kTile, cam.width), y1 = std::min(y0 + kTile, cam.height);
-        const int s0 = chunk * m_spp_chunk, s1 = std::min(s0 + m_spp_chunk, m_scene.settings.spp);
+        const int s0 = chunk * m_spp_chunk, s1 = std::min(s0 + m_spp_chunk, m_samples);
         return uint64_t(x1 - x0) * (y1 - y0) * (s1 - s0);
     }
 
@@ -339,10 +416,10 @@ private:
             L.next_local.clear();
             L.cam.clear();
             L.sh.clear();
-            for (const auto& ps : L.cur) (ps.kind == static_cast<uint8_t>(RayKind::Camera) ? L.cam : L.sh).push_back(ps);
+            for (const auto& ps : L.cur) (ps.kind == static_cast<uint8_t>(RayKind::Shadow) ? L.sh : L.cam).push_back(ps);
             L.queries += L.cur.size();
             L.queries_per_sd[k] += L.cur.size();
-            // Camera segments: closest hit, accepted only inside [t_enter, t_exit).
+            // Camera, photon and gathering segments: closest hit, accepted only inside [t_enter, t_exit).
             if (!L.cam.empty()) {
                 const size_t n = L.cam.size();
                 L.rays.resize(n);
@@ -358,14 +435,7 @@ private:
                     const geometry::Hit& h = L.hits[i];
                     if (h.valid() && h.t < L.t_exit[i]) {
                         const scene::SurfacePoint sp = M.surface(h);
-                        L.shadows.clear();
-                        L.next.clear();
-                        m_kernels.shade(L.cam[i], &sp, h.t, L.shadows, L.next, L.kc);
-                        ++L.retired;
-                        L.kc.shadow_rays += L.shadows.size();
-                        L.created += L.shadows.size() + L.next.size();
-                        for (const auto& c : L.shadows) start(c, k, L);
-                        for (const auto& c : L.next) start(c, k, L);
+                        closest_hit(L.cam[i], &sp, h.t, k, L);
                     } else {
                         onward(L.cam[i], L.t_exit[i], k, L);
                     }
@@ -431,6 +501,7 @@ private:
     void worker(int tid) {
         Local L;
         L.out.resize(m_K);
+        L.store.resize(m_K);
         L.queries_per_sd.assign(m_K, 0);
         if (m_K <= 64) L.handover_matrix.assign(size_t(m_K) * m_K, 0);
         const double cpu0 = thread_cpu_s();
@@ -490,31 +561,84 @@ private:
         m_counters.busy_s_per_thread[tid] += thread_cpu_s() - cpu0;
     }
 
-    // ---- loader (budget mode) ----
-    // The absent sub-domain with most waiting rays (ties: lowest id) and whether it fits
-    // after evicting idle resident sub-domains.
-    int load_target(bool* fits) const {
-        int best = -1;
-        size_t best_n = 0;
+    // ---- loader (budget mode; ddm.md §9) ----
+    // Rays k is predicted to receive soon: the rays queued and in flight in the other resident
+    // sub-domains times the fraction of their BVH queries handed over to k so far (the
+    // hand-over matrix, counted as the render goes; none when K > 64).
+    double predicted_inflow(int k) const {
+        const auto& H = m_counters.handover_matrix;
+        if (H.empty()) return 0;
+        double in = 0;
+        for (int j = 0; j < m_K; ++j) {
+            if (j == k || m_slots[j].state != SlotState::Resident) continue;
+            const uint64_t q = m_counters.queries_per_sd[j];
+            if (q == 0) continue;
+            const double work = double(m_queues[j].pending()) + double(m_slots[j].in_flight) * double(m_opt.chunk_rays);
+            in += work * double(H[size_t(j) * m_K + k]) / double(q);
+        }
+        return in;
+    }
+    // Estimated seconds to load k: the load time per file byte measured so far, or the
+    // emulated disk's bandwidth before the first load.
+    double est_load_s(int k) const {
+        const double bytes = double(m_dir.sub_models[k].file_bytes);
+        if (m_counters.bytes_loaded > 0) return m_counters.load_s / double(m_counters.bytes_loaded) * bytes;
+        if (m_opt.emulated_disk_mib_s > 0) return bytes / (m_opt.emulated_disk_mib_s * 1048576.0);
+        return 0;
+    }
+    bool resident_busy() const {
         for (int k = 0; k < m_K; ++k)
-            if (m_slots[k].state == SlotState::Absent && m_queues[k].pending() > best_n)
-                best = k, best_n = m_queues[k].pending();
+            if (m_slots[k].state == SlotState::Resident && (m_queues[k].pending() > 0 || m_slots[k].in_flight > 0)) return true;
+        return false;
+    }
+
+    // The absent sub-domain to load next, and whether it may be loaded now.
+    // Order: a sweep over the sub-domains in leaf order (depth first, so neighbours in space
+    // are near in order), forward then back (boustrophedon), visiting those with waiting
+    // rays: rays handed on in the sweep's direction are served by the next loads of the same
+    // sweep instead of waiting for a later one (fewer loads than argmax of waiting rays, the
+    // baseline of TACC/SpRay, in the tail of a render where few rays are spread everywhere).
+    // Now: when it fits into free room (prefetch, ddm.md §9.2), or after evicting idle
+    // sub-domains if it is worth a load: while resident sub-domains still have work, it must
+    // have R_min = max(8 chunks, load time x ray rate) waiting rays (§9.6 hysteresis).
+    int load_target(bool* fits) const {
+        *fits = false;
+        int best = -1;
+        for (int pass = 0; pass < 2 && best < 0; ++pass) {
+            const int dir = pass ? -m_sweep_dir : m_sweep_dir;
+            for (int k = m_sweep_pos + dir; k >= 0 && k < m_K; k += dir)
+                if (m_slots[k].state == SlotState::Absent && m_queues[k].pending() > 0) {
+                    best = k;
+                    break;
+                }
+        }
+        if (best < 0 && m_sweep_pos >= 0 && m_slots[m_sweep_pos].state == SlotState::Absent &&
+            m_queues[m_sweep_pos].pending() > 0)
+            best = m_sweep_pos;  // the only one with rays: evicted and handed rays again
         if (best < 0) return -1;
+        const size_t best_n = m_queues[best].pending();
+        if (m_resident_bytes + m_slots[best].bytes <= m_budget) {
+            *fits = true;
+            return best;
+        }
         int64_t freeable = 0;
         for (int k = 0; k < m_K; ++k)
-            if (evictable(k)) freeable += m_slots[k].bytes;
+            if (evictable(k, best_n)) freeable += m_slots[k].bytes;
         *fits = m_resident_bytes - freeable + m_slots[best].bytes <= m_budget;
-        // Hysteresis (ddm.md §9.6): while resident sub-domains still have work, wait until the
-        // target has a worthwhile batch, so that each load serves many rays.
-        bool resident_busy = false;
-        for (int k = 0; k < m_K && !resident_busy; ++k)
-            resident_busy = m_slots[k].state == SlotState::Resident && (m_queues[k].pending() > 0 || m_slots[k].in_flight > 0);
-        if (resident_busy && best_n < 8 * m_opt.chunk_rays) *fits = false;
+        if (*fits && resident_busy()) {
+            double r_min = double(8 * m_opt.chunk_rays);
+            const double elapsed = render::now_s() - m_t0;
+            if (elapsed > 0) r_min = std::max(r_min, est_load_s(best) * double(m_counters.sd_queries) / elapsed);
+            if (double(best_n) < r_min) *fits = false;
+        }
         return best;
     }
-    bool evictable(int k) const {
+    // Idle (no waiting rays, no chunk in flight) and not about to refill (ddm.md §9.3): its
+    // predicted inflow is below one chunk, or below half the rays the load would serve.
+    bool evictable(int k, size_t target_rays) const {
         const Slot& s = m_slots[k];
-        return s.state == SlotState::Resident && s.in_flight == 0 && m_queues[k].pending() == 0;
+        return s.state == SlotState::Resident && s.in_flight == 0 && m_queues[k].pending() == 0 &&
+               predicted_inflow(k) < std::max(double(m_opt.chunk_rays), 0.5 * double(target_rays));
     }
 
     void loader_loop() {
@@ -529,11 +653,17 @@ private:
                     return target >= 0 && fits;
                 });
                 if (m_done || m_finished || m_error) break;
-                // Evict idle sub-domains, least recently used first, until the target fits.
+                // Evict idle sub-domains until the target fits: least predicted inflow first,
+                // then least recently used.
                 while (m_resident_bytes + m_slots[target].bytes > m_budget) {
                     int victim = -1;
-                    for (int k = 0; k < m_K; ++k)
-                        if (evictable(k) && (victim < 0 || m_slots[k].last_use < m_slots[victim].last_use)) victim = k;
+                    double victim_in = 0;
+                    for (int k = 0; k < m_K; ++k) {
+                        if (!evictable(k, m_queues[target].pending())) continue;
+                        const double in = predicted_inflow(k);
+                        if (victim < 0 || in < victim_in || (in == victim_in && m_slots[k].last_use < m_slots[victim].last_use))
+                            victim = k, victim_in = in;
+                    }
                     if (victim < 0) break;
                     Slot& v = m_slots[victim];
                     v.owned.reset();
@@ -545,11 +675,14 @@ private:
                 if (m_resident_bytes + m_slots[target].bytes > m_budget) continue;
                 Slot& s = m_slots[target];
                 s.state = SlotState::Loading;
+                if (target != m_sweep_pos) m_sweep_dir = target > m_sweep_pos ? 1 : -1;
+                m_sweep_pos = target;
                 m_resident_bytes += s.bytes;
                 m_counters.peak_resident_bytes = std::max(m_counters.peak_resident_bytes, m_resident_bytes);
                 lk.unlock();
                 const double t0 = render::now_s();
                 std::unique_ptr<SubModel> model = read_sub_model(m_folder, m_dir, target);
+                drop_page_cache(m_folder / m_dir.sub_models[target].file);
                 if (m_opt.emulated_disk_mib_s > 0) {
                     const double s_need = m_dir.sub_models[target].file_bytes / (m_opt.emulated_disk_mib_s * 1048576.0);
                     const double left = s_need - (render::now_s() - t0);
@@ -572,14 +705,25 @@ private:
             m_cv.notify_all();
         }
     }
+    // An evicted sub-model is read again later: drop the file's pages after reading it, so
+    // that the next read goes to the disk, not the page cache (clean pages only; a file just
+    // written is dropped once written back).
+    static void drop_page_cache(const fs::path& file) {
+        const int fd = ::open(file.c_str(), O_RDONLY);
+        if (fd < 0) return;
+        (void)::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+        ::close(fd);
+    }
+    int m_sweep_pos = -1, m_sweep_dir = 1;  // the loader's sweep: last sub-domain loaded, direction
 
     const scene::Scene& m_scene;
     const Directory& m_dir;
     const DdmOptions& m_opt;
+    PassConfig m_cfg;
     render::Kernels m_kernels;
     int m_K;
     bool m_pass_through = false;
-    int m_tiles_x = 0, m_tiles_y = 0, m_spp_chunk = 1, m_chunks = 1, m_items = 0;
+    int m_tiles_x = 0, m_tiles_y = 0, m_samples = 1, m_spp_chunk = 1, m_chunks = 1, m_items = 0;
 
     std::mutex m_mutex;
     std::condition_variable m_cv, m_loader_cv;
@@ -595,6 +739,9 @@ private:
     bool m_finished = false, m_done = false;
     std::exception_ptr m_error;
     render::KernelCounters m_kc;
+    render::photon::PhotonCounters m_pc;
+    render::photon::MapCounters m_mc;
+    std::vector<render::photon::PhotonStore> m_store;
     DdmCounters m_counters;
     int64_t m_resident_bytes = 0, m_budget = 0;
     fs::path m_folder, m_spill_dir;
@@ -602,6 +749,9 @@ private:
     double m_t0 = 0, m_last_report = 0;
 };
 
+// The "ddm" statistics of a render (stats.extra["ddm"]) from the engine's counters.
+nlohmann::json ddm_stats(const DdmCounters& c, int64_t live, const Directory& dir, const DdmOptions& opt,
+                         uint64_t camera_rays);
 // Copies the engine's counters into stats (and stats.extra["ddm"]).
 void fill_stats(Run& run, const Directory& dir, const DdmOptions& opt, double trace_s, int threads,
                 const render::Film& film, render::RenderStats& stats);

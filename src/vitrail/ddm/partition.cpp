@@ -11,6 +11,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/core/paths.h"
 #include "vitrail/core/rng.h"
+#include "vitrail/ddm/replicated_file.h"
 
 namespace vitrail::ddm {
 namespace fs = std::filesystem;
@@ -195,6 +196,8 @@ int64_t SubModel::array_bytes() const {
     return b;
 }
 int64_t SubModel::resident_bytes() const { return array_bytes() + (m_accel ? m_accel->memory_bytes() : 0); }
+
+uint64_t payload_hash(const void* data, size_t bytes) { return hash_bytes(0, data, bytes); }
 
 uint64_t scene_geometry_hash(const scene::Scene& s) {
     uint64_t h = hash_combine(0x7669747261696cull, s.meshes.size());
@@ -402,6 +405,7 @@ std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d
         s->meshes.push_back(std::move(m));
     }
     if (off != payload.size()) bad_file(file, "corrupt sub-model file (trailing bytes)");
+    std::string().swap(payload);  // freed before the BVH build: the peak holds one copy of the arrays
     s->build_accel();
     return s;
 }
@@ -426,6 +430,8 @@ nlohmann::json partition_summary(const Directory& d) {
     j["sub_models"] = subs;
     j["duplicated_triangles"] = d.duplicated_triangles();
     j["source"] = d.source;
+    if (!d.replicated_file.empty())
+        j["replicated"] = {{"file", d.replicated_file}, {"file_bytes", d.replicated_file_bytes}};
     return j;
 }
 
@@ -437,6 +443,14 @@ void write_partition(const Partition& p, const fs::path& dir) {
     for (int k = 0; k < d.domains; ++k) {
         d.sub_models[k].file = fmt::format("sd_{:04d}.vsm", k);
         d.sub_models[k].file_bytes = write_sub_model(*p.sub_models[k], d, dir / d.sub_models[k].file);
+    }
+    d.replicated_file.clear();
+    d.replicated_file_bytes = 0;
+    std::error_code rm;
+    fs::remove(dir / kReplicatedFile, rm);  // of an earlier partition in this folder
+    if (p.replicated) {
+        d.replicated_file = kReplicatedFile;
+        d.replicated_file_bytes = write_replicated_file(*p.replicated, d, dir / d.replicated_file);
     }
     const std::string text = partition_summary(d).dump(1);
     write_atomically(dir / kDirectoryFile, [&](const fs::path& tmp) {
@@ -480,6 +494,12 @@ Directory read_directory(const fs::path& dir) {
             d.sub_models.push_back(info);
         }
         d.source = j.value("source", nlohmann::json::object());
+        if (const auto r = j.find("replicated"); r != j.end()) {
+            d.replicated_file = r->at("file").get<std::string>();
+            d.replicated_file_bytes = r->at("file_bytes").get<int64_t>();
+            if (d.replicated_file.empty() || fs::path(d.replicated_file).has_parent_path())
+                bad_file(file, "replicated: expected a file name in the partition folder");
+        }
     } catch (const nlohmann::json::exception& e) {
         bad_file(file, fmt::format("malformed partition directory: {}", e.what()));
     }
@@ -513,6 +533,7 @@ scene::Scene replicated_scene(scene::Scene&& full) {
     for (auto& m : full.meshes) {
         // The triangles the light tables refer to: emitters and pass-through sheets (portals).
         std::vector<uint32_t> tris;
+        const uint32_t offset = m.prim_offset;
         for (uint32_t t = 0; t < m.triangle_count(); ++t) {
             const scene::Material& mat = s.materials[m.material[t]];
             if (mat.emissive || mat.passes_shadow_rays()) tris.push_back(t);
@@ -533,6 +554,7 @@ scene::Scene replicated_scene(scene::Scene&& full) {
                 e.indices.push_back(remap[v]);
             }
             e.material.push_back(m.material[t]);
+            s.full_prim.push_back(offset + t);
         }
         s.add_mesh(std::move(e));
     }
@@ -543,6 +565,7 @@ scene::Scene replicated_scene(scene::Scene&& full) {
     s.sun_state = full.sun_state;
     s.stats.triangles = full.stats.triangles;
     s.bounds = full.bounds;
+    s.non_specular_area_m2 = full.non_specular_area_m2;
     full.meshes.clear();
     return s;
 }
@@ -565,6 +588,9 @@ std::string describe_partition(const fs::path& dir) {
                        "largest sub-model {:.2f} MiB resident\n",
                        total_tris, dup, d.scene_triangles ? 100.0 * dup / d.scene_triangles : 0.0,
                        total_file / 1048576.0, d.largest_resident_bytes() / 1048576.0);
+    if (!d.replicated_file.empty())
+        out += fmt::format("  replicated part (emitters, portals, on every process): {:.2f} MiB on disk  {}\n",
+                           d.replicated_file_bytes / 1048576.0, d.replicated_file);
     return out;
 }
 

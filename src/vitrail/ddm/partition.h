@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 
 #include "vitrail/geometry/accel.h"
 #include "vitrail/scene/scene.h"
+#include "vitrail/scene/scene_loader.h"
 
 namespace vitrail::ddm {
 
@@ -45,8 +47,11 @@ struct Directory {
     uint64_t scene_hash = 0;
     uint64_t scene_triangles = 0;
     float eps_assign = 0;  // enlargement of the leaf boxes for the assignment (m)
-    // Where the replicated part (camera, settings, materials, lights) comes from.
+    // Where the replicated part's description (camera, settings, materials, lights) comes from.
     nlohmann::json source = nlohmann::json::object();
+    // The replicated part's geometry file (replicated_file.h), relative to the folder ("": none).
+    std::string replicated_file;
+    int64_t replicated_file_bytes = 0;
 
     int64_t largest_resident_bytes() const;
     int64_t total_resident_bytes() const;
@@ -87,11 +92,25 @@ private:
     std::unique_ptr<geometry::Accel> m_accel;
 };
 
-// A partition in memory: the directory plus every sub-model (BVHs built).
+// What every process needs of the full scene besides its description, stored at partition
+// time so that the replicated part is loaded without the full geometry (replicated_file.h):
+// replicated_scene's triangles (emitters and portals, compacted) and the figures it keeps of
+// the full scene (bounds, triangle count), what the materials took from the mesh files, and
+// the full scene's materials to check a reload against (scene::GeometryStandIn).
+struct ReplicatedPart {
+    scene::GeometryStandIn geometry;
+};
+
+// A partition in memory: the directory plus every sub-model (BVHs built), and the replicated
+// part when it is to be written with the partition (make_replicated_part).
 struct Partition {
     Directory directory;
     std::vector<std::unique_ptr<SubModel>> sub_models;
+    std::optional<ReplicatedPart> replicated;
 };
+
+// The order-dependent 64-bit hash the partition files use for their payloads.
+uint64_t payload_hash(const void* data, size_t bytes);
 
 // A hash of the scene's geometry (positions, normals, uvs, indices, materials): a partition
 // belongs to exactly one scene.
@@ -100,8 +119,9 @@ uint64_t scene_geometry_hash(const scene::Scene& scene);
 // Cuts `scene` into `domains` sub-domains (1 <= domains <= 4096).
 Partition partition_scene(const scene::Scene& scene, int domains);
 
-// Writes dir/partition.json and dir/sd_<k>.vsm, creating dir. `source` describes how to load
-// the replicated part again (see scene_source_json in the CLI).
+// Writes dir/partition.json, dir/sd_<k>.vsm and (when p.replicated is set) dir/replicated.vsm,
+// creating dir; partition.json last. directory.source describes how to load the replicated
+// part's description again (see cmd_partition.cpp).
 void write_partition(const Partition& p, const std::filesystem::path& dir);
 // True if dir holds a partition directory file.
 bool is_partition_dir(const std::filesystem::path& dir);

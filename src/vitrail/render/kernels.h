@@ -55,6 +55,7 @@ public:
     Kernels(const scene::Scene& scene, Film& film, bool direct);
 
     const scene::Scene& scene() const { return m_scene; }
+    Film& film() const { return m_film; }
     bool scene_has_pass_through() const { return m_pass_through; }
 
     PathState camera_path(uint32_t x, uint32_t y, uint32_t sample) const;

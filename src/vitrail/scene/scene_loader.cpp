@@ -103,10 +103,11 @@ Material default_material(const io::ImportedMaterial* im, const std::string& nam
 
 class Loader {
 public:
-    Loader(const std::string& file, const std::string& base_dir, const MeshMap& mem)
-        : m_file(file), m_base(base_dir), m_mem(mem) {}
+    Loader(const std::string& file, const std::string& base_dir, const MeshMap& mem, const LoadOptions& options)
+        : m_file(file), m_base(base_dir), m_mem(mem), m_options(options) {}
 
     Scene load(const Json& json) {
+        if (m_options.record) *m_options.record = LoadRecord{json, {}};
         JsonObject root(json, m_file, "");
         root.expect_keys({"vitrail", "camera", "render", "materials", "meshes", "lights", "sun"});
         if (const Json* v = root.find("vitrail")) {
@@ -119,7 +120,16 @@ public:
         if (const Json* ms = root.find("materials")) read_materials_object(*ms, "/materials");
         const Json& meshes = root.required("meshes");
         if (!meshes.is_array() || meshes.empty()) root.fail("meshes", "expected a non-empty array of meshes");
-        for (size_t i = 0; i < meshes.size(); ++i) read_mesh(JsonObject(meshes[i], m_file, fmt::format("/meshes/{}", i)));
+        GeometryStandIn* stand_in = m_options.stand_in;
+        if (stand_in && stand_in->mesh_files.size() != meshes.size())
+            root.fail("meshes", fmt::format("{} entries, but the stand-in geometry was made from {}; {}", meshes.size(),
+                                            stand_in->mesh_files.size(), stand_in->stale_hint));
+        for (size_t i = 0; i < meshes.size(); ++i)
+            read_mesh(JsonObject(meshes[i], m_file, fmt::format("/meshes/{}", i)), i);
+        if (stand_in) {
+            check_stand_in_materials(root, *stand_in);
+            for (auto& m : stand_in->meshes) m_scene.add_mesh(std::move(m));
+        }
         if (const Json* lights = root.find("lights")) {
             if (!lights->is_array()) root.fail("lights", "expected an array");
             for (size_t i = 0; i < lights->size(); ++i)
@@ -138,10 +148,40 @@ public:
             if (!any_emitter) log::warning(fmt::format("{}: the scene has no light; the image will be black", m_file));
         }
         m_scene.finalize();
+        if (stand_in) {
+            // The full scene's figures, as ddm::replicated_scene keeps them.
+            m_scene.bounds = stand_in->bounds;
+            m_scene.stats.triangles = stand_in->triangles;
+            m_scene.full_prim = stand_in->full_prim;
+            m_scene.non_specular_area_m2 = stand_in->non_specular_area_m2;
+        }
         return std::move(m_scene);
     }
 
 private:
+    // The stand-in meshes' material indices refer to the full scene's materials: the same names
+    // and the same light roles, in the same order (else the description changed since).
+    void check_stand_in_materials(const JsonObject& root, const GeometryStandIn& g) {
+        const auto& mats = m_scene.materials;
+        if (g.material_flags.size() != g.material_names.size())
+            input_error("{}: malformed stand-in material list; {}", m_file, g.stale_hint);
+        if (mats.size() != g.material_names.size())
+            root.fail("materials", fmt::format("{} materials, the stand-in geometry was made with {}; {}", mats.size(),
+                                               g.material_names.size(), g.stale_hint));
+        for (size_t i = 0; i < mats.size(); ++i) {
+            if (mats[i].name != g.material_names[i])
+                root.fail("materials", fmt::format("material {} is '{}', the stand-in geometry was made with '{}'; {}", i,
+                                                   mats[i].name, g.material_names[i], g.stale_hint));
+            if (stand_in_flags(mats[i]) != g.material_flags[i])
+                root.fail("materials", fmt::format("material '{}' became or stopped being an emitter or pass-through "
+                                                   "glass; {}",
+                                                   mats[i].name, g.stale_hint));
+        }
+        for (const auto& m : g.meshes)
+            for (uint32_t mi : m.material)
+                if (mi >= mats.size()) input_error("{}: stand-in mesh material {} out of range; {}", m_file, mi, g.stale_hint);
+    }
+
     void read_camera(JsonObject c) {
         Camera& cam = m_scene.camera;
         cam.eye = c.vec3("eye");
@@ -261,26 +301,35 @@ public:
         o.fail(key, fmt::format("unknown material '{}'{}", name, near.empty() ? "" : " (did you mean '" + near + "'?)"));
     }
 
-    void read_mesh(JsonObject o) {
+    void read_mesh(JsonObject o, size_t entry) {
         const std::string file = o.string("file");
         geometry::TriangleMesh mesh;
-        std::vector<io::ImportedMaterial> imported;
-        size_t degenerate = 0;
-        if (auto it = m_mem.find(file); it != m_mem.end()) {
-            mesh = it->second;
+        // What the binding of materials below takes from the mesh file.
+        MeshFileMaterials mf;
+        if (m_options.stand_in) {
+            mf = m_options.stand_in->mesh_files[entry];
+            if (mf.used.size() != mf.names.size()) o.fail("file", "malformed material record of the mesh");
         } else {
-            fs::path p(file);
-            if (p.is_relative()) p = fs::path(m_base) / p;
-            std::error_code ec;
-            if (!fs::is_regular_file(p, ec)) o.fail("file", fmt::format("mesh file '{}' not found", p.string()));
-            io::ImportedModel model = io::import_model(p.string());
-            mesh = std::move(model.mesh);
-            imported = std::move(model.materials);
-            degenerate = model.degenerate_triangles;
+            size_t degenerate = 0;
+            if (auto it = m_mem.find(file); it != m_mem.end()) {
+                mesh = it->second;
+            } else {
+                fs::path p(file);
+                if (p.is_relative()) p = fs::path(m_base) / p;
+                std::error_code ec;
+                if (!fs::is_regular_file(p, ec)) o.fail("file", fmt::format("mesh file '{}' not found", p.string()));
+                io::ImportedModel model = io::import_model(p.string());
+                mesh = std::move(model.mesh);
+                mf.imported = std::move(model.materials);
+                degenerate = model.degenerate_triangles;
+            }
+            if (degenerate)
+                log::warning(fmt::format("{}: {} degenerate triangles skipped", file, degenerate));
+            m_scene.stats.degenerate_skipped += degenerate;
+            mf.names = mesh.material_names;
+            mf.used.assign(mf.names.size(), 0);
+            for (uint32_t mi : mesh.material) mf.used.at(mi) = 1;
         }
-        if (degenerate)
-            log::warning(fmt::format("{}: {} degenerate triangles skipped", file, degenerate));
-        m_scene.stats.degenerate_skipped += degenerate;
 
         Affine xf;
         const std::string up = o.string("up", "z");
@@ -306,7 +355,7 @@ public:
 
         // Material binding: "material" overrides all; "materials" maps mesh names to scene
         // names; else the mesh's own names; else a default derived from the file.
-        std::vector<uint32_t> map(mesh.material_names.size());
+        std::vector<uint32_t> map(mf.names.size());
         const bool override_all = o.has("material");
         std::string override_name = override_all ? o.string("material") : "";
         std::map<std::string, std::string> renames;
@@ -314,16 +363,14 @@ public:
             if (!mm->is_object()) o.fail("materials", "expected an object {\"mesh material\": \"scene material\"}");
             for (auto it = mm->begin(); it != mm->end(); ++it) {
                 if (!it.value().is_string()) o.fail("materials", "values must be material names");
-                if (std::find(mesh.material_names.begin(), mesh.material_names.end(), it.key()) == mesh.material_names.end())
+                if (std::find(mf.names.begin(), mf.names.end(), it.key()) == mf.names.end())
                     o.fail("materials", fmt::format("the mesh has no material named '{}'", it.key()));
                 renames[it.key()] = it.value().get<std::string>();
             }
         }
-        std::vector<bool> used(mesh.material_names.size(), false);
-        for (uint32_t mi : mesh.material) used.at(mi) = true;
-        for (size_t i = 0; i < mesh.material_names.size(); ++i) {
-            const std::string& mn = mesh.material_names[i];
-            if (!used[i]) continue;
+        for (size_t i = 0; i < mf.names.size(); ++i) {
+            const std::string& mn = mf.names[i];
+            if (!mf.used[i]) continue;
             if (override_all) {
                 map[i] = material_ref(o, "material", override_name);
             } else if (auto r = renames.find(mn); r != renames.end()) {
@@ -331,7 +378,7 @@ public:
             } else if (auto it = m_material_index.find(mn); it != m_material_index.end()) {
                 map[i] = it->second;
             } else {
-                const io::ImportedMaterial* im = i < imported.size() ? &imported[i] : nullptr;
+                const io::ImportedMaterial* im = i < mf.imported.size() ? &mf.imported[i] : nullptr;
                 const std::string name = mn;
                 m_material_index[name] = static_cast<uint32_t>(m_scene.materials.size());
                 m_scene.materials.push_back(default_material(im, name));
@@ -340,6 +387,8 @@ public:
             }
         }
         o.finish();
+        if (m_options.record) m_options.record->mesh_files.push_back(std::move(mf));
+        if (m_options.stand_in) return;  // the stand-in meshes are added after the entries
 
         SceneMesh sm;
         sm.name = file;
@@ -372,6 +421,7 @@ public:
 private:
     std::string m_file, m_base;
     const MeshMap& m_mem;
+    const LoadOptions& m_options;
     Scene m_scene;
     std::map<std::string, uint32_t> m_material_index;
     std::set<std::string> m_defaulted;
@@ -379,19 +429,22 @@ private:
 
 }  // namespace
 
+uint8_t stand_in_flags(const Material& m) {
+    return static_cast<uint8_t>((m.emissive ? 1 : 0) | (m.passes_shadow_rays() ? 2 : 0));
+}
+
 Scene load_scene_json(const Json& json, const std::string& file_label, const std::string& base_dir,
-                      const MeshMap& in_memory) {
-    Loader loader(file_label, base_dir, in_memory);
+                      const MeshMap& in_memory, const LoadOptions& options) {
+    Loader loader(file_label, base_dir, in_memory, options);
     return loader.load(json);
 }
 
-Scene load_scene_file(const std::string& path) {
+Scene load_scene_file(const std::string& path, const LoadOptions& options) {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) input_error("{}: scene file not found", path);
     const Json j = parse_json_file(path);
-    std::string base = fs::path(path).parent_path().string();
-    if (base.empty()) base = ".";
-    return load_scene_json(j, path, base);
+    const fs::path parent = fs::path(path).parent_path();
+    return load_scene_json(j, path, parent.empty() ? std::string(".") : parent.string(), {}, options);
 }
 
 bool is_model_file(const std::string& path) {
@@ -429,20 +482,27 @@ Scene load_bare_model(const std::string& path, const BareModelOptions& options) 
     // A default sun and sky: a summer afternoon at Royaumont (any place and time can be given
     // with a scene file, or the time with --time).
     j["sun"] = {{"latitude", 49.1686}, {"longitude", 2.3487}, {"altitude_m", 40}, {"time", "2025-06-21T16:00:00+02:00"}};
-    Scene s = load_scene_json(j, path, fs::path(abs).parent_path().string());
-    frame_bounds(s.camera, s.bounds);
+    Scene s = load_scene_json(j, path, fs::path(abs).parent_path().string(), {}, options.load);
+    frame_bounds(s.camera, s.bounds);  // a stand-in load carries the full scene's bounds
     s.source = path;
     return s;
 }
 
-Scene load_builtin_nave(int bays) {
+Scene load_builtin_nave(int bays, const LoadOptions& options) {
+    if (options.stand_in) {
+        if (!options.stand_in->description.is_object())
+            input_error("built-in nave: no description stands in for the generated one");
+        Scene s = load_scene_json(options.stand_in->description, "built-in nave", ".", {}, options);
+        s.source = "built-in nave";
+        return s;
+    }
     NaveParams params;
     params.bays = bays;
     GeneratedNave nave = generate_nave(params);
     const Json j = nave_scene_json(nave, params, "nave.obj");
     MeshMap mem;
     mem["nave.obj"] = std::move(nave.mesh);
-    Scene s = load_scene_json(j, "built-in nave", ".", mem);
+    Scene s = load_scene_json(j, "built-in nave", ".", mem, options);
     s.source = "built-in nave";
     return s;
 }

@@ -56,6 +56,12 @@ Vec3f decode_direction(uint32_t oct) {
     return normalize(Vec3f{u, v, z});
 }
 
+void append_cell_keys(std::span<const Photon> v, float s, std::vector<uint64_t>& keys) {
+    const float inv = 1.0f / s;
+    auto q = [&](float x) { return static_cast<uint64_t>(std::clamp(std::floor(x * inv) + 1048576.0f, 0.0f, 2097151.0f)); };
+    for (const Photon& ph : v) keys.push_back((q(ph.p[0]) << 42) | (q(ph.p[1]) << 21) | q(ph.p[2]));
+}
+
 float filter_weight(Filter f, float d2, float r2) {
     if (!(d2 <= r2) || !(r2 > 0)) return 0.0f;
     const float inv_area = 1.0f / (kPi * r2);

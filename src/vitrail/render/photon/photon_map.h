@@ -46,6 +46,8 @@ static_assert(std::is_trivially_copyable_v<Photon>);
 static_assert(sizeof(Photon) == 48);
 
 uint64_t photon_key(uint32_t pass, uint64_t index, uint32_t bounce);
+// Appends the key of the cube of side s (a grid aligned on the origin) each photon lies in.
+void append_cell_keys(std::span<const Photon> photons, float s, std::vector<uint64_t>& keys);
 uint32_t encode_direction(Vec3f d);
 Vec3f decode_direction(uint32_t oct);
 

@@ -57,14 +57,6 @@ using spectral::SampledWavelengths;
 
 constexpr float kTargetPhotonsPerEstimate = 40.0f;
 
-// Distinct cubes of side s that photons occupy, as sorted keys (a surface crosses about one
-// cube per s^2 when it is axis-aligned, up to ~1.5 when oblique).
-void append_cell_keys(const std::vector<Photon>& v, float s, std::vector<uint64_t>& keys) {
-    const float inv = 1.0f / s;
-    auto q = [&](float x) { return static_cast<uint64_t>(std::clamp(std::floor(x * inv) + 1048576.0f, 0.0f, 2097151.0f)); };
-    for (const Photon& ph : v) keys.push_back((q(ph.p[0]) << 42) | (q(ph.p[1]) << 21) | q(ph.p[2]));
-}
-
 // A radius that puts about kTargetPhotonsPerEstimate photons of one wavelength group in a disk,
 // were the stored photons spread evenly over the surfaces they reached: in a closed building
 // only the interior receives photons, so the area is that of the cubes of side r0 / 8 they
@@ -97,7 +89,7 @@ public:
     }
     uint64_t occupied_cells(bool caustic, float s) override {
         std::vector<uint64_t> keys;
-        append_cell_keys(caustic ? m_caustic : m_global, s, keys);
+        photon::append_cell_keys(caustic ? m_caustic : m_global, s, keys);
         std::sort(keys.begin(), keys.end());
         return static_cast<uint64_t>(std::unique(keys.begin(), keys.end()) - keys.begin());
     }
@@ -281,6 +273,7 @@ std::unique_ptr<Film> render_photon(const scene::Scene& scene, const RenderOptio
             opt.on_progress({f, t - t0, tr.rays});
         }
     });
+    backend.share_pass_film(*film);
     const double camera_s = now_s() - tc;
     uint64_t lookups = 0;
     record_camera_counters(backend, stats, tr.rays, &lookups);

@@ -1,0 +1,295 @@
+#include "vitrail/ddm/replicated_file.h"
+
+#include <cstring>
+#include <fstream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "vitrail/core/error.h"
+#include "vitrail/core/paths.h"
+
+namespace vitrail::ddm {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char kMagic[8] = {'V', 'T', 'R', 'L', 'R', 'E', 'P', '1'};
+constexpr uint32_t kVersion = 1;
+constexpr uint32_t kInfoSection = 1;
+constexpr uint32_t kMeshSection = 2;
+constexpr uint32_t kFullPrimSection = 3;  // Scene::full_prim (uint32 per triangle)
+
+struct FileHeader {
+    char magic[8];
+    uint32_t version;
+    uint32_t section_count;
+    uint64_t scene_hash;
+    uint32_t domains;
+    uint32_t reserved;
+    uint64_t payload_bytes;
+    uint64_t payload_hash;
+    uint8_t pad[16];
+};
+static_assert(sizeof(FileHeader) == 64);
+
+struct SectionHeader {
+    uint32_t kind, reserved;
+    uint64_t bytes;
+};
+static_assert(sizeof(SectionHeader) == 16);
+
+struct MeshHeader {
+    uint32_t vertex_count, triangle_count, flags, name_bytes;  // flags: 1 normals, 2 uvs
+};
+
+template <typename T>
+void put(std::string& buf, const T* data, size_t count) {
+    if (count) buf.append(reinterpret_cast<const char*>(data), count * sizeof(T));
+}
+
+void put_section(std::string& payload, uint32_t kind, const std::string& bytes) {
+    const SectionHeader sh{kind, 0, bytes.size()};
+    put(payload, &sh, 1);
+    payload += bytes;
+}
+
+nlohmann::json rgb(const float* c) { return {c[0], c[1], c[2]}; }
+
+nlohmann::json info_json(const scene::GeometryStandIn& g) {
+    nlohmann::json j;
+    j["bounds"] = {{g.bounds.lo.x, g.bounds.lo.y, g.bounds.lo.z}, {g.bounds.hi.x, g.bounds.hi.y, g.bounds.hi.z}};
+    j["triangles"] = g.triangles;
+    j["non_specular_area_m2"] = g.non_specular_area_m2;
+    nlohmann::json mats = nlohmann::json::array();
+    for (size_t i = 0; i < g.material_names.size(); ++i)
+        mats.push_back({{"name", g.material_names[i]},
+                        {"emissive", (g.material_flags[i] & 1) != 0},
+                        {"passes_shadow_rays", (g.material_flags[i] & 2) != 0}});
+    j["materials"] = mats;
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& mf : g.mesh_files) {
+        nlohmann::json imported = nlohmann::json::array();
+        for (const auto& im : mf.imported)
+            imported.push_back({{"name", im.name},
+                                {"has_diffuse", im.has_diffuse},
+                                {"diffuse_rgb", rgb(im.diffuse_rgb)},
+                                {"opacity", im.opacity},
+                                {"transmission_rgb", rgb(im.transmission_rgb)},
+                                {"diffuse_texture", im.diffuse_texture}});
+        files.push_back({{"names", mf.names}, {"used", mf.used}, {"imported", imported}});
+    }
+    j["mesh_files"] = files;
+    j["description"] = g.description;
+    return j;
+}
+
+void read_info(const nlohmann::json& j, scene::GeometryStandIn& g) {
+    const auto& b = j.at("bounds");
+    for (int a = 0; a < 3; ++a) {
+        g.bounds.lo[a] = b.at(0).at(a).get<float>();
+        g.bounds.hi[a] = b.at(1).at(a).get<float>();
+    }
+    g.triangles = j.at("triangles").get<size_t>();
+    g.non_specular_area_m2 = j.at("non_specular_area_m2").get<double>();
+    for (const auto& m : j.at("materials")) {
+        g.material_names.push_back(m.at("name").get<std::string>());
+        g.material_flags.push_back(
+            static_cast<uint8_t>((m.at("emissive").get<bool>() ? 1 : 0) | (m.at("passes_shadow_rays").get<bool>() ? 2 : 0)));
+    }
+    for (const auto& f : j.at("mesh_files")) {
+        scene::MeshFileMaterials mf;
+        mf.names = f.at("names").get<std::vector<std::string>>();
+        mf.used = f.at("used").get<std::vector<uint8_t>>();
+        for (const auto& im : f.at("imported")) {
+            io::ImportedMaterial m;
+            m.name = im.at("name").get<std::string>();
+            m.has_diffuse = im.at("has_diffuse").get<bool>();
+            m.opacity = im.at("opacity").get<float>();
+            for (int c = 0; c < 3; ++c) {
+                m.diffuse_rgb[c] = im.at("diffuse_rgb").at(c).get<float>();
+                m.transmission_rgb[c] = im.at("transmission_rgb").at(c).get<float>();
+            }
+            m.diffuse_texture = im.at("diffuse_texture").get<std::string>();
+            mf.imported.push_back(std::move(m));
+        }
+        g.mesh_files.push_back(std::move(mf));
+    }
+    g.description = j.at("description");
+}
+
+[[noreturn]] void bad_file(const fs::path& file, const std::string& why) { input_error("{}: {}", file.string(), why); }
+
+}  // namespace
+
+ReplicatedPart make_replicated_part(scene::Scene&& full, scene::LoadRecord record) {
+    const scene::Scene rep = replicated_scene(std::move(full));
+    ReplicatedPart part;
+    scene::GeometryStandIn& g = part.geometry;
+    g.mesh_files = std::move(record.mesh_files);
+    g.description = std::move(record.description);
+    g.meshes = rep.meshes;  // copies: `rep`'s acceleration structure refers to its arrays
+    g.bounds = rep.bounds;
+    g.triangles = rep.stats.triangles;
+    g.full_prim = rep.full_prim;
+    g.non_specular_area_m2 = rep.non_specular_area_m2;
+    for (const auto& m : rep.materials) {
+        g.material_names.push_back(m.name);
+        g.material_flags.push_back(scene::stand_in_flags(m));
+    }
+    return part;
+}
+
+int64_t write_replicated_file(const ReplicatedPart& part, const Directory& d, const fs::path& file) {
+    const scene::GeometryStandIn& g = part.geometry;
+    std::string meshes;
+    const auto count = static_cast<uint32_t>(g.meshes.size());
+    put(meshes, &count, 1);
+    for (const auto& m : g.meshes) {
+        const MeshHeader mh{static_cast<uint32_t>(m.vertex_count()), static_cast<uint32_t>(m.triangle_count()),
+                            (m.normals.empty() ? 0u : 1u) | (m.uvs.empty() ? 0u : 2u),
+                            static_cast<uint32_t>(m.name.size())};
+        put(meshes, &mh, 1);
+        put(meshes, m.name.data(), m.name.size());
+        put(meshes, m.positions.data(), m.positions.size());
+        put(meshes, m.normals.data(), m.normals.size());
+        put(meshes, m.uvs.data(), m.uvs.size());
+        put(meshes, m.indices.data(), m.indices.size());
+        put(meshes, m.material.data(), m.material.size());
+    }
+    std::string prims;
+    put(prims, g.full_prim.data(), g.full_prim.size());
+    std::string payload;
+    put_section(payload, kInfoSection, info_json(g).dump());
+    put_section(payload, kMeshSection, meshes);
+    put_section(payload, kFullPrimSection, prims);
+
+    FileHeader h{};
+    std::memcpy(h.magic, kMagic, 8);
+    h.version = kVersion;
+    h.section_count = 3;
+    h.scene_hash = d.scene_hash;
+    h.domains = static_cast<uint32_t>(d.domains);
+    h.payload_bytes = payload.size();
+    h.payload_hash = payload_hash(payload.data(), payload.size());
+    write_atomically(file, [&](const fs::path& tmp) {
+        std::ofstream out(tmp, std::ios::binary);
+        out.write(reinterpret_cast<const char*>(&h), sizeof h);
+        out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+        if (!out) input_error("{}: cannot write the replicated-part file", file.string());
+    });
+    return static_cast<int64_t>(sizeof h + payload.size());
+}
+
+ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
+    if (d.replicated_file.empty())
+        input_error("{}: the partition has no replicated-part file (made by an older vitrail); "
+                    "run 'vitrail partition' again",
+                    (dir / "partition.json").string());
+    const fs::path file = dir / d.replicated_file;
+    std::ifstream in(file, std::ios::binary | std::ios::ate);
+    if (!in) bad_file(file, "cannot open the replicated-part file");
+    const auto size = static_cast<size_t>(in.tellg());
+    in.seekg(0);
+    if (size < sizeof(FileHeader)) bad_file(file, fmt::format("truncated replicated-part file ({} bytes)", size));
+    FileHeader h{};
+    in.read(reinterpret_cast<char*>(&h), sizeof h);
+    if (std::memcmp(h.magic, kMagic, 8) != 0) bad_file(file, "not a vitrail replicated-part file (bad magic)");
+    if (h.version != kVersion)
+        bad_file(file, fmt::format("replicated-part format version {} (expected {})", h.version, kVersion));
+    if (h.scene_hash != d.scene_hash || h.domains != static_cast<uint32_t>(d.domains))
+        bad_file(file, "replicated part from another partition or scene (scene hash differs from the directory's)");
+    if (h.payload_bytes != size - sizeof h)
+        bad_file(file, fmt::format("truncated replicated-part file ({} bytes, expected {})", size, h.payload_bytes + sizeof h));
+    std::string payload(h.payload_bytes, '\0');
+    in.read(payload.data(), static_cast<std::streamsize>(payload.size()));
+    if (!in) bad_file(file, "read error");
+    if (payload_hash(payload.data(), payload.size()) != h.payload_hash)
+        bad_file(file, "corrupt replicated-part file (checksum)");
+
+    ReplicatedPart part;
+    scene::GeometryStandIn& g = part.geometry;
+    bool have_info = false, have_meshes = false, have_prims = false;
+    size_t off = 0;
+    auto take = [&](void* dst, size_t bytes) {
+        if (bytes > payload.size() - off) bad_file(file, "corrupt replicated-part file (sizes)");
+        if (bytes) std::memcpy(dst, payload.data() + off, bytes);
+        off += bytes;
+    };
+    for (uint32_t i = 0; i < h.section_count; ++i) {
+        SectionHeader sh{};
+        take(&sh, sizeof sh);
+        if (sh.bytes > payload.size() - off) bad_file(file, "corrupt replicated-part file (section size)");
+        const size_t end = off + sh.bytes;
+        if (sh.kind == kInfoSection) {
+            try {
+                read_info(nlohmann::json::parse(payload.begin() + static_cast<std::ptrdiff_t>(off),
+                                                payload.begin() + static_cast<std::ptrdiff_t>(end)),
+                          g);
+            } catch (const nlohmann::json::exception& e) {
+                bad_file(file, fmt::format("malformed replicated-part info: {}", e.what()));
+            }
+            have_info = true;
+            off = end;
+        } else if (sh.kind == kMeshSection) {
+            uint32_t count = 0;
+            take(&count, 4);
+            for (uint32_t m = 0; m < count; ++m) {
+                MeshHeader mh{};
+                take(&mh, sizeof mh);
+                scene::SceneMesh sm;
+                sm.name.resize(mh.name_bytes);
+                take(sm.name.data(), sm.name.size());
+                sm.positions.resize(3 * size_t(mh.vertex_count) + 1);
+                take(sm.positions.data(), sm.positions.size() * 4);
+                if (mh.flags & 1u) {
+                    sm.normals.resize(mh.vertex_count);
+                    take(sm.normals.data(), sm.normals.size() * 12);
+                }
+                if (mh.flags & 2u) {
+                    sm.uvs.resize(mh.vertex_count);
+                    take(sm.uvs.data(), sm.uvs.size() * 8);
+                }
+                sm.indices.resize(3 * size_t(mh.triangle_count));
+                take(sm.indices.data(), sm.indices.size() * 4);
+                sm.material.resize(mh.triangle_count);
+                take(sm.material.data(), sm.material.size() * 4);
+                for (uint32_t v : sm.indices)
+                    if (v >= mh.vertex_count) bad_file(file, "corrupt replicated-part file (vertex index out of range)");
+                g.meshes.push_back(std::move(sm));
+            }
+            if (off != end) bad_file(file, "corrupt replicated-part file (mesh section size)");
+            have_meshes = true;
+        } else if (sh.kind == kFullPrimSection) {
+            if (sh.bytes % 4 != 0) bad_file(file, "corrupt replicated-part file (primitive ids)");
+            g.full_prim.resize(sh.bytes / 4);
+            take(g.full_prim.data(), sh.bytes);
+            have_prims = true;
+        } else {
+            off = end;  // a section of a later writer this reader does not need
+        }
+    }
+    if (off != payload.size()) bad_file(file, "corrupt replicated-part file (trailing bytes)");
+    if (!have_info || !have_meshes || !have_prims) bad_file(file, "corrupt replicated-part file (a section is missing)");
+    size_t tris = 0;
+    for (const auto& m : g.meshes) tris += m.triangle_count();
+    if (g.full_prim.size() != tris) bad_file(file, "corrupt replicated-part file (one primitive id per triangle)");
+    for (const auto& m : g.meshes)
+        for (uint32_t mi : m.material)
+            if (mi >= g.material_names.size()) bad_file(file, "corrupt replicated-part file (material out of range)");
+    g.stale_hint = fmt::format("the scene changed since the partition {} was made; run 'vitrail partition' again",
+                               dir.string());
+    return part;
+}
+
+scene::Scene load_replicated_scene(const fs::path& dir, const Directory& d,
+                                   const std::function<scene::Scene(const scene::LoadOptions&)>& load_source) {
+    ReplicatedPart part = read_replicated_file(dir, d);
+    scene::LoadOptions options;
+    options.stand_in = &part.geometry;
+    scene::Scene s = load_source(options);
+    s.source = dir.string();
+    return s;
+}
+
+}  // namespace vitrail::ddm

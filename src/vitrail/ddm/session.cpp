@@ -1,0 +1,86 @@
+#include "vitrail/ddm/session.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "vitrail/core/error.h"
+#include "vitrail/ddm/engine.h"
+
+namespace vitrail::ddm::detail {
+namespace fs = std::filesystem;
+
+namespace {
+fs::path make_temp_dir(const std::string& tag) {
+    static std::atomic<int> counter{0};
+    const fs::path p = fs::temp_directory_path() / fmt::format("vitrail-ddm-{}-{}-{}", getpid(), tag, counter++);
+    fs::create_directories(p);
+    return p;
+}
+}  // namespace
+
+void Comm::drive(Run& run, int threads) { run.run(threads); }
+
+Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int rank, int ranks)
+    : m_dir(dir), m_opt(opt), m_rank(rank), m_ranks(ranks) {
+    const int K = m_dir.domains;
+    const bool budget = opt.memory_budget_bytes > 0;
+    if (budget && opt.memory_budget_bytes < m_dir.largest_resident_bytes())
+        input_error("--memory-budget: {:.2f} MiB is smaller than the largest sub-model ({:.2f} MiB resident); "
+                    "use more --domains or a larger budget",
+                    opt.memory_budget_bytes / 1048576.0, m_dir.largest_resident_bytes() / 1048576.0);
+    if (budget && src.folder.empty() && ranks > 1)
+        input_error("--memory-budget under mpirun needs a partition folder (vitrail partition SCENE --domains K -o DIR)");
+    const double t0 = render::now_s();
+    m_folder = src.folder;
+    if (budget) {
+        if (m_folder.empty()) {
+            // A scene partitioned in memory: write its sub-models out, keep none resident.
+            if (!src.in_memory) throw std::logic_error("Session: no sub-models");
+            m_temp_models = make_temp_dir("models");
+            for (int k = 0; k < K; ++k) {
+                m_dir.sub_models[k].file = fmt::format("sd_{:04d}.vsm", k);
+                m_dir.sub_models[k].file_bytes = write_sub_model(*(*src.in_memory)[k], m_dir, m_temp_models / m_dir.sub_models[k].file);
+            }
+            src.in_memory->clear();
+            m_folder = m_temp_models;
+        }
+        m_own_spill = opt.spill_dir.empty();
+        m_spill = m_own_spill ? make_temp_dir(fmt::format("rank{}-spill", rank)) : opt.spill_dir;
+        if (!m_own_spill) fs::create_directories(m_spill);
+        m_queue_cap = opt.queue_memory_records;
+        if (m_queue_cap == 0)
+            m_queue_cap = std::max<size_t>(4096, static_cast<size_t>(opt.memory_budget_bytes / 4 / sizeof(render::PathState) / K));
+    } else if (src.in_memory) {
+        for (int k = 0; k < K; ++k)
+            if (!owns(k)) (*src.in_memory)[k].reset();  // another rank's
+        m_models = src.in_memory;
+    } else {
+        m_loaded.resize(K);
+        for (int k = rank; k < K; k += ranks) m_loaded[k] = read_sub_model(m_folder, m_dir, k);
+        m_models = &m_loaded;
+    }
+    m_threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    m_setup_s = render::now_s() - t0;
+}
+
+Session::~Session() {
+    std::error_code ec;
+    if (!m_temp_models.empty()) fs::remove_all(m_temp_models, ec);
+    if (m_own_spill && !m_spill.empty()) fs::remove_all(m_spill, ec);
+}
+
+void Session::attach(Run& run) const {
+    if (m_ranks > 1) run.set_ranks(m_rank, m_ranks);
+    if (m_opt.memory_budget_bytes > 0) {
+        run.enable_loading(m_folder, m_opt.memory_budget_bytes, m_spill, m_queue_cap);
+        return;
+    }
+    for (int k = m_rank; k < m_dir.domains; k += m_ranks)
+        run.set_resident(k, (*m_models)[k].get(), (*m_models)[k]->resident_bytes());
+}
+
+}  // namespace vitrail::ddm::detail

@@ -1,0 +1,70 @@
+#pragma once
+// The processes and the sub-models of a decomposed render (internal to src/vitrail/ddm), shared
+// by every run of the engine in it (one for direct and path; a photon run and a camera run per
+// photon-mapping pass):
+//  - Session: where the runs' sub-models come from: all resident (a partition made in memory,
+//    or this process's files read once), or loaded on demand under a memory budget (files, a
+//    spill folder for the queues of absent sub-domains);
+//  - Comm: the processes: one (threads mode) or the ranks of an MPI job (mpi_transport.cpp),
+//    with the few collective steps the drivers need. Rank r owns sub-domains k % R == r.
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "vitrail/ddm/ddm_renderer.h"
+#include "vitrail/render/photon/photon_map.h"
+
+namespace vitrail::ddm::detail {
+
+class Run;
+
+class Comm {
+public:
+    virtual ~Comm() = default;
+    virtual int rank() const { return 0; }
+    virtual int ranks() const { return 1; }
+    // Traces `run` to completion (MPI: rounds of tracing and ray exchange until no record is
+    // left on any rank).
+    virtual void drive(Run& run, int threads);
+    // Sends out[r] to rank r; returns what the other ranks sent here.
+    virtual std::vector<render::photon::Photon> exchange(std::vector<std::vector<render::photon::Photon>>&) { return {}; }
+    // v becomes the concatenation of every rank's v (rank order).
+    virtual void gather_all(std::vector<uint64_t>&) {}
+    virtual uint64_t sum(uint64_t x) { return x; }
+    // Every rank's film becomes the sum of all ranks' films.
+    virtual void sum_film(render::Film&) {}
+    // Rank 0's value, on every rank.
+    virtual bool broadcast(bool b) { return b; }
+    // Seconds spent in messages so far, rounds of exchange.
+    double message_s = 0;
+    int rounds = 0;
+};
+
+class Session {
+public:
+    // Errors (InputError) when the budget is smaller than the largest sub-model.
+    Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int rank, int ranks);
+    ~Session();
+    Session(const Session&) = delete;
+    Session& operator=(const Session&) = delete;
+
+    const Directory& directory() const { return m_dir; }
+    // Gives a new run its sub-models (resident, or the loader's folder and budget) and ranks.
+    void attach(Run& run) const;
+    bool owns(int sd) const { return sd % m_ranks == m_rank; }
+    int threads() const { return m_threads; }
+    double setup_s() const { return m_setup_s; }
+
+private:
+    Directory m_dir;
+    const DdmOptions& m_opt;
+    int m_rank = 0, m_ranks = 1, m_threads = 1;
+    std::filesystem::path m_folder, m_temp_models, m_spill;
+    bool m_own_spill = false;
+    std::vector<std::unique_ptr<SubModel>> m_loaded;
+    std::vector<std::unique_ptr<SubModel>>* m_models = nullptr;
+    size_t m_queue_cap = 0;
+    double m_setup_s = 0;
+};
+
+}  // namespace vitrail::ddm::detail
