@@ -81,7 +81,16 @@ std::unique_ptr<render::Film> render_photon_domains(const scene::Scene& scene, c
     DdmPhotonBackend backend(scene, session, opt, comm);
     auto film = render::photon::render_photon_with(scene, ro, stats, backend);
     nlohmann::json j = ddm_stats(backend.totals(), backend.live_at_end(), session.directory(), opt, stats.camera_rays);
-    j["photon_ghosts"] = backend.ghosts();
+    // Hand-overs of the camera runs per camera path, of the photon runs per photon (summed
+    // over ranks; the MPI driver sums the totals themselves).
+    const DdmCounters& ph = backend.photon_totals();
+    const uint64_t photon_handovers = comm.sum(ph.handovers), all_handovers = comm.sum(backend.totals().handovers);
+    const double shot = stats.extra.value("photons_shot", 0.0);
+    j["photon_handovers"] = photon_handovers;
+    j["handovers_per_photon"] = shot > 0 ? photon_handovers / shot : 0.0;
+    j["camera_handovers_per_path"] =
+        stats.camera_rays ? double(all_handovers - photon_handovers) / double(stats.camera_rays) : 0.0;
+    j["photon_ghosts"] = comm.sum(backend.ghosts());
     stats.extra["ddm"] = j;
     stats.phase_s["sub_models"] = session.setup_s();
     if (counters_out) *counters_out = backend.totals();

@@ -57,12 +57,13 @@ DdmPhotonBackend::DdmPhotonBackend(const scene::Scene& scene, const Session& ses
     : m_scene(scene), m_session(session), m_opt(opt), m_comm(comm),
       m_no_film(1, 1, 1.0, spectral::Observer::cie1931(), scene.settings.wavelengths, 0) {}
 
-void DdmPhotonBackend::run(Run& r) {
+void DdmPhotonBackend::run(Run& r, DdmCounters* also) {
     m_session.attach(r);
     const double t0 = render::now_s();
     m_comm.drive(r, m_session.threads());
     m_trace_s += render::now_s() - t0;
     accumulate(m_totals, r.counters());
+    if (also) accumulate(*also, r.counters());
     m_live += r.live();
 }
 
@@ -73,7 +74,7 @@ render::photon::PassPhotons DdmPhotonBackend::trace(const render::photon::Photon
     DdmOptions o = m_opt;
     o.on_progress = nullptr;
     Run r(m_scene, m_session.directory(), o, m_no_film, cfg);
-    run(r);
+    run(r, &m_photon_totals);
     m_stores = std::move(r.photon_stores());
     uint64_t g = 0, c = 0;
     for (const auto& s : m_stores) g += s.global.size(), c += s.caustic.size();
@@ -178,7 +179,7 @@ void DdmPhotonBackend::camera_pass(const render::Kernels& kernels, const render:
     o.on_progress = nullptr;
     if (progress) o.on_progress = [&progress](const render::Progress& p) { progress(p.fraction); };
     Run r(m_scene, m_session.directory(), o, kernels.film(), std::move(cfg));
-    run(r);
+    run(r, nullptr);
     m_kc += r.kernel_counters();
     m_mc += r.map_counters();
 }

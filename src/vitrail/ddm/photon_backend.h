@@ -29,14 +29,16 @@ public:
     void share_pass_film(render::Film& film) override { m_comm.sum_film(film); }
     bool agree(bool stop) override { return m_comm.broadcast(stop); }
 
-    // This process's engine counters over every run so far, and the ghosts made.
+    // This process's engine counters over every run so far (and over the photon runs alone),
+    // and the ghosts made.
     const DdmCounters& totals() const { return m_totals; }
+    const DdmCounters& photon_totals() const { return m_photon_totals; }
     uint64_t ghosts() const { return m_ghosts; }
     int64_t live_at_end() const { return m_live; }
     double trace_s() const { return m_trace_s; }
 
 private:
-    void run(Run& run);
+    void run(Run& run, DdmCounters* also);
 
     const scene::Scene& m_scene;
     const Session& m_session;
@@ -48,7 +50,7 @@ private:
     uint64_t m_total_global = 0, m_total_caustic = 0, m_ghosts = 0;
     render::KernelCounters m_kc;
     render::photon::MapCounters m_mc;
-    DdmCounters m_totals;
+    DdmCounters m_totals, m_photon_totals;
     int64_t m_live = 0;
     double m_trace_s = 0;
 };
