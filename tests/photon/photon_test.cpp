@@ -456,5 +456,46 @@ TEST(SppmIntegrator, CausticUnderAGlassSphereMatchesPathReference) {
     EXPECT_NEAR(mean_y(img) / mean_y(ref), 1.0, 0.03);
 }
 
+TEST(SppmIntegrator, LightThroughDispersiveGlassKeepsItsColour) {
+    // A white floor lit by the sun through a BK7 slab (dispersive: at each refraction only the
+    // hero wavelength goes on) and seen through it (the sun's reflection in the slab is out of
+    // view). Which wavelength is the hero must vary: with it always in the first quarter of the
+    // range the floor came out blue. Brightness and chromaticity of sppm match the path tracer.
+    scene::MeshMap mm;
+    mm["plane"] = quad_mesh({-3, -3, 0}, {6, 0, 0}, {0, 6, 0}, "floor");
+    mm["slab"] = test::box_mesh({-2.5f, -2.5f, 0.5f}, {2.5f, 2.5f, 0.7f}, false, "glass");
+    auto make = [&](const std::string& integ) {
+        Json j = {{"vitrail", 1},
+                  {"camera",
+                   {{"eye", {0, -0.01, 2}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 30}, {"width", 12},
+                    {"height", 12}}},
+                  {"render", {{"spp", 64}, {"integrator", integ}, {"max_depth", 8}}},
+                  {"materials",
+                   {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}},
+                    {"glass", {{"type", "dielectric"}, {"material", "glass/BK7"}}}}},
+                  {"meshes", Json::array({{{"file", "plane"}}, {{"file", "slab"}}})},
+                  {"lights", Json::array({{{"type", "sun"}, {"direction", {0.5, 0.3, 1}}, {"irradiance", 1.0},
+                                           {"angular_diameter_deg", 10}}})}};
+        return test::scene_from(j, mm);
+    };
+    scene::Scene path = make("path");
+    path.settings.spp = 1024;
+    const ImageF ref = render_room(path).xyz;
+    scene::Scene s = make("sppm");
+    s.settings.photon.photons = 100000;
+    s.settings.photon.gather_radius_m = 0.1f;
+    s.settings.photon.passes = 32;
+    const ImageF img = render_room(s).xyz;
+    const double yr = mean_y(ref), y = mean_y(img);
+    ASSERT_GT(yr, 0.0);
+    // Measured: sppm 11 % brighter (the gather radius blurs the slab's shadow edges), colour
+    // within 4 %. With the hero always in the first quarter: Y 0.1 of the reference and z/y
+    // 30 times too high; with both hero-only weights of 4 kept (camera and photon): 4x too bright.
+    EXPECT_NEAR(y / yr, 1.0, 0.15);
+    const double xr = test::channel_mean(ref, 0) / yr, zr = test::channel_mean(ref, 2) / yr;
+    EXPECT_NEAR(test::channel_mean(img, 0) / y / xr, 1.0, 0.1);
+    EXPECT_NEAR(test::channel_mean(img, 2) / y / zr, 1.0, 0.1);
+}
+
 }  // namespace
 }  // namespace vitrail

@@ -46,6 +46,7 @@ SampledSpectrum MapKernels::estimate(const PhotonMap& map, float radius, uint8_t
     thread_local std::vector<const Photon*> found;
     map.query(q, found, r2);
     ++c.lookups;
+    const bool hero_only = w.secondary_terminated();
     for (const Photon* ph : found) {
         const Vec3f wi = frame.to_local(decode_direction(ph->wi_oct));
         const SampledSpectrum f = mat.eval(wo, wi, w, sp.uv, front);
@@ -54,6 +55,9 @@ SampledSpectrum MapKernels::estimate(const PhotonMap& map, float radius, uint8_t
         const float k = filter_weight(kFilter, dx * dx + dy * dy + dz * dz, r2);
         SampledSpectrum power;
         for (int j = 0; j < 4; ++j) power[j] = ph->power[j];
+        // Camera path and photon both kept only the (shared) hero wavelength, each weighted
+        // by 4 for the 3 it dropped: one factor 4 accounts for the shared choice.
+        if (hero_only && (ph->flags & kPhotonHeroOnly)) power *= 0.25f;
         L += f * power * k;
     }
     return L;

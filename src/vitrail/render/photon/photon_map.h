@@ -29,6 +29,7 @@ enum PhotonFlags : uint8_t {
     kPhotonCaustic = 2,   // light -> specular+ -> here
     kPhotonIndirect = 4,  // at least one diffuse bounce before
     kPhotonGhost = 8,     // a halo copy owned by another region
+    kPhotonHeroOnly = 16,  // a dispersive refraction left only the hero wavelength (power[0])
 };
 
 struct Photon {

@@ -57,8 +57,15 @@ size_t pick_cdf(const std::vector<float>& cdf, float u) {
 
 float group_lambda_u(uint64_t seed, uint32_t pass, int group) {
     const float xi = sample_1d(KeyedRng::make_stream(seed ^ kPhotonSalt, pass, 0x1a3bu), 0);
-    const float u = (static_cast<float>(group) + xi) / (4.0f * kWavelengthGroups);
-    return std::min(u, 0.25f - 1e-7f);
+    const float u = std::min((static_cast<float>(group) + xi) / (4.0f * kWavelengthGroups), 0.25f - 1e-7f);
+    // Which of the group's 4 wavelengths is the hero (the one that survives a dispersive
+    // refraction) rotates over groups and passes: a hero always in the first quarter of the
+    // range made everything seen or lit through dispersive glass blue. A camera sample's group
+    // is (hash(pixel) + sample) mod G (map_kernels.h), so q = (g + pass / 4) mod 4 gives every
+    // pixel all four quarters in any 4 consecutive samples or passes ((g + pass) mod 4 gave a
+    // pixel only two: a fixed colour cast per pixel).
+    const int quarter = static_cast<int>((static_cast<uint32_t>(group) + pass / 4u) % 4u);
+    return std::min(u + 0.25f * static_cast<float>(quarter), 0x1.fffffep-1f);
 }
 
 PhotonEmitter::PhotonEmitter(const scene::Scene& scene) : m_scene(scene) {
@@ -324,7 +331,7 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
             ph.key = photon_key(m_opt.pass, index, depth);
             ph.wi_oct = encode_direction(wo_world);
             ph.group = static_cast<uint8_t>(index % kWavelengthGroups);
-            ph.flags = flags;
+            ph.flags = flags | (w.secondary_terminated() ? kPhotonHeroOnly : 0);
             if (to_global) store.global.push_back(ph);
             if (to_caustic) store.caustic.push_back(ph);
         }

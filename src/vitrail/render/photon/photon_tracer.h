@@ -34,8 +34,10 @@ namespace vitrail::render::photon {
 using spectral::SampledSpectrum;
 using spectral::SampledWavelengths;
 
-// Hero-wavelength sample of a wavelength group in pass `pass`: (g + ξ_pass) / (4 G), so that
-// the 4 rotated wavelengths of the G groups are 4G evenly spaced, jittered wavelengths.
+// Hero-wavelength sample of a wavelength group in pass `pass`: (g + ξ_pass) / (4 G) + q / 4,
+// so that the 4 rotated wavelengths of the G groups are 4G evenly spaced, jittered
+// wavelengths, and the hero's quarter q = (g + pass / 4) mod 4 rotates (the hero alone
+// follows a dispersive refraction).
 float group_lambda_u(uint64_t seed, uint32_t pass, int group);
 
 struct EmittedPhoton {
