@@ -681,7 +681,9 @@ private:
                 m_counters.peak_resident_bytes = std::max(m_counters.peak_resident_bytes, m_resident_bytes);
                 lk.unlock();
                 const double t0 = render::now_s();
-                std::unique_ptr<SubModel> model = read_sub_model(m_folder, m_dir, target);
+                // Medium build quality: a sub-model is loaded many times, its build is on the
+                // critical path of the tail of the render (the hit does not depend on it).
+                std::unique_ptr<SubModel> model = read_sub_model(m_folder, m_dir, target, geometry::BuildQuality::Medium);
                 drop_page_cache(m_folder / m_dir.sub_models[target].file);
                 if (m_opt.emulated_disk_mib_s > 0) {
                     const double s_need = m_dir.sub_models[target].file_bytes / (m_opt.emulated_disk_mib_s * 1048576.0);

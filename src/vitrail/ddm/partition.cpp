@@ -163,8 +163,8 @@ uint64_t Directory::duplicated_triangles() const {
     return t;
 }
 
-void SubModel::build_accel() {
-    m_accel = geometry::build_accel(meshes);
+void SubModel::build_accel(geometry::BuildQuality quality) {
+    m_accel = geometry::build_accel(meshes, quality);
 }
 
 scene::SurfacePoint SubModel::surface(const geometry::Hit& hit) const {
@@ -350,7 +350,7 @@ int64_t write_sub_model(const SubModel& s, const Directory& d, const fs::path& f
     return static_cast<int64_t>(sizeof h + payload.size());
 }
 
-std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d, int sd) {
+std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d, int sd, geometry::BuildQuality quality) {
     const fs::path file = dir / d.sub_models.at(sd).file;
     std::ifstream in(file, std::ios::binary | std::ios::ate);
     if (!in) bad_file(file, "cannot open the sub-model file");
@@ -406,7 +406,7 @@ std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d
     }
     if (off != payload.size()) bad_file(file, "corrupt sub-model file (trailing bytes)");
     std::string().swap(payload);  // freed before the BVH build: the peak holds one copy of the arrays
-    s->build_accel();
+    s->build_accel(quality);
     return s;
 }
 

@@ -79,7 +79,7 @@ public:
     std::vector<SubMesh> meshes;
 
     // Builds the BVH (call once after filling meshes).
-    void build_accel();
+    void build_accel(geometry::BuildQuality quality = geometry::BuildQuality::High);
     const geometry::Accel& accel() const { return *m_accel; }
     // Scene::surface for a hit in this sub-model, bit for bit (same vertices, same formulas).
     scene::SurfacePoint surface(const geometry::Hit& hit) const;
@@ -129,7 +129,8 @@ bool is_partition_dir(const std::filesystem::path& dir);
 Directory read_directory(const std::filesystem::path& dir);
 // Reads one sub-model file and builds its BVH. InputError for a truncated file, a foreign one
 // (scene hash or sub-domain differs from the directory's), or a bad magic/version.
-std::unique_ptr<SubModel> read_sub_model(const std::filesystem::path& dir, const Directory& d, int sd);
+std::unique_ptr<SubModel> read_sub_model(const std::filesystem::path& dir, const Directory& d, int sd,
+                                         geometry::BuildQuality quality = geometry::BuildQuality::High);
 // Writes one sub-model file (used by write_partition and by out-of-core renders of a scene).
 int64_t write_sub_model(const SubModel& m, const Directory& d, const std::filesystem::path& file);
 

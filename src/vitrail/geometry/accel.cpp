@@ -76,13 +76,14 @@ static bool embree_memory(void* user, ssize_t bytes, bool /*post*/) {
     return true;
 }
 
-Accel::Accel() : m_impl(std::make_unique<Impl>()) {
+Accel::Accel(BuildQuality quality) : m_impl(std::make_unique<Impl>()) {
     m_impl->device = rtcNewDevice("verbose=0");
     if (!m_impl->device) throw std::runtime_error("cannot create the Embree device");
     rtcSetDeviceErrorFunction(m_impl->device, embree_error, nullptr);
     rtcSetDeviceMemoryMonitorFunction(m_impl->device, embree_memory, m_impl.get());
     m_impl->scene = rtcNewScene(m_impl->device);
-    rtcSetSceneBuildQuality(m_impl->scene, RTC_BUILD_QUALITY_HIGH);
+    rtcSetSceneBuildQuality(m_impl->scene,
+                            quality == BuildQuality::High ? RTC_BUILD_QUALITY_HIGH : RTC_BUILD_QUALITY_MEDIUM);
     rtcSetSceneFlags(m_impl->scene, RTC_SCENE_FLAG_ROBUST);
 }
 

@@ -30,9 +30,14 @@ struct AccelMeshView {
     uint32_t prim_offset = 0;
 };
 
+// Embree's build quality: High (spatial splits: the best BVH, the slowest build) for what is
+// built once; Medium (binned SAH: builds several times faster) for sub-models loaded again and
+// again out of core. The closest hit does not depend on it (see above).
+enum class BuildQuality { Medium, High };
+
 class Accel {
 public:
-    Accel();
+    explicit Accel(BuildQuality quality = BuildQuality::High);
     ~Accel();
     Accel(const Accel&) = delete;
     Accel& operator=(const Accel&) = delete;
@@ -60,8 +65,8 @@ private:
 // An Accel over meshes that expose positions (padded float array), indices, vertex_count() and
 // triangle_count(): the whole scene's meshes and a sub-domain's sub-meshes alike.
 template <typename Meshes>
-std::unique_ptr<Accel> build_accel(const Meshes& meshes) {
-    auto accel = std::make_unique<Accel>();
+std::unique_ptr<Accel> build_accel(const Meshes& meshes, BuildQuality quality = BuildQuality::High) {
+    auto accel = std::make_unique<Accel>(quality);
     for (const auto& m : meshes) {
         AccelMeshView v;
         v.positions = m.positions.data();
