@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "support/paths.h"
+#include "ddm/ddm_helpers.h"
 #include "support/scenes.h"
 #include "vitrail/core/error.h"
 #include "vitrail/ddm/ddm_renderer.h"
@@ -27,18 +28,7 @@ using test::quad_mesh;
 // A closed 1 m room with an opening in the ceiling, optionally glazed with a thin pane; a
 // cluster of tiny quads just behind the camera makes the kd split cut tiny cells around it.
 TriangleMesh room(bool glazed, bool cluster) {
-    const Vec3f ex{1, 0, 0}, ey{0, 1, 0}, ez{0, 0, 1};
-    const Vec3f o{0, 0, 0};
-    TriangleMesh m = quad_mesh(o, ex, ey, "wall");
-    m = merge(m, quad_mesh(o, ez, ex, "wall"));
-    m = merge(m, quad_mesh(o + ey, ex, ez, "wall"));
-    m = merge(m, quad_mesh(o, ey, ez, "wall"));
-    m = merge(m, quad_mesh(o + ex, ez, ey, "wall"));
-    m = merge(m, quad_mesh({0, 0, 1}, {0, 0.3f, 0}, {1, 0, 0}, "wall"));
-    m = merge(m, quad_mesh({0, 0.7f, 1}, {0, 0.3f, 0}, {1, 0, 0}, "wall"));
-    m = merge(m, quad_mesh({0, 0.3f, 1}, {0, 0.4f, 0}, {0.3f, 0, 0}, "wall"));
-    m = merge(m, quad_mesh({0.7f, 0.3f, 1}, {0, 0.4f, 0}, {0.3f, 0, 0}, "wall"));
-    if (glazed) m = merge(m, quad_mesh({0.3f, 0.3f, 1}, {0, 0.4f, 0}, {0.4f, 0, 0}, "pane"));
+    TriangleMesh m = test::glazed_room(glazed);
     if (cluster) {
         // Quads of 2 mm on a 5 mm grid in a 4 cm cube centred on the eye, only behind it.
         const Vec3f eye{0.85f, 0.15f, 0.6f}, fwd = normalize(Vec3f{0.2f, 0.8f, 0.3f} - eye);
@@ -80,32 +70,11 @@ scene::Scene room_scene(const std::string& integrator, bool glazed, bool area_li
     return s;
 }
 
-uint64_t reference_checksum(const scene::Scene& s, int threads) {
-    render::RenderOptions ro;
-    ro.threads = threads;
-    render::RenderStats st;
-    return render::render_image(s, ro, st)->checksum();
-}
-
-struct DdmResult {
-    uint64_t checksum;
-    ddm::DdmCounters counters;
-    render::RenderStats stats;
-};
+using test::reference_checksum;
+using DdmResult = test::DdmRun;
 
 DdmResult ddm_render(const scene::Scene& s, int K, int threads, int64_t budget = 0, size_t queue_records = 0) {
-    ddm::Partition p = ddm::partition_scene(s, K);
-    ddm::SubModelSource src;
-    src.directory = &p.directory;
-    src.in_memory = &p.sub_models;
-    ddm::DdmOptions o;
-    o.threads = threads;
-    o.memory_budget_bytes = budget;
-    o.queue_memory_records = queue_records;
-    o.chunk_rays = 256;
-    DdmResult r;
-    r.checksum = ddm::render_domains(s, src, o, r.stats, &r.counters)->checksum();
-    return r;
+    return test::ddm_render(s, K, test::ddm_options(threads, budget, queue_records));
 }
 
 // ---------------------------------------------------------------- routing

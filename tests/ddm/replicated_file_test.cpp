@@ -10,6 +10,7 @@
 #include "support/paths.h"
 #include "support/scenes.h"
 #include "vitrail/core/error.h"
+#include "ddm/ddm_helpers.h"
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/ddm/partition.h"
 #include "vitrail/ddm/replicated_file.h"
@@ -42,17 +43,7 @@ Json room_json(bool lamp_emits = true) {
 }
 
 scene::MeshMap room_meshes() {
-    const Vec3f ex{1, 0, 0}, ey{0, 1, 0}, ez{0, 0, 1}, o{0, 0, 0};
-    geometry::TriangleMesh m = quad_mesh(o, ex, ey, "wall");
-    m = merge(m, quad_mesh(o, ez, ex, "wall"));
-    m = merge(m, quad_mesh(o + ey, ex, ez, "wall"));
-    m = merge(m, quad_mesh(o, ey, ez, "wall"));
-    m = merge(m, quad_mesh(o + ex, ez, ey, "wall"));
-    m = merge(m, quad_mesh({0, 0, 1}, {0, 0.3f, 0}, {1, 0, 0}, "wall"));
-    m = merge(m, quad_mesh({0, 0.7f, 1}, {0, 0.3f, 0}, {1, 0, 0}, "wall"));
-    m = merge(m, quad_mesh({0, 0.3f, 1}, {0, 0.4f, 0}, {0.3f, 0, 0}, "wall"));
-    m = merge(m, quad_mesh({0.7f, 0.3f, 1}, {0, 0.4f, 0}, {0.3f, 0, 0}, "wall"));
-    m = merge(m, quad_mesh({0.3f, 0.3f, 1}, {0, 0.4f, 0}, {0.4f, 0, 0}, "pane"));
+    geometry::TriangleMesh m = test::glazed_room(true);
     scene::MeshMap mm;
     mm["room"] = m;
     mm["lamp"] = merge(quad_mesh({0.35f, 0.35f, 0.95f}, {0, 0.3f, 0}, {0.3f, 0, 0}, "lamp"),

@@ -7,6 +7,7 @@
 
 #include <numeric>
 
+#include "ddm/ddm_helpers.h"
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/ddm/partition.h"
 #include "vitrail/render/renderer.h"
@@ -25,12 +26,7 @@ scene::Scene small_nave() {
     return s;
 }
 
-uint64_t reference_checksum(const scene::Scene& s) {
-    render::RenderOptions ro;
-    ro.threads = 2;
-    render::RenderStats st;
-    return render::render_image(s, ro, st)->checksum();
-}
+uint64_t reference_checksum(const scene::Scene& s) { return test::reference_checksum(s, 2); }
 
 struct Budgeted {
     uint64_t checksum = 0;
@@ -40,21 +36,8 @@ struct Budgeted {
 
 Budgeted render_budget(const scene::Scene& s, int K, int threads, int64_t budget, size_t queue_records = 0,
                        double disk_mib_s = 0) {
-    ddm::Partition p = ddm::partition_scene(s, K);
-    Budgeted r;
-    r.dir = p.directory;
-    ddm::SubModelSource src;
-    src.directory = &p.directory;
-    src.in_memory = &p.sub_models;
-    ddm::DdmOptions o;
-    o.threads = threads;
-    o.memory_budget_bytes = budget;
-    o.queue_memory_records = queue_records;
-    o.chunk_rays = 256;
-    o.emulated_disk_mib_s = disk_mib_s;
-    render::RenderStats st;
-    r.checksum = ddm::render_domains(s, src, o, st, &r.c)->checksum();
-    return r;
+    const test::DdmRun r = test::ddm_render(s, K, test::ddm_options(threads, budget, queue_records, disk_mib_s));
+    return {r.checksum, r.counters, r.dir};
 }
 
 // What must hold whatever the order of loads: conservation, the budget, and that every
