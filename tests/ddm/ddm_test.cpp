@@ -413,6 +413,13 @@ TEST(DdmPhoton, SppmIdenticalOnTheNaveAndUnderABudget) {
     EXPECT_EQ(r.checksum, reference_checksum(s, 2));
     EXPECT_GT(r.counters.loads, 8u);
     EXPECT_EQ(r.counters.created, r.counters.retired);
+    // A budget that holds the whole scene (twice: Embree's BVH sizes vary a little from one
+    // build to the next): the 4 runs (photons and camera, 2 passes) share what the first
+    // loaded, so each sub-model is read once.
+    const DdmResult all = ddm_render(s, 8, 2, 2 * p.directory.total_resident_bytes());
+    EXPECT_EQ(all.checksum, r.checksum);
+    EXPECT_LE(all.counters.loads, 8u);
+    EXPECT_EQ(all.counters.evictions, 0u);
 }
 
 TEST(DdmPhoton, CausticUnderAGlassSphereIdenticalToOneDomain) {

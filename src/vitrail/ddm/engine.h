@@ -128,6 +128,31 @@ public:
         m_queue_cap = queue_cap;
         for (int k = 0; k < m_K; ++k) m_slots[k].bytes = m_dir.sub_models[k].resident_bytes;
     }
+    // Out of core: a sub-model an earlier run of the same render loaded, resident from the
+    // start (after enable_loading; false, and the model is dropped, when it does not fit).
+    bool adopt(int sd, std::unique_ptr<SubModel> m) {
+        Slot& s = m_slots[sd];
+        if (s.state != SlotState::Absent || m_resident_bytes + s.bytes > m_budget) return false;
+        s.owned = std::move(m);
+        s.model = s.owned.get();
+        s.state = SlotState::Resident;
+        m_resident_bytes += s.bytes;
+        m_counters.peak_resident_bytes = std::max(m_counters.peak_resident_bytes, m_resident_bytes);
+        return true;
+    }
+    // The sub-models this run loaded and holds at its end (for the next run), by sub-domain.
+    std::vector<std::unique_ptr<SubModel>> release_loaded() {
+        std::vector<std::unique_ptr<SubModel>> out(m_K);
+        for (int k = 0; k < m_K; ++k) {
+            Slot& s = m_slots[k];
+            if (s.state != SlotState::Resident || !s.owned) continue;
+            out[k] = std::move(s.owned);
+            s.model = nullptr;
+            s.state = SlotState::Absent;
+            m_resident_bytes -= s.bytes;
+        }
+        return out;
+    }
 
     // Round mode (MPI, bulk-synchronous): this engine owns the sub-domains k with
     // k % ranks == rank and generates the work items with item % ranks == rank; records for

@@ -61,6 +61,7 @@ void DdmPhotonBackend::run(Run& r, DdmCounters* also) {
     m_session.attach(r);
     const double t0 = render::now_s();
     m_comm.drive(r, m_session.threads());
+    m_session.detach(r);
     m_trace_s += render::now_s() - t0;
     accumulate(m_totals, r.counters());
     if (also) accumulate(*also, r.counters());

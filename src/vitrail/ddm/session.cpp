@@ -73,10 +73,17 @@ Session::~Session() {
     if (m_own_spill && !m_spill.empty()) fs::remove_all(m_spill, ec);
 }
 
+void Session::detach(Run& run) const {
+    if (m_opt.memory_budget_bytes > 0) m_kept = run.release_loaded();
+}
+
 void Session::attach(Run& run) const {
     if (m_ranks > 1) run.set_ranks(m_rank, m_ranks);
     if (m_opt.memory_budget_bytes > 0) {
         run.enable_loading(m_folder, m_opt.memory_budget_bytes, m_spill, m_queue_cap);
+        for (size_t k = 0; k < m_kept.size(); ++k)
+            if (m_kept[k]) run.adopt(static_cast<int>(k), std::move(m_kept[k]));
+        m_kept.clear();
         return;
     }
     for (int k = m_rank; k < m_dir.domains; k += m_ranks)

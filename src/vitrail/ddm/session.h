@@ -49,8 +49,12 @@ public:
     Session& operator=(const Session&) = delete;
 
     const Directory& directory() const { return m_dir; }
-    // Gives a new run its sub-models (resident, or the loader's folder and budget) and ranks.
+    // Gives a new run its sub-models (resident, or the loader's folder and budget, with what
+    // the last run left loaded) and ranks.
     void attach(Run& run) const;
+    // Out of core: keeps what a finished run has loaded for the next one (sppm makes two runs
+    // per pass; without this each would load its sub-models again).
+    void detach(Run& run) const;
     bool owns(int sd) const { return sd % m_ranks == m_rank; }
     int threads() const { return m_threads; }
     double setup_s() const { return m_setup_s; }
@@ -63,6 +67,7 @@ private:
     bool m_own_spill = false;
     std::vector<std::unique_ptr<SubModel>> m_loaded;
     std::vector<std::unique_ptr<SubModel>>* m_models = nullptr;
+    mutable std::vector<std::unique_ptr<SubModel>> m_kept;  // out of core, between runs
     size_t m_queue_cap = 0;
     double m_setup_s = 0;
 };
