@@ -14,23 +14,37 @@
 namespace vitrail::render {
 namespace {
 
-struct ThreadScratch {
-    std::vector<PathState> paths, next, shadows, shadows_again;
-    std::vector<geometry::Ray> rays;
-    std::vector<geometry::Hit> hits;
+struct ThreadScratch : WavefrontScratch {
     KernelCounters counters;
 };
 
-void trace_shadows(const Kernels& k, ThreadScratch& s, const RenderOptions& opt, std::mutex* rec_mutex) {
-    auto record = [&](const std::vector<PathState>& batch) {
-        std::lock_guard<std::mutex> lock(*rec_mutex);
-        for (const auto& ps : batch) opt.record_shadow_rays->push_back(ps.ray());
-    };
-    trace_shadows_in_scene(k, s.shadows, s.shadows_again, s.rays, s.hits, s.counters,
-                           opt.record_shadow_rays ? record : std::function<void(const std::vector<PathState>&)>{});
-}
-
 }  // namespace
+
+void trace_wavefront_in_scene(const Kernels& k, WavefrontScratch& s, KernelCounters& c, const WavefrontStep& step,
+                              const std::function<void(const std::vector<geometry::Ray>&)>& on_rays,
+                              const std::function<void(const std::vector<PathState>&)>& on_shadows) {
+    const scene::Scene& scene = k.scene();
+    while (!s.paths.empty()) {
+        s.rays.resize(s.paths.size());
+        s.hits.resize(s.paths.size());
+        for (size_t i = 0; i < s.paths.size(); ++i) s.rays[i] = s.paths[i].ray();
+        if (on_rays) on_rays(s.rays);
+        scene.accel().intersect(s.rays, s.hits);
+        s.next.clear();
+        s.shadows.clear();
+        for (size_t i = 0; i < s.paths.size(); ++i) {
+            const auto& h = s.hits[i];
+            if (!h.valid()) {
+                step(s.paths[i], nullptr, 0.0f, s.shadows, s.next);
+                continue;
+            }
+            const scene::SurfacePoint sp = scene.surface(s.rays[i], h);
+            step(s.paths[i], &sp, h.t, s.shadows, s.next);
+        }
+        trace_shadows_in_scene(k, s.shadows, s.shadows_again, s.rays, s.hits, c, on_shadows);
+        std::swap(s.paths, s.next);
+    }
+}
 
 void trace_shadows_in_scene(const Kernels& k, std::vector<PathState>& shadows, std::vector<PathState>& again,
                             std::vector<geometry::Ray>& rays, std::vector<geometry::Hit>& hits, KernelCounters& c,
@@ -82,9 +96,18 @@ std::unique_ptr<Film> render_image(const scene::Scene& scene, const RenderOption
     const int work_items = tiles * chunks;
 
     tbb::enumerable_thread_specific<ThreadScratch> scratch;
+    std::mutex rec_mutex;
+    auto record_rays = [&](const std::vector<geometry::Ray>& batch) {
+        std::lock_guard<std::mutex> lock(rec_mutex);
+        opt.record_rays->insert(opt.record_rays->end(), batch.begin(), batch.end());
+    };
+    auto record_shadows = [&](const std::vector<PathState>& batch) {
+        std::lock_guard<std::mutex> lock(rec_mutex);
+        for (const auto& ps : batch) opt.record_shadow_rays->push_back(ps.ray());
+    };
     std::atomic<int> done{0};
     std::atomic<uint64_t> rays_so_far{0};
-    std::mutex progress_mutex, rec_mutex;
+    std::mutex progress_mutex;
     const double t0 = now_s();
     double last_report = t0;
 
@@ -104,32 +127,12 @@ std::unique_ptr<Film> render_image(const scene::Scene& scene, const RenderOption
                         for (int smp = s0; smp < s1; ++smp)
                             s.paths.push_back(kernels.camera_path(x, y, smp));
                 s.counters.camera_rays += s.paths.size();
-                bool first = true;
-                while (!s.paths.empty()) {
-                    s.rays.resize(s.paths.size());
-                    s.hits.resize(s.paths.size());
-                    for (size_t i = 0; i < s.paths.size(); ++i) s.rays[i] = s.paths[i].ray();
-                    if (opt.record_rays) {
-                        std::lock_guard<std::mutex> lock(rec_mutex);
-                        opt.record_rays->insert(opt.record_rays->end(), s.rays.begin(), s.rays.end());
-                    }
-                    scene.accel().intersect(s.rays, s.hits);
-                    s.next.clear();
-                    s.shadows.clear();
-                    for (size_t i = 0; i < s.paths.size(); ++i) {
-                        const auto& h = s.hits[i];
-                        if (!h.valid()) {
-                            kernels.shade(s.paths[i], nullptr, 0.0f, s.shadows, s.next, s.counters);
-                            continue;
-                        }
-                        const scene::SurfacePoint sp = scene.surface(s.rays[i], h);
-                        kernels.shade(s.paths[i], &sp, h.t, s.shadows, s.next, s.counters);
-                    }
-                    trace_shadows(kernels, s, opt, &rec_mutex);
-                    std::swap(s.paths, s.next);
-                    first = false;
-                }
-                (void)first;
+                trace_wavefront_in_scene(
+                    kernels, s, s.counters,
+                    [&](const PathState& ps, const scene::SurfacePoint* sp, float t, std::vector<PathState>& shadows,
+                        std::vector<PathState>& next) { kernels.shade(ps, sp, t, shadows, next, s.counters); },
+                    opt.record_rays ? record_rays : std::function<void(const std::vector<geometry::Ray>&)>{},
+                    opt.record_shadow_rays ? record_shadows : std::function<void(const std::vector<PathState>&)>{});
                 rays_so_far += s.counters.rays() - rays_before;
                 const int d = ++done;
                 if (opt.on_progress) {

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "vitrail/render/film.h"
+#include "vitrail/render/path_state.h"
 #include "vitrail/render/stats.h"
 #include "vitrail/scene/scene.h"
 
@@ -43,6 +44,26 @@ struct PathState;
 void trace_shadows_in_scene(const Kernels& kernels, std::vector<PathState>& shadows, std::vector<PathState>& again,
                             std::vector<geometry::Ray>& rays, std::vector<geometry::Hit>& hits, KernelCounters& counters,
                             const std::function<void(const std::vector<PathState>&)>& on_batch = {});
+
+// One thread's scratch for trace_wavefront_in_scene.
+struct WavefrontScratch {
+    std::vector<PathState> paths, next, shadows, shadows_again;
+    std::vector<geometry::Ray> rays;
+    std::vector<geometry::Hit> hits;
+};
+
+// What a wavefront does with one record and its closest hit (sp = nullptr: none): the kernels
+// of its kind, appending shadow rays and new records.
+using WavefrontStep = std::function<void(const PathState& ps, const scene::SurfacePoint* sp, float t_hit,
+                                         std::vector<PathState>& shadows, std::vector<PathState>& next)>;
+
+// Traces the records in s.paths (camera paths, gathering rays) against the whole scene until
+// none is left: each wavefront is intersected as one batch, each record handed to `step`
+// with its hit, then the wavefront's shadow rays are traced. on_rays / on_shadows (optional)
+// see every batch (benchmarks replay them).
+void trace_wavefront_in_scene(const Kernels& kernels, WavefrontScratch& s, KernelCounters& counters, const WavefrontStep& step,
+                              const std::function<void(const std::vector<geometry::Ray>&)>& on_rays = {},
+                              const std::function<void(const std::vector<PathState>&)>& on_shadows = {});
 
 // Renders `scene` with its settings; fills stats (phases "trace"; rays; rates).
 std::unique_ptr<Film> render_image(const scene::Scene& scene, const RenderOptions& options, RenderStats& stats);

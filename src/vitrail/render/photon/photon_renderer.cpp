@@ -112,10 +112,7 @@ public:
     }
 
 private:
-    struct Scratch {
-        std::vector<PathState> paths, next, shadows, shadows_again;
-        std::vector<geometry::Ray> rays;
-        std::vector<geometry::Hit> hits;
+    struct Scratch : WavefrontScratch {
         KernelCounters kc;
         MapCounters mc;
     };
@@ -138,34 +135,17 @@ void SceneBackend::run_tile(const Kernels& kernels, const MapKernels& mk, const 
                 s.paths.push_back(mk.camera_path(static_cast<uint32_t>(x), static_cast<uint32_t>(y),
                                                  static_cast<uint32_t>(sample_begin + k)));
     s.kc.camera_rays += s.paths.size();
-    const auto& accel = m_scene.accel();
-    while (!s.paths.empty()) {
-        s.rays.resize(s.paths.size());
-        s.hits.resize(s.paths.size());
-        for (size_t i = 0; i < s.paths.size(); ++i) s.rays[i] = s.paths[i].ray();
-        accel.intersect(s.rays, s.hits);
-        s.next.clear();
-        s.shadows.clear();
-        for (size_t i = 0; i < s.paths.size(); ++i) {
-            const PathState& ps = s.paths[i];
-            const auto& h = s.hits[i];
-            const bool gather = ps.kind == static_cast<uint8_t>(RayKind::Gather);
-            if (!h.valid()) {
-                if (gather) mk.gather_step(ps, nullptr, 0.0f, maps, s.next, s.mc);
-                else kernels.shade(ps, nullptr, 0.0f, s.shadows, s.next, s.kc);
-                continue;
-            }
-            const scene::SurfacePoint sp = m_scene.surface(s.rays[i], h);
-            if (gather) {
-                mk.gather_step(ps, &sp, h.t, maps, s.next, s.mc);
-                continue;
-            }
-            if (mk.reads_maps(ps, m_scene.materials[sp.material])) mk.at_vertex(ps, sp, maps, s.next, s.mc);
-            kernels.shade(ps, &sp, h.t, s.shadows, s.next, s.kc);
-        }
-        trace_shadows_in_scene(kernels, s.shadows, s.shadows_again, s.rays, s.hits, s.kc);
-        std::swap(s.paths, s.next);
-    }
+    trace_wavefront_in_scene(kernels, s, s.kc,
+                             [&](const PathState& ps, const scene::SurfacePoint* sp, float t, std::vector<PathState>& shadows,
+                                 std::vector<PathState>& next) {
+                                 if (ps.kind == static_cast<uint8_t>(RayKind::Gather)) {
+                                     mk.gather_step(ps, sp, t, maps, next, s.mc);
+                                     return;
+                                 }
+                                 if (sp && mk.reads_maps(ps, m_scene.materials[sp->material]))
+                                     mk.at_vertex(ps, *sp, maps, next, s.mc);
+                                 kernels.shade(ps, sp, t, shadows, next, s.kc);
+                             });
 }
 
 void SceneBackend::camera_pass(const Kernels& kernels, const MapKernels& mk, int sample_begin, int samples,
