@@ -394,46 +394,47 @@ private:
         dispatch(ps, from, L);
     }
 
-    void generate(int item, Local& L) {
+    // A work item: photon indices [i0, i1), or a tile's pixels [x0, x1) x [y0, y1) and samples
+    // [s0, s1) (offset by the run's first sample).
+    struct Item {
+        uint64_t i0 = 0, i1 = 0;
+        int x0 = 0, y0 = 0, x1 = 0, y1 = 0, s0 = 0, s1 = 0;
+        uint64_t records() const { return i1 - i0 + uint64_t(x1 - x0) * (y1 - y0) * (s1 - s0); }
+    };
+    Item item_of(int item) const {
+        Item it;
         if (m_cfg.photons) {
             const uint64_t per = std::max<uint64_t>(1, m_cfg.photons_per_item);
-            const uint64_t i0 = uint64_t(item) * per, i1 = std::min(i0 + per, m_cfg.photons->options().photons);
-            PathState ps;
-            for (uint64_t i = i0; i < i1; ++i) {
-                if (m_cfg.photons->photon_path(i, ps)) start(ps, -1, L);
-                else ++L.retired;  // emits nothing
-            }
-            return;
+            it.i0 = uint64_t(item) * per;
+            it.i1 = std::min(it.i0 + per, m_cfg.photons->options().photons);
+            return it;
         }
         const auto& cam = m_scene.camera;
         const int tiles = m_tiles_x * m_tiles_y;
         const int tile = item % tiles, chunk = item / tiles;
-        const int x0 = (tile % m_tiles_x) * kTile, y0 = (tile / m_tiles_x) * kTile;
-        const int x1 = std::min(x0 + kTile, cam.width), y1 = std::min(y0 + kTile, cam.height);
-        const int s0 = chunk * m_spp_chunk, s1 = std::min(s0 + m_spp_chunk, m_samples);
+        it.x0 = (tile % m_tiles_x) * kTile, it.y0 = (tile / m_tiles_x) * kTile;
+        it.x1 = std::min(it.x0 + kTile, cam.width), it.y1 = std::min(it.y0 + kTile, cam.height);
+        it.s0 = chunk * m_spp_chunk, it.s1 = std::min(it.s0 + m_spp_chunk, m_samples);
+        return it;
+    }
+
+    void generate(int item, Local& L) {
+        const Item it = item_of(item);
+        PathState ps;
+        for (uint64_t i = it.i0; i < it.i1; ++i) {
+            if (m_cfg.photons->photon_path(i, ps)) start(ps, -1, L);
+            else ++L.retired;  // emits nothing
+        }
         const int b = m_cfg.sample_begin;
-        for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x)
-                for (int s = s0; s < s1; ++s) {
+        for (int y = it.y0; y < it.y1; ++y)
+            for (int x = it.x0; x < it.x1; ++x)
+                for (int s = it.s0; s < it.s1; ++s) {
                     ++L.kc.camera_rays;
                     start(m_cfg.maps ? m_cfg.maps->camera_path(x, y, b + s) : m_kernels.camera_path(x, y, b + s), -1, L);
                 }
     }
 
-    uint64_t item_rays(int item) const {
-        if (m_cfg.photons) {
-            const uint64_t per = std::max<uint64_t>(1, m_cfg.photons_per_item);
-            const uint64_t i0 = uint64_t(item) * per;
-            return std::min(i0 + per, m_cfg.photons->options().photons) - i0;
-        }
-        const auto& cam = m_scene.camera;
-        const int tiles = m_tiles_x * m_tiles_y;
-        const int tile = item % tiles, chunk = item / tiles;
-        const int x0 = (tile % m_tiles_x) * kTile, y0 = (tile / m_tiles_x) * kTile;
-        const int x1 = std::min(x0 + kTile, cam.width), y1 = std::min(y0 + kTile, cam.height);
-        const int s0 = chunk * m_spp_chunk, s1 = std::min(s0 + m_spp_chunk, m_samples);
-        return uint64_t(x1 - x0) * (y1 - y0) * (s1 - s0);
-    }
+    uint64_t item_rays(int item) const { return item_of(item).records(); }
 
     void trace_chunk(int k, const SubModel& M, Local& L) {
         const auto& accel = M.accel();
