@@ -11,6 +11,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/core/paths.h"
 #include "vitrail/core/rng.h"
+#include "vitrail/ddm/binary_file.h"
 #include "vitrail/ddm/replicated_file.h"
 
 namespace vitrail::ddm {
@@ -20,22 +21,9 @@ static_assert(sizeof(Vec3f) == 12 && sizeof(Vec2f) == 8, "sub-model files store 
 
 namespace {
 
-constexpr char kMagic[8] = {'V', 'T', 'R', 'L', 'S', 'U', 'B', '1'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 1;  // of the directory file and of the sub-model files
+constexpr BinaryKind kSubModelFile{"VTRLSUB1", kVersion, "sub-model"};
 constexpr const char* kDirectoryFile = "partition.json";
-
-struct FileHeader {
-    char magic[8];
-    uint32_t version;
-    uint32_t sd;
-    uint64_t scene_hash;
-    uint32_t domains;
-    uint32_t mesh_count;
-    uint64_t payload_bytes;
-    uint64_t payload_hash;
-    uint8_t pad[16];
-};
-static_assert(sizeof(FileHeader) == 64);
 
 struct MeshHeader {
     uint32_t source_mesh, vertex_count, triangle_count, flags;  // flags: 1 normals, 2 uvs
@@ -311,7 +299,7 @@ Partition partition_scene(const scene::Scene& scene, int domains) {
         auto& info = d.sub_models[k];
         info.triangles = s.triangle_count();
         info.vertices = s.vertex_count();
-        info.file_bytes = static_cast<int64_t>(sizeof(FileHeader)) + s.array_bytes() +
+        info.file_bytes = static_cast<int64_t>(sizeof(BinaryHeader)) + s.array_bytes() +
                           static_cast<int64_t>(s.meshes.size() * sizeof(MeshHeader));
         info.resident_bytes = s.resident_bytes();
     }
@@ -332,44 +320,15 @@ int64_t write_sub_model(const SubModel& s, const Directory& d, const fs::path& f
         put(payload, m.material.data(), m.material.size());
         put(payload, m.global_prim.data(), m.global_prim.size());
     }
-    FileHeader h{};
-    std::memcpy(h.magic, kMagic, 8);
-    h.version = kVersion;
-    h.sd = static_cast<uint32_t>(s.sd);
-    h.scene_hash = d.scene_hash;
-    h.domains = static_cast<uint32_t>(d.domains);
-    h.mesh_count = static_cast<uint32_t>(s.meshes.size());
-    h.payload_bytes = payload.size();
-    h.payload_hash = hash_bytes(0, payload.data(), payload.size());
-    write_atomically(file, [&](const fs::path& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out.write(reinterpret_cast<const char*>(&h), sizeof h);
-        out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
-        if (!out) input_error("{}: cannot write the sub-model file", file.string());
-    });
-    return static_cast<int64_t>(sizeof h + payload.size());
+    return write_binary_file(file, kSubModelFile, d, static_cast<uint32_t>(s.sd), static_cast<uint32_t>(s.meshes.size()),
+                             payload);
 }
 
 std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d, int sd, geometry::BuildQuality quality) {
     const fs::path file = dir / d.sub_models.at(sd).file;
-    std::ifstream in(file, std::ios::binary | std::ios::ate);
-    if (!in) bad_file(file, "cannot open the sub-model file");
-    const auto size = static_cast<size_t>(in.tellg());
-    in.seekg(0);
-    if (size < sizeof(FileHeader)) bad_file(file, fmt::format("truncated sub-model file ({} bytes)", size));
-    FileHeader h{};
-    in.read(reinterpret_cast<char*>(&h), sizeof h);
-    if (std::memcmp(h.magic, kMagic, 8) != 0) bad_file(file, "not a vitrail sub-model file (bad magic)");
-    if (h.version != kVersion) bad_file(file, fmt::format("sub-model format version {} (expected {})", h.version, kVersion));
-    if (h.scene_hash != d.scene_hash || h.domains != static_cast<uint32_t>(d.domains))
-        bad_file(file, "sub-model from another partition or scene (scene hash differs from the directory's)");
-    if (h.sd != static_cast<uint32_t>(sd)) bad_file(file, fmt::format("holds sub-domain {}, expected {}", h.sd, sd));
-    if (h.payload_bytes != size - sizeof h)
-        bad_file(file, fmt::format("truncated sub-model file ({} bytes, expected {})", size, h.payload_bytes + sizeof h));
-    std::string payload(h.payload_bytes, '\0');
-    in.read(payload.data(), static_cast<std::streamsize>(payload.size()));
-    if (!in) bad_file(file, "read error");
-    if (hash_bytes(0, payload.data(), payload.size()) != h.payload_hash) bad_file(file, "corrupt sub-model file (checksum)");
+    BinaryHeader h{};
+    std::string payload = read_binary_file(file, kSubModelFile, d, &h);
+    if (h.word0 != static_cast<uint32_t>(sd)) bad_file(file, fmt::format("holds sub-domain {}, expected {}", h.word0, sd));
 
     auto s = std::make_unique<SubModel>();
     s->sd = sd;
@@ -379,7 +338,7 @@ std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d
         if (bytes) std::memcpy(dst, payload.data() + off, bytes);
         off += bytes;
     };
-    for (uint32_t i = 0; i < h.mesh_count; ++i) {
+    for (uint32_t i = 0; i < h.word1; ++i) {
         MeshHeader mh{};
         take(&mh, sizeof mh);
         SubMesh m;

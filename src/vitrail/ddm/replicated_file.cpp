@@ -1,37 +1,22 @@
 #include "vitrail/ddm/replicated_file.h"
 
 #include <cstring>
-#include <fstream>
 #include <string>
 
 #include <fmt/format.h>
 
 #include "vitrail/core/error.h"
-#include "vitrail/core/paths.h"
+#include "vitrail/ddm/binary_file.h"
 
 namespace vitrail::ddm {
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kMagic[8] = {'V', 'T', 'R', 'L', 'R', 'E', 'P', '1'};
-constexpr uint32_t kVersion = 1;
+constexpr BinaryKind kReplicatedKind{"VTRLREP1", 1, "replicated-part"};
 constexpr uint32_t kInfoSection = 1;
 constexpr uint32_t kMeshSection = 2;
 constexpr uint32_t kFullPrimSection = 3;  // Scene::full_prim (uint32 per triangle)
-
-struct FileHeader {
-    char magic[8];
-    uint32_t version;
-    uint32_t section_count;
-    uint64_t scene_hash;
-    uint32_t domains;
-    uint32_t reserved;
-    uint64_t payload_bytes;
-    uint64_t payload_hash;
-    uint8_t pad[16];
-};
-static_assert(sizeof(FileHeader) == 64);
 
 struct SectionHeader {
     uint32_t kind, reserved;
@@ -164,21 +149,7 @@ int64_t write_replicated_file(const ReplicatedPart& part, const Directory& d, co
     put_section(payload, kMeshSection, meshes);
     put_section(payload, kFullPrimSection, prims);
 
-    FileHeader h{};
-    std::memcpy(h.magic, kMagic, 8);
-    h.version = kVersion;
-    h.section_count = 3;
-    h.scene_hash = d.scene_hash;
-    h.domains = static_cast<uint32_t>(d.domains);
-    h.payload_bytes = payload.size();
-    h.payload_hash = payload_hash(payload.data(), payload.size());
-    write_atomically(file, [&](const fs::path& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out.write(reinterpret_cast<const char*>(&h), sizeof h);
-        out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
-        if (!out) input_error("{}: cannot write the replicated-part file", file.string());
-    });
-    return static_cast<int64_t>(sizeof h + payload.size());
+    return write_binary_file(file, kReplicatedKind, d, 3, 0, payload);
 }
 
 ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
@@ -187,25 +158,8 @@ ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
                     "run 'vitrail partition' again",
                     (dir / "partition.json").string());
     const fs::path file = dir / d.replicated_file;
-    std::ifstream in(file, std::ios::binary | std::ios::ate);
-    if (!in) bad_file(file, "cannot open the replicated-part file");
-    const auto size = static_cast<size_t>(in.tellg());
-    in.seekg(0);
-    if (size < sizeof(FileHeader)) bad_file(file, fmt::format("truncated replicated-part file ({} bytes)", size));
-    FileHeader h{};
-    in.read(reinterpret_cast<char*>(&h), sizeof h);
-    if (std::memcmp(h.magic, kMagic, 8) != 0) bad_file(file, "not a vitrail replicated-part file (bad magic)");
-    if (h.version != kVersion)
-        bad_file(file, fmt::format("replicated-part format version {} (expected {})", h.version, kVersion));
-    if (h.scene_hash != d.scene_hash || h.domains != static_cast<uint32_t>(d.domains))
-        bad_file(file, "replicated part from another partition or scene (scene hash differs from the directory's)");
-    if (h.payload_bytes != size - sizeof h)
-        bad_file(file, fmt::format("truncated replicated-part file ({} bytes, expected {})", size, h.payload_bytes + sizeof h));
-    std::string payload(h.payload_bytes, '\0');
-    in.read(payload.data(), static_cast<std::streamsize>(payload.size()));
-    if (!in) bad_file(file, "read error");
-    if (payload_hash(payload.data(), payload.size()) != h.payload_hash)
-        bad_file(file, "corrupt replicated-part file (checksum)");
+    BinaryHeader h{};
+    const std::string payload = read_binary_file(file, kReplicatedKind, d, &h);
 
     ReplicatedPart part;
     scene::GeometryStandIn& g = part.geometry;
@@ -216,7 +170,7 @@ ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
         if (bytes) std::memcpy(dst, payload.data() + off, bytes);
         off += bytes;
     };
-    for (uint32_t i = 0; i < h.section_count; ++i) {
+    for (uint32_t i = 0; i < h.word0; ++i) {  // sections
         SectionHeader sh{};
         take(&sh, sizeof sh);
         if (sh.bytes > payload.size() - off) bad_file(file, "corrupt replicated-part file (section size)");

@@ -1,0 +1,61 @@
+#include "vitrail/ddm/binary_file.h"
+
+#include <cstring>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "vitrail/core/error.h"
+#include "vitrail/core/paths.h"
+
+namespace vitrail::ddm {
+namespace fs = std::filesystem;
+
+namespace {
+[[noreturn]] void bad_file(const fs::path& file, const std::string& why) { input_error("{}: {}", file.string(), why); }
+}  // namespace
+
+int64_t write_binary_file(const fs::path& file, const BinaryKind& kind, const Directory& d, uint32_t word0, uint32_t word1,
+                          const std::string& payload) {
+    BinaryHeader h{};
+    std::memcpy(h.magic, kind.magic, 8);
+    h.version = kind.version;
+    h.word0 = word0;
+    h.scene_hash = d.scene_hash;
+    h.domains = static_cast<uint32_t>(d.domains);
+    h.word1 = word1;
+    h.payload_bytes = payload.size();
+    h.payload_hash = payload_hash(payload.data(), payload.size());
+    write_atomically(file, [&](const fs::path& tmp) {
+        std::ofstream out(tmp, std::ios::binary);
+        out.write(reinterpret_cast<const char*>(&h), sizeof h);
+        out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+        if (!out) input_error("{}: cannot write the {} file", file.string(), kind.what);
+    });
+    return static_cast<int64_t>(sizeof h + payload.size());
+}
+
+std::string read_binary_file(const fs::path& file, const BinaryKind& kind, const Directory& d, BinaryHeader* header) {
+    std::ifstream in(file, std::ios::binary | std::ios::ate);
+    if (!in) bad_file(file, fmt::format("cannot open the {} file", kind.what));
+    const auto size = static_cast<size_t>(in.tellg());
+    in.seekg(0);
+    if (size < sizeof(BinaryHeader)) bad_file(file, fmt::format("truncated {} file ({} bytes)", kind.what, size));
+    BinaryHeader& h = *header;
+    in.read(reinterpret_cast<char*>(&h), sizeof h);
+    if (std::memcmp(h.magic, kind.magic, 8) != 0) bad_file(file, fmt::format("not a vitrail {} file (bad magic)", kind.what));
+    if (h.version != kind.version)
+        bad_file(file, fmt::format("{} format version {} (expected {})", kind.what, h.version, kind.version));
+    if (h.scene_hash != d.scene_hash || h.domains != static_cast<uint32_t>(d.domains))
+        bad_file(file, fmt::format("{} from another partition or scene (scene hash differs from the directory's)", kind.what));
+    if (h.payload_bytes != size - sizeof h)
+        bad_file(file, fmt::format("truncated {} file ({} bytes, expected {})", kind.what, size, h.payload_bytes + sizeof h));
+    std::string payload(h.payload_bytes, '\0');
+    in.read(payload.data(), static_cast<std::streamsize>(payload.size()));
+    if (!in) bad_file(file, "read error");
+    if (payload_hash(payload.data(), payload.size()) != h.payload_hash)
+        bad_file(file, fmt::format("corrupt {} file (checksum)", kind.what));
+    return payload;
+}
+
+}  // namespace vitrail::ddm
