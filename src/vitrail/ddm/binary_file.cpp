@@ -58,4 +58,12 @@ std::string read_binary_file(const fs::path& file, const BinaryKind& kind, const
     return payload;
 }
 
+void PayloadReader::take(void* dst, size_t bytes) {
+    if (bytes > remaining()) fail("sizes");
+    if (bytes) std::memcpy(dst, m_payload.data() + m_off, bytes);
+    m_off += bytes;
+}
+
+void PayloadReader::fail(const std::string& why) const { bad_file(m_file, fmt::format("corrupt {} file ({})", m_what, why)); }
+
 }  // namespace vitrail::ddm

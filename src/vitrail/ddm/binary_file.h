@@ -37,4 +37,64 @@ int64_t write_binary_file(const std::filesystem::path& file, const BinaryKind& k
 std::string read_binary_file(const std::filesystem::path& file, const BinaryKind& kind, const Directory& d,
                              BinaryHeader* header);
 
+// Appends `count` raw values to a payload.
+template <typename T>
+void put_raw(std::string& buf, const T* data, size_t count) {
+    if (count) buf.append(reinterpret_cast<const char*>(data), count * sizeof(T));
+}
+
+// A cursor over a payload read by read_binary_file; running past its end is an InputError
+// naming the file ("corrupt <what> file (sizes)").
+class PayloadReader {
+public:
+    PayloadReader(const std::string& payload, const std::filesystem::path& file, const BinaryKind& kind)
+        : m_payload(payload), m_file(file), m_what(kind.what) {}
+    void take(void* dst, size_t bytes);
+    size_t offset() const { return m_off; }
+    size_t remaining() const { return m_payload.size() - m_off; }
+    void seek(size_t off) { m_off = off; }
+    const std::string& payload() const { return m_payload; }
+    // "<file>: corrupt <what> file (<why>)"
+    [[noreturn]] void fail(const std::string& why) const;
+
+private:
+    const std::string& m_payload;
+    std::filesystem::path m_file;
+    const char* m_what;
+    size_t m_off = 0;
+};
+
+// The arrays of a mesh (SubMesh, SceneMesh) as both file kinds store them: positions (3
+// floats per vertex and 1 of Embree padding), normals (flags & 1), uvs (flags & 2), 3 indices
+// and 1 material per triangle.
+template <typename Mesh>
+void put_mesh_arrays(std::string& buf, const Mesh& m) {
+    put_raw(buf, m.positions.data(), m.positions.size());
+    put_raw(buf, m.normals.data(), m.normals.size());
+    put_raw(buf, m.uvs.data(), m.uvs.size());
+    put_raw(buf, m.indices.data(), m.indices.size());
+    put_raw(buf, m.material.data(), m.material.size());
+}
+inline uint32_t mesh_array_flags(bool normals, bool uvs) { return (normals ? 1u : 0u) | (uvs ? 2u : 0u); }
+// Reads them back (indices checked against the vertex count).
+template <typename Mesh>
+void take_mesh_arrays(PayloadReader& r, Mesh& m, uint32_t vertices, uint32_t triangles, uint32_t flags) {
+    m.positions.resize(3 * size_t(vertices) + 1);
+    r.take(m.positions.data(), m.positions.size() * sizeof(float));
+    if (flags & 1u) {
+        m.normals.resize(vertices);
+        r.take(m.normals.data(), m.normals.size() * sizeof(m.normals[0]));
+    }
+    if (flags & 2u) {
+        m.uvs.resize(vertices);
+        r.take(m.uvs.data(), m.uvs.size() * sizeof(m.uvs[0]));
+    }
+    m.indices.resize(3 * size_t(triangles));
+    r.take(m.indices.data(), m.indices.size() * sizeof(uint32_t));
+    m.material.resize(triangles);
+    r.take(m.material.data(), m.material.size() * sizeof(uint32_t));
+    for (uint32_t v : m.indices)
+        if (v >= vertices) r.fail("vertex index out of range");
+}
+
 }  // namespace vitrail::ddm

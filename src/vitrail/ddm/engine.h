@@ -336,16 +336,12 @@ private:
     void closest_hit(const PathState& ps, const scene::SurfacePoint* sp, float t, int k, Local& L) {
         L.shadows.clear();
         L.next.clear();
-        switch (static_cast<RayKind>(ps.kind)) {
-            case RayKind::Photon: m_cfg.photons->step(ps, sp, t, L.next, L.store[sp ? k : 0], L.pc); break;
-            case RayKind::Gather:
-                m_cfg.maps->gather_step(ps, sp, t, sp ? m_cfg.sd_maps[k] : render::photon::MapSet{}, L.next, L.mc);
-                break;
-            default:
-                if (sp && m_cfg.maps && m_cfg.maps->reads_maps(ps, m_scene.materials[sp->material]))
-                    m_cfg.maps->at_vertex(ps, *sp, m_cfg.sd_maps[k], L.next, L.mc);
-                m_kernels.shade(ps, sp, t, L.shadows, L.next, L.kc);
-        }
+        if (ps.kind == static_cast<uint8_t>(RayKind::Photon))
+            m_cfg.photons->step(ps, sp, t, L.next, L.store[sp ? k : 0], L.pc);
+        else if (m_cfg.maps)
+            m_cfg.maps->step(ps, sp, t, sp ? m_cfg.sd_maps[k] : render::photon::MapSet{}, L.shadows, L.next, L.kc, L.mc);
+        else
+            m_kernels.shade(ps, sp, t, L.shadows, L.next, L.kc);
         ++L.retired;
         L.kc.shadow_rays += L.shadows.size();
         L.created += L.shadows.size() + L.next.size();
@@ -436,6 +432,19 @@ private:
 
     uint64_t item_rays(int item) const { return item_of(item).records(); }
 
+    // The BVH queries of a batch in its sub-domain: t_exit of each segment's interval there and
+    // the ray searched over [t_lo, t_exit + margin] (ddm.md §4.1).
+    void batch_queries(const std::vector<PathState>& batch, Local& L) const {
+        const size_t n = batch.size();
+        L.rays.resize(n);
+        L.t_exit.resize(n);
+        for (size_t i = 0; i < n; ++i) {
+            const PathState& ps = batch[i];
+            L.t_exit[i] = route(m_dir, ps.org, ps.dir, t_route(ps)).t_exit;
+            L.rays[i] = {ps.org, ps.dir, ps.t_lo, query_far(L.t_exit[i], ps.t_hi)};
+        }
+    }
+
     void trace_chunk(int k, const SubModel& M, Local& L) {
         const auto& accel = M.accel();
         while (!L.cur.empty()) {
@@ -448,14 +457,8 @@ private:
             // Camera, photon and gathering segments: closest hit, accepted only inside [t_enter, t_exit).
             if (!L.cam.empty()) {
                 const size_t n = L.cam.size();
-                L.rays.resize(n);
+                batch_queries(L.cam, L);
                 L.hits.resize(n);
-                L.t_exit.resize(n);
-                for (size_t i = 0; i < n; ++i) {
-                    const PathState& ps = L.cam[i];
-                    L.t_exit[i] = route(m_dir, ps.org, ps.dir, t_route(ps)).t_exit;
-                    L.rays[i] = {ps.org, ps.dir, ps.t_lo, query_far(L.t_exit[i], ps.t_hi)};
-                }
                 accel.intersect(L.rays, L.hits);
                 for (size_t i = 0; i < n; ++i) {
                     const geometry::Hit& h = L.hits[i];
@@ -471,13 +474,7 @@ private:
             // some surface lets shadow rays through (thin glass).
             if (!L.sh.empty()) {
                 const size_t n = L.sh.size();
-                L.rays.resize(n);
-                L.t_exit.resize(n);
-                for (size_t i = 0; i < n; ++i) {
-                    const PathState& ps = L.sh[i];
-                    L.t_exit[i] = route(m_dir, ps.org, ps.dir, t_route(ps)).t_exit;
-                    L.rays[i] = {ps.org, ps.dir, ps.t_lo, query_far(L.t_exit[i], ps.t_hi)};
-                }
+                batch_queries(L.sh, L);
                 if (!m_pass_through) {
                     for (size_t i = 0; i < n; ++i) {
                         if (accel.occluded(L.rays[i]))

@@ -49,11 +49,6 @@ uint64_t hash_vec(uint64_t h, const std::vector<T>& v) {
     return v.empty() ? h : hash_bytes(h, v.data(), v.size() * sizeof(T));
 }
 
-template <typename T>
-void put(std::string& buf, const T* data, size_t count) {
-    buf.append(reinterpret_cast<const char*>(data), count * sizeof(T));
-}
-
 
 nlohmann::json box_json(const Bounds3f& b) { return {{b.lo.x, b.lo.y, b.lo.z}, {b.hi.x, b.hi.y, b.hi.z}}; }
 
@@ -311,14 +306,10 @@ int64_t write_sub_model(const SubModel& s, const Directory& d, const fs::path& f
     payload.reserve(static_cast<size_t>(s.array_bytes()) + s.meshes.size() * sizeof(MeshHeader));
     for (const auto& m : s.meshes) {
         MeshHeader mh{m.source_mesh, static_cast<uint32_t>(m.vertex_count()), static_cast<uint32_t>(m.triangle_count()),
-                      (m.normals.empty() ? 0u : 1u) | (m.uvs.empty() ? 0u : 2u)};
-        put(payload, &mh, 1);
-        put(payload, m.positions.data(), m.positions.size());
-        put(payload, m.normals.data(), m.normals.size());
-        put(payload, m.uvs.data(), m.uvs.size());
-        put(payload, m.indices.data(), m.indices.size());
-        put(payload, m.material.data(), m.material.size());
-        put(payload, m.global_prim.data(), m.global_prim.size());
+                      mesh_array_flags(!m.normals.empty(), !m.uvs.empty())};
+        put_raw(payload, &mh, 1);
+        put_mesh_arrays(payload, m);
+        put_raw(payload, m.global_prim.data(), m.global_prim.size());
     }
     return write_binary_file(file, kSubModelFile, d, static_cast<uint32_t>(s.sd), static_cast<uint32_t>(s.meshes.size()),
                              payload);
@@ -332,38 +323,18 @@ std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d
 
     auto s = std::make_unique<SubModel>();
     s->sd = sd;
-    size_t off = 0;
-    auto take = [&](void* dst, size_t bytes) {
-        if (off + bytes > payload.size()) bad_file(file, "corrupt sub-model file (array sizes)");
-        if (bytes) std::memcpy(dst, payload.data() + off, bytes);
-        off += bytes;
-    };
+    PayloadReader r(payload, file, kSubModelFile);
     for (uint32_t i = 0; i < h.word1; ++i) {
         MeshHeader mh{};
-        take(&mh, sizeof mh);
+        r.take(&mh, sizeof mh);
         SubMesh m;
         m.source_mesh = mh.source_mesh;
-        m.positions.resize(3 * size_t(mh.vertex_count) + 1);
-        take(m.positions.data(), m.positions.size() * 4);
-        if (mh.flags & 1u) {
-            m.normals.resize(mh.vertex_count);
-            take(m.normals.data(), m.normals.size() * 12);
-        }
-        if (mh.flags & 2u) {
-            m.uvs.resize(mh.vertex_count);
-            take(m.uvs.data(), m.uvs.size() * 8);
-        }
-        m.indices.resize(3 * size_t(mh.triangle_count));
-        take(m.indices.data(), m.indices.size() * 4);
-        m.material.resize(mh.triangle_count);
-        take(m.material.data(), m.material.size() * 4);
+        take_mesh_arrays(r, m, mh.vertex_count, mh.triangle_count, mh.flags);
         m.global_prim.resize(mh.triangle_count);
-        take(m.global_prim.data(), m.global_prim.size() * 4);
-        for (uint32_t v : m.indices)
-            if (v >= mh.vertex_count) bad_file(file, "corrupt sub-model file (vertex index out of range)");
+        r.take(m.global_prim.data(), m.global_prim.size() * sizeof(uint32_t));
         s->meshes.push_back(std::move(m));
     }
-    if (off != payload.size()) bad_file(file, "corrupt sub-model file (trailing bytes)");
+    if (r.remaining() != 0) r.fail("trailing bytes");
     std::string().swap(payload);  // freed before the BVH build: the peak holds one copy of the arrays
     s->build_accel(quality);
     return s;

@@ -1,6 +1,5 @@
 #include "vitrail/ddm/replicated_file.h"
 
-#include <cstring>
 #include <string>
 
 #include <fmt/format.h>
@@ -28,14 +27,9 @@ struct MeshHeader {
     uint32_t vertex_count, triangle_count, flags, name_bytes;  // flags: 1 normals, 2 uvs
 };
 
-template <typename T>
-void put(std::string& buf, const T* data, size_t count) {
-    if (count) buf.append(reinterpret_cast<const char*>(data), count * sizeof(T));
-}
-
 void put_section(std::string& payload, uint32_t kind, const std::string& bytes) {
     const SectionHeader sh{kind, 0, bytes.size()};
-    put(payload, &sh, 1);
+    put_raw(payload, &sh, 1);
     payload += bytes;
 }
 
@@ -129,21 +123,17 @@ int64_t write_replicated_file(const ReplicatedPart& part, const Directory& d, co
     const scene::GeometryStandIn& g = part.geometry;
     std::string meshes;
     const auto count = static_cast<uint32_t>(g.meshes.size());
-    put(meshes, &count, 1);
+    put_raw(meshes, &count, 1);
     for (const auto& m : g.meshes) {
         const MeshHeader mh{static_cast<uint32_t>(m.vertex_count()), static_cast<uint32_t>(m.triangle_count()),
-                            (m.normals.empty() ? 0u : 1u) | (m.uvs.empty() ? 0u : 2u),
+                            mesh_array_flags(!m.normals.empty(), !m.uvs.empty()),
                             static_cast<uint32_t>(m.name.size())};
-        put(meshes, &mh, 1);
-        put(meshes, m.name.data(), m.name.size());
-        put(meshes, m.positions.data(), m.positions.size());
-        put(meshes, m.normals.data(), m.normals.size());
-        put(meshes, m.uvs.data(), m.uvs.size());
-        put(meshes, m.indices.data(), m.indices.size());
-        put(meshes, m.material.data(), m.material.size());
+        put_raw(meshes, &mh, 1);
+        put_raw(meshes, m.name.data(), m.name.size());
+        put_mesh_arrays(meshes, m);
     }
     std::string prims;
-    put(prims, g.full_prim.data(), g.full_prim.size());
+    put_raw(prims, g.full_prim.data(), g.full_prim.size());
     std::string payload;
     put_section(payload, kInfoSection, info_json(g).dump());
     put_section(payload, kMeshSection, meshes);
@@ -164,17 +154,12 @@ ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
     ReplicatedPart part;
     scene::GeometryStandIn& g = part.geometry;
     bool have_info = false, have_meshes = false, have_prims = false;
-    size_t off = 0;
-    auto take = [&](void* dst, size_t bytes) {
-        if (bytes > payload.size() - off) bad_file(file, "corrupt replicated-part file (sizes)");
-        if (bytes) std::memcpy(dst, payload.data() + off, bytes);
-        off += bytes;
-    };
+    PayloadReader r(payload, file, kReplicatedKind);
     for (uint32_t i = 0; i < h.word0; ++i) {  // sections
         SectionHeader sh{};
-        take(&sh, sizeof sh);
-        if (sh.bytes > payload.size() - off) bad_file(file, "corrupt replicated-part file (section size)");
-        const size_t end = off + sh.bytes;
+        r.take(&sh, sizeof sh);
+        if (sh.bytes > r.remaining()) r.fail("section size");
+        const size_t off = r.offset(), end = off + sh.bytes;
         if (sh.kind == kInfoSection) {
             try {
                 read_info(nlohmann::json::parse(payload.begin() + static_cast<std::ptrdiff_t>(off),
@@ -184,46 +169,31 @@ ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
                 bad_file(file, fmt::format("malformed replicated-part info: {}", e.what()));
             }
             have_info = true;
-            off = end;
+            r.seek(end);
         } else if (sh.kind == kMeshSection) {
             uint32_t count = 0;
-            take(&count, 4);
+            r.take(&count, 4);
             for (uint32_t m = 0; m < count; ++m) {
                 MeshHeader mh{};
-                take(&mh, sizeof mh);
+                r.take(&mh, sizeof mh);
                 scene::SceneMesh sm;
                 sm.name.resize(mh.name_bytes);
-                take(sm.name.data(), sm.name.size());
-                sm.positions.resize(3 * size_t(mh.vertex_count) + 1);
-                take(sm.positions.data(), sm.positions.size() * 4);
-                if (mh.flags & 1u) {
-                    sm.normals.resize(mh.vertex_count);
-                    take(sm.normals.data(), sm.normals.size() * 12);
-                }
-                if (mh.flags & 2u) {
-                    sm.uvs.resize(mh.vertex_count);
-                    take(sm.uvs.data(), sm.uvs.size() * 8);
-                }
-                sm.indices.resize(3 * size_t(mh.triangle_count));
-                take(sm.indices.data(), sm.indices.size() * 4);
-                sm.material.resize(mh.triangle_count);
-                take(sm.material.data(), sm.material.size() * 4);
-                for (uint32_t v : sm.indices)
-                    if (v >= mh.vertex_count) bad_file(file, "corrupt replicated-part file (vertex index out of range)");
+                r.take(sm.name.data(), sm.name.size());
+                take_mesh_arrays(r, sm, mh.vertex_count, mh.triangle_count, mh.flags);
                 g.meshes.push_back(std::move(sm));
             }
-            if (off != end) bad_file(file, "corrupt replicated-part file (mesh section size)");
+            if (r.offset() != end) r.fail("mesh section size");
             have_meshes = true;
         } else if (sh.kind == kFullPrimSection) {
-            if (sh.bytes % 4 != 0) bad_file(file, "corrupt replicated-part file (primitive ids)");
+            if (sh.bytes % 4 != 0) r.fail("primitive ids");
             g.full_prim.resize(sh.bytes / 4);
-            take(g.full_prim.data(), sh.bytes);
+            r.take(g.full_prim.data(), sh.bytes);
             have_prims = true;
         } else {
-            off = end;  // a section of a later writer this reader does not need
+            r.seek(end);  // a section of a later writer this reader does not need
         }
     }
-    if (off != payload.size()) bad_file(file, "corrupt replicated-part file (trailing bytes)");
+    if (r.remaining() != 0) r.fail("trailing bytes");
     if (!have_info || !have_meshes || !have_prims) bad_file(file, "corrupt replicated-part file (a section is missing)");
     size_t tris = 0;
     for (const auto& m : g.meshes) tris += m.triangle_count();

@@ -117,6 +117,17 @@ void MapKernels::at_vertex(const PathState& ps, const scene::SurfacePoint& sp, c
     }
 }
 
+void MapKernels::step(const PathState& ps, const scene::SurfacePoint* sp, float t_hit, const MapSet& maps,
+                      std::vector<PathState>& shadows, std::vector<PathState>& next, KernelCounters& kc,
+                      MapCounters& c) const {
+    if (ps.kind == static_cast<uint8_t>(RayKind::Gather)) {
+        gather_step(ps, sp, t_hit, maps, next, c);
+        return;
+    }
+    if (sp && reads_maps(ps, m_scene.materials[sp->material])) at_vertex(ps, *sp, maps, next, c);
+    m_kernels.shade(ps, sp, t_hit, shadows, next, kc);
+}
+
 void MapKernels::gather_step(const PathState& ps, const scene::SurfacePoint* sp, float t_hit, const MapSet& maps,
                              std::vector<PathState>& next, MapCounters& c) const {
     ++c.gather_rays;

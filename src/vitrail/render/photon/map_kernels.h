@@ -71,6 +71,11 @@ public:
     // surface, or the next segment after a specular bounce appended to `next`.
     void gather_step(const PathState& ps, const scene::SurfacePoint* sp, float t_hit, const MapSet& maps,
                      std::vector<PathState>& next, MapCounters& c) const;
+    // Any camera-pass segment's closest hit (nullptr: none): gather_step for a gathering ray;
+    // for a camera path the map estimates where reads_maps says so, then the direct kernels.
+    // `maps`: those of where the hit is (unused for a miss).
+    void step(const PathState& ps, const scene::SurfacePoint* sp, float t_hit, const MapSet& maps,
+              std::vector<PathState>& shadows, std::vector<PathState>& next, KernelCounters& kc, MapCounters& c) const;
 
 private:
     spectral::SampledSpectrum estimate(const PhotonMap& map, float radius, uint8_t mask, int group,

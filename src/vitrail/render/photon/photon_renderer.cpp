@@ -137,15 +137,7 @@ void SceneBackend::run_tile(const Kernels& kernels, const MapKernels& mk, const 
     s.kc.camera_rays += s.paths.size();
     trace_wavefront_in_scene(kernels, s, s.kc,
                              [&](const PathState& ps, const scene::SurfacePoint* sp, float t, std::vector<PathState>& shadows,
-                                 std::vector<PathState>& next) {
-                                 if (ps.kind == static_cast<uint8_t>(RayKind::Gather)) {
-                                     mk.gather_step(ps, sp, t, maps, next, s.mc);
-                                     return;
-                                 }
-                                 if (sp && mk.reads_maps(ps, m_scene.materials[sp->material]))
-                                     mk.at_vertex(ps, *sp, maps, next, s.mc);
-                                 kernels.shade(ps, sp, t, shadows, next, s.kc);
-                             });
+                                 std::vector<PathState>& next) { mk.step(ps, sp, t, maps, shadows, next, s.kc, s.mc); });
 }
 
 void SceneBackend::camera_pass(const Kernels& kernels, const MapKernels& mk, int sample_begin, int samples,
