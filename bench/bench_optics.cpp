@@ -1,5 +1,6 @@
-// Optics hot-path costs: ns per call of BSDF eval/sample at the path's 4 wavelengths and of the
-// Fresnel reflectance per wavelength. Prints figures, asserts nothing.
+// Optics hot-path costs: ns per call of BSDF eval/sample at the path's 4 wavelengths (the classes
+// the renderer's materials run, scene/materials/) and of the Fresnel reflectance per
+// wavelength. Prints figures, asserts nothing.
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -8,6 +9,7 @@
 #include "vitrail/optics/conductor.h"
 #include "vitrail/optics/dielectric.h"
 #include "vitrail/optics/fresnel.h"
+#include "vitrail/optics/lambertian.h"
 #include "vitrail/optics/thin_glass.h"
 
 namespace {
@@ -69,6 +71,11 @@ void BM_DielectricRoughEval(benchmark::State& s) { run_eval(s, DielectricBsdf::f
 void BM_DielectricRoughSample(benchmark::State& s) { run_sample(s, DielectricBsdf::from_roughness(named_material("glass/soda-lime"), 0.4f)); }
 void BM_DielectricSmoothSample(benchmark::State& s) { run_sample(s, DielectricBsdf::from_roughness(named_material("glass/BK7"), 0.0f)); }
 void BM_ThinGlassSample(benchmark::State& s) { run_sample(s, ThinGlassBsdf(&named_material("glass/soda-lime-green"), 0.004f)); }
+void BM_ThinGlassFixedSample(benchmark::State& s) {
+    run_sample(s, ThinGlassBsdf::fixed(SampledSpectrum(0.08f), SampledSpectrum(0.85f)));
+}
+void BM_LambertianEval(benchmark::State& s) { run_eval(s, LambertianBsdf(0.6f)); }
+void BM_LambertianSample(benchmark::State& s) { run_sample(s, LambertianBsdf(0.6f)); }
 
 // One wavelength: the float complex fast path and the exact double version.
 void BM_FresnelConductorFloat(benchmark::State& state) {
@@ -103,6 +110,9 @@ BENCHMARK(BM_DielectricRoughEval);
 BENCHMARK(BM_DielectricRoughSample);
 BENCHMARK(BM_DielectricSmoothSample);
 BENCHMARK(BM_ThinGlassSample);
+BENCHMARK(BM_ThinGlassFixedSample);
+BENCHMARK(BM_LambertianEval);
+BENCHMARK(BM_LambertianSample);
 BENCHMARK(BM_FresnelConductorFloat);
 BENCHMARK(BM_FresnelExactDouble);
 BENCHMARK(BM_FresnelDielectricFloat);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "support/chi2.h"
 #include "support/paths.h"
@@ -18,6 +19,7 @@
 #include "vitrail/optics/fresnel.h"
 #include "vitrail/optics/thin_slab.h"
 #include "vitrail/scene/material_loader.h"
+#include "vitrail/scene/materials/registry.h"
 
 using namespace vitrail;
 using namespace vitrail::scene;
@@ -52,6 +54,25 @@ Vec3f direction(float theta_deg, float phi_deg) {
     return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
 }
 
+// Chi-square of the material's sample() against its pdf() for one wo (200000 samples drawn
+// with the stream (seed, i, front)).
+test::Chi2Result chi2_material(const Material& m, Vec3f wo, const SampledWavelengths& w, uint64_t seed,
+                               bool front = true) {
+    test::Chi2Options opt;
+    opt.samples = 200000;
+    return test::chi2_sphere_test(
+        [&](int64_t i, Vec3f* wi) {
+            KeyedRng rng{KeyedRng::make_stream(seed, static_cast<uint64_t>(i), front)};
+            const float ul = rng.next();
+            const Vec2f u{rng.next(), rng.next()};
+            const BsdfSample s = m.sample(wo, ul, u, w, {}, front);
+            if (!(s.pdf > 0)) return false;
+            *wi = s.wi;
+            return true;
+        },
+        [&](Vec3f wi) { return static_cast<double>(m.pdf(wo, wi, w, {}, front)); }, opt);
+}
+
 }  // namespace
 
 // --- Parsing and errors -----------------------------------------------------------------------
@@ -64,22 +85,39 @@ TEST(MaterialParse, EachTypeParses) {
     EXPECT_FALSE(c.is_specular());
     EXPECT_TRUE(parse({{"type", "conductor"}, {"material", "metal/Au"}}).is_specular());
     const Material ck = parse({{"type", "conductor"}, {"eta", 0.2}, {"k", 3.0}});
-    EXPECT_NEAR(std::get<ConductorMaterial>(ck.model).ior->k(550.0f), 3.0f, 1e-6f);
+    {  // eta = 0.2, k = 3: the smooth mirror reflects the complex Fresnel of that n + i k.
+        const auto w = at(550);
+        const BsdfSample s = ck.sample(direction(30, 0), 0.5f, {0.5f, 0.5f}, w);
+        ASSERT_TRUE(s.valid());
+        EXPECT_NEAR(s.f[0] * std::fabs(s.wi.z) / s.pdf, optics::fr_conductor(direction(30, 0).z, 0.2f, 3.0f), 1e-6f);
+    }
     const Material d = parse({{"type", "dielectric"}, {"material", "glass/BK7"}});
     EXPECT_STREQ(d.type_name(), "dielectric");
     EXPECT_TRUE(d.is_specular());
     EXPECT_FALSE(d.passes_shadow_rays()) << "only thin glass passes shadow rays";
-    EXPECT_TRUE(std::get<DielectricMaterial>(d.model).ior->is_dispersive());
+    EXPECT_TRUE(d.transmission_changes_medium());
+    EXPECT_FALSE(c.transmission_changes_medium());
     const Material d2 = parse({{"type", "dielectric"}, {"ior", 1.5}, {"roughness", 0.2}});
     EXPECT_FALSE(d2.is_specular());
-    EXPECT_NEAR(std::get<DielectricMaterial>(d2.model).ior->n(500.0f), 1.5f, 1e-6f);
+    EXPECT_TRUE(d2.transmission_changes_medium());
     const Material g = parse({{"type", "thin_glass"}, {"material", "glass/soda-lime"}, {"thickness_mm", 3}});
-    EXPECT_TRUE(std::get<ThinGlassMaterial>(g.model).physical());
+    {  // Physical: R grows towards grazing incidence (legacy R is the same at every angle).
+        SampledSpectrum r0, t0, r80, t80;
+        g.glass_rt(1.0f, at(550), {}, &r0, &t0);
+        g.glass_rt(0.17f, at(550), {}, &r80, &t80);
+        EXPECT_GT(r80[0], 2 * r0[0]);
+    }
+    EXPECT_FALSE(g.transmission_changes_medium()) << "a thin sheet leaves the path in its medium";
     EXPECT_TRUE(g.passes_shadow_rays());
     // The ior as a spectrum file.
     const std::string f = test::write_temp("ior_15.csv", "wavelength_nm,n\n400,1.53\n700,1.51\n");
     const Material d3 = parse({{"type", "dielectric"}, {"ior", "ior_15.csv"}});
-    EXPECT_NEAR(std::get<DielectricMaterial>(d3.model).ior->n(550.0f), 1.52f, 1e-5f);
+    {  // n(550) = 1.52 from the file: normal-incidence reflection with probability ((n-1)/(n+1))^2.
+        const BsdfSample s = d3.sample({0, 0, 1}, 0.0f, {0.5f, 0.5f}, at(550));
+        ASSERT_TRUE(s.valid());
+        EXPECT_FALSE(s.is_transmission());
+        EXPECT_NEAR(s.pdf, (0.52f / 2.52f) * (0.52f / 2.52f), 1e-5f);
+    }
 }
 
 TEST(MaterialParse, Errors) {
@@ -138,19 +176,7 @@ TEST(MaterialConductor, RoughSamplingMatchesPdfChi2) {
     const auto w = at(550);
     for (float theta : {20.0f, 65.0f}) {
         const Vec3f wo = direction(theta, 30);
-        test::Chi2Options opt;
-        opt.samples = 200000;
-        const auto r = test::chi2_sphere_test(
-            [&](int64_t i, Vec3f* wi) {
-                KeyedRng rng{KeyedRng::make_stream(7, static_cast<uint64_t>(i), 0)};
-                const float ul = rng.next();
-                const Vec2f u{rng.next(), rng.next()};
-                const BsdfSample s = m.sample(wo, ul, u, w);
-                if (!(s.pdf > 0)) return false;
-                *wi = s.wi;
-                return true;
-            },
-            [&](Vec3f wi) { return static_cast<double>(m.pdf(wo, wi, w)); }, opt);
+        const auto r = chi2_material(m, wo, w, 7);
         EXPECT_TRUE(r.passed) << "theta " << theta << ": " << r.to_string();
         // And sample() agrees with eval()/pdf().
         for (int i = 0; i < 100; ++i) {
@@ -200,20 +226,7 @@ TEST(MaterialDielectric, RoughSamplingMatchesPdfFromBothSidesChi2) {
     const Material m = parse({{"type", "dielectric"}, {"ior", 1.5}, {"roughness", 0.5}});
     const auto w = at(550);
     for (const bool front : {true, false}) {
-        const Vec3f wo = direction(35, 60);
-        test::Chi2Options opt;
-        opt.samples = 200000;
-        const auto r = test::chi2_sphere_test(
-            [&](int64_t i, Vec3f* wi) {
-                KeyedRng rng{KeyedRng::make_stream(9, static_cast<uint64_t>(i), front)};
-                const float ul = rng.next();
-                const Vec2f u{rng.next(), rng.next()};
-                const BsdfSample s = m.sample(wo, ul, u, w, {}, front);
-                if (!(s.pdf > 0)) return false;
-                *wi = s.wi;
-                return true;
-            },
-            [&](Vec3f wi) { return static_cast<double>(m.pdf(wo, wi, w, {}, front)); }, opt);
+        const auto r = chi2_material(m, direction(35, 60), w, 9, front);
         EXPECT_TRUE(r.passed) << "front " << front << ": " << r.to_string();
     }
 }
@@ -424,11 +437,13 @@ TEST(MaterialEnergy, NoSampleWeightExceedsOne) {
         {{"type", "dielectric"}, {"material", "glass/BK7"}},
         {{"type", "dielectric"}, {"ior", 1.5}, {"roughness", 0.3}},
         {{"type", "dielectric"}, {"ior", 1.33}, {"roughness", 0.8}},
+        // Not rough_diffuse: cosine sampling gives it weights rho (A + B sin(alpha) tan(beta)),
+        // above 1 when wo and wi both graze; its mean stays below 1 (MaterialRoughDiffuse).
     };
     const auto w = at(420, 520, 620, 720);
     for (const Json& spec : specs) {
         const Material m = parse(spec);
-        const bool dielectric = std::holds_alternative<DielectricMaterial>(m.model);
+        const bool dielectric = m.transmission_changes_medium();
         for (const bool front : {true, false}) {
             if (!front && !dielectric) continue;
             // Radiance crossing into a denser medium carries 1/eta^2 (weights <= 1); out of it
@@ -449,9 +464,178 @@ TEST(MaterialEnergy, NoSampleWeightExceedsOne) {
             // A physical thin glass picks its lobe with max R and max T over the wavelengths;
             // with dispersion these peak at different wavelengths, so max R + max T may exceed 1
             // by a few 1e-3 for lossless glass (the weights are then that sum at most).
-            const bool slab = std::holds_alternative<ThinGlassMaterial>(m.model) &&
-                              std::get<ThinGlassMaterial>(m.model).physical();
+            const bool slab = std::string(m.type_name()) == "thin_glass" && !spec.contains("reflectance");
             EXPECT_LE(worst, 1.0f + (slab ? 6e-3f : 2e-3f)) << spec.dump() << " front=" << front;
         }
     }
+}
+
+// --- The registry (scene/materials/registry.h) ------------------------------------------------
+
+TEST(MaterialRegistry, EveryTypeParsesUnderItsOwnName) {
+    // The least each type needs; a new type must add its line here.
+    const std::map<std::string, Json> minimal = {
+        {"diffuse", {{"type", "diffuse"}}},
+        {"thin_glass", {{"type", "thin_glass"}}},
+        {"conductor", {{"type", "conductor"}, {"material", "gold"}}},
+        {"dielectric", {{"type", "dielectric"}, {"ior", 1.5}}},
+        {"rough_diffuse", {{"type", "rough_diffuse"}}},
+    };
+    std::string listed;
+    for (const materials::Type& t : materials::types()) {
+        const auto it = minimal.find(t.name);
+        ASSERT_NE(it, minimal.end()) << "no minimal example of material type '" << t.name << "' in this test";
+        EXPECT_STREQ(parse(it->second).type_name(), t.name);
+        EXPECT_EQ(materials::find_type(t.name), &t);
+        listed += (listed.empty() ? "" : ", ") + std::string(t.name);
+    }
+    EXPECT_EQ(materials::types().size(), minimal.size());
+    EXPECT_EQ(materials::find_type("no_such_type"), nullptr);
+    // The unknown-type message lists every registered type.
+    const std::string e = parse_error({{"type", "rough_difuse"}});
+    EXPECT_NE(e.find("/materials/m/type"), std::string::npos) << e;
+    EXPECT_NE(e.find("did you mean 'rough_diffuse'"), std::string::npos) << e;
+    EXPECT_NE(e.find("(" + listed + ")"), std::string::npos) << e;
+    // No "type": diffuse, as before.
+    EXPECT_STREQ(parse(Json::object()).type_name(), "diffuse");
+}
+
+// --- Oren-Nayar rough diffuse (scene/materials/rough_diffuse.cpp) -------------------------------
+
+namespace {
+
+// Oren & Nayar 1994's A for sigma in degrees.
+double oren_nayar_a(double sigma_deg) {
+    const double s = sigma_deg * kPi / 180.0, s2 = s * s;
+    return 1.0 - 0.5 * s2 / (s2 + 0.33);
+}
+
+// The directional albedo integral of f cos over the hemisphere at lane 0, by the midpoint rule
+// in (cos theta, phi) (independent of the sampler).
+double albedo_quadrature(const Material& m, Vec3f wo, const SampledWavelengths& w, int n = 256) {
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const double z = (i + 0.5) / n, r = std::sqrt(1.0 - z * z);
+        for (int j = 0; j < 2 * n; ++j) {
+            const double phi = 2.0 * kPi * (j + 0.5) / (2 * n);
+            const Vec3f wi{float(r * std::cos(phi)), float(r * std::sin(phi)), float(z)};
+            sum += m.eval(wo, wi, w)[0] * z;
+        }
+    }
+    return sum * (1.0 / n) * (2.0 * kPi / (2 * n));
+}
+
+}  // namespace
+
+TEST(MaterialRoughDiffuse, SigmaZeroIsLambertExactly) {
+    const Material on = parse({{"type", "rough_diffuse"}, {"reflectance", 0.7}, {"sigma_deg", 0}});
+    const Material lambert = parse({{"type", "diffuse"}, {"reflectance", 0.7}});
+    const auto w = at(430, 520, 610, 700);
+    KeyedRng rng{KeyedRng::make_stream(21, 0, 0)};
+    for (int i = 0; i < 2000; ++i) {
+        // Both hemispheres for wo and wi (below the horizon both are black).
+        const Vec3f wo = direction(180.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(180.0f * rng.next(), 360.0f * rng.next());
+        const SampledSpectrum a = on.eval(wo, wi, w), b = lambert.eval(wo, wi, w);
+        for (int k = 0; k < 4; ++k) EXPECT_EQ(a[k], b[k]);
+        EXPECT_EQ(on.pdf(wo, wi, w), lambert.pdf(wo, wi, w));
+        const float ul = rng.next();
+        const Vec2f u{rng.next(), rng.next()};
+        const BsdfSample sa = on.sample(wo, ul, u, w), sb = lambert.sample(wo, ul, u, w);
+        EXPECT_EQ(sa.wi, sb.wi);
+        EXPECT_EQ(sa.pdf, sb.pdf);
+        EXPECT_EQ(sa.flags, sb.flags);
+        for (int k = 0; k < 4; ++k) EXPECT_EQ(sa.f[k], sb.f[k]);
+    }
+}
+
+TEST(MaterialRoughDiffuse, Reciprocal) {
+    const Material m = parse({{"type", "rough_diffuse"}, {"reflectance", 0.8}, {"sigma_deg", 35}});
+    const auto w = at(550);
+    KeyedRng rng{KeyedRng::make_stream(22, 0, 0)};
+    for (int i = 0; i < 2000; ++i) {
+        const Vec3f wo = direction(89.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(89.0f * rng.next(), 360.0f * rng.next());
+        const float a = m.eval(wo, wi, w)[0], b = m.eval(wi, wo, w)[0];
+        EXPECT_NEAR(a, b, 1e-6f * std::max(a, b)) << i;
+        EXPECT_GT(a, 0.0f);
+    }
+    // Backscatter is brighter than forward scatter at equal angles (the model's point).
+    const Vec3f wo = direction(60, 0);
+    EXPECT_GT(m.eval(wo, direction(60, 0), w)[0], m.eval(wo, direction(60, 180), w)[0]);
+}
+
+TEST(MaterialRoughDiffuse, WhiteFurnaceLosesTheKnownEnergy) {
+    const auto w = at(550);
+    for (const double sigma : {10.0, 20.0, 45.0, 90.0}) {
+        const Material m = parse({{"type", "rough_diffuse"}, {"reflectance", 1.0}, {"sigma_deg", sigma}});
+        // Normal incidence: theta_o = 0 so beta = 0 and f = A / pi: the albedo is A exactly.
+        EXPECT_NEAR(albedo_quadrature(m, {0, 0, 1}, w), oren_nayar_a(sigma), 1e-4) << sigma;
+        double previous = 0.0;
+        for (const float theta : {0.0f, 30.0f, 60.0f, 80.0f, 89.0f}) {
+            const Vec3f wo = direction(theta, 40);
+            const double quad = albedo_quadrature(m, wo, w);
+            // At most 1, except the qualitative model's small gain for small sigma towards
+            // grazing wo (1.014 at sigma = 10 deg, theta = 89 deg; docs/materials.md).
+            EXPECT_LE(quad, theta <= 60 ? 1.0 : 1.015) << "sigma " << sigma << " theta " << theta;
+            EXPECT_GE(quad, previous - 1e-4) << "the albedo grows towards grazing";
+            previous = quad;
+            // The sampler's estimate of the same integral (cosine sampling: weight f pi).
+            double mc = 0.0;
+            const int n = 100000;
+            for (int i = 0; i < n; ++i) {
+                KeyedRng rng{KeyedRng::make_stream(23, static_cast<uint64_t>(i), 0)};
+                const float ul = rng.next();
+                const Vec2f u{rng.next(), rng.next()};
+                const BsdfSample s = m.sample(wo, ul, u, w);
+                if (s.valid()) mc += s.f[0] * s.wi.z / s.pdf;
+            }
+            EXPECT_NEAR(mc / n, quad, 5e-3) << "sigma " << sigma << " theta " << theta;
+        }
+    }
+    {  // That gain, so that a change of the model shows here.
+        const Material m = parse({{"type", "rough_diffuse"}, {"reflectance", 1.0}, {"sigma_deg", 10}});
+        EXPECT_NEAR(albedo_quadrature(m, direction(89, 0), w, 512), 1.014, 2e-3);
+        EXPECT_LE(m.max_albedo(), 1.015f);
+        EXPECT_GE(m.max_albedo(), 1.014f);
+    }
+    // The loss grows with sigma: A(90 deg) = 0.559.
+    const Material rough = parse({{"type", "rough_diffuse"}, {"reflectance", 1.0}, {"sigma_deg", 90}});
+    EXPECT_NEAR(albedo_quadrature(rough, {0, 0, 1}, w), 0.559, 1e-3);
+}
+
+TEST(MaterialRoughDiffuse, SamplingMatchesPdfChi2) {
+    const Material m = parse({{"type", "rough_diffuse"}, {"reflectance", 0.6}, {"sigma_deg", 40}});
+    const auto w = at(550);
+    for (const float theta : {25.0f, 75.0f}) {
+        const Vec3f wo = direction(theta, 120);
+        const auto r = chi2_material(m, wo, w, 24);
+        EXPECT_TRUE(r.passed) << "theta " << theta << ": " << r.to_string();
+        for (int i = 0; i < 100; ++i) {
+            const BsdfSample s = m.sample(wo, 0.5f, {(i + 0.5f) / 100, (i * 37 % 100 + 0.5f) / 100}, w);
+            ASSERT_TRUE(s.valid());
+            EXPECT_EQ(s.f[0], m.eval(wo, s.wi, w)[0]);
+            EXPECT_EQ(s.pdf, m.pdf(wo, s.wi, w));
+        }
+    }
+}
+
+TEST(MaterialRoughDiffuse, ParseErrorsAndTexture) {
+    std::string e = parse_error({{"type", "rough_diffuse"}, {"sigma_deg", 95}});
+    EXPECT_NE(e.find("/materials/m/sigma_deg"), std::string::npos) << e;
+    EXPECT_NE(e.find("outside [0, 90]"), std::string::npos) << e;
+    e = parse_error({{"type", "rough_diffuse"}, {"sigma_dg", 20}});
+    EXPECT_NE(e.find("sigma_deg"), std::string::npos) << "unknown key suggests: " << e;
+    e = parse_error({{"type", "rough_diffuse"}, {"reflectance", 1.5}});
+    EXPECT_NE(e.find("/materials/m/reflectance"), std::string::npos) << e;
+    // A reflectance texture, as for "diffuse".
+    ImageF img(1, 1, 3);
+    img.data = {0.5f, 0.5f, 0.5f};
+    io::write_png8(test::temp_dir() + "/grey.png", img);
+    const Material t = parse({{"type", "rough_diffuse"}, {"reflectance", {{"texture", "grey.png"}}}, {"sigma_deg", 0}});
+    const Material d = parse({{"type", "diffuse"}, {"reflectance", {{"texture", "grey.png"}}}});
+    const auto w = at(550);
+    EXPECT_EQ(t.eval({0, 0, 1}, direction(30, 0), w, {0.5f, 0.5f})[0],
+              d.eval({0, 0, 1}, direction(30, 0), w, {0.5f, 0.5f})[0]);
+    EXPECT_FLOAT_EQ(t.max_albedo(), d.max_albedo());
 }

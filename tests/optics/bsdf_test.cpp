@@ -263,24 +263,67 @@ TEST(ThinGlassBsdf, LobesFollowTheSlabModel) {
     const Vec3f wo = spherical(0.9, 2.0);
     SampledSpectrum r, t;
     thin_slab(wo.z, glass.n(lambdas), glass.k(lambdas), lambdas, 0.004f, 1.0f, &r, &t);
-    const float pr = r.average() / (r.average() + t.average());
+    // The lobe rule: max R and max T over the wavelengths, the rest absorbed.
+    const float pr = r.max_value(), pt = t.max_value();
+    ASSERT_LT(pr + pt, 1.0f) << "green glass absorbs";
     const BsdfSample sr = b.sample(wo, 0.5f * pr, {0, 0}, lambdas);
-    const BsdfSample st = b.sample(wo, 0.5f + 0.5f * pr, {0, 0}, lambdas);
+    const BsdfSample st = b.sample(wo, pr + 0.5f * pt, {0, 0}, lambdas);
+    const BsdfSample sa = b.sample(wo, 0.5f * (1.0f + pr + pt), {0, 0}, lambdas);
     ASSERT_TRUE(sr.valid() && st.valid());
+    EXPECT_FALSE(sa.valid()) << "absorbed";
     EXPECT_EQ(sr.wi, Vec3f(-wo.x, -wo.y, wo.z));
     EXPECT_EQ(st.wi, -wo);
     for (int j = 0; j < 4; ++j) {
         EXPECT_NEAR(sr.f[j] * abs_cos_theta(sr.wi), r[j], 1e-6f);
         EXPECT_NEAR(st.f[j] * abs_cos_theta(st.wi), t[j], 1e-6f);
     }
-    EXPECT_NEAR(sr.pdf + st.pdf, 1.0f, 1e-6f);
+    EXPECT_FLOAT_EQ(sr.pdf, pr);
+    EXPECT_FLOAT_EQ(st.pdf, pt);
+    EXPECT_FLOAT_EQ(b.pass_through_probability(wo.z, lambdas), pt);
     const auto shadow = b.shadow_transmittance(wo.z, lambdas);
     for (int j = 0; j < 4; ++j) EXPECT_FLOAT_EQ(shadow[j], t[j]);
-    // Green glass absorbs: T + R < 1; from the other side the same.
-    EXPECT_LT(r[0] + t[0], 1.0f);
-    const BsdfSample back = b.sample(-wo, 0.99f, {0, 0}, lambdas);
+    // From the other side the same.
+    const BsdfSample back = b.sample(-wo, pr + 0.5f * pt, {0, 0}, lambdas);
     EXPECT_EQ(back.wi, wo);
     EXPECT_EQ(b.eval(wo, -wo, lambdas)[0], 0.0f);
+    // The same pane with k given at the wavelengths reproduces it.
+    const ThinGlassBsdf bk(&glass, glass.k(lambdas), 0.004f);
+    SampledSpectrum rk, tk;
+    bk.reflectance_transmittance(wo.z, lambdas, &rk, &tk);
+    for (int j = 0; j < 4; ++j) EXPECT_EQ(tk[j], t[j]);
+}
+
+TEST(ThinGlassBsdf, UnbiasedWithWeightsAtMostOne) {
+    // A strongly coloured fixed sheet: E[f |cos| / pdf] = R_i + T_i at every wavelength, and no
+    // single weight exceeds 1 (choosing by the averages would give T_0 (R + T) / T = 1.02 here).
+    SampledSpectrum r(0.05f), t;
+    t[0] = 0.9f, t[1] = 0.1f, t[2] = 0.02f, t[3] = 0.5f;
+    const ThinGlassBsdf b = ThinGlassBsdf::fixed(r, t);
+    const auto lambdas = wavelengths(0.7f);
+    const Vec3f wo = spherical(0.6, 0.3);
+    const int n = 10000;
+    SampledSpectrum mean(0.0f);
+    float worst = 0.0f;
+    for (int i = 0; i < n; ++i) {
+        const BsdfSample s = b.sample(wo, (i + 0.5f) / n, {0, 0}, lambdas);
+        if (!s.valid()) continue;
+        const SampledSpectrum weight = s.f * (abs_cos_theta(s.wi) / s.pdf);
+        worst = std::max(worst, weight.max_value());
+        mean += weight * (1.0f / n);
+    }
+    for (int j = 0; j < 4; ++j) EXPECT_NEAR(mean[j], r[j] + t[j], 1e-3f) << j;
+    EXPECT_LE(worst, 1.0f + 1e-6f);
+    // A terminated secondary wavelength (pdf 0) no longer counts in the maxima.
+    SampledWavelengths hero = lambdas;
+    hero.terminate_secondary();
+    float pr, pt;
+    ThinGlassBsdf::lobe_probabilities(r, t, hero, &pr, &pt);
+    EXPECT_FLOAT_EQ(pt, t[0]);
+    t[0] = 0.1f;
+    ThinGlassBsdf::lobe_probabilities(r, t, hero, &pr, &pt);
+    EXPECT_FLOAT_EQ(pt, 0.1f);
+    ThinGlassBsdf::lobe_probabilities(r, t, lambdas, &pr, &pt);
+    EXPECT_FLOAT_EQ(pt, 0.5f);
 }
 
 TEST(LambertianBsdf, CosineSamplingAndAlbedo) {
@@ -289,9 +332,17 @@ TEST(LambertianBsdf, CosineSamplingAndAlbedo) {
     const auto r = chi2_bsdf(b, spherical(0.5, 0.1), lambdas);
     EXPECT_TRUE(r.passed) << r.to_string();
     EXPECT_NEAR(albedo(b, spherical(1.0, 0.1), lambdas, 50000), 0.6, 1e-5);
-    EXPECT_NEAR(albedo(b, spherical(2.5, 0.1), lambdas, 50000), 0.6, 1e-5);  // from below
+    EXPECT_EQ(albedo(b, spherical(2.5, 0.1), lambdas, 50000), 0.0);  // from below: one-sided, black
     EXPECT_FLOAT_EQ(b.eval(spherical(0.3, 0), spherical(0.6, 1), lambdas)[0], 0.6f * kInvPi);
     EXPECT_EQ(b.eval(spherical(0.3, 0), spherical(2.6, 1), lambdas)[0], 0.0f);
+    EXPECT_EQ(b.eval(spherical(2.6, 0), spherical(2.8, 1), lambdas)[0], 0.0f);
+    // rho given at the wavelengths (a spectrum or texture already looked up).
+    SampledSpectrum rho;
+    rho[0] = 0.1f, rho[1] = 0.2f, rho[2] = 0.3f, rho[3] = 0.4f;
+    const LambertianBsdf bs(rho);
+    const BsdfSample s = bs.sample(spherical(0.4, 0), 0.0f, {0.3f, 0.8f}, lambdas);
+    ASSERT_TRUE(s.valid());
+    for (int j = 0; j < 4; ++j) EXPECT_FLOAT_EQ(s.f[j] * abs_cos_theta(s.wi) / s.pdf, rho[j]);
 }
 
 }  // namespace

@@ -22,21 +22,16 @@ Vec3f sample_cosine_hemisphere(Vec2f u) {
     return {d.x, d.y, z};
 }
 
-BsdfSample LambertianBsdf::sample(Vec3f wo, float, Vec2f u2, const SampledWavelengths& lambdas) const {
+BsdfSample LambertianBsdf::sample(Vec3f wo, float, Vec2f u2, const SampledWavelengths&) const {
     BsdfSample s;
-    if (wo.z == 0.0f) return s;
-    Vec3f wi = sample_cosine_hemisphere(u2);
-    if (wo.z < 0.0f) wi.z = -wi.z;
-    s.wi = wi;
-    s.pdf = abs_cos_theta(wi) * kInvPi;
-    s.f = reflectance(lambdas) * kInvPi;
+    if (wo.z <= 0.0f) return s;  // below the horizon: black (one-sided, see the header)
+    s.wi = sample_cosine_hemisphere(u2);
+    s.pdf = s.wi.z * kInvPi;
+    s.f = m_rho * kInvPi;
     s.flags = kBsdfReflection | kBsdfDiffuse;
     return s;
 }
 
-std::string LambertianBsdf::to_string() const {
-    return m_spectrum ? fmt::format("LambertianBsdf[spectrum, max {:g}]", m_spectrum->max_value())
-                      : fmt::format("LambertianBsdf[{:g}]", m_constant);
-}
+std::string LambertianBsdf::to_string() const { return fmt::format("LambertianBsdf[max {:g}]", m_rho.max_value()); }
 
 }  // namespace vitrail::optics

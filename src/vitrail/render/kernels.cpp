@@ -264,7 +264,7 @@ void Kernels::shade(const PathState& ps, const scene::SurfacePoint* hit_sp, floa
         // Refraction through a dielectric: entering (front) puts the path inside its medium,
         // leaving takes it out. Next-event estimation never samples the transmitted side, so
         // an emitter found through a rough refraction counts fully (no MIS split with it).
-        if (transmit && std::holds_alternative<scene::DielectricMaterial>(mat.model)) {
+        if (transmit && mat.transmission_changes_medium()) {
             n.medium = (front && mat.has_interior()) ? static_cast<uint16_t>(sp.material) : kNoMedium;
             n.flags |= kFlagSpecular;
         }

@@ -1,31 +1,31 @@
 #pragma once
-// Materials of scene format v1 (docs/scene-format.md, docs/materials.md). Each is evaluated in
-// the local shading frame (optics/bsdf.h conventions). Closed set: std::variant, dispatched with
-// std::visit / get_if.
+// Materials of scene format v1 (docs/scene-format.md, docs/materials.md). A Material is the
+// surface's scattering model (a MaterialModel: one subclass per JSON "type", each in its own
+// file under scene/materials/, listed in scene/materials/registry.cpp) plus what every material
+// may carry: a name and an emission. The hot path calls eval/sample/pdf once per vertex through
+// one virtual call; the models are immutable and shared between copies of a Material.
+// Adding a material: docs/architecture.md, "Adding a material".
 //
-// | type        | keys                                            | meaning                                  |
-// |-------------|-------------------------------------------------|------------------------------------------|
-// | diffuse     | reflectance (spectrum or texture), emission     | Lambertian                               |
-// | thin_glass  | transmittance, reflectance (legacy); material,  | thin sheet: straight-through T, mirror R |
-// |             | thickness_mm, transmittance_map (physical)      | (thin-slab model when physical)          |
-// | conductor   | material or eta + k, roughness                  | metal, smooth or GGX (optics/conductor.h)|
-// | dielectric  | material or ior, roughness                      | glass interface (optics/dielectric.h)    |
+// | type          | keys                                            | meaning                                  |
+// |---------------|-------------------------------------------------|------------------------------------------|
+// | diffuse       | reflectance (spectrum or texture)               | Lambertian (optics/lambertian.h)         |
+// | rough_diffuse | reflectance, sigma_deg                          | Oren-Nayar 1994 qualitative model        |
+// | thin_glass    | transmittance, reflectance (legacy); material,  | thin sheet: straight-through T, mirror R |
+// |               | thickness_mm, transmittance_map (physical)      | (optics/thin_glass.h)                    |
+// | conductor     | material or eta + k, roughness                  | metal, smooth or GGX (optics/conductor.h)|
+// | dielectric    | material or ior, roughness                      | glass interface (optics/dielectric.h)    |
 // Any material may carry "emission" (a radiance spectrum, W m^-2 sr^-1 nm^-1): an area light.
 //
-// Sides. The kernels flip the shading frame so that wo.z > 0 on the side the ray arrives from.
+// Sides. The kernels flip the shading frame so that wo.z > 0 on the side the ray arrives from
+// (wo.z may still be <= 0 below a shading normal's horizon: one-sided models are black there).
 // That is all a two-sided material needs; a dielectric also needs to know whether that side is
 // the outside: pass front = (the ray hits the geometric front face, dot(wo_world, ng) > 0). The
 // outside of a dielectric is the side its geometric normal points to. `front` defaults to true,
 // so callers that never meet a dielectric need not change.
 #include <memory>
 #include <string>
-#include <variant>
-#include <vector>
 
 #include "vitrail/optics/bsdf.h"
-#include "vitrail/optics/ior.h"
-#include "vitrail/optics/microfacet.h"
-#include "vitrail/scene/texture.h"
 #include "vitrail/spectral/spectrum.h"
 
 namespace vitrail::scene {
@@ -36,87 +36,105 @@ using spectral::DenseSpectrum;
 using spectral::SampledSpectrum;
 using spectral::SampledWavelengths;
 
-struct DiffuseMaterial {
-    DenseSpectrum reflectance{0.5f};
-    // When set, the reflectance is texture(uv) (already scaled, within [0, 1]) instead.
-    std::shared_ptr<const SpectralTexture> texture = nullptr;
+// The scattering side of one material type. Directions are in the local shading frame
+// (optics/bsdf.h conventions); uv is the surface's texture coordinate, front and mode as in
+// Material below. Only the first five functions are required; the defaults describe an opaque
+// surface that bounds no medium.
+class MaterialModel {
+public:
+    virtual ~MaterialModel() = default;
+
+    // The scene-format "type" (also the registry's key, checked at parse time).
+    virtual const char* type_name() const = 0;
+    // True when the model has no non-delta lobe (the integrator skips light sampling).
+    virtual bool is_specular() const = 0;
+    virtual SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool front,
+                                 TransportMode mode) const = 0;
+    virtual float pdf(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool front) const = 0;
+    virtual BsdfSample sample(Vec3f wo, float u_lobe, Vec2f u, const SampledWavelengths& w, Vec2f uv, bool front,
+                              TransportMode mode) const = 0;
+
+    // The largest albedo over the wavelengths (Russian roulette, statistics).
+    virtual float max_albedo() const { return 1.0f; }
+
+    // Thin sheets that shadow rays cross (thin glass).
+    virtual bool passes_shadow_rays() const { return false; }
+    virtual void glass_rt(float abs_cos_theta, const SampledWavelengths& w, Vec2f uv, SampledSpectrum* r,
+                          SampledSpectrum* t) const;
+    virtual SampledSpectrum shadow_transmittance(float cos_theta, const SampledWavelengths& w, Vec2f uv) const;
+    virtual float pass_through_probability(float cos_theta, const SampledWavelengths& w, Vec2f uv) const;
+
+    // Interfaces that bound a medium (dielectrics): a transmitted path enters the medium (from
+    // the front) or leaves it (from the back).
+    virtual bool transmission_changes_medium() const { return false; }
+    virtual bool has_interior() const { return false; }
+    virtual SampledSpectrum medium_transmittance(float distance_m, const SampledWavelengths& w) const;
 };
 
-// A thin window pane: light passes straight through (no offset, no refraction) with the
-// spectral transmittance T, or is mirrored with reflectance R; R + T <= 1.
-//  - legacy (slab_ior == nullptr): T and R are the fixed spectra below, at every angle;
-//  - physical (slab_ior set): R(lambda, theta) and T(lambda, theta) from the thin-slab model
-//    (optics/thin_slab.h) of a pane of slab_ior = n + i k and thickness_m. A measured normal
-//    transmittance is folded into k at load (an effective extinction that makes the slab's T at
-//    normal incidence equal the measurement). With k_map, k comes from the map at the surface's
-//    uv (a stained-glass panel measured at points, or a multispectral image).
-struct ThinGlassMaterial {
-    DenseSpectrum transmittance{0.9f};
-    DenseSpectrum reflectance{0.08f};
-    std::shared_ptr<const optics::ComplexIor> slab_ior = nullptr;
-    float thickness_m = 0.003f;
-    std::shared_ptr<const SpectralTexture> k_map = nullptr;  // extinction k(lambda) per texel
-    bool physical() const { return slab_ior != nullptr; }
-};
+using MaterialModelPtr = std::shared_ptr<const MaterialModel>;
 
-// A metal (optics/conductor.h): smooth mirror or rough GGX with the complex Fresnel.
-struct ConductorMaterial {
-    const optics::ComplexIor* ior = nullptr;  // named_material() cache or `owned`
-    std::shared_ptr<const optics::ComplexIor> owned = nullptr;
-    float roughness = 0.0f;
-};
-
-// A glass interface (optics/dielectric.h): smooth or rough, dispersive when n varies. The
-// inside (the side opposite the geometric normal) absorbs with alpha = 4 pi k / lambda
-// (medium_transmittance()).
-struct DielectricMaterial {
-    const optics::ComplexIor* ior = nullptr;
-    std::shared_ptr<const optics::ComplexIor> owned = nullptr;
-    float roughness = 0.0f;
-};
-
-using MaterialModel = std::variant<DiffuseMaterial, ThinGlassMaterial, ConductorMaterial, DielectricMaterial>;
+// Models that code (not only JSON) builds: the defaults of imported meshes.
+MaterialModelPtr make_diffuse(const DenseSpectrum& reflectance);
+// A thin sheet with fixed T and R at every angle (R + T <= 1 is the caller's duty).
+MaterialModelPtr make_thin_glass(const DenseSpectrum& transmittance, const DenseSpectrum& reflectance);
 
 struct Material {
     std::string name;
-    MaterialModel model;
+    MaterialModelPtr model = make_diffuse(DenseSpectrum(0.5f));  // never null
     bool emissive = false;
     DenseSpectrum emission{0.0f};  // radiance of the front side, W m^-2 sr^-1 nm^-1
     bool two_sided_emission = false;
 
     // True when the material has no non-delta lobe (the integrator skips light sampling).
-    bool is_specular() const;
+    bool is_specular() const { return model->is_specular(); }
     // Thin surfaces shadow rays pass through (with shadow_transmittance()).
-    bool passes_shadow_rays() const { return std::holds_alternative<ThinGlassMaterial>(model); }
-    // "diffuse", "thin_glass", "conductor", "dielectric" (the scene-format type).
-    const char* type_name() const;
+    bool passes_shadow_rays() const { return model->passes_shadow_rays(); }
+    // The scene-format type: "diffuse", "thin_glass", ... (the model's own name, whatever the
+    // order of the registry).
+    const char* type_name() const { return model->type_name(); }
+    // A transmitted path enters (front) or leaves (back) this material's medium: the kernels
+    // track the medium a path is in across such surfaces (dielectrics; not thin sheets).
+    bool transmission_changes_medium() const { return model->transmission_changes_medium(); }
 
     // uv: the surface's texture coordinates (for textured and mapped materials).
     // front: the ray arrives on the geometric front face (only dielectrics use it, see above).
     // mode: radiance (camera paths) or importance (light/photon paths; rough refraction differs).
     SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv = {}, bool front = true,
-                         TransportMode mode = TransportMode::kRadiance) const;
-    float pdf(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv = {}, bool front = true) const;
+                         TransportMode mode = TransportMode::kRadiance) const {
+        return model->eval(wo, wi, w, uv, front, mode);
+    }
+    float pdf(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv = {}, bool front = true) const {
+        return model->pdf(wo, wi, w, uv, front);
+    }
     // A dispersive refraction sets optics::kBsdfDispersive in the sample's flags: the caller keeps
     // only the hero wavelength from then on (SampledWavelengths::terminate_secondary()).
     BsdfSample sample(Vec3f wo, float u_lobe, Vec2f u, const SampledWavelengths& w, Vec2f uv = {}, bool front = true,
-                      TransportMode mode = TransportMode::kRadiance) const;
+                      TransportMode mode = TransportMode::kRadiance) const {
+        return model->sample(wo, u_lobe, u, w, uv, front, mode);
+    }
     // Transmittance of a shadow ray crossing this surface with direction cosine cos_theta.
-    SampledSpectrum shadow_transmittance(float cos_theta, const SampledWavelengths& w, Vec2f uv = {}) const;
+    SampledSpectrum shadow_transmittance(float cos_theta, const SampledWavelengths& w, Vec2f uv = {}) const {
+        return model->shadow_transmittance(cos_theta, w, uv);
+    }
     // Probability that sample() passes straight through (thin sheets; 0 for others).
-    float pass_through_probability(float cos_theta, const SampledWavelengths& w, Vec2f uv = {}) const;
-    // Average albedo over the wavelengths (for Russian roulette and statistics).
-    float max_albedo() const;
+    float pass_through_probability(float cos_theta, const SampledWavelengths& w, Vec2f uv = {}) const {
+        return model->pass_through_probability(cos_theta, w, uv);
+    }
+    // The largest albedo over the wavelengths (for Russian roulette and statistics).
+    float max_albedo() const { return model->max_albedo(); }
 
     // Dielectrics: the material has an absorbing inside (k > 0 somewhere).
-    bool has_interior() const;
+    bool has_interior() const { return model->has_interior(); }
     // Beer-Lambert transmittance of a path of distance_m inside this material:
     // exp(-alpha(lambda) d), alpha = 4 pi k(lambda) / lambda (1 for all other materials).
-    SampledSpectrum medium_transmittance(float distance_m, const SampledWavelengths& w) const;
-
+    SampledSpectrum medium_transmittance(float distance_m, const SampledWavelengths& w) const {
+        return model->medium_transmittance(distance_m, w);
+    }
     // Reflectance and transmittance of a thin glass at |cos theta| and uv (0 for others).
     void glass_rt(float abs_cos_theta, const SampledWavelengths& w, Vec2f uv, SampledSpectrum* r,
-                  SampledSpectrum* t) const;
+                  SampledSpectrum* t) const {
+        model->glass_rt(abs_cos_theta, w, uv, r, t);
+    }
 };
 
 }  // namespace vitrail::scene

@@ -80,24 +80,21 @@ Material default_material(const io::ImportedMaterial* im, const std::string& nam
     Material mat;
     mat.name = name;
     if (im && looks_like_glass(*im)) {
-        ThinGlassMaterial g;
         const float* tf = im->transmission_rgb;
         const bool coloured = tf[0] + tf[1] + tf[2] > 0.3f && !(tf[0] == tf[1] && tf[1] == tf[2]);
-        g.transmittance = coloured ? color::rgb_reflectance(std::min(tf[0], 0.92f), std::min(tf[1], 0.92f),
-                                                            std::min(tf[2], 0.92f))
-                                   : DenseSpectrum(0.85f);
-        mat.model = g;
+        mat.model = make_thin_glass(coloured ? color::rgb_reflectance(std::min(tf[0], 0.92f), std::min(tf[1], 0.92f),
+                                                                      std::min(tf[2], 0.92f))
+                                             : DenseSpectrum(0.85f),
+                                    DenseSpectrum(0.08f));
         return mat;
     }
-    DiffuseMaterial d;
+    DenseSpectrum reflectance(0.5f);
     if (im && im->has_diffuse) {
         float c[3];
         for (int i = 0; i < 3; ++i) c[i] = std::clamp(im->diffuse_rgb[i], 0.0f, 0.9f);
-        d.reflectance = color::rgb_reflectance(c[0], c[1], c[2]);
-    } else {
-        d.reflectance = DenseSpectrum(0.5f);
+        reflectance = color::rgb_reflectance(c[0], c[1], c[2]);
     }
-    mat.model = d;
+    mat.model = make_diffuse(reflectance);
     return mat;
 }
 

@@ -86,6 +86,18 @@ private:
     std::string m_source;
 };
 
+// A reflectance that is either one spectrum or a texture of spectra over the surface (the
+// diffuse-like materials' "reflectance"). The texture, when set, is already scaled into [0, 1].
+struct Reflectance {
+    spectral::DenseSpectrum spectrum{0.5f};
+    std::shared_ptr<const SpectralTexture> texture = nullptr;
+
+    SampledSpectrum sample(const SampledWavelengths& w, Vec2f uv) const {
+        return texture ? texture->lookup(uv, w) : spectrum.sample(w);
+    }
+    float max_value() const { return texture ? texture->max_value() : spectrum.max_value(); }
+};
+
 // An 8-bit sRGB PNG or JPEG (stb_image): sRGB-decoded to linear, scaled by `scale` (the result
 // clamped to [0, 1]), each texel fitted to a sigmoid polynomial. InputError naming the file if it
 // is missing or not a readable image.
