@@ -88,13 +88,14 @@ struct RunFigures {
 // workers' thread CPU time, process_cpu_s every thread's (loader and Embree builds included).
 RunFigures run(const scene::Scene& s, ddm::SubModelSource src, int threads, int64_t budget = 0, double disk = 0) {
     ddm::DdmOptions o;
-    o.threads = threads;
     o.memory_budget_bytes = budget;
     o.emulated_disk_mib_s = disk;
+    render::RenderOptions ro;
+    ro.threads = threads;
     render::RenderStats st;
     RunFigures f;
     const double c0 = process_cpu_s();
-    f.checksum = ddm::render_domains(s, src, o, st, &f.counters)->checksum();
+    f.checksum = ddm::render_domains(s, src, ro, o, st, &f.counters)->checksum();
     f.process_cpu_s = process_cpu_s() - c0;
     f.wall_s = st.phase_s["trace"];
     const auto& j = st.extra["ddm"];

@@ -1,5 +1,7 @@
 // vitrail render [SCENE] [-o OUT.png|OUT.exr] [options]: renders a scene (the built-in nave by
 // default) to an image. Scene settings are the defaults; options override them.
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <optional>
 
@@ -74,7 +76,17 @@ std::string frame_path(const std::string& output, size_t frame) {
     return (p.parent_path() / fmt::format("{}_{:04}{}", p.stem().string(), frame, p.extension().string())).string();
 }
 
-void run_render(const RenderArgs& a) {
+// After a render stopped by signal N: one line saying what was written, and 128 + N.
+int interrupted_exit(const render::RenderStats& stats, const std::string& path, scene::IntegratorKind integrator) {
+    const char* unit = integrator == scene::IntegratorKind::Sppm ? "passes" : "samples";
+    if (!path.empty())
+        std::fprintf(stderr, "vitrail: interrupted by signal %d: wrote the image of %d of %d %s to %s\n", stats.signal,
+                     stats.samples_done, stats.samples_planned, unit, path.c_str());
+    return 128 + stats.signal;
+}
+
+// The exit code: 0, or 128 + N after an interruption by signal N (the image so far is written).
+int run_render(const RenderArgs& a) {
     log::set_quiet(a.quiet);
     const double t_start = render::now_s();
     // Validate everything that can be validated before the (possibly long) render.
@@ -159,6 +171,13 @@ void run_render(const RenderArgs& a) {
     ro.observer = observer_kind(a.out, scene);
     if (!a.quiet) {
         ro.on_progress = [](const render::Progress& p) {
+            if (p.pass > 0) {
+                // sppm: one line per pass (cli_util's printer may take this over).
+                std::fprintf(stderr, "\rvitrail: sppm pass %d  photons %.3g  radius %.3g m  noise %.4f  elapsed %d:%02d   ",
+                             p.pass, double(p.photons), p.radius_m, p.noise, int(p.elapsed_s) / 60, int(p.elapsed_s) % 60);
+                std::fflush(stderr);
+                return;
+            }
             print_progress(p.fraction, p.elapsed_s, p.elapsed_s > 0 ? p.rays / p.elapsed_s / 1e6 : 0, p.fraction >= 1);
         };
     }
@@ -168,12 +187,14 @@ void run_render(const RenderArgs& a) {
             scene.set_sun_time(sun::parse_iso8601(iso, calendar));
             render::RenderStats fs;
             auto film = render_with_domains(scene, ro, a.ddm, fs);
-            if (!film) continue;
             const std::string out = frame_path(a.output, f);
-            write_outputs(out, kind, *film, scene, a.out);
-            log::note(fmt::format("frame {} of {}: {} -> {}", f + 1, frame_jds.size(), iso, out));
+            if (film) {
+                write_outputs(out, kind, *film, scene, a.out);
+                log::note(fmt::format("frame {} of {}: {} -> {}", f + 1, frame_jds.size(), iso, out));
+            }
+            if (fs.interrupted) return interrupted_exit(fs, film ? out : std::string(), st.integrator);
         }
-        return;
+        return 0;
     }
     if (frame_jds.size() == 1)
         scene.set_sun_time(sun::parse_iso8601(sun::format_iso8601(frame_jds[0], utc_offset, calendar), calendar));
@@ -190,7 +211,8 @@ void run_render(const RenderArgs& a) {
     render::RenderStats stats;
     stats.phase_s["load"] = t_loaded - t_start;
     auto film = render_with_domains(scene, ro, a.ddm, stats);
-    if (!film) return;  // an MPI rank other than the one that writes the image
+    if (ro.on_progress && (stats.interrupted || st.integrator == scene::IntegratorKind::Sppm)) std::fprintf(stderr, "\n");
+    if (!film) return stats.interrupted ? 128 + stats.signal : 0;  // an MPI rank that does not write the image
     const double t_out = render::now_s();
     write_outputs(a.output, kind, *film, scene, a.out);
     stats.phase_s["output"] = render::now_s() - t_out;
@@ -209,8 +231,10 @@ void run_render(const RenderArgs& a) {
         j["triangles"] = scene.stats.triangles;
         write_json_file(a.stats_file, j);
     }
+    if (stats.interrupted) return interrupted_exit(stats, a.output, st.integrator);
     log::note(fmt::format("wrote {} ({} x {}, {} spp, {}, {:.1f} s, {:.2f} Mrays/s)", a.output, cam.width, cam.height,
                           st.spp, scene::to_string(st.integrator), stats.wall_s, stats.mrays_per_s));
+    return 0;
 }
 
 }  // namespace
@@ -226,7 +250,7 @@ void add_render_command(CLI::App& app) {
     cmd->add_option("--height", a->height, "Image height in pixels");
     cmd->add_option("--threads", a->threads, "Worker threads (0: all cores)")->capture_default_str();
     cmd->add_option("--seed", a->seed, "Random seed (same seed, same image, any thread count)");
-    cmd->add_option("--integrator", a->integrator, "direct | path");
+    cmd->add_option("--integrator", a->integrator, "direct | path | photon | sppm");
     cmd->add_option("--max-depth", a->max_depth, "Maximum scattering vertices per path");
     cmd->add_option("--camera-eye", a->eye, "Camera position X,Y,Z (m)");
     cmd->add_option("--camera-look-at", a->look_at, "Point looked at X,Y,Z (m)");
@@ -244,7 +268,14 @@ void add_render_command(CLI::App& app) {
     add_photon_options(*cmd, a->photon);
     add_domain_options(*cmd, a->ddm);
     add_output_options(*cmd, a->out);
-    cmd->callback([a] { run_render(*a); });
+    cmd->callback([a] {
+        // An interrupted render ends the process with 128 + signal once its image is written
+        // (main returns 0 after a command's callback).
+        if (const int code = run_render(*a); code != 0) {
+            std::fflush(nullptr);
+            std::exit(code);
+        }
+    });
 }
 
 }  // namespace vitrail::app

@@ -1,6 +1,7 @@
 // `vitrail render` options of the domain decomposition (--domains, --memory-budget), loading
-// the replicated part of a partition folder, and the choice between the one-domain renderer
-// and the decomposed one (src/vitrail/ddm/).
+// the replicated part of a partition folder, and the choice of the render backend: the whole
+// scene (render::SceneBackend) or the decomposition (ddm::DomainBackend: threads, out of core,
+// MPI ranks). The one driver, render::render, does the rest.
 #include <filesystem>
 
 #include "render_options.h"
@@ -9,6 +10,7 @@
 #include "vitrail/ddm/mpi_transport.h"
 #include "vitrail/ddm/partition.h"
 #include "vitrail/ddm/replicated_file.h"
+#include "vitrail/render/scene_backend.h"
 
 namespace vitrail::app {
 namespace fs = std::filesystem;
@@ -58,16 +60,13 @@ std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, con
     if (a.memory_budget_mib < 0) input_error("--memory-budget: {} MiB is negative", a.memory_budget_mib);
     if (a.domains < 1 || a.domains > 4096) input_error("--domains: {} is outside [1, 4096]", a.domains);
     const bool folder = is_partition_arg(scene.source);
-    const int ranks = ddm::launched_ranks();
-    if (!folder && a.domains == 1 && a.memory_budget_mib == 0 && ranks <= 1) return render::render_image(scene, ro, stats);
+    if (!folder && a.domains == 1 && a.memory_budget_mib == 0 && ddm::launched_ranks() <= 1) {
+        render::SceneBackend backend(scene, ro);
+        return render::render(scene, ro, stats, backend);
+    }
 
     ddm::DdmOptions o;
-    o.threads = ro.threads;
-    o.spectral_bins = ro.spectral_bins;
-    o.on_progress = ro.on_progress;
-    o.on_intermediate = ro.on_intermediate;
     o.memory_budget_bytes = static_cast<int64_t>(a.memory_budget_mib * 1048576.0);
-
     ddm::Directory dir;
     ddm::Partition part;
     ddm::SubModelSource src;
@@ -82,8 +81,7 @@ std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, con
         src.directory = &part.directory;
         src.in_memory = &part.sub_models;
     }
-    if (ranks > 1) return ddm::render_domains_mpi(scene, src, o, stats);
-    return ddm::render_domains(scene, src, o, stats);
+    return ddm::render_domains(scene, src, ro, o, stats);  // nullptr on MPI ranks other than 0
 }
 
 }  // namespace vitrail::app

@@ -24,22 +24,23 @@ struct DdmRun {
     ddm::Directory dir;
 };
 
-// `scene` cut into K sub-domains in memory and rendered with `o` (chunks of 256 records unless
-// o says otherwise).
-inline DdmRun ddm_render(const scene::Scene& s, int K, ddm::DdmOptions o) {
+// `scene` cut into K sub-domains in memory and rendered with `o` and `threads` (chunks of 256
+// records unless o says otherwise).
+inline DdmRun ddm_render(const scene::Scene& s, int K, const ddm::DdmOptions& o, int threads) {
     ddm::Partition p = ddm::partition_scene(s, K);
     DdmRun r;
     r.dir = p.directory;
     ddm::SubModelSource src;
     src.directory = &p.directory;
     src.in_memory = &p.sub_models;
-    r.checksum = ddm::render_domains(s, src, o, r.stats, &r.counters)->checksum();
+    render::RenderOptions ro;
+    ro.threads = threads;
+    r.checksum = ddm::render_domains(s, src, ro, o, r.stats, &r.counters)->checksum();
     return r;
 }
 
-inline ddm::DdmOptions ddm_options(int threads, int64_t budget = 0, size_t queue_records = 0, double disk_mib_s = 0) {
+inline ddm::DdmOptions ddm_options(int64_t budget = 0, size_t queue_records = 0, double disk_mib_s = 0) {
     ddm::DdmOptions o;
-    o.threads = threads;
     o.memory_budget_bytes = budget;
     o.queue_memory_records = queue_records;
     o.emulated_disk_mib_s = disk_mib_s;

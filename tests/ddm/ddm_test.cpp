@@ -74,7 +74,7 @@ using test::reference_checksum;
 using DdmResult = test::DdmRun;
 
 DdmResult ddm_render(const scene::Scene& s, int K, int threads, int64_t budget = 0, size_t queue_records = 0) {
-    return test::ddm_render(s, K, test::ddm_options(threads, budget, queue_records));
+    return test::ddm_render(s, K, test::ddm_options(budget, queue_records), threads);
 }
 
 // ---------------------------------------------------------------- routing

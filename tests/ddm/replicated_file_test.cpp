@@ -139,11 +139,10 @@ TEST(DdmReplicatedFile, LoadedWithoutGeometryEqualsReplicatedSceneAndRendersTheS
     src.directory = &d;
     src.folder = dir;
     ddm::DdmOptions o;
-    o.threads = 2;
     o.chunk_rays = 256;
     render::RenderStats s1, s2;
-    EXPECT_EQ(ddm::render_domains(rep, src, o, s1)->checksum(), ref);
-    EXPECT_EQ(ddm::render_domains(mem, src, o, s2)->checksum(), ref);
+    EXPECT_EQ(ddm::render_domains(rep, src, ro, o, s1)->checksum(), ref);
+    EXPECT_EQ(ddm::render_domains(mem, src, ro, o, s2)->checksum(), ref);
 
     // sppm: photons aimed at the pane (its full-scene id), the automatic radius from the area.
     for (scene::Scene* s : {&full, &rep}) {
@@ -153,7 +152,7 @@ TEST(DdmReplicatedFile, LoadedWithoutGeometryEqualsReplicatedSceneAndRendersTheS
     }
     render::RenderStats s3, s4;
     const uint64_t ref_sppm = render::render_image(full, ro, s3)->checksum();
-    EXPECT_EQ(ddm::render_domains(rep, src, o, s4)->checksum(), ref_sppm);
+    EXPECT_EQ(ddm::render_domains(rep, src, ro, o, s4)->checksum(), ref_sppm);
     EXPECT_EQ(s4.extra["photons_rejected"], s3.extra["photons_rejected"]);
     EXPECT_EQ(s4.extra["initial_radius_m"], s3.extra["initial_radius_m"]);
 }

@@ -36,7 +36,7 @@ struct Budgeted {
 
 Budgeted render_budget(const scene::Scene& s, int K, int threads, int64_t budget, size_t queue_records = 0,
                        double disk_mib_s = 0) {
-    const test::DdmRun r = test::ddm_render(s, K, test::ddm_options(threads, budget, queue_records, disk_mib_s));
+    const test::DdmRun r = test::ddm_render(s, K, test::ddm_options(budget, queue_records, disk_mib_s), threads);
     return {r.checksum, r.counters, r.dir};
 }
 

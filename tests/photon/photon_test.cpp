@@ -396,13 +396,7 @@ TEST(PhotonEmission, GlassSphereFocusesTheFluxItIntercepts) {
                {{"floor", {{"type", "diffuse"}, {"reflectance", 0.0}}}, {"glass", {{"type", "dielectric"}, {"ior", 1.5}}}}},
               {"meshes", Json::array({{{"file", "plane"}}, {{"file", "sphere"}}})},
               {"lights", Json::array({{{"type", "sun"}, {"direction", {0, 0, 1}}, {"irradiance", 1.0}, {"angular_diameter_deg", 0}}})}};
-    scene::Scene s;
-    try {
-        s = test::scene_from(j, mm);
-    } catch (const InputError& e) {
-        if (std::string(e.what()).find("unknown material type") != std::string::npos) GTEST_SKIP() << e.what();
-        throw;
-    }
+    const scene::Scene s = test::scene_from(j, mm);
     render::photon::PhotonEmitter em(s);
     render::photon::PhotonTraceOptions to;
     to.photons = 400000;
@@ -436,13 +430,7 @@ TEST(SppmIntegrator, CausticUnderAGlassSphereMatchesPathReference) {
                                            {"angular_diameter_deg", 8}}})}};
         return test::scene_from(j, mm);
     };
-    scene::Scene path;
-    try {
-        path = make("path");
-    } catch (const InputError& e) {
-        if (std::string(e.what()).find("unknown material type") != std::string::npos) GTEST_SKIP() << e.what();
-        throw;
-    }
+    scene::Scene path = make("path");
     path.settings.spp = 2048;
     const ImageF ref = render_room(path).xyz;
     scene::Scene s = make("sppm");

@@ -1,13 +1,14 @@
 #pragma once
-// The domain-decomposed renderer (ddm.md §4, §9, §10, §13): an orchestration of the same
-// integrator kernels (render/kernels.h) over per-sub-domain queues of PathState records.
+// The domain-decomposed renderer (docs/ddm.md): an orchestration of the same integrator
+// kernels (render/kernels.h) over per-sub-domain queues of PathState records, driven by the one
+// render driver (render/renderer.h) through ddm::DomainBackend (ddm/domain_backend.h).
 // A segment is traced in one sub-domain at a time with its origin and direction untouched;
 // when it leaves the sub-domain without an accepted hit, only its routing parameter moves to
 // the exact t_exit and the record is handed to the next sub-domain's queue. Threads share the
 // resident sub-domains' queues in chunks; a live-ray counter ends the render. Under a memory
 // budget a loader thread keeps a resident set, loading the sub-domain with most waiting rays
 // while tracing continues, evicting idle ones, and queues of absent sub-domains spill to disk.
-// The film's fixed-point accumulators make the image bit-identical to render::render_image.
+// The film's fixed-point accumulators make the image bit-identical to the whole-scene backend.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -22,17 +23,15 @@
 
 namespace vitrail::ddm {
 
+// The decomposition's own settings, held next to render::RenderOptions (threads, film, progress
+// and the rest are there).
 struct DdmOptions {
-    int threads = 0;                   // 0: all hardware threads
-    int spectral_bins = 0;
     int64_t memory_budget_bytes = 0;   // resident sub-models; 0: everything resident
     std::filesystem::path spill_dir;   // queue spill files ("": a temporary folder)
     size_t chunk_rays = 1024;          // rays a worker takes at once
     size_t max_live_rays = size_t(1) << 20;  // camera generation throttle (G_max)
     size_t queue_memory_records = 0;   // per absent sub-domain, before spilling (0: from the budget)
     double emulated_disk_mib_s = 0;    // > 0: the loader sleeps bytes / bandwidth (overlap tests)
-    std::function<void(const render::Progress&)> on_progress;
-    std::function<void(const render::Film&, int pass)> on_intermediate;  // sppm: see RenderOptions
 };
 
 // Where the sub-models come from: a partition in memory (all resident) or a folder.
@@ -60,11 +59,12 @@ struct DdmCounters {
     std::vector<uint64_t> handover_matrix;  // [from * K + to], filled when K <= 64
 };
 
-// Renders `scene` (its replicated part is enough: camera, settings, materials, lights) over
-// the sub-models of `source`. Errors (InputError) before rendering when the budget is smaller
-// than the largest sub-model. Every integrator: direct, path, photon and sppm.
+// render::render over a DomainBackend (ddm/domain_backend.h) of `source`: `scene` (its
+// replicated part is enough: camera, settings, materials, lights) over the sub-models, every
+// integrator. Errors (InputError) before rendering when the budget is smaller than the largest
+// sub-model. Under mpirun every rank calls it; ranks other than 0 get nullptr.
 std::unique_ptr<render::Film> render_domains(const scene::Scene& scene, SubModelSource source,
-                                             const DdmOptions& options, render::RenderStats& stats,
-                                             DdmCounters* counters_out = nullptr);
+                                             const render::RenderOptions& render_options, const DdmOptions& options,
+                                             render::RenderStats& stats, DdmCounters* counters_out = nullptr);
 
 }  // namespace vitrail::ddm

@@ -21,6 +21,7 @@
 
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/ddm/route.h"
+#include "vitrail/render/backend.h"
 #include "vitrail/render/kernels.h"
 #include "vitrail/render/photon/map_kernels.h"
 #include "vitrail/render/photon/photon_tracer.h"
@@ -61,15 +62,13 @@ struct Slot {
     int64_t bytes = 0;
 };
 
-// What one run of the engine traces: camera paths (the kernels of scene.settings.integrator,
-// or the direct kernels plus photon-map reads), or the photons of one pass.
+// What one run of the engine traces besides its kernels (render::RecordKernels: camera paths
+// with the kernels of the integrator, photon mapping's map reads, or the photons of a pass).
 struct PassConfig {
-    bool direct_kernels = false;                     // Kernels(scene, film, true): photon mapping
-    const render::photon::MapKernels* maps = nullptr;  // camera vertices read their sub-domain's maps
-    std::vector<render::photon::MapSet> sd_maps;     // per sub-domain (own photons and ghosts)
+    std::vector<render::photon::MapSet> sd_maps;     // photon mapping: per sub-domain (own photons and ghosts)
     int sample_begin = 0, samples = 0;               // camera samples of each pixel (0: settings.spp)
-    const render::photon::PhotonKernels* photons = nullptr;  // a photon pass instead of camera paths
     uint64_t photons_per_item = 4096;
+    render::PassProgress progress;                   // fraction of the run done, BVH queries so far
 };
 
 struct Local {
@@ -90,9 +89,9 @@ struct Local {
 
 class Run {
 public:
-    Run(const scene::Scene& scene, const Directory& dir, const DdmOptions& opt, render::Film& film, PassConfig cfg = {})
-        : m_scene(scene), m_dir(dir), m_opt(opt), m_cfg(std::move(cfg)),
-          m_kernels(m_cfg.direct_kernels ? render::Kernels(scene, film, true) : render::Kernels(scene, film)),
+    Run(const scene::Scene& scene, const Directory& dir, const DdmOptions& opt, const render::RecordKernels& kernels,
+        PassConfig cfg = {})
+        : m_scene(scene), m_dir(dir), m_opt(opt), m_cfg(std::move(cfg)), m_kernels(kernels),
           m_K(dir.domains), m_queues(m_K), m_slots(m_K), m_store(m_K) {
         const auto& cam = scene.camera;
         m_tiles_x = (cam.width + kTile - 1) / kTile;
@@ -101,12 +100,13 @@ public:
         m_spp_chunk = std::max(1, std::min(m_samples, 64));
         m_chunks = (m_samples + m_spp_chunk - 1) / m_spp_chunk;
         m_items = m_tiles_x * m_tiles_y * m_chunks;
-        if (m_cfg.photons) {
-            const uint64_t n = m_cfg.photons->options().photons, per = std::max<uint64_t>(1, m_cfg.photons_per_item);
+        if (m_kernels.photons) {
+            const uint64_t n = m_kernels.photons->options().photons, per = std::max<uint64_t>(1, m_cfg.photons_per_item);
             m_items = static_cast<int>((n + per - 1) / per);
         }
-        if (m_cfg.maps && m_cfg.sd_maps.size() != static_cast<size_t>(m_K)) throw std::logic_error("Run: one map set per sub-domain");
-        m_pass_through = m_kernels.scene_has_pass_through();
+        if (m_kernels.maps && m_cfg.sd_maps.size() != static_cast<size_t>(m_K))
+            throw std::logic_error("Run: one map set per sub-domain");
+        m_pass_through = m_kernels.camera && m_kernels.camera->scene_has_pass_through();
         m_counters.queries_per_sd.assign(m_K, 0);
     }
     ~Run() {
@@ -327,7 +327,7 @@ private:
             return;
         }
         L.again.clear();
-        m_kernels.shadow_step(ps, nullptr, 0.0f, L.again, L.kc);
+        m_kernels.camera->shadow_step(ps, nullptr, 0.0f, L.again, L.kc);
         ++L.retired;
     }
 
@@ -336,12 +336,8 @@ private:
     void closest_hit(const PathState& ps, const scene::SurfacePoint* sp, float t, int k, Local& L) {
         L.shadows.clear();
         L.next.clear();
-        if (ps.kind == static_cast<uint8_t>(RayKind::Photon))
-            m_cfg.photons->step(ps, sp, t, L.next, L.store[sp ? k : 0], L.pc);
-        else if (m_cfg.maps)
-            m_cfg.maps->step(ps, sp, t, sp ? m_cfg.sd_maps[k] : render::photon::MapSet{}, L.shadows, L.next, L.kc, L.mc);
-        else
-            m_kernels.shade(ps, sp, t, L.shadows, L.next, L.kc);
+        render::StepOutput out{L.shadows, L.next, L.kc, L.mc, L.pc, &L.store[sp ? k : 0]};
+        render::step_record(m_kernels, ps, sp, t, sp && m_kernels.maps ? m_cfg.sd_maps[k] : render::photon::MapSet{}, out);
         ++L.retired;
         L.kc.shadow_rays += L.shadows.size();
         L.created += L.shadows.size() + L.next.size();
@@ -399,10 +395,10 @@ private:
     };
     Item item_of(int item) const {
         Item it;
-        if (m_cfg.photons) {
+        if (m_kernels.photons) {
             const uint64_t per = std::max<uint64_t>(1, m_cfg.photons_per_item);
             it.i0 = uint64_t(item) * per;
-            it.i1 = std::min(it.i0 + per, m_cfg.photons->options().photons);
+            it.i1 = std::min(it.i0 + per, m_kernels.photons->options().photons);
             return it;
         }
         const auto& cam = m_scene.camera;
@@ -418,7 +414,7 @@ private:
         const Item it = item_of(item);
         PathState ps;
         for (uint64_t i = it.i0; i < it.i1; ++i) {
-            if (m_cfg.photons->photon_path(i, ps)) start(ps, -1, L);
+            if (m_kernels.photons->photon_path(i, ps)) start(ps, -1, L);
             else ++L.retired;  // emits nothing
         }
         const int b = m_cfg.sample_begin;
@@ -426,7 +422,7 @@ private:
             for (int x = it.x0; x < it.x1; ++x)
                 for (int s = it.s0; s < it.s1; ++s) {
                     ++L.kc.camera_rays;
-                    start(m_cfg.maps ? m_cfg.maps->camera_path(x, y, b + s) : m_kernels.camera_path(x, y, b + s), -1, L);
+                    start(m_kernels.camera_path(x, y, b + s), -1, L);
                 }
     }
 
@@ -490,7 +486,7 @@ private:
                         if (h.valid() && h.t < L.t_exit[i]) {
                             const scene::SurfacePoint sp = M.surface(h);
                             L.again.clear();
-                            m_kernels.shadow_step(L.sh[i], &sp, h.t, L.again, L.kc);
+                            m_kernels.camera->shadow_step(L.sh[i], &sp, h.t, L.again, L.kc);
                             ++L.retired;
                             L.kc.shadow_rays += L.again.size();
                             L.created += L.again.size();
@@ -512,13 +508,13 @@ private:
     }
 
     void report_progress(std::unique_lock<std::mutex>&) {
-        if (!m_opt.on_progress) return;
+        if (!m_cfg.progress) return;
         const double t = render::now_s();
         if (t - m_last_report < 0.25) return;
         m_last_report = t;
         if (m_rank != 0) return;
         const double f = m_items ? std::min(0.99, double(m_next_item) / m_items * 0.9) : 0.99;
-        m_opt.on_progress({f, t - m_t0, m_counters.sd_queries});
+        m_cfg.progress(f, m_counters.sd_queries);
     }
 
     void worker(int tid) {
@@ -745,7 +741,7 @@ private:
     const Directory& m_dir;
     const DdmOptions& m_opt;
     PassConfig m_cfg;
-    render::Kernels m_kernels;
+    render::RecordKernels m_kernels;
     int m_K;
     bool m_pass_through = false;
     int m_tiles_x = 0, m_tiles_y = 0, m_samples = 1, m_spp_chunk = 1, m_chunks = 1, m_items = 0;
@@ -773,12 +769,5 @@ private:
     size_t m_queue_cap = 0;
     double m_t0 = 0, m_last_report = 0;
 };
-
-// The "ddm" statistics of a render (stats.extra["ddm"]) from the engine's counters.
-nlohmann::json ddm_stats(const DdmCounters& c, int64_t live, const Directory& dir, const DdmOptions& opt,
-                         uint64_t camera_rays);
-// Copies the engine's counters into stats (and stats.extra["ddm"]).
-void fill_stats(Run& run, const Directory& dir, const DdmOptions& opt, double trace_s, int threads,
-                const render::Film& film, render::RenderStats& stats);
 
 }  // namespace vitrail::ddm::detail

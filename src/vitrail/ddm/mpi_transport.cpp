@@ -1,8 +1,13 @@
-// Every MPI call of vitrail (ddm.md §11-12). Bulk-synchronous mode: rounds of {each rank's
+// Every MPI call of vitrail (docs/ddm.md). The one render driver (render/renderer.h) runs on
+// every rank over a ddm::DomainBackend whose Comm is the MpiComm below (make_comm): each pass
+// of the driver is a run of this rank's engine in rounds (drive), the film is summed over the
+// ranks by share_film (MPI_Allreduce of the int64 accumulators), stopping and interruption are
+// rank 0's decision (broadcast), and job_stats gathers the per-rank figures on rank 0.
+// Bulk-synchronous mode: rounds of {each rank's
 // engine traces its owned queues to empty (threads inside), MPI_Alltoallv of the ray records
 // bound for other ranks, MPI_Allreduce of the records left}; done when the sum is 0, which is
 // exact because between rounds no record is in transit. The partial films (int64 fixed point)
-// are sum-reduced to rank 0, so the image is bit-identical to a one-process render. Photon
+// are summed, so the image is bit-identical to a one-process render. Photon
 // mapping adds the photon exchange (ghosts), a gather of occupied-cell keys (the automatic
 // radius), per-pass film sums and rank 0's stopping decision (MpiComm).
 #include "vitrail/ddm/mpi_transport.h"
@@ -11,7 +16,7 @@
 
 #include "vitrail/core/error.h"
 #include "vitrail/ddm/engine.h"
-#include "vitrail/ddm/photon_backend.h"
+#include "vitrail/ddm/domain_backend.h"
 #include "vitrail/ddm/session.h"
 
 #ifdef VITRAIL_HAVE_MPI
@@ -28,9 +33,9 @@ int launched_ranks() {
 
 #ifndef VITRAIL_HAVE_MPI
 
-std::unique_ptr<render::Film> render_domains_mpi(const scene::Scene&, SubModelSource, const DdmOptions&,
-                                                 render::RenderStats&) {
-    input_error("mpirun: this vitrail was built without MPI (configure with -DVITRAIL_WITH_MPI=ON)");
+std::unique_ptr<detail::Comm> detail::make_comm() {
+    if (launched_ranks() > 1) input_error("mpirun: this vitrail was built without MPI (configure with -DVITRAIL_WITH_MPI=ON)");
+    return std::make_unique<Comm>();
 }
 
 #else
@@ -91,7 +96,7 @@ std::vector<T> exchange_records(std::vector<std::vector<T>>& out, MPI_Comm comm)
 // The ranks of the job as the drivers see them (session.h).
 class MpiComm final : public detail::Comm {
 public:
-    explicit MpiComm(MpiSession& mpi) : m_mpi(mpi) {}
+    MpiComm() = default;
     int rank() const override { return m_mpi.rank; }
     int ranks() const override { return m_mpi.ranks; }
 
@@ -155,10 +160,12 @@ public:
         return v != 0;
     }
 
+    void job_stats(render::RenderStats& stats, const DdmCounters& totals, double render_s, int domains) override;
+
     uint64_t photons_sent = 0;
 
 private:
-    MpiSession& m_mpi;
+    MpiSession m_mpi;
 };
 
 // Per-rank figures gathered on rank 0 for --stats.
@@ -167,98 +174,20 @@ struct RankFigures {
     double rays, handovers, sent, received, loads, evictions, sub_domains, rounds, photons_sent;
 };
 
-}  // namespace
-
-std::unique_ptr<render::Film> render_domains_mpi(const scene::Scene& scene, SubModelSource src, const DdmOptions& opt,
-                                                 render::RenderStats& stats) {
-    const Directory dir = *src.directory;
-    const int K = dir.domains;
-    if (opt.memory_budget_bytes > 0 && opt.memory_budget_bytes < dir.largest_resident_bytes())
-        input_error("--memory-budget: {:.2f} MiB is smaller than the largest sub-model ({:.2f} MiB resident)",
-                    opt.memory_budget_bytes / 1048576.0, dir.largest_resident_bytes() / 1048576.0);
-    if (opt.memory_budget_bytes > 0 && src.folder.empty())
-        input_error("--memory-budget under mpirun needs a partition folder (vitrail partition SCENE --domains K -o DIR)");
-
-    MpiSession mpi;
-    const int rank = mpi.rank, R = mpi.ranks;
-    const auto& cam = scene.camera;
-    DdmOptions o = opt;
-    if (rank != 0) {
-        o.on_progress = nullptr;
-        o.on_intermediate = nullptr;
-    }
-    detail::Session session(dir, src, o, rank, R);
-    MpiComm comm(mpi);
-    const int threads = session.threads();
-
-    const double t0 = render::now_s();
-    std::unique_ptr<render::Film> photon_film;
-    std::unique_ptr<render::Film> film_ptr;
-    DdmCounters totals;
-    if (detail::is_photon_integrator(scene)) {
-        // The drivers share every pass image across ranks: each rank ends with the whole image.
-        photon_film = detail::render_photon_domains(scene, session, o, comm, stats, &totals);
-    }
-    const double trace_s = render::now_s() - t0;
-    render::Film film(photon_film ? 1 : cam.width, photon_film ? 1 : cam.height, scene.reference_luminance(),
-                      spectral::Observer::cie1931(), scene.settings.wavelengths, opt.spectral_bins);
-    std::unique_ptr<detail::Run> run_ptr;
-    if (!photon_film) {
-        run_ptr = std::make_unique<detail::Run>(scene, session.directory(), o, film);
-        session.attach(*run_ptr);
-        comm.drive(*run_ptr, threads);
-        detail::fill_stats(*run_ptr, dir, o, render::now_s() - t0, threads, film, stats);
-        totals = run_ptr->counters();
-    }
-    const double render_s = render::now_s() - t0;
-    const double message_s = comm.message_s;
-    const int rounds = comm.rounds;
-    (void)trace_s;
-    // Film reduction: sum of the int64 accumulators on rank 0 (photon mapping: done per pass).
-    std::vector<int64_t> sum;
-    int overflow_any = 0;
-    if (!photon_film) {
-        const std::vector<int64_t> raw = film.raw_accumulators();
-        sum.resize(rank == 0 ? raw.size() : 0);
-        MPI_Reduce(raw.data(), sum.data(), static_cast<int>(raw.size()), MPI_INT64_T, MPI_SUM, 0, mpi.coll);
-        int overflow = film.overflowed() ? 1 : 0;
-        MPI_Reduce(&overflow, &overflow_any, 1, MPI_INT, MPI_LOR, 0, mpi.coll);
-    }
-    // Counters summed over ranks (so rank 0's stats describe the whole job), per-rank figures.
-    // (The photon drivers already sum the ray counters.)
-    const auto& c = totals;
-    const bool summed = photon_film != nullptr;
-    unsigned long long mine[9] = {summed ? 0 : stats.camera_rays, summed ? 0 : stats.continuation_rays,
-                                  summed ? 0 : stats.shadow_rays, summed ? 0 : stats.deposits,
-                                  summed ? 0 : stats.invalid_samples, summed ? 0 : stats.rays, c.created, c.retired, c.stuck};
-    unsigned long long all[9] = {};
-    MPI_Reduce(mine, all, 9, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0, mpi.coll);
+void MpiComm::job_stats(render::RenderStats& stats, const DdmCounters& c, double render_s, int K) {
+    const int rank = m_mpi.rank, R = m_mpi.ranks;
+    // Counters summed over ranks (the ray counters already are: the driver reads them through
+    // the backend), per-rank figures gathered on rank 0 for --stats.
+    unsigned long long mine[3] = {c.created, c.retired, c.stuck};
+    unsigned long long all[3] = {};
+    MPI_Reduce(mine, all, 3, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0, m_mpi.coll);
     const nlohmann::json& jd = stats.extra["ddm"];
     RankFigures f{jd["cpu_s"].get<double>(), render_s, c.io_stall_s, message_s, render::peak_rss_mib(),
                   double(c.sd_queries), double(c.handovers), double(c.sent), double(c.received), double(c.loads),
-                  double(c.evictions), double((K - rank + R - 1) / R), double(rounds), double(comm.photons_sent)};
+                  double(c.evictions), double((K - rank + R - 1) / R), double(rounds), double(photons_sent)};
     std::vector<RankFigures> figs(rank == 0 ? R : 0);
-    MPI_Gather(&f, sizeof f, MPI_BYTE, figs.data(), sizeof f, MPI_BYTE, 0, mpi.coll);
-    if (rank != 0) return nullptr;
-
-    std::unique_ptr<render::Film> result;
-    if (photon_film) {
-        result = std::move(photon_film);
-    } else {
-        result = std::make_unique<render::Film>(cam.width, cam.height, scene.reference_luminance(),
-                                                spectral::Observer::cie1931(), scene.settings.wavelengths,
-                                                opt.spectral_bins);
-        result->add_raw_accumulators(sum);
-        if (overflow_any) result->set_overflowed();
-        stats.camera_rays = all[0];
-        stats.continuation_rays = all[1];
-        stats.shadow_rays = all[2];
-        stats.deposits = all[3];
-        stats.invalid_samples = all[4];
-        stats.rays = all[5];
-        stats.film_overflow = overflow_any != 0;
-    }
-    stats.mrays_per_s = render_s > 0 ? stats.rays / render_s / 1e6 : 0;
+    MPI_Gather(&f, sizeof f, MPI_BYTE, figs.data(), sizeof f, MPI_BYTE, 0, m_mpi.coll);
+    if (rank != 0) return;
     nlohmann::json ranks = nlohmann::json::array();
     double cpu_max = 0, cpu_sum = 0, hand = 0, sent = 0;
     for (int r = 0; r < R; ++r) {
@@ -281,16 +210,22 @@ std::unique_ptr<render::Film> render_domains_mpi(const scene::Scene& scene, SubM
     j["ranks"] = R;
     j["rounds"] = rounds;
     // Conservation over the job: records are created on one rank and may retire on another.
-    j["records_created"] = all[6];
-    j["records_retired"] = all[7];
-    j["stuck_rays"] = all[8];
+    j["records_created"] = all[0];
+    j["records_retired"] = all[1];
+    j["stuck_rays"] = all[2];
     j["per_rank"] = ranks;
     j["handovers"] = hand;
     j["handovers_per_path"] = stats.camera_rays ? hand / stats.camera_rays : 0.0;
     j["inter_rank_records"] = sent;
     j["bytes_per_path"] = stats.camera_rays ? sent * sizeof(render::PathState) / stats.camera_rays : 0.0;
     j["rank_busy_imbalance"] = cpu_sum > 0 ? cpu_max / (cpu_sum / R) : 1.0;
-    return result;
+}
+
+}  // namespace
+
+std::unique_ptr<detail::Comm> detail::make_comm() {
+    if (launched_ranks() <= 1) return std::make_unique<Comm>();
+    return std::make_unique<MpiComm>();
 }
 
 #endif

@@ -24,7 +24,7 @@ fs::path make_temp_dir(const std::string& tag) {
 
 void Comm::drive(Run& run, int threads) { run.run(threads); }
 
-Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int rank, int ranks)
+Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int threads, int rank, int ranks)
     : m_dir(dir), m_opt(opt), m_rank(rank), m_ranks(ranks) {
     const int K = m_dir.domains;
     const bool budget = opt.memory_budget_bytes > 0;
@@ -63,7 +63,7 @@ Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt
         for (int k = rank; k < K; k += ranks) m_loaded[k] = read_sub_model(m_folder, m_dir, k);
         m_models = &m_loaded;
     }
-    m_threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    m_threads = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     m_setup_s = render::now_s() - t0;
 }
 

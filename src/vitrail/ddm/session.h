@@ -13,6 +13,7 @@
 
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/render/photon/photon_map.h"
+#include "vitrail/render/stats.h"
 
 namespace vitrail::ddm::detail {
 
@@ -35,15 +36,24 @@ public:
     virtual void sum_film(render::Film&) {}
     // Rank 0's value, on every rank.
     virtual bool broadcast(bool b) { return b; }
+    // The job's figures into stats (MPI: counters summed over ranks, one entry per rank in
+    // stats.extra["ddm"]["per_rank"]); `totals`: this process's engine counters, render_s its
+    // seconds since the backend was made.
+    virtual void job_stats(render::RenderStats&, const DdmCounters& /*totals*/, double /*render_s*/, int /*domains*/) {}
     // Seconds spent in messages so far, rounds of exchange.
     double message_s = 0;
     int rounds = 0;
 };
 
+// The processes of this job: the MPI ranks when started by mpirun (mpi_transport.cpp; MPI is
+// initialised here and finalised when the Comm is destroyed), else this process alone.
+std::unique_ptr<Comm> make_comm();
+
 class Session {
 public:
     // Errors (InputError) when the budget is smaller than the largest sub-model.
-    Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int rank, int ranks);
+    // threads: worker threads per process (0: all hardware threads).
+    Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int threads, int rank, int ranks);
     ~Session();
     Session(const Session&) = delete;
     Session& operator=(const Session&) = delete;

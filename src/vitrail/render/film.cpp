@@ -56,9 +56,14 @@ void Film::add(uint32_t pixel, const spectral::SampledSpectrum& L, const spectra
     }
 }
 
+void Film::set_samples_done(int done, int nominal) {
+    if (done < 1 || nominal < 1) throw std::invalid_argument("Film::set_samples_done: counts must be >= 1");
+    m_read_scale = done == nominal ? 1.0 : double(nominal) / double(done);
+}
+
 ImageF Film::xyz(int spp) const {
     ImageF img(m_width, m_height, 3);
-    const double k = m_quantum_xyz / spp;
+    const double k = m_quantum_xyz / spp * m_read_scale;
     for (size_t i = 0; i < img.data.size(); ++i) img.data[i] = static_cast<float>(m_xyz[i].load() * k);
     return img;
 }
@@ -66,7 +71,7 @@ ImageF Film::xyz(int spp) const {
 ImageF Film::spectral(int spp) const {
     ImageF img(m_width, m_height, std::max(m_bins, 1));
     if (m_bins == 0) return img;
-    const double k = m_quantum_spec / spp;
+    const double k = m_quantum_spec / spp * m_read_scale;
     for (size_t i = 0; i < img.data.size(); ++i) img.data[i] = static_cast<float>(m_spec[i].load() * k);
     return img;
 }

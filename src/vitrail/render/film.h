@@ -2,7 +2,7 @@
 // The film: absolute CIE XYZ per pixel (Y in cd/m^2) accumulated from path samples, plus
 // optional spectral radiance bins. Accumulators are int64 fixed point updated with atomic adds:
 // integer addition is associative, so the image is bit-identical whatever the order in which
-// threads, sub-domains or ranks deposit (ddm.md §6.5). This replaces the paper's spin-lock per
+// threads, sub-domains or ranks deposit (docs/architecture.md). This replaces the paper's spin-lock per
 // output cell; bench/bench_film.cpp measures both.
 #include <atomic>
 #include <cstdint>
@@ -32,6 +32,11 @@ public:
 
     // Mean absolute XYZ (3 channels) over `samples_per_pixel` samples.
     ImageF xyz(int samples_per_pixel) const;
+    // The film holds `done` samples (or passes) per pixel but is read as if it held `nominal`:
+    // xyz(nominal) and spectral(nominal) give the mean over `done` (an interrupted render, sppm's
+    // passes). set_samples_done(n, n) reads the film as it is again. The accumulators and
+    // checksum() are unchanged.
+    void set_samples_done(int done, int nominal);
     // Mean spectral radiance per bin (bins channels), W m^-2 sr^-1 nm^-1.
     ImageF spectral(int samples_per_pixel) const;
     std::vector<float> bin_centers_nm() const;
@@ -54,6 +59,7 @@ private:
     const spectral::Observer& m_observer;
     double m_quantum_xyz, m_inv_quantum_xyz;
     double m_quantum_spec, m_inv_quantum_spec;
+    double m_read_scale = 1.0;  // nominal / done samples (set_samples_done)
     std::unique_ptr<std::atomic<int64_t>[]> m_xyz;   // 3 per pixel
     std::unique_ptr<std::atomic<int64_t>[]> m_spec;  // bins per pixel
     std::atomic<bool> m_overflow{false};

@@ -1,22 +1,31 @@
 #pragma once
-// The shared-memory renderer: oneTBB work-sharing over image tiles; inside a tile the kernels
-// run as a wavefront over batches of path states (generate -> intersect -> shade -> shadow
-// rays and continuations). The film's fixed-point atomics make the image independent of the
-// thread count and the schedule.
+// The one render driver: render(scene, options, stats, backend) owns the film (built once, in
+// make_film, with the observer and the spectral bins), the statistics, the integrator (direct,
+// path, photon, sppm), progress, intermediate images, the stopping rules and interruption;
+// the backend (render/backend.h) says where the geometry is: the whole scene (SceneBackend,
+// oneTBB tiles) or the sub-domains of the decomposition (ddm::DomainBackend). Same scene,
+// options and seed: the same image bit for bit with either backend, any thread count, any
+// number of sub-domains or ranks (docs/architecture.md).
 #include <functional>
 #include <memory>
+#include <vector>
 
 #include "vitrail/render/film.h"
-#include "vitrail/render/path_state.h"
 #include "vitrail/render/stats.h"
 #include "vitrail/scene/scene.h"
 
 namespace vitrail::render {
 
 struct Progress {
-    double fraction = 0;
+    double fraction = 0;  // of the whole render (sppm with a time limit or a noise target: of the passes allowed)
     double elapsed_s = 0;
     uint64_t rays = 0;
+    // sppm: passes done, photons shot, the current radius (m) and the noise estimate (NaN: none
+    // yet); pass = 0 for the other integrators.
+    int pass = 0;
+    uint64_t photons = 0;
+    double radius_m = 0;
+    double noise = 0;
 };
 
 struct RenderOptions {
@@ -24,48 +33,35 @@ struct RenderOptions {
     int tile_size = 16;
     int spectral_bins = 0;  // spectral film bins (0: XYZ only)
     spectral::Observer::Kind observer = spectral::Observer::Kind::Cie1931_2deg;
-    // Called (from a worker thread, serialised) about every 0.25 s and at the end.
+    // Called (serialised) about every 0.25 s and at the end; under MPI on rank 0 only.
     std::function<void(const Progress&)> on_progress;
     // sppm: called every PhotonSettings::write_every passes with the image so far (normalised
     // like the final film: xyz(scene.settings.spp) gives the mean).
     std::function<void(const Film&, int pass)> on_intermediate;
-    // Optional: every ray traced, in order per tile (benchmarks replay them through bare Embree).
+    // Optional: every ray traced by the whole-scene backend's camera passes (benchmarks replay
+    // them through bare Embree).
     std::vector<geometry::Ray>* record_rays = nullptr;
     std::vector<geometry::Ray>* record_shadow_rays = nullptr;
 };
 
-class Kernels;
-struct KernelCounters;
-struct PathState;
+class Backend;
 
-// Traces shadow rays against the whole scene until each has arrived (deposited), been blocked,
-// or passed every thin sheet on its way; `shadows` is consumed, the other vectors are scratch.
-// on_batch (optional) sees every batch traced.
-void trace_shadows_in_scene(const Kernels& kernels, std::vector<PathState>& shadows, std::vector<PathState>& again,
-                            std::vector<geometry::Ray>& rays, std::vector<geometry::Hit>& hits, KernelCounters& counters,
-                            const std::function<void(const std::vector<PathState>&)>& on_batch = {});
+// Renders `scene` with its settings over `backend`; fills stats (phases, rays, rates, and
+// stats.samples_done / interrupted). The film reads as settings.spp samples per pixel:
+// film.xyz(scene.settings.spp) is the mean image, also when the render was interrupted
+// (core::interrupt_requested(), polled between camera rounds and sppm passes: what is in
+// flight is finished, the film holds the rounds or passes completed).
+std::unique_ptr<Film> render(const scene::Scene& scene, const RenderOptions& options, RenderStats& stats, Backend& backend);
 
-// One thread's scratch for trace_wavefront_in_scene.
-struct WavefrontScratch {
-    std::vector<PathState> paths, next, shadows, shadows_again;
-    std::vector<geometry::Ray> rays;
-    std::vector<geometry::Hit> hits;
-};
-
-// What a wavefront does with one record and its closest hit (sp = nullptr: none): the kernels
-// of its kind, appending shadow rays and new records.
-using WavefrontStep = std::function<void(const PathState& ps, const scene::SurfacePoint* sp, float t_hit,
-                                         std::vector<PathState>& shadows, std::vector<PathState>& next)>;
-
-// Traces the records in s.paths (camera paths, gathering rays) against the whole scene until
-// none is left: each wavefront is intersected as one batch, each record handed to `step`
-// with its hit, then the wavefront's shadow rays are traced. on_rays / on_shadows (optional)
-// see every batch (benchmarks replay them).
-void trace_wavefront_in_scene(const Kernels& kernels, WavefrontScratch& s, KernelCounters& counters, const WavefrontStep& step,
-                              const std::function<void(const std::vector<geometry::Ray>&)>& on_rays = {},
-                              const std::function<void(const std::vector<PathState>&)>& on_shadows = {});
-
-// Renders `scene` with its settings; fills stats (phases "trace"; rays; rates).
+// render() over the whole scene (SceneBackend).
 std::unique_ptr<Film> render_image(const scene::Scene& scene, const RenderOptions& options, RenderStats& stats);
+
+// The film of a render of `scene` (the one place a render's film is built): the camera's size,
+// the options' observer and spectral bins, quantum 2^-32 of `reference_luminance`.
+std::unique_ptr<Film> make_film(const scene::Scene& scene, const RenderOptions& options, double reference_luminance);
+
+// Samples per pixel of one camera round: the driver polls for interruption between rounds, and
+// the image does not depend on how the samples are grouped.
+int round_samples(int spp);
 
 }  // namespace vitrail::render

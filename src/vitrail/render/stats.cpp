@@ -16,6 +16,9 @@ nlohmann::json RenderStats::to_json() const {
     j["shadow_rays"] = shadow_rays;
     j["samples"] = samples;
     j["deposits"] = deposits;
+    j["samples_done"] = samples_done;
+    j["samples_planned"] = samples_planned;
+    j["interrupted"] = interrupted;
     j["invalid_samples"] = invalid_samples;
     j["mrays_per_s"] = mrays_per_s;
     j["peak_rss_mib"] = peak_rss_mib;

@@ -13,6 +13,11 @@ struct RenderStats {
     std::map<std::string, double> phase_s;  // "load", "accel", "trace", "output", ...
     uint64_t rays = 0, camera_rays = 0, continuation_rays = 0, shadow_rays = 0;
     uint64_t samples = 0, deposits = 0, invalid_samples = 0;
+    // Samples per pixel (sppm: passes) completed and planned; interrupted: the render stopped
+    // early at a request (core::interrupt_requested), `signal` the signal that asked (0: none).
+    int samples_done = 0, samples_planned = 0;
+    bool interrupted = false;
+    int signal = 0;
     double mrays_per_s = 0;  // rays / trace seconds / 1e6
     double peak_rss_mib = 0;
     int threads = 1;

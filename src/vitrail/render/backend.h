@@ -1,0 +1,98 @@
+#pragma once
+// Where the geometry is, as the one render driver (render/renderer.h `render`) sees it. The
+// driver owns the film, the statistics, the integrator, progress and the stopping rules; a
+// backend only runs passes of records over its geometry. Exactly two implement it:
+//  - render::SceneBackend (render/scene_backend.h): the whole scene, oneTBB over image tiles;
+//  - ddm::DomainBackend (ddm/domain_backend.h): the sub-domains of the domain decomposition
+//    (threads, out of core, MPI ranks).
+// render/ never includes ddm/. Every figure the driver reads from a backend is exact (counts,
+// integer film sums), so both give the same image bit for bit (docs/architecture.md).
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "vitrail/render/film.h"
+#include "vitrail/render/kernels.h"
+#include "vitrail/render/path_state.h"
+#include "vitrail/render/photon/map_kernels.h"
+#include "vitrail/render/photon/photon_tracer.h"
+#include "vitrail/render/stats.h"
+
+namespace vitrail::render {
+
+// The kernels a pass runs; the record's kind picks among them (step_record, the one place
+// where that is decided).
+struct RecordKernels {
+    const Kernels* camera = nullptr;                 // camera paths, continuations, shadow rays
+    const photon::MapKernels* maps = nullptr;        // photon mapping: map reads and gathering
+    const photon::PhotonKernels* photons = nullptr;  // a photon pass
+
+    // Camera sample `sample` of pixel (x, y) (under photon mapping with the pass's wavelengths).
+    PathState camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
+        return maps ? maps->camera_path(x, y, sample) : camera->camera_path(x, y, sample);
+    }
+};
+
+// Where a step's output goes.
+struct StepOutput {
+    std::vector<PathState>& shadows;
+    std::vector<PathState>& next;
+    KernelCounters& kernel_counters;
+    photon::MapCounters& map_counters;
+    photon::PhotonCounters& photon_counters;
+    photon::PhotonStore* photon_store = nullptr;  // photon passes: where the photons land
+};
+
+// The closest hit of a camera, gathering or photon segment (sp = nullptr: none): the kernels of
+// its kind. `maps`: the photon maps of where the hit is (unused for a miss). A switch, not an
+// indirect call, on the hot path.
+inline void step_record(const RecordKernels& k, const PathState& ps, const scene::SurfacePoint* sp, float t_hit,
+                        const photon::MapSet& maps, StepOutput& out) {
+    if (ps.kind == static_cast<uint8_t>(RayKind::Photon))
+        k.photons->step(ps, sp, t_hit, out.next, *out.photon_store, out.photon_counters);
+    else if (k.maps)
+        k.maps->step(ps, sp, t_hit, maps, out.shadows, out.next, out.kernel_counters, out.map_counters);
+    else
+        k.camera->shade(ps, sp, t_hit, out.shadows, out.next, out.kernel_counters);
+}
+
+// What a photon pass left behind (summed over whoever traced it).
+struct PassPhotons {
+    uint64_t stored_global = 0, stored_caustic = 0, rejected = 0, rays = 0;
+    double trace_s = 0;
+};
+
+// Fraction of a pass done, and the rays traced in it so far.
+using PassProgress = std::function<void(double fraction, uint64_t rays)>;
+
+class Backend {
+public:
+    virtual ~Backend() = default;
+
+    // Camera samples [sample_begin, sample_begin + samples) of every pixel through `kernels`
+    // (camera, and maps under photon mapping) into their film; progress from time to time.
+    virtual void camera_pass(const RecordKernels& kernels, int sample_begin, int samples, const PassProgress& progress) = 0;
+    // Kernel and map counters of every camera pass so far (MPI: summed over the ranks).
+    virtual void counters(KernelCounters& kernels, photon::MapCounters& maps) = 0;
+
+    // Photon mapping: traces one pass's photons and keeps what they store (replacing the last).
+    virtual PassPhotons trace_photons(const photon::PhotonKernels& kernels) = 0;
+    // Distinct cubes of side s (a grid aligned on the origin) the kept photons occupy.
+    virtual uint64_t occupied_cells(bool caustic, float s) = 0;
+    // Builds the maps of the kept photons for queries of radius up to `map.halo_m()`.
+    virtual void build_maps(const photon::MapSettings& map) = 0;
+    virtual uint64_t map_bytes() = 0;
+
+    // A film everyone sees whole (MPI: every rank's film becomes the sum over the ranks).
+    virtual void share_film(Film&) {}
+    // Whether to stop, as decided by the first process (MPI: rank 0's decision for all).
+    virtual bool agree(bool stop) { return stop; }
+    // Whether this process writes the image (MPI: rank 0 only).
+    virtual bool writes_image() const { return true; }
+    // Worker threads the passes use.
+    virtual int threads() const = 0;
+    // The backend's own figures, added at the end of a render (ddm: stats.extra["ddm"]).
+    virtual void finish_stats(RenderStats&) {}
+};
+
+}  // namespace vitrail::render

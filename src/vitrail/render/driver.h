@@ -1,0 +1,39 @@
+#pragma once
+// Pieces of the render driver shared by its integrators (renderer.cpp: direct, path;
+// photon/photon_renderer.cpp: photon, sppm). Internal to src/vitrail/render.
+#include <functional>
+
+#include "vitrail/render/backend.h"
+#include "vitrail/render/renderer.h"
+
+namespace vitrail::render {
+
+// Throttled progress (about every 0.25 s, and the final report), on the process that writes
+// the image only.
+class ProgressReporter {
+public:
+    ProgressReporter(const RenderOptions& options, const Backend& backend);
+    // p.elapsed_s is filled in.
+    void report(Progress p, bool final);
+    double elapsed_s() const { return now_s() - m_t0; }
+
+private:
+    std::function<void(const Progress&)> m_on_progress;
+    double m_t0 = 0, m_last = 0;
+};
+
+// Whether the render stops here at an interruption request (MPI: rank 0's decision for every
+// rank; a collective call); sets stats.interrupted and stats.signal.
+bool poll_interrupt(Backend& backend, RenderStats& stats);
+
+// Camera rounds of round_samples(spp) samples over `backend` until spp samples per pixel are
+// done or an interruption stops them between rounds; returns the samples per pixel done.
+// Progress fractions are of the spp samples; rays_before is added to the rays reported.
+int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, ProgressReporter& progress, uint64_t rays_before,
+                  RenderStats& stats);
+
+// The camera passes' kernel and map counters into stats (rays include photon_rays); the map
+// lookups into *lookups when given.
+void record_pass_counters(Backend& backend, RenderStats& stats, uint64_t photon_rays, uint64_t* lookups);
+
+}  // namespace vitrail::render
