@@ -1,11 +1,15 @@
 #pragma once
-// The engine of the decomposed renderer (internal to src/vitrail/ddm): per-sub-domain queues
-// of PathState records, worker threads tracing chunks of the resident sub-domains, the loader
-// thread of the out-of-core mode, queue spill files, and the ray-conservation counters. Used by
-// ddm_renderer.cpp (threads mode) and mpi_transport.cpp (one engine per rank, in rounds).
-#include <fcntl.h>
-#include <unistd.h>
-
+// The engine of the decomposed renderer (internal to src/vitrail/ddm): one run traces one pass
+// of the render driver (render/renderer.h) over the sub-domains this process owns. Its parts,
+// one file each:
+//  - engine_queues.cpp: per-sub-domain queues of PathState records, spill files, outboxes for
+//    other ranks, the merge of a worker's output and counters;
+//  - engine_trace.cpp: work items, batches traced in one sub-model, the kernels at a hit
+//    (render::step_record), hand-over to the next sub-domain;
+//  - engine_workers.cpp: the run and its worker threads, progress, CPU counters;
+//  - engine_loader.cpp: the out-of-core loader thread, sweep order, eviction.
+// Driven by DomainBackend (domain_backend.cpp) through a Comm: one process, or MPI rounds
+// (mpi_transport.cpp).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -32,8 +36,8 @@ using render::PathState;
 using render::RayKind;
 
 
-// The routing parameter travels in the record's spare word: the exact float t at which the
-// segment entered its current sub-domain (ddm.md §4.1: handed over, never recomputed).
+// The routing parameter: the exact float t at which the segment entered its current
+// sub-domain (PathState::t_route; handed over, never recomputed: docs/ddm.md).
 inline float t_route(const PathState& ps) { return ps.t_route; }
 inline void set_t_route(PathState& ps, float t) { ps.t_route = t; }
 
@@ -92,7 +96,7 @@ public:
     Run(const scene::Scene& scene, const Directory& dir, const DdmOptions& opt, const render::RecordKernels& kernels,
         PassConfig cfg = {})
         : m_scene(scene), m_dir(dir), m_opt(opt), m_cfg(std::move(cfg)), m_kernels(kernels),
-          m_K(dir.domains), m_queues(m_K), m_slots(m_K), m_store(m_K) {
+          m_domains(dir.domains), m_queues(m_domains), m_slots(m_domains), m_store(m_domains) {
         const auto& cam = scene.camera;
         m_tiles_x = (cam.width + kTile - 1) / kTile;
         m_tiles_y = (cam.height + kTile - 1) / kTile;
@@ -104,104 +108,36 @@ public:
             const uint64_t n = m_kernels.photons->options().photons, per = std::max<uint64_t>(1, m_cfg.photons_per_item);
             m_items = static_cast<int>((n + per - 1) / per);
         }
-        if (m_kernels.maps && m_cfg.sd_maps.size() != static_cast<size_t>(m_K))
+        if (m_kernels.maps && m_cfg.sd_maps.size() != static_cast<size_t>(m_domains))
             throw std::logic_error("Run: one map set per sub-domain");
         m_pass_through = m_kernels.camera && m_kernels.camera->scene_has_pass_through();
-        m_counters.queries_per_sd.assign(m_K, 0);
+        m_counters.queries_per_sd.assign(m_domains, 0);
     }
     ~Run() {
         for (auto& q : m_queues)
             if (q.spill) std::fclose(q.spill);
     }
 
-    void set_resident(int sd, const SubModel* m, int64_t bytes) {
-        m_slots[sd].model = m;
-        m_slots[sd].state = SlotState::Resident;
-        m_slots[sd].bytes = bytes;
-        m_resident_bytes += bytes;
-        m_counters.peak_resident_bytes = std::max(m_counters.peak_resident_bytes, m_resident_bytes);
-    }
-    void enable_loading(const fs::path& folder, int64_t budget, const fs::path& spill_dir, size_t queue_cap) {
-        m_folder = folder;
-        m_budget = budget;
-        m_spill_dir = spill_dir;
-        m_queue_cap = queue_cap;
-        for (int k = 0; k < m_K; ++k) m_slots[k].bytes = m_dir.sub_models[k].resident_bytes;
-    }
+    void set_resident(int sd, const SubModel* m, int64_t bytes);
+    void enable_loading(const fs::path& folder, int64_t budget, const fs::path& spill_dir, size_t queue_cap);
     // Out of core: a sub-model an earlier run of the same render loaded, resident from the
     // start (after enable_loading; false, and the model is dropped, when it does not fit).
-    bool adopt(int sd, std::unique_ptr<SubModel> m) {
-        Slot& s = m_slots[sd];
-        if (s.state != SlotState::Absent || m_resident_bytes + s.bytes > m_budget) return false;
-        s.owned = std::move(m);
-        s.model = s.owned.get();
-        s.state = SlotState::Resident;
-        m_resident_bytes += s.bytes;
-        m_counters.peak_resident_bytes = std::max(m_counters.peak_resident_bytes, m_resident_bytes);
-        return true;
-    }
+    bool adopt(int sd, std::unique_ptr<SubModel> m);
     // The sub-models this run loaded and holds at its end (for the next run), by sub-domain.
-    std::vector<std::unique_ptr<SubModel>> release_loaded() {
-        std::vector<std::unique_ptr<SubModel>> out(m_K);
-        for (int k = 0; k < m_K; ++k) {
-            Slot& s = m_slots[k];
-            if (s.state != SlotState::Resident || !s.owned) continue;
-            out[k] = std::move(s.owned);
-            s.model = nullptr;
-            s.state = SlotState::Absent;
-            m_resident_bytes -= s.bytes;
-        }
-        return out;
-    }
+    std::vector<std::unique_ptr<SubModel>> release_loaded();
 
     // Round mode (MPI, bulk-synchronous): this engine owns the sub-domains k with
     // k % ranks == rank and generates the work items with item % ranks == rank; records for
     // other ranks' sub-domains collect in outboxes, taken by take_outgoing() between rounds.
-    void set_ranks(int rank, int ranks) {
-        m_rank = rank;
-        m_ranks = ranks;
-        m_round_mode = ranks > 1;
-        m_next_item = rank;
-        m_remote.assign(ranks, {});
-    }
+    void set_ranks(int rank, int ranks);
     bool owns(int sd) const { return !m_round_mode || sd % m_ranks == m_rank; }
     // One round: trace until every owned queue is empty and this rank's generation is done.
-    void run_round(int threads) {
-        m_finished = false;
-        m_done = false;
-        run(threads);
-    }
+    void run_round(int threads);
     std::vector<std::vector<PathState>>& outgoing() { return m_remote; }
-    void receive(std::vector<PathState>&& rays) {
-        const uint64_t n = rays.size();
-        m_counters.received += n;
-        std::vector<std::vector<PathState>> by_sd(m_K);
-        for (const auto& r : rays) {
-            if (r.sd >= m_K || !owns(r.sd)) throw std::runtime_error("received a ray for a sub-domain this rank does not own");
-            by_sd[r.sd].push_back(r);
-        }
-        for (int k = 0; k < m_K; ++k) push(k, std::move(by_sd[k]));
-        m_live += n;
-    }
+    void receive(std::vector<PathState>&& rays);
     bool generation_left() const { return m_next_item < m_items; }
 
-    void run(int threads) {
-        m_t0 = render::now_s();
-        m_last_report = m_t0;
-        std::vector<std::thread> pool;
-        if (m_counters.busy_s_per_thread.size() != static_cast<size_t>(threads)) m_counters.busy_s_per_thread.assign(threads, 0.0);
-        std::thread loader;
-        if (m_budget > 0) loader = std::thread([this] { loader_loop(); });
-        for (int t = 0; t < threads; ++t) pool.emplace_back([this, t] { worker(t); });
-        for (auto& th : pool) th.join();
-        {
-            std::lock_guard<std::mutex> lk(m_mutex);
-            m_done = true;
-        }
-        m_loader_cv.notify_all();
-        if (loader.joinable()) loader.join();
-        if (m_error) std::rethrow_exception(m_error);
-    }
+    void run(int threads);
 
     const render::KernelCounters& kernel_counters() const { return m_kc; }
     const render::photon::PhotonCounters& photon_counters() const { return m_pc; }
@@ -216,175 +152,28 @@ private:
     static constexpr int kTile = 16;
 
     // ---- queues (called with the mutex held) ----
-    void push(int sd, std::vector<PathState>&& rays) {
-        if (rays.empty()) return;
-        if (!owns(sd)) {
-            const int to = sd % m_ranks;
-            m_counters.sent += rays.size();
-            m_live -= rays.size();
-            auto& box = m_remote[to];
-            box.insert(box.end(), rays.begin(), rays.end());
-            rays.clear();
-            return;
-        }
-        SdQueue& q = m_queues[sd];
-        const bool absent = m_slots[sd].state != SlotState::Resident;
-        if (m_queue_cap > 0 && absent && (q.mem + rays.size() > m_queue_cap || q.spill_written > q.spill_read)) {
-            if (!q.spill) {
-                const fs::path f = m_spill_dir / fmt::format("queue_{:04d}.bin", sd);
-                q.spill = std::fopen(f.c_str(), "w+b");
-                if (!q.spill) throw std::runtime_error("cannot create the spill file " + f.string());
-            }
-            fseeko(q.spill, static_cast<off_t>(q.spill_written * sizeof(PathState)), SEEK_SET);
-            if (std::fwrite(rays.data(), sizeof(PathState), rays.size(), q.spill) != rays.size())
-                throw std::runtime_error("spill file write failed");
-            q.spill_written += rays.size();
-            m_counters.spilled_records += rays.size();
-            m_counters.spill_bytes += rays.size() * sizeof(PathState);
-            rays.clear();
-            return;
-        }
-        q.mem += rays.size();
-        q.chunks.push_back(std::move(rays));
-        rays = {};
-    }
+    void push(int sd, std::vector<PathState>&& rays);
 
-    void pop(int sd, std::vector<PathState>& out) {
-        SdQueue& q = m_queues[sd];
-        out.clear();
-        while (out.size() < m_opt.chunk_rays && !q.chunks.empty()) {
-            auto& c = q.chunks.back();
-            const size_t take = std::min(m_opt.chunk_rays - out.size(), c.size());
-            out.insert(out.end(), c.end() - static_cast<std::ptrdiff_t>(take), c.end());
-            c.resize(c.size() - take);
-            q.mem -= take;
-            if (c.empty()) q.chunks.pop_back();
-        }
-        if (out.empty() && q.spill_written > q.spill_read) {
-            const size_t n = static_cast<size_t>(std::min<uint64_t>(m_opt.chunk_rays, q.spill_written - q.spill_read));
-            out.resize(n);
-            fseeko(q.spill, static_cast<off_t>(q.spill_read * sizeof(PathState)), SEEK_SET);
-            if (std::fread(out.data(), sizeof(PathState), n, q.spill) != n) throw std::runtime_error("spill file read failed");
-            q.spill_read += n;
-            if (q.spill_read == q.spill_written) {
-                q.spill_read = q.spill_written = 0;
-                if (ftruncate(fileno(q.spill), 0) != 0) throw std::runtime_error("spill file truncate failed");
-            }
-        }
-    }
+    void pop(int sd, std::vector<PathState>& out);
 
-    int pick() {
-        if (m_active >= 0 && m_slots[m_active].state == SlotState::Resident && m_queues[m_active].pending() > 0)
-            return m_active;
-        int best = -1;
-        size_t best_n = 0;
-        for (int k = 0; k < m_K; ++k) {
-            if (m_slots[k].state != SlotState::Resident) continue;
-            const size_t n = m_queues[k].pending();
-            if (n > best_n) best = k, best_n = n;
-        }
-        if (best >= 0) m_active = best;
-        return best;
-    }
+    int pick();
 
-    void flush(Local& L) {
-        for (int k = 0; k < m_K; ++k)
-            if (!L.out[k].empty()) push(k, std::move(L.out[k]));
-        m_live += L.live_delta();
-        m_kc += L.kc;
-        m_pc += L.pc;
-        m_mc += L.mc;
-        L.pc = {};
-        L.mc = {};
-        for (int k = 0; k < static_cast<int>(L.store.size()); ++k) {
-            for (int m = 0; m < 2; ++m) {
-                auto& from = m ? L.store[k].caustic : L.store[k].global;
-                auto& to = m ? m_store[k].caustic : m_store[k].global;
-                to.insert(to.end(), from.begin(), from.end());
-                from.clear();
-            }
-        }
-        m_counters.created += L.created;
-        m_counters.retired += L.retired;
-        m_counters.handovers += L.handovers;
-        m_counters.sd_queries += L.queries;
-        m_counters.stuck += L.stuck;
-        for (int k = 0; k < m_K; ++k) m_counters.queries_per_sd[k] += L.queries_per_sd[k];
-        std::fill(L.queries_per_sd.begin(), L.queries_per_sd.end(), 0);
-        if (!L.handover_matrix.empty()) {
-            if (m_counters.handover_matrix.empty()) m_counters.handover_matrix.assign(L.handover_matrix.size(), 0);
-            for (size_t i = 0; i < L.handover_matrix.size(); ++i) m_counters.handover_matrix[i] += L.handover_matrix[i];
-            std::fill(L.handover_matrix.begin(), L.handover_matrix.end(), 0);
-        }
-        L.kc = {};
-        L.created = L.retired = L.handovers = L.queries = L.stuck = 0;
-    }
+    void flush(Local& local);
 
     // ---- tracing (no lock) ----
-    void retire_escaped(PathState& ps, Local& L) {
-        if (ps.kind != static_cast<uint8_t>(RayKind::Shadow)) {
-            closest_hit(ps, nullptr, 0.0f, -1, L);
-            return;
-        }
-        L.again.clear();
-        m_kernels.camera->shadow_step(ps, nullptr, 0.0f, L.again, L.kc);
-        ++L.retired;
-    }
+    void retire_escaped(PathState& ps, Local& local);
 
     // The closest hit of a camera, photon or gathering segment in sub-domain k (sp = nullptr,
     // k = -1: it left the scene): the kernels of its kind, then its new segments start from k.
-    void closest_hit(const PathState& ps, const scene::SurfacePoint* sp, float t, int k, Local& L) {
-        L.shadows.clear();
-        L.next.clear();
-        render::StepOutput out{L.shadows, L.next, L.kc, L.mc, L.pc, &L.store[sp ? k : 0]};
-        render::step_record(m_kernels, ps, sp, t, sp && m_kernels.maps ? m_cfg.sd_maps[k] : render::photon::MapSet{}, out);
-        ++L.retired;
-        L.kc.shadow_rays += L.shadows.size();
-        L.created += L.shadows.size() + L.next.size();
-        for (const auto& c : L.shadows) start(c, k, L);
-        for (const auto& c : L.next) start(c, k, L);
-    }
+    void closest_hit(const PathState& ps, const scene::SurfacePoint* sp, float t, int sd, Local& local);
 
-    void dispatch(PathState& ps, int from, Local& L) {
-        const RouteResult r = route(m_dir, ps.org, ps.dir, t_route(ps));
-        if (r.sd < 0) {
-            retire_escaped(ps, L);
-            return;
-        }
-        ps.sd = static_cast<uint16_t>(r.sd);
-        if (r.sd == from) {
-            L.next_local.push_back(ps);
-        } else {
-            if (from >= 0) {
-                ++L.handovers;
-                if (!L.handover_matrix.empty()) ++L.handover_matrix[size_t(from) * m_K + r.sd];
-            }
-            L.out[r.sd].push_back(ps);
-        }
-    }
+    void dispatch(PathState& ps, int from, Local& local);
 
     // A new segment (camera ray, continuation, shadow ray) starts routing at its t_lo.
-    void start(PathState ps, int from, Local& L) {
-        ps.hops = 0;
-        set_t_route(ps, ps.t_lo);
-        dispatch(ps, from, L);
-    }
+    void start(PathState ps, int from, Local& local);
 
     // No accepted hit in sub-domain `from`: on to the next one from the exact t_exit.
-    void onward(PathState ps, float t_exit, int from, Local& L) {
-        if (ps.kind == static_cast<uint8_t>(RayKind::Shadow) && !(t_exit < ps.t_hi)) {
-            retire_escaped(ps, L);  // the whole interval was searched: the shadow ray arrives
-            return;
-        }
-        if (!(t_exit > t_route(ps))) {
-            ++L.stuck;
-            ++L.retired;
-            return;
-        }
-        set_t_route(ps, t_exit);
-        if (ps.hops < 255) ++ps.hops;
-        dispatch(ps, from, L);
-    }
+    void onward(PathState ps, float t_exit, int from, Local& local);
 
     // A work item: photon indices [i0, i1), or a tile's pixels [x0, x1) x [y0, y1) and samples
     // [s0, s1) (offset by the run's first sample).
@@ -393,223 +182,33 @@ private:
         int x0 = 0, y0 = 0, x1 = 0, y1 = 0, s0 = 0, s1 = 0;
         uint64_t records() const { return i1 - i0 + uint64_t(x1 - x0) * (y1 - y0) * (s1 - s0); }
     };
-    Item item_of(int item) const {
-        Item it;
-        if (m_kernels.photons) {
-            const uint64_t per = std::max<uint64_t>(1, m_cfg.photons_per_item);
-            it.i0 = uint64_t(item) * per;
-            it.i1 = std::min(it.i0 + per, m_kernels.photons->options().photons);
-            return it;
-        }
-        const auto& cam = m_scene.camera;
-        const int tiles = m_tiles_x * m_tiles_y;
-        const int tile = item % tiles, chunk = item / tiles;
-        it.x0 = (tile % m_tiles_x) * kTile, it.y0 = (tile / m_tiles_x) * kTile;
-        it.x1 = std::min(it.x0 + kTile, cam.width), it.y1 = std::min(it.y0 + kTile, cam.height);
-        it.s0 = chunk * m_spp_chunk, it.s1 = std::min(it.s0 + m_spp_chunk, m_samples);
-        return it;
-    }
+    Item item_of(int item) const;
 
-    void generate(int item, Local& L) {
-        const Item it = item_of(item);
-        PathState ps;
-        for (uint64_t i = it.i0; i < it.i1; ++i) {
-            if (m_kernels.photons->photon_path(i, ps)) start(ps, -1, L);
-            else ++L.retired;  // emits nothing
-        }
-        const int b = m_cfg.sample_begin;
-        for (int y = it.y0; y < it.y1; ++y)
-            for (int x = it.x0; x < it.x1; ++x)
-                for (int s = it.s0; s < it.s1; ++s) {
-                    ++L.kc.camera_rays;
-                    start(m_kernels.camera_path(x, y, b + s), -1, L);
-                }
-    }
+    void generate(int item, Local& local);
 
     uint64_t item_rays(int item) const { return item_of(item).records(); }
 
     // The BVH queries of a batch in its sub-domain: t_exit of each segment's interval there and
-    // the ray searched over [t_lo, t_exit + margin] (ddm.md §4.1).
-    void batch_queries(const std::vector<PathState>& batch, Local& L) const {
-        const size_t n = batch.size();
-        L.rays.resize(n);
-        L.t_exit.resize(n);
-        for (size_t i = 0; i < n; ++i) {
-            const PathState& ps = batch[i];
-            L.t_exit[i] = route(m_dir, ps.org, ps.dir, t_route(ps)).t_exit;
-            L.rays[i] = {ps.org, ps.dir, ps.t_lo, query_far(L.t_exit[i], ps.t_hi)};
-        }
-    }
+    // the ray searched over [t_lo, t_exit + margin] (docs/ddm.md).
+    void batch_queries(const std::vector<PathState>& batch, Local& local) const;
 
-    void trace_chunk(int k, const SubModel& M, Local& L) {
-        const auto& accel = M.accel();
-        while (!L.cur.empty()) {
-            L.next_local.clear();
-            L.cam.clear();
-            L.sh.clear();
-            for (const auto& ps : L.cur) (ps.kind == static_cast<uint8_t>(RayKind::Shadow) ? L.sh : L.cam).push_back(ps);
-            L.queries += L.cur.size();
-            L.queries_per_sd[k] += L.cur.size();
-            // Camera, photon and gathering segments: closest hit, accepted only inside [t_enter, t_exit).
-            if (!L.cam.empty()) {
-                const size_t n = L.cam.size();
-                batch_queries(L.cam, L);
-                L.hits.resize(n);
-                accel.intersect(L.rays, L.hits);
-                for (size_t i = 0; i < n; ++i) {
-                    const geometry::Hit& h = L.hits[i];
-                    if (h.valid() && h.t < L.t_exit[i]) {
-                        const scene::SurfacePoint sp = M.surface(h);
-                        closest_hit(L.cam[i], &sp, h.t, k, L);
-                    } else {
-                        onward(L.cam[i], L.t_exit[i], k, L);
-                    }
-                }
-            }
-            // Shadow segments: occlusion in the sub-domain's interval, or closest hit when
-            // some surface lets shadow rays through (thin glass).
-            if (!L.sh.empty()) {
-                const size_t n = L.sh.size();
-                batch_queries(L.sh, L);
-                if (!m_pass_through) {
-                    for (size_t i = 0; i < n; ++i) {
-                        if (accel.occluded(L.rays[i]))
-                            ++L.retired;  // blocked
-                        else
-                            onward(L.sh[i], L.t_exit[i], k, L);
-                    }
-                } else {
-                    L.hits.resize(n);
-                    accel.intersect(L.rays, L.hits);
-                    for (size_t i = 0; i < n; ++i) {
-                        const geometry::Hit& h = L.hits[i];
-                        if (h.valid() && h.t < L.t_exit[i]) {
-                            const scene::SurfacePoint sp = M.surface(h);
-                            L.again.clear();
-                            m_kernels.camera->shadow_step(L.sh[i], &sp, h.t, L.again, L.kc);
-                            ++L.retired;
-                            L.kc.shadow_rays += L.again.size();
-                            L.created += L.again.size();
-                            for (const auto& c : L.again) start(c, k, L);
-                        } else {
-                            onward(L.sh[i], L.t_exit[i], k, L);
-                        }
-                    }
-                }
-            }
-            std::swap(L.cur, L.next_local);
-        }
-    }
+    void trace_chunk(int sd, const SubModel& model, Local& local);
 
-    bool absent_has_rays() const {
-        for (int k = 0; k < m_K; ++k)
-            if (m_slots[k].state != SlotState::Resident && m_queues[k].pending() > 0) return true;
-        return false;
-    }
+    bool absent_has_rays() const;
 
-    void report_progress(std::unique_lock<std::mutex>&) {
-        if (!m_cfg.progress) return;
-        const double t = render::now_s();
-        if (t - m_last_report < 0.25) return;
-        m_last_report = t;
-        if (m_rank != 0) return;
-        const double f = m_items ? std::min(0.99, double(m_next_item) / m_items * 0.9) : 0.99;
-        m_cfg.progress(f, m_counters.sd_queries);
-    }
+    void report_progress(std::unique_lock<std::mutex>&);
 
-    void worker(int tid) {
-        Local L;
-        L.out.resize(m_K);
-        L.store.resize(m_K);
-        L.queries_per_sd.assign(m_K, 0);
-        if (m_K <= 64) L.handover_matrix.assign(size_t(m_K) * m_K, 0);
-        const double cpu0 = thread_cpu_s();
-        std::unique_lock<std::mutex> lk(m_mutex);
-        try {
-            for (;;) {
-                if (m_error) break;
-                if (m_next_item < m_items && m_live < static_cast<int64_t>(m_opt.max_live_rays)) {
-                    const int item = m_next_item;
-                    m_next_item += m_ranks;
-                    const uint64_t n = item_rays(item);
-                    m_live += n;
-                    m_counters.created += n;
-                    lk.unlock();
-                    generate(item, L);
-                    lk.lock();
-                    flush(L);
-                    m_cv.notify_all();
-                    m_loader_cv.notify_all();
-                    continue;
-                }
-                const int sd = pick();
-                if (sd >= 0) {
-                    Slot& slot = m_slots[sd];
-                    pop(sd, L.cur);
-                    ++slot.in_flight;
-                    const SubModel* M = slot.model;
-                    lk.unlock();
-                    trace_chunk(sd, *M, L);
-                    lk.lock();
-                    --slot.in_flight;
-                    slot.last_use = ++m_clock;
-                    flush(L);
-                    report_progress(lk);
-                    m_cv.notify_all();
-                    m_loader_cv.notify_all();
-                    continue;
-                }
-                if (m_next_item >= m_items && m_live == 0) {
-                    m_finished = true;
-                    m_cv.notify_all();
-                    m_loader_cv.notify_all();
-                    break;
-                }
-                if (m_finished) break;
-                const bool io = absent_has_rays();
-                const double t0 = render::now_s();
-                m_cv.wait(lk);
-                if (io) m_counters.io_stall_s += render::now_s() - t0;
-            }
-        } catch (...) {
-            if (!lk.owns_lock()) lk.lock();
-            if (!m_error) m_error = std::current_exception();
-            m_cv.notify_all();
-            m_loader_cv.notify_all();
-        }
-        m_counters.busy_s_per_thread[tid] += thread_cpu_s() - cpu0;
-    }
+    void worker(int tid);
 
-    // ---- loader (budget mode; ddm.md §9) ----
+    // ---- loader (budget mode; docs/ddm.md) ----
     // Rays k is predicted to receive soon: the rays queued and in flight in the other resident
     // sub-domains times the fraction of their BVH queries handed over to k so far (the
     // hand-over matrix, counted as the render goes; none when K > 64).
-    double predicted_inflow(int k) const {
-        const auto& H = m_counters.handover_matrix;
-        if (H.empty()) return 0;
-        double in = 0;
-        for (int j = 0; j < m_K; ++j) {
-            if (j == k || m_slots[j].state != SlotState::Resident) continue;
-            const uint64_t q = m_counters.queries_per_sd[j];
-            if (q == 0) continue;
-            const double work = double(m_queues[j].pending()) + double(m_slots[j].in_flight) * double(m_opt.chunk_rays);
-            in += work * double(H[size_t(j) * m_K + k]) / double(q);
-        }
-        return in;
-    }
+    double predicted_inflow(int k) const;
     // Estimated seconds to load k: the load time per file byte measured so far, or the
     // emulated disk's bandwidth before the first load.
-    double est_load_s(int k) const {
-        const double bytes = double(m_dir.sub_models[k].file_bytes);
-        if (m_counters.bytes_loaded > 0) return m_counters.load_s / double(m_counters.bytes_loaded) * bytes;
-        if (m_opt.emulated_disk_mib_s > 0) return bytes / (m_opt.emulated_disk_mib_s * 1048576.0);
-        return 0;
-    }
-    bool resident_busy() const {
-        for (int k = 0; k < m_K; ++k)
-            if (m_slots[k].state == SlotState::Resident && (m_queues[k].pending() > 0 || m_slots[k].in_flight > 0)) return true;
-        return false;
-    }
+    double est_load_s(int k) const;
+    bool resident_busy() const;
 
     // The absent sub-domain to load next, and whether it may be loaded now.
     // Order: a sweep over the sub-domains in leaf order (depth first, so neighbours in space
@@ -617,124 +216,19 @@ private:
     // rays: rays handed on in the sweep's direction are served by the next loads of the same
     // sweep instead of waiting for a later one (fewer loads than argmax of waiting rays, the
     // baseline of TACC/SpRay, in the tail of a render where few rays are spread everywhere).
-    // Now: when it fits into free room (prefetch, ddm.md §9.2), or after evicting idle
+    // Now: when it fits into free room (prefetch), or after evicting idle
     // sub-domains if it is worth a load: while resident sub-domains still have work, it must
-    // have R_min = max(8 chunks, load time x ray rate) waiting rays (§9.6 hysteresis).
-    int load_target(bool* fits) const {
-        *fits = false;
-        int best = -1;
-        for (int pass = 0; pass < 2 && best < 0; ++pass) {
-            const int dir = pass ? -m_sweep_dir : m_sweep_dir;
-            for (int k = m_sweep_pos + dir; k >= 0 && k < m_K; k += dir)
-                if (m_slots[k].state == SlotState::Absent && m_queues[k].pending() > 0) {
-                    best = k;
-                    break;
-                }
-        }
-        if (best < 0 && m_sweep_pos >= 0 && m_slots[m_sweep_pos].state == SlotState::Absent &&
-            m_queues[m_sweep_pos].pending() > 0)
-            best = m_sweep_pos;  // the only one with rays: evicted and handed rays again
-        if (best < 0) return -1;
-        const size_t best_n = m_queues[best].pending();
-        if (m_resident_bytes + m_slots[best].bytes <= m_budget) {
-            *fits = true;
-            return best;
-        }
-        int64_t freeable = 0;
-        for (int k = 0; k < m_K; ++k)
-            if (evictable(k, best_n)) freeable += m_slots[k].bytes;
-        *fits = m_resident_bytes - freeable + m_slots[best].bytes <= m_budget;
-        if (*fits && resident_busy()) {
-            double r_min = double(8 * m_opt.chunk_rays);
-            const double elapsed = render::now_s() - m_t0;
-            if (elapsed > 0) r_min = std::max(r_min, est_load_s(best) * double(m_counters.sd_queries) / elapsed);
-            if (double(best_n) < r_min) *fits = false;
-        }
-        return best;
-    }
-    // Idle (no waiting rays, no chunk in flight) and not about to refill (ddm.md §9.3): its
+    // have R_min = max(8 chunks, load time x ray rate) waiting rays (a hysteresis; docs/ddm.md).
+    int load_target(bool* fits) const;
+    // Idle (no waiting rays, no chunk in flight) and not about to refill: its
     // predicted inflow is below one chunk, or below half the rays the load would serve.
-    bool evictable(int k, size_t target_rays) const {
-        const Slot& s = m_slots[k];
-        return s.state == SlotState::Resident && s.in_flight == 0 && m_queues[k].pending() == 0 &&
-               predicted_inflow(k) < std::max(double(m_opt.chunk_rays), 0.5 * double(target_rays));
-    }
+    bool evictable(int k, size_t target_rays) const;
 
-    void loader_loop() {
-        std::unique_lock<std::mutex> lk(m_mutex);
-        try {
-            for (;;) {
-                int target = -1;
-                bool fits = false;
-                m_loader_cv.wait(lk, [&] {
-                    if (m_done || m_finished || m_error) return true;
-                    target = load_target(&fits);
-                    return target >= 0 && fits;
-                });
-                if (m_done || m_finished || m_error) break;
-                // Evict idle sub-domains until the target fits: least predicted inflow first,
-                // then least recently used.
-                while (m_resident_bytes + m_slots[target].bytes > m_budget) {
-                    int victim = -1;
-                    double victim_in = 0;
-                    for (int k = 0; k < m_K; ++k) {
-                        if (!evictable(k, m_queues[target].pending())) continue;
-                        const double in = predicted_inflow(k);
-                        if (victim < 0 || in < victim_in || (in == victim_in && m_slots[k].last_use < m_slots[victim].last_use))
-                            victim = k, victim_in = in;
-                    }
-                    if (victim < 0) break;
-                    Slot& v = m_slots[victim];
-                    v.owned.reset();
-                    v.model = nullptr;
-                    v.state = SlotState::Absent;
-                    m_resident_bytes -= v.bytes;
-                    ++m_counters.evictions;
-                }
-                if (m_resident_bytes + m_slots[target].bytes > m_budget) continue;
-                Slot& s = m_slots[target];
-                s.state = SlotState::Loading;
-                if (target != m_sweep_pos) m_sweep_dir = target > m_sweep_pos ? 1 : -1;
-                m_sweep_pos = target;
-                m_resident_bytes += s.bytes;
-                m_counters.peak_resident_bytes = std::max(m_counters.peak_resident_bytes, m_resident_bytes);
-                lk.unlock();
-                const double t0 = render::now_s();
-                // Medium build quality: a sub-model is loaded many times, its build is on the
-                // critical path of the tail of the render (the hit does not depend on it).
-                std::unique_ptr<SubModel> model = read_sub_model(m_folder, m_dir, target, geometry::BuildQuality::Medium);
-                drop_page_cache(m_folder / m_dir.sub_models[target].file);
-                if (m_opt.emulated_disk_mib_s > 0) {
-                    const double s_need = m_dir.sub_models[target].file_bytes / (m_opt.emulated_disk_mib_s * 1048576.0);
-                    const double left = s_need - (render::now_s() - t0);
-                    if (left > 0) std::this_thread::sleep_for(std::chrono::duration<double>(left));
-                }
-                const double dt = render::now_s() - t0;
-                lk.lock();
-                m_counters.load_s += dt;
-                ++m_counters.loads;
-                m_counters.bytes_loaded += static_cast<uint64_t>(m_dir.sub_models[target].file_bytes);
-                s.owned = std::move(model);
-                s.model = s.owned.get();
-                s.state = SlotState::Resident;
-                // Rays spilled while it was absent are read back as it is traced.
-                m_cv.notify_all();
-            }
-        } catch (...) {
-            if (!lk.owns_lock()) lk.lock();
-            if (!m_error) m_error = std::current_exception();
-            m_cv.notify_all();
-        }
-    }
+    void loader_loop();
     // An evicted sub-model is read again later: drop the file's pages after reading it, so
     // that the next read goes to the disk, not the page cache (clean pages only; a file just
     // written is dropped once written back).
-    static void drop_page_cache(const fs::path& file) {
-        const int fd = ::open(file.c_str(), O_RDONLY);
-        if (fd < 0) return;
-        (void)::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
-        ::close(fd);
-    }
+    static void drop_page_cache(const fs::path& file);
     int m_sweep_pos = -1, m_sweep_dir = 1;  // the loader's sweep: last sub-domain loaded, direction
 
     const scene::Scene& m_scene;
@@ -742,7 +236,7 @@ private:
     const DdmOptions& m_opt;
     PassConfig m_cfg;
     render::RecordKernels m_kernels;
-    int m_K;
+    int m_domains;
     bool m_pass_through = false;
     int m_tiles_x = 0, m_tiles_y = 0, m_samples = 1, m_spp_chunk = 1, m_chunks = 1, m_items = 0;
 

@@ -1,5 +1,5 @@
 #pragma once
-// Routing by ray parameter through the directory's kd tree (ddm.md §4.1): for a ray (o, d)
+// Routing by ray parameter through the directory's kd tree (docs/ddm.md): for a ray (o, d)
 // and a parameter t, the sub-domain whose half-open interval [t_enter, t_exit) contains t, and
 // t_exit. It never locates a rounded point o + t d: at each split plane it compares t with the
 // plane's parameter (plane - o_a) / d_a, so on a plane the ray belongs to the side d points
