@@ -19,7 +19,9 @@ std::unique_ptr<Film> make_film(const scene::Scene& scene, const RenderOptions& 
                                   spectral::Observer::get(opt.observer), scene.settings.wavelengths, opt.spectral_bins);
 }
 
-int round_samples(int spp) { return std::clamp((spp + 7) / 8, 1, 64); }
+// About 8 rounds, each of 4 to 64 samples per pixel (a tile's wavefront of at least 4 samples
+// per pixel keeps the batches as large as one pass over all samples gave for small spp).
+int round_samples(int spp) { return std::min(std::max(spp, 1), std::clamp((spp + 7) / 8, 4, 64)); }
 
 ProgressReporter::ProgressReporter(const RenderOptions& opt, const Backend& backend)
     : m_on_progress(backend.writes_image() ? opt.on_progress : nullptr), m_t0(now_s()) {}
