@@ -192,6 +192,11 @@ private:
     // the ray searched over [t_lo, t_exit + margin] (docs/ddm.md).
     void batch_queries(const std::vector<PathState>& batch, Local& local) const;
 
+    // The closest hits of `batch` (rays set by batch_queries) in sub-domain sd's sub-model,
+    // accepted only inside [t_enter, t_exit): at_hit(index, surface, t); the others go on
+    // from their t_exit.
+    template <typename AtHit>
+    void accepted_hits(const std::vector<PathState>& batch, int sd, const SubModel& model, Local& local, AtHit&& at_hit);
     void trace_chunk(int sd, const SubModel& model, Local& local);
 
     bool absent_has_rays() const;

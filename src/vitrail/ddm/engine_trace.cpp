@@ -111,6 +111,22 @@ void Run::batch_queries(const std::vector<PathState>& batch, Local& local) const
     }
 }
 
+template <typename AtHit>
+void Run::accepted_hits(const std::vector<PathState>& batch, int sd, const SubModel& model, Local& local, AtHit&& at_hit) {
+    const size_t n = batch.size();
+    local.hits.resize(n);
+    model.accel().intersect(local.rays, local.hits);
+    for (size_t i = 0; i < n; ++i) {
+        const geometry::Hit& h = local.hits[i];
+        if (h.valid() && h.t < local.t_exit[i]) {
+            const scene::SurfacePoint sp = model.surface(h);
+            at_hit(i, sp, h.t);
+        } else {
+            onward(batch[i], local.t_exit[i], sd, local);
+        }
+    }
+}
+
 void Run::trace_chunk(int sd, const SubModel& model, Local& local) {
     const auto& accel = model.accel();
     while (!local.cur.empty()) {
@@ -122,19 +138,10 @@ void Run::trace_chunk(int sd, const SubModel& model, Local& local) {
         local.queries_per_sd[sd] += local.cur.size();
         // Camera, photon and gathering segments: closest hit, accepted only inside [t_enter, t_exit).
         if (!local.cam.empty()) {
-            const size_t n = local.cam.size();
             batch_queries(local.cam, local);
-            local.hits.resize(n);
-            accel.intersect(local.rays, local.hits);
-            for (size_t i = 0; i < n; ++i) {
-                const geometry::Hit& h = local.hits[i];
-                if (h.valid() && h.t < local.t_exit[i]) {
-                    const scene::SurfacePoint sp = model.surface(h);
-                    closest_hit(local.cam[i], &sp, h.t, sd, local);
-                } else {
-                    onward(local.cam[i], local.t_exit[i], sd, local);
-                }
-            }
+            accepted_hits(local.cam, sd, model, local, [&](size_t i, const scene::SurfacePoint& sp, float t) {
+                closest_hit(local.cam[i], &sp, t, sd, local);
+            });
         }
         // Shadow segments: occlusion in the sub-domain's interval, or closest hit when
         // some surface lets shadow rays through (thin glass).
@@ -149,22 +156,14 @@ void Run::trace_chunk(int sd, const SubModel& model, Local& local) {
                         onward(local.sh[i], local.t_exit[i], sd, local);
                 }
             } else {
-                local.hits.resize(n);
-                accel.intersect(local.rays, local.hits);
-                for (size_t i = 0; i < n; ++i) {
-                    const geometry::Hit& h = local.hits[i];
-                    if (h.valid() && h.t < local.t_exit[i]) {
-                        const scene::SurfacePoint sp = model.surface(h);
-                        local.again.clear();
-                        m_kernels.camera->shadow_step(local.sh[i], &sp, h.t, local.again, local.kc);
-                        ++local.retired;
-                        local.kc.shadow_rays += local.again.size();
-                        local.created += local.again.size();
-                        for (const auto& c : local.again) start(c, sd, local);
-                    } else {
-                        onward(local.sh[i], local.t_exit[i], sd, local);
-                    }
-                }
+                accepted_hits(local.sh, sd, model, local, [&](size_t i, const scene::SurfacePoint& sp, float t) {
+                    local.again.clear();
+                    m_kernels.camera->shadow_step(local.sh[i], &sp, t, local.again, local.kc);
+                    ++local.retired;
+                    local.kc.shadow_rays += local.again.size();
+                    local.created += local.again.size();
+                    for (const auto& c : local.again) start(c, sd, local);
+                });
             }
         }
         std::swap(local.cur, local.next_local);
