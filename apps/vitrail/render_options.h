@@ -29,8 +29,9 @@ struct DomainArgs {
 void add_domain_options(CLI::App& cmd, DomainArgs& args);
 // The scene of a render: load_scene_arg, or the replicated part of a partition folder.
 scene::Scene load_render_scene(const std::string& arg, const SceneArgOptions& so, const DomainArgs& args);
-// Renders in one domain (render::render_image) or K sub-domains (ddm); nullptr on MPI ranks
-// that do not write the image.
+// Renders with the one driver (render::render) over the backend the options choose: the whole
+// scene, or K sub-domains / a partition folder / MPI ranks (ddm::DomainBackend); nullptr on MPI
+// ranks that do not write the image. stats.interrupted: stopped early by a signal.
 std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, const render::RenderOptions& ro,
                                                   const DomainArgs& args, render::RenderStats& stats);
 
