@@ -6,12 +6,18 @@
 #include "commands.h"
 #include "vitrail/core/config.h"
 #include "vitrail/core/error.h"
+#include "vitrail/core/interrupt.h"
+#include "vitrail/ddm/mpi_errors.h"
 
 int main(int argc, char** argv) {
     CLI::App app{"vitrail " VITRAIL_VERSION
                  " - spectral physically based rendering of heritage interiors lit by the sun"};
     app.set_version_flag("--version", "vitrail " VITRAIL_VERSION);
     app.require_subcommand(1);
+    // SIGINT/SIGTERM during a render: stop after the batch in flight (core/interrupt.h).
+    app.parse_complete_callback([&app] {
+        if (app.got_subcommand("render")) vitrail::core::install_interrupt_handlers();
+    });
     vitrail::app::add_render_command(app);
     vitrail::app::add_info_command(app);
     vitrail::app::add_generate_command(app);
@@ -30,6 +36,11 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         std::fprintf(stderr, "vitrail: error: %s (see --help)\n", e.what());
         return vitrail::kExitBadInput;
+    } catch (const vitrail::ddm::JobError& e) {
+        return e.exit_code();  // an MPI job's error, printed once by the rank that saw it
+    } catch (const vitrail::core::Interrupted& e) {
+        std::fprintf(stderr, "vitrail: %s\n", e.what());
+        return e.exit_code();
     } catch (const vitrail::InputError& e) {
         std::fprintf(stderr, "vitrail: error: %s\n", e.what());
         return vitrail::kExitBadInput;

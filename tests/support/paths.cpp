@@ -19,8 +19,8 @@ std::string shared_dir() {
 std::string vitrail_exe() { return VITRAIL_EXE; }
 std::string temp_dir() { return VITRAIL_TEST_TMP; }
 
-static std::string slurp(const std::string& path) {
-    std::ifstream in(path);
+std::string slurp(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
     std::stringstream ss;
     ss << in.rdbuf();
     return ss.str();

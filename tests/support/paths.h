@@ -16,6 +16,8 @@ struct RunResult {
 };
 // Runs the vitrail executable with `args` (shell-quoted by the caller where needed).
 RunResult run_vitrail(const std::string& args);
+// The whole content of a file ("" when it cannot be read).
+std::string slurp(const std::string& path);
 // Writes `text` to temp_dir()/name and returns the path.
 std::string write_temp(const std::string& name, const std::string& text);
 

@@ -10,7 +10,9 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -19,6 +21,8 @@
 
 #include <fmt/format.h>
 
+#include "vitrail/core/error.h"
+#include "vitrail/core/interrupt.h"
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/ddm/route.h"
 #include "vitrail/render/kernels.h"
@@ -40,6 +44,21 @@ inline double thread_cpu_s() {
     timespec ts{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+// A queue's spill file: made in the spill folder and unlinked at once, so that no exit path
+// (an exception, a signal, not even SIGKILL) leaves it behind; the stream holds it until closed.
+inline std::FILE* open_spill_file(const fs::path& dir) {
+    std::string name = (dir / "vitrail-spill-XXXXXX").string();
+    const int fd = ::mkstemp(name.data());
+    if (fd < 0) input_error("{}: cannot create a spill file (TMPDIR): {}", dir.string(), std::strerror(errno));
+    ::unlink(name.c_str());
+    std::FILE* f = ::fdopen(fd, "w+b");
+    if (!f) {
+        ::close(fd);
+        throw std::runtime_error("fdopen of a spill file failed");
+    }
+    return f;
 }
 
 struct SdQueue {
@@ -201,6 +220,8 @@ public:
         m_loader_cv.notify_all();
         if (loader.joinable()) loader.join();
         if (m_error) std::rethrow_exception(m_error);
+        // Stopped on a signal: in one process here; under MPI the round exchange agrees on it.
+        if (!m_round_mode && core::interrupt_requested()) core::throw_interrupted();
     }
 
     const render::KernelCounters& kernel_counters() const { return m_kc; }
@@ -230,11 +251,7 @@ private:
         SdQueue& q = m_queues[sd];
         const bool absent = m_slots[sd].state != SlotState::Resident;
         if (m_queue_cap > 0 && absent && (q.mem + rays.size() > m_queue_cap || q.spill_written > q.spill_read)) {
-            if (!q.spill) {
-                const fs::path f = m_spill_dir / fmt::format("queue_{:04d}.bin", sd);
-                q.spill = std::fopen(f.c_str(), "w+b");
-                if (!q.spill) throw std::runtime_error("cannot create the spill file " + f.string());
-            }
+            if (!q.spill) q.spill = open_spill_file(m_spill_dir);
             fseeko(q.spill, static_cast<off_t>(q.spill_written * sizeof(PathState)), SEEK_SET);
             if (std::fwrite(rays.data(), sizeof(PathState), rays.size(), q.spill) != rays.size())
                 throw std::runtime_error("spill file write failed");
@@ -532,6 +549,10 @@ private:
         try {
             for (;;) {
                 if (m_error) break;
+                if (core::interrupt_requested()) {  // stop poll: leave the run (or the MPI round)
+                    m_cv.notify_all();
+                    break;
+                }
                 if (m_next_item < m_items && m_live < static_cast<int64_t>(m_opt.max_live_rays)) {
                     const int item = m_next_item;
                     m_next_item += m_ranks;

@@ -8,9 +8,12 @@
 #include "vitrail/ddm/mpi_transport.h"
 
 #include <cstdlib>
+#include <optional>
 
 #include "vitrail/core/error.h"
+#include "vitrail/core/interrupt.h"
 #include "vitrail/ddm/engine.h"
+#include "vitrail/ddm/mpi_errors.h"
 #include "vitrail/ddm/photon_backend.h"
 #include "vitrail/ddm/session.h"
 
@@ -40,6 +43,7 @@ namespace {
 struct MpiSession {
     MPI_Comm p2p = MPI_COMM_NULL, coll = MPI_COMM_NULL;
     int rank = 0, ranks = 1;
+    detail::MpiGuard guard;  // [mpi_errors hook] no MPI_Finalize while unwinding from an unagreed error
     MpiSession() {
         int initialised = 0;
         MPI_Initialized(&initialised);
@@ -55,6 +59,7 @@ struct MpiSession {
         MPI_Comm_size(p2p, &ranks);
     }
     ~MpiSession() {
+        if (guard.must_abort()) MPI_Abort(MPI_COMM_WORLD, kExitBug);  // [mpi_errors hook]
         MPI_Comm_free(&p2p);
         MPI_Comm_free(&coll);
         int finalised = 0;
@@ -102,12 +107,21 @@ public:
             run.run_round(threads);
             ++rounds;
             const double tm = render::now_s();
+            // [mpi_errors hook] Stopping on a signal: nothing is handed over or received (the
+            // run is abandoned); the sum below carries the stop flag (any rank's), so every rank
+            // leaves after the same round (docs/ddm.md, "Errors under MPI").
+            const bool stop = core::interrupt_requested();
+            if (stop)
+                for (auto& box : run.outgoing()) box.clear();
             std::vector<render::PathState> recvbuf = exchange_records(run.outgoing(), m_mpi.p2p);
-            run.receive(std::move(recvbuf));
+            if (!stop) run.receive(std::move(recvbuf));
             // Work left anywhere? (records on engines, plus generation not yet done)
-            long long left = run.live() + (run.generation_left() ? 1 : 0), left_all = 0;
-            MPI_Allreduce(&left, &left_all, 1, MPI_LONG_LONG, MPI_SUM, m_mpi.coll);
+            long long left[2] = {run.live() + (run.generation_left() ? 1 : 0), stop ? 1 : 0};
+            long long all[2] = {0, 0};
+            MPI_Allreduce(left, all, 2, MPI_LONG_LONG, MPI_SUM, m_mpi.coll);
             message_s += render::now_s() - tm;
+            if (all[1] > 0) detail::throw_agreed_stop();
+            const long long left_all = all[0];
             if (left_all == 0) break;
         }
     }
@@ -169,17 +183,12 @@ struct RankFigures {
 
 }  // namespace
 
-std::unique_ptr<render::Film> render_domains_mpi(const scene::Scene& scene, SubModelSource src, const DdmOptions& opt,
-                                                 render::RenderStats& stats) {
+namespace {
+
+std::unique_ptr<render::Film> render_ranks(MpiSession& mpi, const scene::Scene& scene, SubModelSource src,
+                                           const DdmOptions& opt, render::RenderStats& stats) {
     const Directory dir = *src.directory;
     const int K = dir.domains;
-    if (opt.memory_budget_bytes > 0 && opt.memory_budget_bytes < dir.largest_resident_bytes())
-        input_error("--memory-budget: {:.2f} MiB is smaller than the largest sub-model ({:.2f} MiB resident)",
-                    opt.memory_budget_bytes / 1048576.0, dir.largest_resident_bytes() / 1048576.0);
-    if (opt.memory_budget_bytes > 0 && src.folder.empty())
-        input_error("--memory-budget under mpirun needs a partition folder (vitrail partition SCENE --domains K -o DIR)");
-
-    MpiSession mpi;
     const int rank = mpi.rank, R = mpi.ranks;
     const auto& cam = scene.camera;
     DdmOptions o = opt;
@@ -187,7 +196,11 @@ std::unique_ptr<render::Film> render_domains_mpi(const scene::Scene& scene, SubM
         o.on_progress = nullptr;
         o.on_intermediate = nullptr;
     }
-    detail::Session session(dir, src, o, rank, R);
+    // [mpi_errors hook] Loading (the budget checks, the owned sub-models) may fail on some ranks
+    // only: every rank learns it here and the job ends with the first failing rank's line.
+    std::optional<detail::Session> loaded;
+    detail::agree_after_load([&] { loaded.emplace(dir, src, o, rank, R); });
+    detail::Session& session = *loaded;
     MpiComm comm(mpi);
     const int threads = session.threads();
 
@@ -291,6 +304,19 @@ std::unique_ptr<render::Film> render_domains_mpi(const scene::Scene& scene, SubM
     j["bytes_per_path"] = stats.camera_rays ? sent * sizeof(render::PathState) / stats.camera_rays : 0.0;
     j["rank_busy_imbalance"] = cpu_sum > 0 ? cpu_max / (cpu_sum / R) : 1.0;
     return result;
+}
+
+}  // namespace
+
+// [mpi_errors hook] An exception on one rank during the render ends the job (MPI_Abort, exit
+// code 2 for an input error) after that rank printed its line: the others may be waiting in a
+// collective it will never enter. The session is destroyed (temporary folders removed) first.
+std::unique_ptr<render::Film> render_domains_mpi(const scene::Scene& scene, SubModelSource src, const DdmOptions& opt,
+                                                 render::RenderStats& stats) {
+    MpiSession mpi;
+    std::unique_ptr<render::Film> film;
+    detail::run_or_abort([&] { film = render_ranks(mpi, scene, src, opt, stats); });
+    return film;
 }
 
 #endif

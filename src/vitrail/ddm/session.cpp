@@ -14,13 +14,37 @@ namespace vitrail::ddm::detail {
 namespace fs = std::filesystem;
 
 namespace {
-fs::path make_temp_dir(const std::string& tag) {
-    static std::atomic<int> counter{0};
-    const fs::path p = fs::temp_directory_path() / fmt::format("vitrail-ddm-{}-{}-{}", getpid(), tag, counter++);
-    fs::create_directories(p);
-    return p;
+fs::path temp_directory() {
+    std::error_code ec;
+    const fs::path tmp = fs::temp_directory_path(ec);
+    if (ec) input_error("temporary directory (TMPDIR): {}", ec.message());
+    return tmp;
 }
 }  // namespace
+
+TempFolder::TempFolder(const std::string& tag) {
+    static std::atomic<int> counter{0};
+    std::error_code ec;
+    const fs::path p = temp_directory() / fmt::format("vitrail-ddm-{}-{}-{}", getpid(), tag, counter++);
+    if (!fs::create_directories(p, ec) || ec)
+        input_error("{}: cannot create a temporary folder (TMPDIR): {}", p.string(), ec ? ec.message() : "exists");
+    m_path = p;
+}
+
+TempFolder::~TempFolder() {
+    std::error_code ec;
+    if (!m_path.empty()) fs::remove_all(m_path, ec);
+}
+
+TempFolder& TempFolder::operator=(TempFolder&& o) noexcept {
+    if (this != &o) {
+        std::error_code ec;
+        if (!m_path.empty()) fs::remove_all(m_path, ec);
+        m_path = std::move(o.m_path);
+        o.m_path.clear();
+    }
+    return *this;
+}
 
 void Comm::drive(Run& run, int threads) { run.run(threads); }
 
@@ -40,17 +64,24 @@ Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt
         if (m_folder.empty()) {
             // A scene partitioned in memory: write its sub-models out, keep none resident.
             if (!src.in_memory) throw std::logic_error("Session: no sub-models");
-            m_temp_models = make_temp_dir("models");
+            m_temp_models = TempFolder("models");
             for (int k = 0; k < K; ++k) {
                 m_dir.sub_models[k].file = fmt::format("sd_{:04d}.vsm", k);
-                m_dir.sub_models[k].file_bytes = write_sub_model(*(*src.in_memory)[k], m_dir, m_temp_models / m_dir.sub_models[k].file);
+                m_dir.sub_models[k].file_bytes =
+                    write_sub_model(*(*src.in_memory)[k], m_dir, m_temp_models.path() / m_dir.sub_models[k].file);
             }
             src.in_memory->clear();
-            m_folder = m_temp_models;
+            m_folder = m_temp_models.path();
+        } else {
+            check_owned_files();
         }
-        m_own_spill = opt.spill_dir.empty();
-        m_spill = m_own_spill ? make_temp_dir(fmt::format("rank{}-spill", rank)) : opt.spill_dir;
-        if (!m_own_spill) fs::create_directories(m_spill);
+        // Spill files are unnamed (engine.h: open_spill_file): no folder of their own to leave behind.
+        if (opt.spill_dir.empty()) {
+            m_spill = temp_directory();
+        } else {
+            m_spill = opt.spill_dir;
+            fs::create_directories(m_spill);
+        }
         m_queue_cap = opt.queue_memory_records;
         if (m_queue_cap == 0)
             m_queue_cap = std::max<size_t>(4096, static_cast<size_t>(opt.memory_budget_bytes / 4 / sizeof(render::PathState) / K));
@@ -67,10 +98,19 @@ Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt
     m_setup_s = render::now_s() - t0;
 }
 
-Session::~Session() {
-    std::error_code ec;
-    if (!m_temp_models.empty()) fs::remove_all(m_temp_models, ec);
-    if (m_own_spill && !m_spill.empty()) fs::remove_all(m_spill, ec);
+// Out of core the sub-models are read during the render (by the loader thread): a missing or
+// truncated file this process owns is found here, before rendering (under MPI, where only the
+// owner would see it, the ranks agree on it after loading: mpi_errors.h).
+void Session::check_owned_files() const {
+    for (int k = m_rank; k < m_dir.domains; k += m_ranks) {
+        const fs::path f = m_folder / m_dir.sub_models[k].file;
+        std::error_code ec;
+        if (!fs::is_regular_file(f, ec)) input_error("{}: cannot open the sub-model file", f.string());
+        const auto size = fs::file_size(f, ec);
+        if (ec || static_cast<int64_t>(size) != m_dir.sub_models[k].file_bytes)
+            input_error("{}: truncated or altered sub-model file ({} bytes, the directory says {})", f.string(),
+                        ec ? 0 : size, m_dir.sub_models[k].file_bytes);
+    }
 }
 
 void Session::detach(Run& run) const {

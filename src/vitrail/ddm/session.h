@@ -9,6 +9,7 @@
 //    with the few collective steps the drivers need. Rank r owns sub-domains k % R == r.
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "vitrail/ddm/ddm_renderer.h"
@@ -40,11 +41,28 @@ public:
     int rounds = 0;
 };
 
+// A folder created in the temporary directory (TMPDIR) and removed with everything in it when
+// the owner is destroyed, whatever the exit path (an exception, a stop on a signal).
+class TempFolder {
+public:
+    TempFolder() = default;
+    // vitrail-ddm-PID-TAG-N in the temporary directory (InputError when it cannot be made).
+    explicit TempFolder(const std::string& tag);
+    ~TempFolder();
+    TempFolder(TempFolder&& o) noexcept : m_path(std::move(o.m_path)) { o.m_path.clear(); }
+    TempFolder& operator=(TempFolder&& o) noexcept;
+    TempFolder(const TempFolder&) = delete;
+    TempFolder& operator=(const TempFolder&) = delete;
+    const std::filesystem::path& path() const { return m_path; }
+
+private:
+    std::filesystem::path m_path;
+};
+
 class Session {
 public:
     // Errors (InputError) when the budget is smaller than the largest sub-model.
     Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int rank, int ranks);
-    ~Session();
     Session(const Session&) = delete;
     Session& operator=(const Session&) = delete;
 
@@ -60,11 +78,13 @@ public:
     double setup_s() const { return m_setup_s; }
 
 private:
+    void check_owned_files() const;
+
     Directory m_dir;
     const DdmOptions& m_opt;
     int m_rank = 0, m_ranks = 1, m_threads = 1;
-    std::filesystem::path m_folder, m_temp_models, m_spill;
-    bool m_own_spill = false;
+    std::filesystem::path m_folder, m_spill;
+    TempFolder m_temp_models;  // removed by its destructor, also when the constructor throws
     std::vector<std::unique_ptr<SubModel>> m_loaded;
     std::vector<std::unique_ptr<SubModel>>* m_models = nullptr;
     mutable std::vector<std::unique_ptr<SubModel>> m_kept;  // out of core, between runs

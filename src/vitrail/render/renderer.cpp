@@ -8,6 +8,7 @@
 #include <atomic>
 #include <mutex>
 
+#include "vitrail/core/interrupt.h"
 #include "vitrail/render/kernels.h"
 #include "vitrail/render/photon/photon_renderer.h"
 
@@ -24,6 +25,7 @@ void trace_wavefront_in_scene(const Kernels& k, WavefrontScratch& s, KernelCount
                               const std::function<void(const std::vector<geometry::Ray>&)>& on_rays,
                               const std::function<void(const std::vector<PathState>&)>& on_shadows) {
     const scene::Scene& scene = k.scene();
+    if (core::interrupt_requested()) core::throw_interrupted();  // stop poll (core/interrupt.h), per batch
     while (!s.paths.empty()) {
         s.rays.resize(s.paths.size());
         s.hits.resize(s.paths.size());

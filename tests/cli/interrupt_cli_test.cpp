@@ -1,0 +1,138 @@
+// End-to-end tests of long renders: SIGTERM (or SIGINT) stops a render cleanly — exit code
+// 128 + signal, nothing of vitrail's left in TMPDIR (out of core: the sub-model folder; spill
+// files are unnamed), under mpirun too (the job ends, nothing left).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "support/paths.h"
+
+namespace vitrail {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_vitrail;
+using test::slurp;
+
+std::string tmp(const std::string& name) {
+    return test::temp_dir() + "/intr_" + std::to_string(::getpid()) + "_" + name;
+}
+
+// vitrail's entries in a folder (under mpirun, Open MPI keeps its own session folder there).
+int count_vitrail_entries(const fs::path& dir) {
+    std::error_code ec;
+    int n = 0;
+    for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec))
+        if (it->path().filename().string().rfind("vitrail", 0) == 0) ++n;
+    return n;
+}
+
+// Runs `bash -c script` and returns its exit code.
+int bash(const std::string& script) {
+    std::string q;
+    for (char c : script) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+    const int st = std::system(("bash -c '" + q + "'").c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+// A budget (MiB) of a quarter of the nave's sub-models at K = 8 (at least the largest one):
+// the render swaps sub-models and spills queues.
+double quarter_budget_mib() {
+    const std::string d = tmp("part8");
+    fs::remove_all(d);
+    EXPECT_EQ(run_vitrail("partition --bays 2 --domains 8 -q -o " + d).exit_code, 0);
+    const auto j = nlohmann::json::parse(slurp(d + "/partition.json"));
+    double total = 0, largest = 0;
+    for (const auto& s : j["sub_models"]) {
+        total += s["resident_bytes"].get<double>();
+        largest = std::max(largest, s["resident_bytes"].get<double>());
+    }
+    return std::max(total / 4, largest * 1.01) / 1048576.0;
+}
+
+struct Stopped {
+    int exit_code = -1;        // of the process signalled
+    int folders_running = -1;  // vitrail's entries in TMPDIR while it ran
+    int folders_after = -1;    // vitrail's entries in TMPDIR after it ended
+    std::string err;
+};
+
+// Starts `prefix vitrail ARGS` in the background with TMPDIR a fresh folder, waits for its
+// first progress line (at most 30 s), sends `signal` to it, waits for it (under timeout 60).
+Stopped start_and_signal(const std::string& prefix, const std::string& args, const std::string& signal) {
+    const std::string t = tmp("tmpdir"), log = tmp("run.log"), rc = tmp("rc"), seen = tmp("seen");
+    fs::remove_all(t);
+    fs::create_directories(t);
+    fs::remove(rc);
+    const std::string script = "export TMPDIR='" + t + "'; " + prefix + " '" + test::vitrail_exe() + "' " + args +
+                               " 2>'" + log + "' >/dev/null & P=$!; "
+                               "for i in $(seq 300); do grep -q \"%\" '" + log + "' 2>/dev/null && break; sleep 0.1; done; "
+                               "sleep 0.5; ls -A '" + t + "' | grep -c ^vitrail >'" + seen + "'; kill -" + signal + " $P; "
+                               "wait $P; echo $? >'" + rc + "'";
+    bash(script);
+    Stopped s;
+    s.exit_code = std::atoi(slurp(rc).c_str());
+    s.folders_running = std::atoi(slurp(seen).c_str());
+    s.folders_after = count_vitrail_entries(t);
+    s.err = slurp(log);
+    return s;
+}
+
+const std::string kLong = "--bays 2 --width 200 --height 150 --spp 256 --threads 2";
+
+TEST(InterruptCli, SigtermStopsAnOutOfCoreRenderAndRemovesItsTemporaryFolders) {
+    const std::string out = tmp("ooc.exr");
+    fs::remove(out);
+    const Stopped s = start_and_signal(
+        "timeout 60", "render " + kLong + " --domains 8 --memory-budget " + std::to_string(quarter_budget_mib()) + " -o " + out,
+        "TERM");
+    EXPECT_EQ(s.exit_code, 143) << s.err;  // 128 + SIGTERM, not killed by the timeout (124)
+    // The sub-model folder exists while it runs (spill files are unlinked once open).
+    EXPECT_EQ(s.folders_running, 1) << s.err;
+    EXPECT_EQ(s.folders_after, 0) << "temporary folders left behind\n" << s.err;
+    EXPECT_NE(s.err.find("interrupted"), std::string::npos) << s.err;
+}
+
+TEST(InterruptCli, SigintStopsAOneDomainRender) {
+    const std::string out = tmp("one.exr");
+    fs::remove(out);
+    const Stopped s = start_and_signal("timeout 60", "render " + kLong + " -o " + out, "INT");
+    EXPECT_EQ(s.exit_code, 130) << s.err;
+    EXPECT_EQ(s.folders_after, 0) << s.err;
+    EXPECT_NE(s.err.find("interrupted"), std::string::npos) << s.err;
+}
+
+bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
+
+// mpirun sends SIGTERM to every rank and SIGKILL about a second later: the ranks stop at their
+// next poll; what they spill is unnamed, so nothing is left even when the SIGKILL comes first.
+TEST(InterruptCli, SigintToMpirunEndsTheJobAndLeavesNothingInTmpdir) {
+    if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
+    const std::string d = tmp("part8");
+    const double budget = quarter_budget_mib();  // makes the partition folder
+    const std::string out = tmp("mpi.exr");
+    const Stopped s = start_and_signal(
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 60 mpirun --allow-run-as-root --oversubscribe "
+        "--bind-to none -np 2",
+        "render " + d + " --width 200 --height 150 --spp 256 --threads 1 --memory-budget " + std::to_string(budget) + " -o " +
+            out,
+        "INT");
+    EXPECT_NE(s.exit_code, 124) << "the job hung\n" << s.err;
+    EXPECT_NE(s.exit_code, 0) << s.err;
+    EXPECT_EQ(s.folders_running, 0) << "spill files are unnamed\n" << s.err;
+    EXPECT_EQ(s.folders_after, 0) << "temporary folders left behind\n" << s.err;
+}
+
+}  // namespace
+}  // namespace vitrail

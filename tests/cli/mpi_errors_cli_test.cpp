@@ -1,0 +1,150 @@
+// End-to-end tests of errors that only one MPI rank sees (docs/ddm.md, "Errors under MPI"): a
+// sub-model file owned by one rank (rank 0 or another) is missing, truncated or corrupt. The
+// job must end with exit code 2 and exactly one line naming the file, never hang: under
+// `timeout 60` the job must not be killed by the timeout (the seconds it took are printed).
+//  - resident sub-models (read when the session is made) and an out-of-core size check: the
+//    ranks agree after loading, the first failing rank prints its line, all exit 2;
+//  - out of core, a corrupt payload is only found when the loader reads it mid-render: the
+//    owner prints its line and ends the job with MPI_Abort(2).
+// Rank r owns the sub-domains k with k % R == r (ddm/session.h): with K = 4, sd_0000 is rank
+// 0's, sd_0001 rank 1's, sd_0003 rank 3's at R = 4 (rank 1's at R = 2).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <utility>
+
+#include "support/paths.h"
+
+namespace vitrail {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_vitrail;
+using test::slurp;
+
+const std::string kImage = "--bays 2 --width 40 --height 30 --spp 2 -q --threads 1";
+
+std::string tmp(const std::string& name) {
+    return test::temp_dir() + "/mpierr_" + std::to_string(::getpid()) + "_" + name;
+}
+
+bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
+
+const std::string& partition_dir() {
+    static const std::string dir = [] {
+        const std::string d = tmp("part4");
+        fs::remove_all(d);
+        const auto r = run_vitrail("partition --bays 2 --domains 4 -q -o " + d);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return d;
+    }();
+    return dir;
+}
+
+enum class Damage { Missing, Truncated, Corrupt };
+
+// A copy of the partition with sd_NNNN.vsm damaged.
+std::string damaged_copy(int sd, Damage how, const std::string& name) {
+    const std::string d = tmp(name);
+    fs::remove_all(d);
+    fs::copy(partition_dir(), d);
+    const std::string f = d + "/sd_000" + std::to_string(sd) + ".vsm";
+    if (how == Damage::Missing) fs::remove(f);
+    if (how == Damage::Truncated) fs::resize_file(f, fs::file_size(f) / 2);
+    if (how == Damage::Corrupt) {  // same size, one payload byte changed: only the checksum tells
+        std::fstream io(f, std::ios::in | std::ios::out | std::ios::binary);
+        io.seekg(-16, std::ios::end);
+        char c = 0;
+        io.get(c);
+        io.seekp(-16, std::ios::end);
+        io.put(static_cast<char>(c ^ 0x5a));
+    }
+    return d;
+}
+
+struct JobResult {
+    int exit_code = -1;  // of mpirun (under timeout: 124 when it hung)
+    double seconds = 0;
+    std::string err;
+};
+
+JobResult mpirun_render(int ranks, const std::string& dir, const std::string& extra) {
+    const std::string out = tmp("out.exr"), log = tmp("job.log");
+    fs::remove(out);
+    const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+                            "timeout 60 mpirun --allow-run-as-root --oversubscribe --bind-to none -np " +
+                            std::to_string(ranks) + " '" + test::vitrail_exe() + "' render " + dir + " " + kImage + " " +
+                            extra + " -o " + out + " >/dev/null 2>" + log;
+    const auto t0 = std::chrono::steady_clock::now();
+    const int st = std::system(cmd.c_str());
+    JobResult r;
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.err = slurp(log);
+    EXPECT_FALSE(fs::exists(out)) << "an image was written";
+    return r;
+}
+
+// Lines of `text` that contain `needle`.
+int lines_with(const std::string& text, const std::string& needle) {
+    std::istringstream in(text);
+    int n = 0;
+    for (std::string line; std::getline(in, line);)
+        if (line.find(needle) != std::string::npos) ++n;
+    return n;
+}
+
+void expect_one_line_exit_2(int ranks, int sd, Damage how, const std::string& extra, const char* why) {
+    const std::string file = "sd_000" + std::to_string(sd) + ".vsm";
+    const std::string d = damaged_copy(sd, how, "dmg");
+    const JobResult r = mpirun_render(ranks, d, extra);
+    const std::string what = "R=" + std::to_string(ranks) + " " + file + " " + extra;
+    std::printf("[ figures  ] R=%d %s %s: exit %d after %.2f s\n", ranks, file.c_str(), extra.c_str(), r.exit_code,
+                r.seconds);
+    EXPECT_NE(r.exit_code, 124) << what << ": the job hung (killed by timeout 60)\n" << r.err;
+    EXPECT_EQ(r.exit_code, 2) << what << "\n" << r.err;
+    EXPECT_EQ(lines_with(r.err, file), 1) << what << ": one line naming the file\n" << r.err;
+    EXPECT_EQ(lines_with(r.err, "vitrail: error: "), 1) << what << "\n" << r.err;
+    EXPECT_EQ(lines_with(r.err, "vitrail: error: "), lines_with(r.err, "vitrail: error: " + d + "/" + file))
+        << what << "\n" << r.err;
+    EXPECT_EQ(lines_with(r.err, why), 1) << what << "\n" << r.err;
+}
+
+// (ranks, a sub-model that one rank owns): rank 1 and rank 0 of 2, rank 3 and rank 0 of 4.
+const std::pair<int, int> kOwned[] = {{2, 1}, {2, 0}, {4, 3}, {4, 0}};
+
+TEST(MpiErrorsCli, MissingSubModelOfOneRankEndsTheJobWithOneLine) {
+    if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
+    for (const auto& [ranks, sd] : kOwned) expect_one_line_exit_2(ranks, sd, Damage::Missing, "", "cannot open");
+}
+
+TEST(MpiErrorsCli, TruncatedSubModelOfOneRankEndsTheJobWithOneLine) {
+    if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
+    for (const auto& [ranks, sd] : kOwned) expect_one_line_exit_2(ranks, sd, Damage::Truncated, "", "truncated");
+}
+
+TEST(MpiErrorsCli, OutOfCoreSubModelErrorsEndTheJobWithOneLine) {
+    if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
+    const std::string budget = "--memory-budget 1000";
+    // Checked before rendering (size against partition.json), agreed after loading.
+    expect_one_line_exit_2(2, 1, Damage::Truncated, budget, "truncated");
+    expect_one_line_exit_2(4, 0, Damage::Missing, budget, "cannot open");
+    // Found by the loader in the middle of the render: the abort path (MPI_Abort).
+    for (const auto& [ranks, sd] : {std::pair{2, 1}, std::pair{4, 2}, std::pair{2, 0}})
+        expect_one_line_exit_2(ranks, sd, Damage::Corrupt, budget, "corrupt");
+}
+
+TEST(MpiErrorsCli, CorruptResidentSubModelIsAgreedAfterLoading) {
+    if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
+    expect_one_line_exit_2(4, 1, Damage::Corrupt, "", "corrupt");
+}
+
+}  // namespace
+}  // namespace vitrail
