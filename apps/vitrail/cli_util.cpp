@@ -1,5 +1,8 @@
 #include "cli_util.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -44,14 +47,47 @@ static std::string clock_text(double s) {
     return fmt::format("{:02}:{:02}", t / 60, t % 60);
 }
 
-void print_progress(double fraction, double elapsed_s, double mrays_per_s, bool final) {
+namespace {
+
+// Fields a driver may add to render::Progress (photon passes, a noise estimate): printed when
+// the type has them and they are set, ignored otherwise.
+template <typename P>
+std::string optional_fields(const P& p) {
+    std::string s;
+    if constexpr (requires { p.pass; }) {
+        if (p.pass > 0) s += fmt::format("  pass {}", p.pass);
+    }
+    if constexpr (requires { p.noise; }) {
+        if (p.noise > 0) s += fmt::format("  noise {:.3g}", p.noise);
+    }
+    return s;
+}
+
+}  // namespace
+
+void print_progress(const render::Progress& p) {
+    // Not a terminal: a line at most this often (a long render must not fill a log file).
+    constexpr double kLogInterval_s = 10;
+    static const bool terminal = ::isatty(STDERR_FILENO) == 1;
+    static double last_line_s = -1e300;
+    const bool final = p.fraction >= 1;
+    const double mrays_per_s = p.elapsed_s > 0 ? double(p.rays) / p.elapsed_s / 1e6 : 0;
+    const double eta = p.fraction > 0 ? p.elapsed_s * (1 - p.fraction) / p.fraction : NAN;
+    const std::string fields = fmt::format("{:5.1f}%  elapsed {}  ETA {}  {:.2f} Mrays/s{}", 100 * p.fraction,
+                                           clock_text(p.elapsed_s), clock_text(eta), mrays_per_s, optional_fields(p));
+    if (!terminal) {
+        const double now = render::now_s();
+        if (!final && now - last_line_s < kLogInterval_s) return;
+        last_line_s = final ? -1e300 : now;  // the next render (frames) starts with a line
+        std::fprintf(stderr, "vitrail: %s\n", fields.c_str());
+        std::fflush(stderr);
+        return;
+    }
     constexpr int kWidth = 30;
-    const int filled = static_cast<int>(fraction * kWidth);
+    const int filled = std::clamp(static_cast<int>(p.fraction * kWidth), 0, kWidth);
     std::string bar(static_cast<size_t>(filled), '=');
     if (filled < kWidth) bar += '>' + std::string(static_cast<size_t>(kWidth - filled - 1), ' ');
-    const double eta = fraction > 0 ? elapsed_s * (1 - fraction) / fraction : NAN;
-    std::fprintf(stderr, "\rvitrail: [%s] %5.1f%%  elapsed %s  ETA %s  %.2f Mrays/s%s", bar.c_str(), 100 * fraction,
-                 clock_text(elapsed_s).c_str(), clock_text(eta).c_str(), mrays_per_s, final ? "\n" : "");
+    std::fprintf(stderr, "\rvitrail: [%s] %s%s", bar.c_str(), fields.c_str(), final ? "\n" : "");
     std::fflush(stderr);
 }
 

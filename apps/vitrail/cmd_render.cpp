@@ -158,9 +158,7 @@ void run_render(const RenderArgs& a) {
     ro.spectral_bins = spectral_bins_for(a.out, kind);
     ro.observer = observer_kind(a.out, scene);
     if (!a.quiet) {
-        ro.on_progress = [](const render::Progress& p) {
-            print_progress(p.fraction, p.elapsed_s, p.elapsed_s > 0 ? p.rays / p.elapsed_s / 1e6 : 0, p.fraction >= 1);
-        };
+        ro.on_progress = [](const render::Progress& p) { print_progress(p); };
     }
     if (frame_jds.size() > 1) {
         for (size_t f = 0; f < frame_jds.size(); ++f) {

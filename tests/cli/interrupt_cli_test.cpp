@@ -1,6 +1,7 @@
 // End-to-end tests of long renders: SIGTERM (or SIGINT) stops a render cleanly — exit code
 // 128 + signal, nothing of vitrail's left in TMPDIR (out of core: the sub-model folder; spill
-// files are unnamed), under mpirun too (the job ends, nothing left).
+// files are unnamed), under mpirun too (the job ends, nothing left) — and the progress display
+// writes a few plain lines into a log file.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -132,6 +133,25 @@ TEST(InterruptCli, SigintToMpirunEndsTheJobAndLeavesNothingInTmpdir) {
     EXPECT_NE(s.exit_code, 0) << s.err;
     EXPECT_EQ(s.folders_running, 0) << "spill files are unnamed\n" << s.err;
     EXPECT_EQ(s.folders_after, 0) << "temporary folders left behind\n" << s.err;
+}
+
+TEST(InterruptCli, ProgressIntoALogFileIsAFewPlainLines) {
+    const std::string out = tmp("log.exr"), log = tmp("progress.log");
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::string cmd = fmt::format("'{}' render --bays 2 --width 160 --height 120 --spp 16 --threads 2 -o '{}' 2>'{}'",
+                                        test::vitrail_exe(), out, log);
+    const int rc = bash(cmd);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::string text = slurp(log);
+    ASSERT_EQ(rc, 0) << text;
+    EXPECT_EQ(text.find('\r'), std::string::npos) << text;
+    int progress = 0;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);)
+        if (line.find("% ") != std::string::npos && line.find("elapsed") != std::string::npos) ++progress;
+    EXPECT_GE(progress, 1) << text;  // the last line (100%) at least
+    EXPECT_LE(progress, static_cast<int>(std::ceil(elapsed / 10)) + 2) << "elapsed " << elapsed << " s\n" << text;
+    EXPECT_NE(text.find("100.0%"), std::string::npos) << text;
 }
 
 }  // namespace
