@@ -135,6 +135,33 @@ TEST(InterruptCli, SigintToMpirunEndsTheJobAndLeavesNothingInTmpdir) {
     EXPECT_EQ(s.folders_after, 0) << "temporary folders left behind\n" << s.err;
 }
 
+// A batch system's cancel (e.g. scancel) signals every rank itself: the ranks leave the round,
+// agree on the stop in the round's exchange, finalise MPI together and exit 143; rank 0 says
+// so once.
+TEST(InterruptCli, SigtermToEveryRankStopsTheJobTogether) {
+    if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
+    const std::string d = tmp("part8");
+    const double budget = quarter_budget_mib();  // makes the partition folder
+    const std::string t = tmp("tmpdir_ranks"), log = tmp("ranks.log"), rc = tmp("ranks.rc");
+    fs::remove_all(t);
+    fs::create_directories(t);
+    const std::string script = fmt::format(
+        "export TMPDIR='{}' OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; "
+        "timeout 60 mpirun --allow-run-as-root --oversubscribe --bind-to none -np 2 '{}' render {} --width 200 "
+        "--height 150 --spp 256 --threads 1 --memory-budget {} -o '{}' >/dev/null 2>'{}' & MP=$!; sleep 4; "
+        "K=$(pgrep -P $MP | while read p; do pgrep -P $p; echo $p; done | xargs -r ps -o pid=,comm= -p | "
+        "awk '$2==\"vitrail\"{{print $1}}'); [ -n \"$K\" ] && kill -TERM $K; wait $MP; echo $? >'{}'",
+        t, test::vitrail_exe(), d, budget, tmp("ranks.exr"), log, rc);
+    bash(script);
+    const std::string err = slurp(log);
+    EXPECT_EQ(std::atoi(slurp(rc).c_str()), 143) << err;
+    int said = 0;
+    std::istringstream in(err);
+    for (std::string line; std::getline(in, line);) said += line.find("interrupted by signal 15") != std::string::npos;
+    EXPECT_EQ(said, 1) << err;
+    EXPECT_EQ(count_vitrail_entries(t), 0) << err;
+}
+
 TEST(InterruptCli, ProgressIntoALogFileIsAFewPlainLines) {
     const std::string out = tmp("log.exr"), log = tmp("progress.log");
     const auto t0 = std::chrono::steady_clock::now();
