@@ -108,7 +108,7 @@ void Session::check_owned_files() const {
         if (!fs::is_regular_file(f, ec)) input_error("{}: cannot open the sub-model file", f.string());
         const auto size = fs::file_size(f, ec);
         if (ec || static_cast<int64_t>(size) != m_dir.sub_models[k].file_bytes)
-            input_error("{}: truncated or altered sub-model file ({} bytes, the directory says {})", f.string(),
+            input_error("{}: truncated or altered sub-model file ({} bytes, partition.json says {})", f.string(),
                         ec ? 0 : size, m_dir.sub_models[k].file_bytes);
     }
 }

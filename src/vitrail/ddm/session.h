@@ -3,8 +3,9 @@
 // by every run of the engine in it (one for direct and path; a photon run and a camera run per
 // photon-mapping pass):
 //  - Session: where the runs' sub-models come from: all resident (a partition made in memory,
-//    or this process's files read once), or loaded on demand under a memory budget (files, a
-//    spill folder for the queues of absent sub-domains);
+//    or this process's files read once), or loaded on demand under a memory budget (files,
+//    checked before rendering; the queues of absent sub-domains spill to unnamed files in the
+//    spill folder, TMPDIR by default);
 //  - Comm: the processes: one (threads mode) or the ranks of an MPI job (mpi_transport.cpp),
 //    with the few collective steps the drivers need. Rank r owns sub-domains k % R == r.
 #include <filesystem>
