@@ -170,16 +170,7 @@ int run_render(const RenderArgs& a) {
     ro.spectral_bins = spectral_bins_for(a.out, kind);
     ro.observer = observer_kind(a.out, scene);
     if (!a.quiet) {
-        ro.on_progress = [](const render::Progress& p) {
-            if (p.pass > 0) {
-                // sppm: one line per pass (cli_util's printer may take this over).
-                std::fprintf(stderr, "\rvitrail: sppm pass %d  photons %.3g  radius %.3g m  noise %.4f  elapsed %d:%02d   ",
-                             p.pass, double(p.photons), p.radius_m, p.noise, int(p.elapsed_s) / 60, int(p.elapsed_s) % 60);
-                std::fflush(stderr);
-                return;
-            }
-            print_progress(p.fraction, p.elapsed_s, p.elapsed_s > 0 ? p.rays / p.elapsed_s / 1e6 : 0, p.fraction >= 1);
-        };
+        ro.on_progress = [](const render::Progress& p) { print_progress(p); };
     }
     if (frame_jds.size() > 1) {
         for (size_t f = 0; f < frame_jds.size(); ++f) {

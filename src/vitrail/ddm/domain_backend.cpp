@@ -102,7 +102,10 @@ DomainBackend::DomainBackend(const scene::Scene& scene, SubModelSource src, cons
     : m_scene(scene), m_opt(opt) {
     if (!src.directory) throw std::logic_error("DomainBackend: no directory");
     m_comm = detail::make_comm();
-    m_session = std::make_unique<detail::Session>(*src.directory, src, m_opt, ro.threads, m_comm->rank(), m_comm->ranks());
+    // Loading may fail on some ranks only (a sub-model file one rank owns): every rank learns it.
+    m_comm->agree_on_errors([&] {
+        m_session = std::make_unique<detail::Session>(*src.directory, src, m_opt, ro.threads, m_comm->rank(), m_comm->ranks());
+    });
     m_t0 = render::now_s();
 }
 
@@ -114,6 +117,7 @@ bool DomainBackend::writes_image() const { return m_comm->rank() == 0; }
 int DomainBackend::threads() const { return m_session->threads(); }
 void DomainBackend::share_film(render::Film& film) { m_comm->sum_film(film); }
 bool DomainBackend::agree(bool stop) { return m_comm->broadcast(stop); }
+void DomainBackend::guard(const std::function<void()>& render) { m_comm->run_or_abort(render); }
 
 void DomainBackend::run(Run& r, DdmCounters* also) {
     m_session->attach(r);

@@ -49,6 +49,7 @@ public:
     uint64_t map_bytes() override;
     void share_film(render::Film& film) override;
     bool agree(bool stop) override;
+    void guard(const std::function<void()>& render) override;
     bool writes_image() const override;
     int threads() const override;
     // stats.extra["ddm"] (under MPI: the job's figures and one entry per rank) and the

@@ -6,9 +6,34 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
 #include <fmt/format.h>
 
+#include "vitrail/core/error.h"
+
 namespace vitrail::ddm::detail {
+
+namespace {
+
+// A queue's spill file: made in the spill folder and unlinked at once, so that no exit path
+// (an exception, a signal, not even SIGKILL) leaves it behind; the stream holds it until closed.
+std::FILE* open_spill_file(const fs::path& dir) {
+    std::string name = (dir / "vitrail-spill-XXXXXX").string();
+    const int fd = ::mkstemp(name.data());
+    if (fd < 0) input_error("{}: cannot create a spill file (TMPDIR): {}", dir.string(), std::strerror(errno));
+    ::unlink(name.c_str());
+    std::FILE* f = ::fdopen(fd, "w+b");
+    if (!f) {
+        ::close(fd);
+        throw std::runtime_error("fdopen of a spill file failed");
+    }
+    return f;
+}
+
+}  // namespace
 
 void Run::set_ranks(int rank, int ranks) {
     m_rank = rank;
@@ -44,11 +69,7 @@ void Run::push(int sd, std::vector<PathState>&& rays) {
     SdQueue& q = m_queues[sd];
     const bool absent = m_slots[sd].state != SlotState::Resident;
     if (m_queue_cap > 0 && absent && (q.mem + rays.size() > m_queue_cap || q.spill_written > q.spill_read)) {
-        if (!q.spill) {
-            const fs::path f = m_spill_dir / fmt::format("queue_{:04d}.bin", sd);
-            q.spill = std::fopen(f.c_str(), "w+b");
-            if (!q.spill) throw std::runtime_error("cannot create the spill file " + f.string());
-        }
+        if (!q.spill) q.spill = open_spill_file(m_spill_dir);
         fseeko(q.spill, static_cast<off_t>(q.spill_written * sizeof(PathState)), SEEK_SET);
         if (std::fwrite(rays.data(), sizeof(PathState), rays.size(), q.spill) != rays.size())
             throw std::runtime_error("spill file write failed");

@@ -17,6 +17,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/ddm/engine.h"
 #include "vitrail/ddm/domain_backend.h"
+#include "vitrail/ddm/mpi_errors.h"
 #include "vitrail/ddm/session.h"
 
 #ifdef VITRAIL_HAVE_MPI
@@ -45,6 +46,7 @@ namespace {
 struct MpiSession {
     MPI_Comm p2p = MPI_COMM_NULL, coll = MPI_COMM_NULL;
     int rank = 0, ranks = 1;
+    detail::MpiGuard guard;  // no MPI_Finalize while unwinding from an error the other ranks do not know
     MpiSession() {
         int initialised = 0;
         MPI_Initialized(&initialised);
@@ -60,6 +62,7 @@ struct MpiSession {
         MPI_Comm_size(p2p, &ranks);
     }
     ~MpiSession() {
+        if (guard.must_abort()) MPI_Abort(MPI_COMM_WORLD, kExitBug);
         MPI_Comm_free(&p2p);
         MPI_Comm_free(&coll);
         int finalised = 0;
@@ -153,6 +156,9 @@ public:
         MPI_Allreduce(&overflow, &any, 1, MPI_INT, MPI_LOR, m_mpi.coll);
         if (any) film.set_overflowed();
     }
+
+    void agree_on_errors(const std::function<void()>& step) override { detail::agree_after_load(step); }
+    void run_or_abort(const std::function<void()>& step) override { detail::run_or_abort(step); }
 
     bool broadcast(bool b) override {
         int v = b ? 1 : 0;

@@ -3,12 +3,15 @@
 // by every run of the engine in it (one for direct and path; a photon run and a camera run per
 // photon-mapping pass):
 //  - Session: where the runs' sub-models come from: all resident (a partition made in memory,
-//    or this process's files read once), or loaded on demand under a memory budget (files, a
-//    spill folder for the queues of absent sub-domains);
+//    or this process's files read once), or loaded on demand under a memory budget (files,
+//    checked before rendering; the queues of absent sub-domains spill to unnamed files in the
+//    spill folder, TMPDIR by default);
 //  - Comm: the processes: one (threads mode) or the ranks of an MPI job (mpi_transport.cpp),
 //    with the few collective steps the drivers need. Rank r owns sub-domains k % R == r.
 #include <filesystem>
+#include <functional>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "vitrail/ddm/ddm_renderer.h"
@@ -40,6 +43,11 @@ public:
     // stats.extra["ddm"]["per_rank"]); `totals`: this process's engine counters, render_s its
     // seconds since the backend was made.
     virtual void job_stats(render::RenderStats&, const DdmCounters& /*totals*/, double /*render_s*/, int /*domains*/) {}
+    // Runs `step` (loading) so that an error any process sees is known to all (MPI: the lowest
+    // failing rank prints its line, every rank throws JobError; ddm/mpi_errors.h).
+    virtual void agree_on_errors(const std::function<void()>& step) { step(); }
+    // Runs `step` (rendering); MPI: an error only this rank sees is printed and ends the job.
+    virtual void run_or_abort(const std::function<void()>& step) { step(); }
     // Seconds spent in messages so far, rounds of exchange.
     double message_s = 0;
     int rounds = 0;
@@ -49,12 +57,29 @@ public:
 // initialised here and finalised when the Comm is destroyed), else this process alone.
 std::unique_ptr<Comm> make_comm();
 
+// A folder created in the temporary directory (TMPDIR) and removed with everything in it when
+// the owner is destroyed, whatever the exit path (an exception, a stop on a signal).
+class TempFolder {
+public:
+    TempFolder() = default;
+    // vitrail-ddm-PID-TAG-N in the temporary directory (InputError when it cannot be made).
+    explicit TempFolder(const std::string& tag);
+    ~TempFolder();
+    TempFolder(TempFolder&& o) noexcept : m_path(std::move(o.m_path)) { o.m_path.clear(); }
+    TempFolder& operator=(TempFolder&& o) noexcept;
+    TempFolder(const TempFolder&) = delete;
+    TempFolder& operator=(const TempFolder&) = delete;
+    const std::filesystem::path& path() const { return m_path; }
+
+private:
+    std::filesystem::path m_path;
+};
+
 class Session {
 public:
     // Errors (InputError) when the budget is smaller than the largest sub-model.
     // threads: worker threads per process (0: all hardware threads).
     Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int threads, int rank, int ranks);
-    ~Session();
     Session(const Session&) = delete;
     Session& operator=(const Session&) = delete;
 
@@ -70,11 +95,13 @@ public:
     double setup_s() const { return m_setup_s; }
 
 private:
+    void check_owned_files() const;
+
     Directory m_dir;
     const DdmOptions& m_opt;
     int m_rank = 0, m_ranks = 1, m_threads = 1;
-    std::filesystem::path m_folder, m_temp_models, m_spill;
-    bool m_own_spill = false;
+    std::filesystem::path m_folder, m_spill;
+    TempFolder m_temp_models;  // removed by its destructor, also when the constructor throws
     std::vector<std::unique_ptr<SubModel>> m_loaded;
     std::vector<std::unique_ptr<SubModel>>* m_models = nullptr;
     mutable std::vector<std::unique_ptr<SubModel>> m_kept;  // out of core, between runs

@@ -93,6 +93,10 @@ public:
     virtual int threads() const = 0;
     // The backend's own figures, added at the end of a render (ddm: stats.extra["ddm"]).
     virtual void finish_stats(RenderStats&) {}
+    // Runs the whole render. Under MPI an exception that only this rank sees is printed by it
+    // and ends the job (docs/ddm.md, "Errors under MPI"): the other ranks may be waiting in a
+    // collective this one will never enter.
+    virtual void guard(const std::function<void()>& render) { render(); }
 };
 
 }  // namespace vitrail::render

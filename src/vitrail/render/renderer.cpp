@@ -101,11 +101,13 @@ std::unique_ptr<Film> render_paths(const scene::Scene& scene, const RenderOption
 std::unique_ptr<Film> render(const scene::Scene& scene, const RenderOptions& opt, RenderStats& stats, Backend& backend) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(std::max(1, backend.threads())));
     std::unique_ptr<Film> film;
-    switch (scene.settings.integrator) {
-        case scene::IntegratorKind::Photon: film = photon::render_photon(scene, opt, stats, backend); break;
-        case scene::IntegratorKind::Sppm: film = photon::render_sppm(scene, opt, stats, backend); break;
-        default: film = render_paths(scene, opt, stats, backend); break;
-    }
+    backend.guard([&] {
+        switch (scene.settings.integrator) {
+            case scene::IntegratorKind::Photon: film = photon::render_photon(scene, opt, stats, backend); break;
+            case scene::IntegratorKind::Sppm: film = photon::render_sppm(scene, opt, stats, backend); break;
+            default: film = render_paths(scene, opt, stats, backend); break;
+        }
+    });
     stats.threads = backend.threads();
     if (stats.film_bytes == 0) stats.film_bytes = static_cast<int64_t>(film->memory_bytes());
     stats.film_overflow = stats.film_overflow || film->overflowed();
