@@ -1,7 +1,9 @@
 #pragma once
 // The state of one path segment: a plain, trivially copyable record that the integrators queue,
 // and that the domain decomposition hands, byte for byte, to the owner of the next sub-domain
-// (ddm.md §5). Nothing in it points anywhere: a record resumes on any thread, process or rank.
+// (docs/ddm.md). Nothing in it points anywhere: a record resumes on any thread, process or rank.
+// Some fields are named for camera paths but mean something else in other kinds of record; the
+// accessors below say what (photon index, required first primitive, the two light pdfs).
 #include <cstdint>
 #include <type_traits>
 
@@ -15,7 +17,7 @@ namespace vitrail::render {
 enum class RayKind : uint8_t {
     Camera = 0,  // a camera path's next segment (throughput in beta)
     Shadow = 1,  // next-event estimation: beta is the unoccluded, un-MIS-weighted contribution
-    Photon = 2,  // a photon path's next segment (photon mapping: power in beta; see photon_kernels.h)
+    Photon = 2,  // a photon path's next segment (photon mapping: power in beta; see photon_tracer.h)
     Gather = 3,  // a final-gathering ray of the photon integrator (weight in beta)
 };
 
@@ -30,19 +32,18 @@ enum PathFlags : uint8_t {
 };
 
 struct PathState {
-    Vec3f org;            // never moved while the segment is traced (ddm.md §4.1)
+    Vec3f org;            // never moved while the segment is traced (docs/ddm.md)
     Vec3f dir;            // unit
     float t_lo;           // current search interval [t_lo, t_hi)
     float t_hi;
     float beta[4];        // throughput (Camera) or contribution (Shadow) at the 4 wavelengths
-    uint32_t pixel;       // y * width + x
-    uint32_t sample;      // sample index within the pixel
-    uint32_t branch;      // path-branch id (0 for the camera path)
+    uint32_t pixel;       // y * width + x (Photon: low half of photon_index())
+    uint32_t sample;      // sample index within the pixel (Photon: high half of photon_index())
+    uint32_t branch;      // path-branch id (0 for the camera path; Photon: required_first_prim())
     uint32_t prev_prim;   // global id of the primitive the segment left (kInvalidId: camera)
     float lambda_u;       // hero-wavelength sample in [0,1)
     float bsdf_pdf;       // solid-angle pdf with which BSDF sampling makes this direction (MIS)
-    float light_pdf;      // Shadow: solid-angle pdf of the light sample (0: delta light, no MIS);
-                          // Camera: pdf with which portal sampling of the sky makes this direction
+    float light_pdf;      // Shadow: light_sample_pdf(); Camera: portal_pdf()
     uint16_t medium;      // material id of the dielectric the ray travels inside (kNoMedium: none)
     uint16_t sd;          // destination sub-domain
     uint8_t depth;        // scattering vertices so far
@@ -54,6 +55,24 @@ struct PathState {
     float seg_dist;       // distance from the last scattering vertex, through pass-through sheets
 
     geometry::Ray ray() const { return {org, dir, t_lo, t_hi}; }
+
+    // Shadow: the solid-angle pdf of the light sample (0: a delta light, no MIS); toward the sky
+    // (kFlagSkyShadow) the one-sample MIS pdf of dome and portal sampling, grown past each pane.
+    float light_sample_pdf() const { return light_pdf; }
+    void set_light_sample_pdf(float pdf) { light_pdf = pdf; }
+    // Camera: the pdf with which portal sampling of the sky makes this direction, summed over
+    // the sheets passed straight through since the last scattering vertex.
+    float portal_pdf() const { return light_pdf; }
+    void set_portal_pdf(float pdf) { light_pdf = pdf; }
+    // Photon: its index in the pass (the random stream and the photon's key).
+    uint64_t photon_index() const { return uint64_t(pixel) | (uint64_t(sample) << 32); }
+    void set_photon_index(uint64_t index) {
+        pixel = static_cast<uint32_t>(index);
+        sample = static_cast<uint32_t>(index >> 32);
+    }
+    // Photon: the primitive its first segment must hit (the pane it was aimed at; kInvalidId: any).
+    uint32_t required_first_prim() const { return branch; }
+    void set_required_first_prim(uint32_t prim) { branch = prim; }
     spectral::SampledSpectrum throughput() const {
         spectral::SampledSpectrum s;
         for (int i = 0; i < 4; ++i) s[i] = beta[i];

@@ -6,7 +6,8 @@
 //    L = E / Ω with Ω = 2π(1 − cos θ_half).
 //  - Area lights: emissive triangles (Material::emission is their radiance).
 //  - EnvironmentLight: radiance arriving from infinitely far in every direction (a constant
-//    background for now; the sky model plugs in here).
+//    background, or the clear sky of sun/sky.h), seen in an interior through the Portals.
+// How the integrators sample them: render/lights/light_sampler.h.
 #include <cstdint>
 #include <vector>
 
