@@ -5,15 +5,16 @@
 // own, so any scheduler (tiles, sub-domain queues, MPI ranks) can drive them and get the same
 // image (docs/architecture.md).
 //
-// `path` is a unidirectional path tracer with next-event estimation of every light, multiple
-// importance sampling (power heuristic; Veach 1997, ch. 9) and Russian roulette; `direct` is
-// the paper's local illumination: at the first non-specular vertex the sum over the
-// directional sources of F_r(ω_s, ω_o) L_s (n·ω_s), plus emitters, with specular chains
-// (glass, mirrors) followed up to max_depth.
+// shade() runs one of the integrators, each in its own file over the light sampler
+// (render/integrators/, render/lights/light_sampler.h): `path`, a unidirectional path tracer
+// with next-event estimation of every light, multiple importance sampling and Russian
+// roulette; `direct`, the paper's local illumination, with specular chains followed up to
+// max_depth. Shadow rays are the same for both (shadow_step).
 #include <cstdint>
 #include <vector>
 
 #include "vitrail/render/film.h"
+#include "vitrail/render/lights/light_sampler.h"
 #include "vitrail/render/path_state.h"
 #include "vitrail/render/stats.h"
 #include "vitrail/scene/scene.h"
@@ -72,13 +73,16 @@ public:
     // For scenes without pass-through surfaces: the shadow ray is either blocked or arrives.
     void shadow_arrive(const PathState& ps, KernelCounters& c) const;
 
-private:
+    const lights::LightSampler& lights() const { return m_lights; }
+    // Adds L to the pixel of ps at its wavelengths (non-finite: counted in c and dropped).
     void deposit(const PathState& ps, const spectral::SampledSpectrum& L, KernelCounters& c) const;
+
+private:
     const scene::Scene& m_scene;
     Film& m_film;
     bool m_direct;
     bool m_pass_through = false;
-    float m_area_total_power = 0;
+    lights::LightSampler m_lights;
 };
 
 }  // namespace vitrail::render

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vitrail/core/rng.h"
+#include "vitrail/render/integrators/continue_path.h"
 #include "vitrail/render/photon/photon_tracer.h"
 
 namespace vitrail::render::photon {
@@ -88,30 +89,19 @@ void MapKernels::at_vertex(const PathState& ps, const scene::SurfacePoint& sp, c
     if (!maps.global || m_set.fg_rays <= 0) return;
 
     // Final gathering (Jensen 2001, §9.3.4): cosine-distributed rays from the camera vertex.
-    const bool front = dot(wo_world, sp.ng) > 0;
-    const Vec3f ng = front ? sp.ng : -sp.ng;
-    const Frame frame(front ? sp.ns : -sp.ns);
-    const Vec3f wo = frame.to_local(wo_world);
+    const ShadingFrame v(sp, ps.dir);
     const SampledSpectrum beta = ps.throughput() / static_cast<float>(m_set.fg_rays);
     for (int j = 0; j < m_set.fg_rays; ++j) {
         const uint32_t branch = kGatherBranch | (uint32_t(ps.depth) << 16) | uint32_t(j);
         const uint64_t stream = sample_stream(m_scene.settings.seed, ps.pixel, ps.sample, branch);
         auto u = [&](uint32_t d) { return sample_1d(stream, d); };
-        const optics::BsdfSample bs = mat.sample(wo, u(0), {u(1), u(2)}, w, sp.uv, front);
-        if (!bs.valid()) continue;
-        const Vec3f wi = frame.to_world(bs.wi);
-        const bool transmit = bs.is_transmission();
-        if ((dot(wi, ng) > 0) == transmit) continue;
+        const optics::BsdfSample bs = mat.sample(v.wo, u(0), {u(1), u(2)}, w, sp.uv, v.front);
+        Continuation cont;
+        if (!continue_path(v, bs, beta, cont)) continue;
         PathState g = ps;
-        g.set_throughput(beta * bs.f * (std::fabs(bs.wi.z) / bs.pdf));
-        g.org = geometry::offset_ray_origin(sp.p, transmit ? -ng : ng);
-        g.dir = wi;
-        g.t_lo = 0.0f;
-        g.t_hi = kInfinity;
+        start_segment(g, sp, v, cont, 0);  // depth: specular bounces of the gathering ray
         g.kind = static_cast<uint8_t>(RayKind::Gather);
         g.branch = branch;
-        g.depth = 0;
-        g.prev_prim = sp.global_prim;
         g.medium = kNoMedium;
         gather.push_back(g);
     }
@@ -134,7 +124,7 @@ void MapKernels::gather_step(const PathState& ps, const scene::SurfacePoint* sp,
     if (!sp) return;  // sky and sun seen by a gather ray: direct light (next-event estimation)
     if (sp->global_prim == ps.prev_prim) {
         PathState again = ps;
-        again.t_lo = t_hit * (1.0f + 0x1p-16f) + 1e-7f;
+        again.t_lo = t_past(t_hit);
         next.push_back(again);
         return;
     }
@@ -154,24 +144,14 @@ void MapKernels::gather_step(const PathState& ps, const scene::SurfacePoint* sp,
     if (d + 1 > m_scene.settings.max_depth) return;
     const uint64_t stream = sample_stream(m_scene.settings.seed, ps.pixel, ps.sample, ps.branch);
     auto u = [&](uint32_t k) { return sample_1d(stream, k); };
-    const bool fy = dot(-ps.dir, sp->ng) > 0;
-    const Vec3f ngy = fy ? sp->ng : -sp->ng;
-    const Frame fry(fy ? sp->ns : -sp->ns);
-    const optics::BsdfSample b2 = my.sample(fry.to_local(-ps.dir), u(3 + 3 * d), {u(4 + 3 * d), u(5 + 3 * d)}, w, sp->uv, fy);
-    if (!b2.valid()) return;
-    const Vec3f wi2 = fry.to_world(b2.wi);
-    const bool tr2 = b2.is_transmission();
-    if ((dot(wi2, ngy) > 0) == tr2) return;
+    const ShadingFrame v(*sp, ps.dir);
+    const optics::BsdfSample bs = my.sample(v.wo, u(3 + 3 * d), {u(4 + 3 * d), u(5 + 3 * d)}, w, sp->uv, v.front);
+    Continuation cont;
+    if (!continue_path(v, bs, weight, cont)) return;
     PathState n = ps;
-    n.set_throughput(weight * b2.f * (std::fabs(b2.wi.z) / b2.pdf));
-    const bool crossing = tr2 && !(my.passes_shadow_rays() && b2.is_specular());
-    if (crossing) n.medium = (fy && my.has_interior()) ? static_cast<uint16_t>(sp->material) : kNoMedium;
-    n.org = geometry::offset_ray_origin(sp->p, tr2 ? -ngy : ngy);
-    n.dir = wi2;
-    n.t_lo = 0.0f;
-    n.t_hi = kInfinity;
-    n.depth = static_cast<uint8_t>(d + 1);
-    n.prev_prim = sp->global_prim;
+    if (cont.transmit && !passes_straight_through(my, bs))
+        n.medium = (v.front && my.has_interior()) ? static_cast<uint16_t>(sp->material) : kNoMedium;
+    start_segment(n, *sp, v, cont, d + 1);
     next.push_back(n);
 }
 

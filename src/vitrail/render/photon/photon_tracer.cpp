@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "vitrail/core/rng.h"
+#include "vitrail/render/integrators/continue_path.h"
 #include "vitrail/render/path_state.h"
 #include "vitrail/render/stats.h"
 
@@ -271,9 +272,8 @@ bool PhotonKernels::photon_path(uint64_t index, PathState& ps) const {
     ps.t_lo = e.ray.t_lo;
     ps.t_hi = e.ray.t_hi;
     ps.set_throughput(e.power);
-    ps.pixel = static_cast<uint32_t>(index);
-    ps.sample = static_cast<uint32_t>(index >> 32);
-    ps.branch = e.required_prim;
+    ps.set_photon_index(index);
+    ps.set_required_first_prim(e.required_prim);
     ps.prev_prim = e.source_prim;
     ps.lambda_u = group_lambda_u(m_scene.settings.seed, m_opt.pass, e.group);
     ps.medium = kNoMedium;
@@ -292,13 +292,13 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
     if (sp->global_prim == ps.prev_prim) {
         // Never re-hit the triangle just left (a flat triangle cannot be hit again).
         PathState again = ps;
-        again.t_lo = t_hit * (1.0f + 0x1p-16f) + 1e-7f;
+        again.t_lo = t_past(t_hit);
         next.push_back(again);
         return;
     }
     const auto& settings = m_scene.settings;
     const uint32_t depth = ps.depth;
-    const uint64_t index = uint64_t(ps.pixel) | (uint64_t(ps.sample) << 32);
+    const uint64_t index = ps.photon_index();
     SampledWavelengths w = ps.wavelengths(settings.wavelengths);
     SampledSpectrum beta = ps.throughput();
     if (ps.medium != kNoMedium) {
@@ -306,17 +306,12 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
         beta *= m_scene.materials[ps.medium].medium_transmittance(t_hit, w);
         if (beta.is_black()) return;
     }
-    if (depth == 0 && ps.branch != geometry::kInvalidId && sp->global_prim != ps.branch) {
+    if (depth == 0 && ps.required_first_prim() != geometry::kInvalidId && sp->global_prim != ps.required_first_prim()) {
         ++c.rejected;
         return;
     }
     const scene::Material& mat = m_scene.materials[sp->material];
     const Vec3f wo_world = -ps.dir;
-    const bool front = dot(wo_world, sp->ng) > 0;
-    const Vec3f ng = front ? sp->ng : -sp->ng;
-    const Vec3f ns = front ? sp->ns : -sp->ns;
-    const Frame frame(ns);
-    const Vec3f wo = frame.to_local(wo_world);
     const bool diffuse = ps.flags & kFlagDiffuse, specular = ps.flags & kFlagSpecular;
     if (!mat.is_specular()) {
         const uint8_t flags = diffuse ? kPhotonIndirect : (specular ? kPhotonCaustic : kPhotonDirect);
@@ -340,13 +335,12 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
     const uint64_t stream = photon_stream(settings.seed, m_opt.pass, index);
     const uint32_t base = vertex_dim(depth);
     auto u = [&](uint32_t d) { return sample_1d(stream, base + d); };
+    const ShadingFrame v(*sp, ps.dir);
     const optics::BsdfSample bs =
-        mat.sample(wo, u(kDimLobe), {u(kDimBsdf1), u(kDimBsdf2)}, w, sp->uv, front, optics::TransportMode::kImportance);
-    if (!bs.valid()) return;
-    const Vec3f wi = frame.to_world(bs.wi);
-    const bool transmit = bs.is_transmission();
-    if ((dot(wi, ng) > 0) == transmit) return;
-    SampledSpectrum nbeta = beta * bs.f * (std::fabs(bs.wi.z) / bs.pdf);
+        mat.sample(v.wo, u(kDimLobe), {u(kDimBsdf1), u(kDimBsdf2)}, w, sp->uv, v.front, optics::TransportMode::kImportance);
+    Continuation cont;
+    if (!continue_path(v, bs, beta, cont)) return;
+    SampledSpectrum& nbeta = cont.beta;
     PathState n = ps;
     if ((bs.flags & optics::kBsdfDispersive) && !w.secondary_terminated()) {
         // Only the hero wavelength follows a dispersive refraction (Wilkie et al. 2014).
@@ -354,24 +348,17 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
         nbeta[0] *= 4.0f;
         n.flags |= kFlagSecondaryDropped;
     }
-    const bool pass_through = transmit && mat.passes_shadow_rays() && bs.is_specular();
+    const bool pass_through = passes_straight_through(mat, bs);
     if (!pass_through) n.flags |= bs.is_specular() ? kFlagSpecular : kFlagDiffuse;
-    if (transmit && !pass_through) n.medium = (front && mat.has_interior()) ? static_cast<uint16_t>(sp->material) : kNoMedium;
-    if (static_cast<int>(depth) + 1 >= settings.rr_start_depth) {
-        // Keep the photon's power about constant: survive with the throughput ratio.
-        const float q = std::min(1.0f, nbeta.max_value() / std::max(beta.max_value(), 1e-30f));
-        if (!(q > 0) || u(kDimRoulette) >= q) return;
-        nbeta /= q;
-    }
+    if (cont.transmit && !pass_through)
+        n.medium = (v.front && mat.has_interior()) ? static_cast<uint16_t>(sp->material) : kNoMedium;
+    // Keep the photon's power about constant: survive with the throughput ratio.
+    if (static_cast<int>(depth) + 1 >= settings.rr_start_depth &&
+        !survives_roulette(nbeta, std::min(1.0f, nbeta.max_value() / std::max(beta.max_value(), 1e-30f)), u(kDimRoulette)))
+        return;
     if (!nbeta.is_finite() || nbeta.is_black()) return;
-    n.set_throughput(nbeta);
-    n.org = offset_ray_origin(sp->p, transmit ? -ng : ng);
-    n.dir = wi;
-    n.t_lo = 0.0f;
-    n.t_hi = kInfinity;
-    n.depth = static_cast<uint8_t>(depth + 1);
-    n.prev_prim = sp->global_prim;
-    n.branch = geometry::kInvalidId;
+    start_segment(n, *sp, v, cont, depth + 1);
+    n.set_required_first_prim(geometry::kInvalidId);
     next.push_back(n);
 }
 

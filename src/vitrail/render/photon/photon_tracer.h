@@ -4,7 +4,7 @@
 // (Material::sample, Russian roulette) and are stored at non-specular hits as Photon records.
 //
 // Emission, per source (photon counts are fixed shares of N proportional to each source's
-// power, as Virtuelium does; ddm.md §7.2):
+// power, as Virtuelium does; docs/photon-mapping.md):
 //  - a sun (directional, E(λ) W m^-2 nm^-1): aimed at the window openings, i.e. at the
 //    triangles whose material lets shadow rays through (thin glass): a triangle T is chosen by
 //    its projected area A_T |n_T·ω_sun|, a uniform point on it, a direction in the sun's disk;
@@ -17,7 +17,8 @@
 //    directions on either side, power 2π A_glass L(ω) / n; without glass, a disk across the
 //    bounding sphere with uniform directions, 4π πR² L(ω) / n.
 // The photon counts n are per wavelength group (photon_map.h): a camera sample looks at one
-// group, and so normalises by the photons emitted in that group (ddm.md §6.4).
+// group, and so normalises by the photons emitted in that group (docs/photon-mapping.md,
+// "Spectral photons and wavelength groups").
 //
 // Randomness: photon i of pass p draws from KeyedRng stream (seed ^ salt(p), i): the photons of
 // a pass are the same whatever the thread count or the split of indices among workers.
@@ -117,9 +118,9 @@ struct PhotonCounters {
 
 // The photon pass's kernels over PathState records of kind Photon, so that every driver (the
 // whole scene in trace_photons, or the domain decomposition's sub-domain queues) traces the
-// same photons bit for bit. A photon record carries: power in beta; photon index =
-// pixel | sample << 32; branch = the primitive its first segment must hit (a pane it was aimed
-// at; kInvalidId: any); prev_prim = the surface it left (never hit again by that segment);
+// same photons bit for bit. A photon record carries: power in beta; photon_index() (in the
+// pixel and sample fields); required_first_prim() (in branch: the pane it was aimed at;
+// kInvalidId: any); prev_prim = the surface it left (never hit again by that segment);
 // medium = the absorbing dielectric it travels in; depth = scattering vertices so far; flags
 // kFlagSpecular / kFlagDiffuse = a specular / non-specular scattering happened,
 // kFlagSecondaryDropped; pass; lambda_u = its wavelength group's hero sample.
