@@ -2,10 +2,12 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
-#include <limits>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -13,51 +15,155 @@
 
 namespace vitrail::geometry {
 
+// One mesh as the user-geometry callbacks read it (the callbacks' user data).
+struct MeshData {
+    const float* positions;
+    const uint32_t* indices;
+    const uint32_t* global_prim;
+    uint32_t prim_offset;
+    const std::vector<std::unique_ptr<MeshData>>* all;  // every mesh of the Accel, by geometry id
+    uint32_t global(uint32_t prim) const { return global_prim ? global_prim[prim] : prim_offset + prim; }
+    void load(uint32_t prim, float (&p)[3][3]) const {
+        for (int k = 0; k < 3; ++k) {
+            const float* q = positions + 3 * size_t(indices[3 * size_t(prim) + k]);
+            p[k][0] = q[0], p[k][1] = q[1], p[k][2] = q[2];
+        }
+    }
+};
+
 struct Accel::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     std::atomic<int64_t> bytes{0};
-    struct Ids {
-        const uint32_t* global_prim;
-        uint32_t prim_offset;
-        uint32_t global(uint32_t prim) const { return global_prim ? global_prim[prim] : prim_offset + prim; }
-    };
-    std::vector<std::unique_ptr<Ids>> ids;  // per geometry (the filter's user data)
+    std::vector<std::unique_ptr<MeshData>> meshes;
 };
 
 namespace {
 
-// An intersection context that remembers, per ray of a call, the t of the hit kept so far
-// (Embree sets tfar to the candidate's t before calling the filter).
-struct TieContext {
-    RTCIntersectContext ctx;  // first: Embree passes &ctx to the filter
-    const Accel::Impl* impl;
-    float* kept_t;            // indexed by RTCRay::id
+// Woop, Benthin & Wald 2013, "Watertight Ray/Triangle Intersection", JCGT 2(1), section 3
+// (figure 3): the ray is turned into +z by an axis permutation and a shear, the three edge
+// functions are evaluated in 2D, again in double when one is exactly 0, and a hit needs them
+// all of one sign. The answer is a function of the ray and the triangle's three vertices
+// only (see docs/ddm.md, determinism): it cannot depend on the BVH.
+struct RayFrame {
+    int kx, ky, kz;
+    float sx, sy, sz;
+    float org[3];
+    RayFrame(const float (&o)[3], const float (&d)[3]) {
+        const float ax = std::fabs(d[0]), ay = std::fabs(d[1]), az = std::fabs(d[2]);
+        kz = (ax > ay) ? (ax > az ? 0 : 2) : (ay > az ? 1 : 2);
+        kx = kz == 2 ? 0 : kz + 1;
+        ky = kx == 2 ? 0 : kx + 1;
+        if (d[kz] < 0.0f) std::swap(kx, ky);  // keeps the winding: the sign test is unchanged
+        sx = d[kx] / d[kz];
+        sy = d[ky] / d[kz];
+        sz = 1.0f / d[kz];
+        org[0] = o[0], org[1] = o[1], org[2] = o[2];
+    }
 };
 
-void closest_tie_filter(const RTCFilterFunctionNArguments* args) {
-    const auto* tc = reinterpret_cast<const TieContext*>(args->context);
-    const auto* ids = static_cast<const Accel::Impl::Ids*>(args->geometryUserPtr);
-    RTCHitN* kept = RTCRayHitN_HitN(reinterpret_cast<RTCRayHitN*>(args->ray), args->N);
-    for (unsigned i = 0; i < args->N; ++i) {
+struct TriHit {
+    float t, u, v;  // u, v: barycentrics of vertices 1 and 2 (Embree's convention)
+};
+
+// True when the ray meets the triangle (either side) at t in [t_lo, t_hi].
+inline bool watertight(const RayFrame& r, const float (&p)[3][3], float t_lo, float t_hi, TriHit& out) {
+    float x[3], y[3], z[3];
+    for (int k = 0; k < 3; ++k) {
+        const float dz = p[k][r.kz] - r.org[r.kz];
+        x[k] = (p[k][r.kx] - r.org[r.kx]) - r.sx * dz;
+        y[k] = (p[k][r.ky] - r.org[r.ky]) - r.sy * dz;
+        z[k] = r.sz * dz;
+    }
+    // e0 = U (weight of vertex 0), e1 = V (vertex 1), e2 = W (vertex 2).
+    float e0 = x[2] * y[1] - y[2] * x[1];
+    float e1 = x[0] * y[2] - y[0] * x[2];
+    float e2 = x[1] * y[0] - y[1] * x[0];
+    if (e0 == 0.0f || e1 == 0.0f || e2 == 0.0f) {
+        e0 = float(double(x[2]) * y[1] - double(y[2]) * x[1]);
+        e1 = float(double(x[0]) * y[2] - double(y[0]) * x[2]);
+        e2 = float(double(x[1]) * y[0] - double(y[1]) * x[0]);
+    }
+    if ((e0 < 0.0f || e1 < 0.0f || e2 < 0.0f) && (e0 > 0.0f || e1 > 0.0f || e2 > 0.0f)) return false;
+    const float det = e0 + e1 + e2;
+    if (det == 0.0f) return false;
+    const float inv = 1.0f / det;
+    const float t = (e0 * z[0] + e1 * z[1] + e2 * z[2]) * inv;
+    if (!(t >= t_lo && t <= t_hi)) return false;
+    out = {t, e1 * inv, e2 * inv};
+    return true;
+}
+
+// The frame of lane i of a ray packet.
+inline RayFrame frame_of(RTCRayN* ray, unsigned N, unsigned i) {
+    const float o[3] = {RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i)};
+    const float d[3] = {RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i)};
+    return RayFrame(o, d);
+}
+
+// A triangle's box for Embree's BVH, padded so that every point the test above accepts (a
+// point of the triangle, up to a few float roundings) is well inside it: the traversal then
+// reaches the triangle whenever the test would accept it, and the BVH decides only the order
+// in which triangles are tried, never the answer.
+void tri_bounds(const RTCBoundsFunctionArguments* args) {
+    const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
+    float p[3][3];
+    m->load(args->primID, p);
+    float lo[3], hi[3], mag = 1.0f;
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min({p[0][a], p[1][a], p[2][a]});
+        hi[a] = std::max({p[0][a], p[1][a], p[2][a]});
+        mag = std::max({mag, std::fabs(lo[a]), std::fabs(hi[a])});
+    }
+    const float pad = mag * 0x1p-13f;  // ~1000 float ulps of the largest coordinate (>= 0.12 mm)
+    RTCBounds* b = args->bounds_o;
+    b->lower_x = lo[0] - pad, b->lower_y = lo[1] - pad, b->lower_z = lo[2] - pad;
+    b->upper_x = hi[0] + pad, b->upper_y = hi[1] + pad, b->upper_z = hi[2] + pad;
+}
+
+void tri_intersect(const RTCIntersectFunctionNArguments* args) {
+    const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
+    const uint32_t prim = args->primID;
+    float p[3][3];
+    m->load(prim, p);
+    const unsigned N = args->N;
+    RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, N);
+    RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, N);
+    for (unsigned i = 0; i < N; ++i) {
         if (args->valid[i] == 0) continue;
-        const float t = RTCRayN_tfar(args->ray, args->N, i);
-        float& best = tc->kept_t[RTCRayN_id(args->ray, args->N, i)];
-        if (t > best) {
-            args->valid[i] = 0;
+        float& tfar = RTCRayN_tfar(ray, N, i);
+        TriHit h;
+        if (!watertight(frame_of(ray, N, i), p, RTCRayN_tnear(ray, N, i), tfar, h)) continue;
+        // Of faces at the same t (coplanar, overlapping), the lowest global primitive id wins.
+        const unsigned kept = RTCHitN_geomID(hit, N, i);
+        if (h.t == tfar && kept != RTC_INVALID_GEOMETRY_ID &&
+            m->global(prim) >= (*m->all)[kept]->global(RTCHitN_primID(hit, N, i)))
             continue;
-        }
-        if (t == best) {
-            const uint32_t kg = RTCHitN_geomID(kept, args->N, i);
-            if (kg != RTC_INVALID_GEOMETRY_ID) {
-                const uint32_t kept_id = tc->impl->ids[kg]->global(RTCHitN_primID(kept, args->N, i));
-                if (ids->global(RTCHitN_primID(args->hit, args->N, i)) >= kept_id) {
-                    args->valid[i] = 0;
-                    continue;
-                }
-            }
-        }
-        best = t;
+        tfar = h.t;
+        RTCHitN_u(hit, N, i) = h.u;
+        RTCHitN_v(hit, N, i) = h.v;
+        RTCHitN_Ng_x(hit, N, i) = 0.0f;  // unused: the caller computes normals from the mesh
+        RTCHitN_Ng_y(hit, N, i) = 0.0f;
+        RTCHitN_Ng_z(hit, N, i) = 0.0f;
+        RTCHitN_geomID(hit, N, i) = args->geomID;
+        RTCHitN_primID(hit, N, i) = prim;
+        RTCHitN_instID(hit, N, i, 0) = RTC_INVALID_GEOMETRY_ID;
+    }
+}
+
+// The same test: occluded(ray) is exactly intersect(ray).valid().
+void tri_occluded(const RTCOccludedFunctionNArguments* args) {
+    const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
+    float p[3][3];
+    m->load(args->primID, p);
+    const unsigned N = args->N;
+    RTCRayN* ray = args->ray;
+    for (unsigned i = 0; i < N; ++i) {
+        if (args->valid[i] == 0) continue;
+        float& tfar = RTCRayN_tfar(ray, N, i);
+        TriHit h;
+        if (watertight(frame_of(ray, N, i), p, RTCRayN_tnear(ray, N, i), tfar, h))
+            tfar = -std::numeric_limits<float>::infinity();
     }
 }
 
@@ -93,14 +199,14 @@ Accel::~Accel() {
 }
 
 uint32_t Accel::add_mesh(const AccelMeshView& mesh) {
-    RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions, 0,
-                               3 * sizeof(float), mesh.vertex_count);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices, 0,
-                               3 * sizeof(uint32_t), mesh.triangle_count);
-    m_impl->ids.push_back(std::make_unique<Impl::Ids>(Impl::Ids{mesh.global_prim, mesh.prim_offset}));
-    rtcSetGeometryUserData(geom, m_impl->ids.back().get());
-    rtcSetGeometryIntersectFilterFunction(geom, closest_tie_filter);
+    RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(mesh.triangle_count));
+    m_impl->meshes.push_back(std::make_unique<MeshData>(
+        MeshData{mesh.positions, mesh.indices, mesh.global_prim, mesh.prim_offset, &m_impl->meshes}));
+    rtcSetGeometryUserData(geom, m_impl->meshes.back().get());
+    rtcSetGeometryBoundsFunction(geom, tri_bounds, nullptr);
+    rtcSetGeometryIntersectFunction(geom, tri_intersect);
+    rtcSetGeometryOccludedFunction(geom, tri_occluded);
     rtcCommitGeometry(geom);
     const uint32_t id = rtcAttachGeometry(m_impl->scene, geom);
     rtcReleaseGeometry(geom);
@@ -140,12 +246,11 @@ static Hit from_embree(const RTCRayHit& rh) {
 }
 
 Hit Accel::intersect(const Ray& ray) const {
-    float kept = std::numeric_limits<float>::infinity();
-    TieContext tc{{}, m_impl.get(), &kept};
-    rtcInitIntersectContext(&tc.ctx);
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
     RTCRayHit rh;
     to_embree(ray, rh);
-    rtcIntersect1(m_impl->scene, &tc.ctx, &rh);
+    rtcIntersect1(m_impl->scene, &ctx, &rh);
     return from_embree(rh);
 }
 
@@ -161,17 +266,14 @@ bool Accel::occluded(const Ray& ray) const {
 void Accel::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
     constexpr size_t kChunk = 256;
     RTCRayHit buf[kChunk];
-    float kept[kChunk];
-    TieContext tc{{}, m_impl.get(), kept};
-    rtcInitIntersectContext(&tc.ctx);
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
     for (size_t base = 0; base < rays.size(); base += kChunk) {
         const size_t n = std::min(kChunk, rays.size() - base);
         for (size_t i = 0; i < n; ++i) {
             to_embree(rays[base + i], buf[i]);
-            buf[i].ray.id = static_cast<unsigned>(i);
-            kept[i] = std::numeric_limits<float>::infinity();
         }
-        rtcIntersect1M(m_impl->scene, &tc.ctx, buf, static_cast<unsigned>(n), sizeof(RTCRayHit));
+        rtcIntersect1M(m_impl->scene, &ctx, buf, static_cast<unsigned>(n), sizeof(RTCRayHit));
         for (size_t i = 0; i < n; ++i) hits[base + i] = from_embree(buf[i]);
     }
 }

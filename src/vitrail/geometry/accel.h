@@ -3,11 +3,13 @@
 // Meshes are shared with Embree, not copied: the caller keeps them alive and unchanged while
 // the Accel exists. Closest-hit and occlusion queries, one ray or a batch.
 //
-// Closest hits do not depend on the BVH: of the triangles a ray meets at the same smallest t
-// (coplanar, overlapping faces: a block standing on a floor), the one with the lowest global
-// primitive id wins. Embree alone keeps whichever its traversal met last, which differs
-// between the whole scene's BVH and a sub-domain's; an intersection filter makes the choice
-// (a hit farther than the one kept is refused, an equal one replaces it only with a lower id).
+// Hits do not depend on the BVH (docs/ddm.md, determinism): the triangles are Embree user
+// geometry, Embree only builds and traverses the BVH over padded boxes, and each candidate is
+// decided by one watertight test (Woop, Benthin & Wald 2013) of the ray and the triangle's
+// three vertex floats, which also gives t, u, v; occluded(r) == intersect(r).valid(). A hit
+// needs t in [t_lo, t_hi]. Of the triangles a ray meets at the same smallest t (coplanar,
+// overlapping faces: a block standing on a floor; a ray through a shared edge), the one with
+// the lowest global primitive id wins, whatever order the traversal meets them in.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -32,7 +34,7 @@ struct AccelMeshView {
 
 // Embree's build quality: High (spatial splits: the best BVH, the slowest build) for what is
 // built once; Medium (binned SAH: builds several times faster) for sub-models loaded again and
-// again out of core. The closest hit does not depend on it (see above).
+// again out of core. The hits do not depend on it (see above).
 enum class BuildQuality { Medium, High };
 
 class Accel {
