@@ -49,6 +49,7 @@ struct RayFrame {
     int kx, ky, kz;
     float sx, sy, sz;
     float org[3];
+    RayFrame() = default;
     RayFrame(const float (&o)[3], const float (&d)[3]) {
         const float ax = std::fabs(d[0]), ay = std::fabs(d[1]), az = std::fabs(d[2]);
         kz = (ax > ay) ? (ax > az ? 0 : 2) : (ay > az ? 1 : 2);
@@ -61,6 +62,11 @@ struct RayFrame {
         org[0] = o[0], org[1] = o[1], org[2] = o[2];
     }
 };
+
+inline RayFrame frame_of(const Ray& r) {
+    const float o[3] = {r.org.x, r.org.y, r.org.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
+    return RayFrame(o, d);
+}
 
 struct TriHit {
     float t, u, v;  // u, v: barycentrics of vertices 1 and 2 (Embree's convention)
@@ -94,11 +100,15 @@ inline bool watertight(const RayFrame& r, const float (&p)[3][3], float t_lo, fl
     return true;
 }
 
-// The frame of lane i of a ray packet.
-inline RayFrame frame_of(RTCRayN* ray, unsigned N, unsigned i) {
-    const float o[3] = {RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i)};
-    const float d[3] = {RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i)};
-    return RayFrame(o, d);
+// Every query passes this context (Embree hands it to the callbacks): the frames of its rays,
+// computed once per ray instead of once per triangle tried, indexed by RTCRay::id.
+struct FrameContext {
+    RTCIntersectContext ctx;  // first: Embree passes &ctx to the callbacks
+    const RayFrame* frames;
+};
+
+inline const RayFrame& frame_of(const RTCIntersectContext* c, RTCRayN* ray, unsigned N, unsigned i) {
+    return reinterpret_cast<const FrameContext*>(c)->frames[RTCRayN_id(ray, N, i)];
 }
 
 // A triangle's box for Embree's BVH, padded so that every point the test above accepts (a
@@ -133,7 +143,7 @@ void tri_intersect(const RTCIntersectFunctionNArguments* args) {
         if (args->valid[i] == 0) continue;
         float& tfar = RTCRayN_tfar(ray, N, i);
         TriHit h;
-        if (!watertight(frame_of(ray, N, i), p, RTCRayN_tnear(ray, N, i), tfar, h)) continue;
+        if (!watertight(frame_of(args->context, ray, N, i), p, RTCRayN_tnear(ray, N, i), tfar, h)) continue;
         // Of faces at the same t (coplanar, overlapping), the lowest global primitive id wins.
         const unsigned kept = RTCHitN_geomID(hit, N, i);
         if (h.t == tfar && kept != RTC_INVALID_GEOMETRY_ID &&
@@ -162,7 +172,7 @@ void tri_occluded(const RTCOccludedFunctionNArguments* args) {
         if (args->valid[i] == 0) continue;
         float& tfar = RTCRayN_tfar(ray, N, i);
         TriHit h;
-        if (watertight(frame_of(ray, N, i), p, RTCRayN_tnear(ray, N, i), tfar, h))
+        if (watertight(frame_of(args->context, ray, N, i), p, RTCRayN_tnear(ray, N, i), tfar, h))
             tfar = -std::numeric_limits<float>::infinity();
     }
 }
@@ -246,34 +256,39 @@ static Hit from_embree(const RTCRayHit& rh) {
 }
 
 Hit Accel::intersect(const Ray& ray) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
+    const RayFrame frame = frame_of(ray);
+    FrameContext fc{{}, &frame};
+    rtcInitIntersectContext(&fc.ctx);
     RTCRayHit rh;
     to_embree(ray, rh);
-    rtcIntersect1(m_impl->scene, &ctx, &rh);
+    rtcIntersect1(m_impl->scene, &fc.ctx, &rh);
     return from_embree(rh);
 }
 
 bool Accel::occluded(const Ray& ray) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
+    const RayFrame frame = frame_of(ray);
+    FrameContext fc{{}, &frame};
+    rtcInitIntersectContext(&fc.ctx);
     RTCRayHit rh;
     to_embree(ray, rh);
-    rtcOccluded1(m_impl->scene, &ctx, &rh.ray);
+    rtcOccluded1(m_impl->scene, &fc.ctx, &rh.ray);
     return rh.ray.tfar < 0.0f;  // Embree sets tfar = -inf on occlusion
 }
 
 void Accel::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
     constexpr size_t kChunk = 256;
     RTCRayHit buf[kChunk];
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
+    RayFrame frames[kChunk];
+    FrameContext fc{{}, frames};
+    rtcInitIntersectContext(&fc.ctx);
     for (size_t base = 0; base < rays.size(); base += kChunk) {
         const size_t n = std::min(kChunk, rays.size() - base);
         for (size_t i = 0; i < n; ++i) {
             to_embree(rays[base + i], buf[i]);
+            buf[i].ray.id = static_cast<unsigned>(i);
+            frames[i] = frame_of(rays[base + i]);
         }
-        rtcIntersect1M(m_impl->scene, &ctx, buf, static_cast<unsigned>(n), sizeof(RTCRayHit));
+        rtcIntersect1M(m_impl->scene, &fc.ctx, buf, static_cast<unsigned>(n), sizeof(RTCRayHit));
         for (size_t i = 0; i < n; ++i) hits[base + i] = from_embree(buf[i]);
     }
 }
