@@ -15,13 +15,15 @@
 
 namespace vitrail::geometry {
 
-// One mesh as the user-geometry callbacks read it (the callbacks' user data).
+// One mesh as the filters read it (their user data), with Embree's enlarged copy.
 struct MeshData {
     const float* positions;
     const uint32_t* indices;
     const uint32_t* global_prim;
     uint32_t prim_offset;
     const std::vector<std::unique_ptr<MeshData>>* all;  // every mesh of the Accel, by geometry id
+    std::vector<float> enlarged;   // Embree's copy: each triangle's own 3 vertices, pushed outwards
+    std::vector<uint32_t> serial;  // 0, 1, 2, ...: Embree's index buffer of the copy
     uint32_t global(uint32_t prim) const { return global_prim ? global_prim[prim] : prim_offset + prim; }
     void load(uint32_t prim, float (&p)[3][3]) const {
         for (int k = 0; k < 3; ++k) {
@@ -100,80 +102,100 @@ inline bool watertight(const RayFrame& r, const float (&p)[3][3], float t_lo, fl
     return true;
 }
 
-// Every query passes this context (Embree hands it to the callbacks): the frames of its rays,
-// computed once per ray instead of once per triangle tried, indexed by RTCRay::id.
-struct FrameContext {
-    RTCIntersectContext ctx;  // first: Embree passes &ctx to the callbacks
-    const RayFrame* frames;
+// The hit kept so far for one ray, and its interval.
+struct Best {
+    float t_lo, t_hi;
+    Hit hit;
 };
 
-inline const RayFrame& frame_of(const RTCIntersectContext* c, RTCRayN* ray, unsigned N, unsigned i) {
-    return reinterpret_cast<const FrameContext*>(c)->frames[RTCRayN_id(ray, N, i)];
-}
+// Every query passes this context (Embree hands it to the filters): per ray (by RTCRay::id)
+// its frame, computed once per query, and the hit kept so far.
+struct FrameContext {
+    RTCIntersectContext ctx;  // first: Embree passes &ctx to the filters
+    const RayFrame* frames;
+    Best* best;
+};
 
-// A triangle's box for Embree's BVH, padded so that every point the test above accepts (a
-// point of the triangle, up to a few float roundings) is well inside it: the traversal then
-// reaches the triangle whenever the test would accept it, and the BVH decides only the order
-// in which triangles are tried, never the answer.
-void tri_bounds(const RTCBoundsFunctionArguments* args) {
-    const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
-    float p[3][3];
-    m->load(args->primID, p);
-    float lo[3], hi[3], mag = 1.0f;
-    for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min({p[0][a], p[1][a], p[2][a]});
-        hi[a] = std::max({p[0][a], p[1][a], p[2][a]});
-        mag = std::max({mag, std::fabs(lo[a]), std::fabs(hi[a])});
-    }
-    const float pad = mag * 0x1p-13f;  // ~1000 float ulps of the largest coordinate (>= 0.12 mm)
-    RTCBounds* b = args->bounds_o;
-    b->lower_x = lo[0] - pad, b->lower_y = lo[1] - pad, b->lower_z = lo[2] - pad;
-    b->upper_x = hi[0] + pad, b->upper_y = hi[1] + pad, b->upper_z = hi[2] + pad;
-}
+// Margin of Embree's interval over ours: Embree computes t on the enlarged copy, a few
+// roundings away from the test's t; it must not cull a candidate the test would accept.
+inline float widen(float t) { return t + std::fabs(t) * 0x1p-12f + 0x1p-100f; }
 
-void tri_intersect(const RTCIntersectFunctionNArguments* args) {
+// Embree's triangles are enlarged copies (below), so Embree reports every triangle the
+// watertight test could accept, plus a hair more; each report is decided here by the test on
+// the original vertices. The hit kept is in the context, Embree's tfar only culls (widened).
+void filter_intersect(const RTCFilterFunctionNArguments* args) {
+    auto* fc = reinterpret_cast<const FrameContext*>(args->context);
     const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
-    const uint32_t prim = args->primID;
-    float p[3][3];
-    m->load(prim, p);
     const unsigned N = args->N;
-    RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, N);
-    RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, N);
     for (unsigned i = 0; i < N; ++i) {
         if (args->valid[i] == 0) continue;
-        float& tfar = RTCRayN_tfar(ray, N, i);
+        const unsigned id = RTCRayN_id(args->ray, N, i);
+        Best& b = fc->best[id];
+        const uint32_t prim = RTCHitN_primID(args->hit, N, i), geom = RTCHitN_geomID(args->hit, N, i);
+        float p[3][3];
+        m->load(prim, p);
         TriHit h;
-        if (!watertight(frame_of(args->context, ray, N, i), p, RTCRayN_tnear(ray, N, i), tfar, h)) continue;
+        bool take = watertight(fc->frames[id], p, b.t_lo, b.hit.valid() ? b.hit.t : b.t_hi, h);
         // Of faces at the same t (coplanar, overlapping), the lowest global primitive id wins.
-        const unsigned kept = RTCHitN_geomID(hit, N, i);
-        if (h.t == tfar && kept != RTC_INVALID_GEOMETRY_ID &&
-            m->global(prim) >= (*m->all)[kept]->global(RTCHitN_primID(hit, N, i)))
+        if (take && b.hit.valid() && h.t == b.hit.t &&
+            m->global(prim) >= (*m->all)[b.hit.mesh]->global(b.hit.prim))
+            take = false;
+        if (!take) {
+            args->valid[i] = 0;
             continue;
-        tfar = h.t;
-        RTCHitN_u(hit, N, i) = h.u;
-        RTCHitN_v(hit, N, i) = h.v;
-        RTCHitN_Ng_x(hit, N, i) = 0.0f;  // unused: the caller computes normals from the mesh
-        RTCHitN_Ng_y(hit, N, i) = 0.0f;
-        RTCHitN_Ng_z(hit, N, i) = 0.0f;
-        RTCHitN_geomID(hit, N, i) = args->geomID;
-        RTCHitN_primID(hit, N, i) = prim;
-        RTCHitN_instID(hit, N, i, 0) = RTC_INVALID_GEOMETRY_ID;
+        }
+        b.hit.t = h.t, b.hit.u = h.u, b.hit.v = h.v, b.hit.mesh = geom, b.hit.prim = prim;
+        RTCRayN_tfar(args->ray, N, i) = widen(h.t);
     }
 }
 
-// The same test: occluded(ray) is exactly intersect(ray).valid().
-void tri_occluded(const RTCOccludedFunctionNArguments* args) {
+// The same test: occluded(r) == intersect(r).valid().
+void filter_occluded(const RTCFilterFunctionNArguments* args) {
+    auto* fc = reinterpret_cast<const FrameContext*>(args->context);
     const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
-    float p[3][3];
-    m->load(args->primID, p);
     const unsigned N = args->N;
-    RTCRayN* ray = args->ray;
     for (unsigned i = 0; i < N; ++i) {
         if (args->valid[i] == 0) continue;
-        float& tfar = RTCRayN_tfar(ray, N, i);
+        const unsigned id = RTCRayN_id(args->ray, N, i);
+        const Best& b = fc->best[id];
+        float p[3][3];
+        m->load(RTCHitN_primID(args->hit, N, i), p);
         TriHit h;
-        if (watertight(frame_of(args->context, ray, N, i), p, RTCRayN_tnear(ray, N, i), tfar, h))
-            tfar = -std::numeric_limits<float>::infinity();
+        if (!watertight(fc->frames[id], p, b.t_lo, b.t_hi, h)) args->valid[i] = 0;
+    }
+}
+
+// Embree's copy of a triangle: each vertex moved outwards along its angle's bisector so that
+// every edge moves out by `pad` (2^-14 of the largest coordinate, at least 2^-14 m), the
+// move capped at 16 pad for sharp angles; in the triangle's plane.
+void enlarge(const float (&p)[3][3], float* out) {
+    double mag = 1.0;
+    for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a) mag = std::max(mag, std::fabs(double(p[k][a])));
+    const double pad = mag * 0x1p-14;
+    for (int k = 0; k < 3; ++k) {
+        double e1[3], e2[3], l1 = 0, l2 = 0;
+        for (int a = 0; a < 3; ++a) {
+            e1[a] = double(p[(k + 1) % 3][a]) - p[k][a];
+            e2[a] = double(p[(k + 2) % 3][a]) - p[k][a];
+            l1 += e1[a] * e1[a];
+            l2 += e2[a] * e2[a];
+        }
+        l1 = std::sqrt(l1), l2 = std::sqrt(l2);
+        double bis[3], lb = 0, cosang = 0;
+        for (int a = 0; a < 3; ++a) {
+            e1[a] /= l1, e2[a] /= l2;
+            bis[a] = e1[a] + e2[a];
+            lb += bis[a] * bis[a];
+            cosang += e1[a] * e2[a];
+        }
+        lb = std::sqrt(lb);
+        const double sin_half = std::sqrt(std::max(0.0, (1.0 - cosang) / 2.0));
+        const double move = pad / std::max(sin_half, 1.0 / 16.0);
+        for (int a = 0; a < 3; ++a) {
+            const double q = double(p[k][a]) - bis[a] / lb * move;
+            out[3 * k + a] = std::isfinite(q) ? float(q) : p[k][a];  // degenerate: unchanged
+        }
     }
 }
 
@@ -209,14 +231,27 @@ Accel::~Accel() {
 }
 
 uint32_t Accel::add_mesh(const AccelMeshView& mesh) {
-    RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_USER);
-    rtcSetGeometryUserPrimitiveCount(geom, static_cast<unsigned>(mesh.triangle_count));
     m_impl->meshes.push_back(std::make_unique<MeshData>(
-        MeshData{mesh.positions, mesh.indices, mesh.global_prim, mesh.prim_offset, &m_impl->meshes}));
-    rtcSetGeometryUserData(geom, m_impl->meshes.back().get());
-    rtcSetGeometryBoundsFunction(geom, tri_bounds, nullptr);
-    rtcSetGeometryIntersectFunction(geom, tri_intersect);
-    rtcSetGeometryOccludedFunction(geom, tri_occluded);
+        MeshData{mesh.positions, mesh.indices, mesh.global_prim, mesh.prim_offset, &m_impl->meshes, {}, {}}));
+    MeshData& md = *m_impl->meshes.back();
+    const size_t n = mesh.triangle_count;
+    md.enlarged.resize(9 * n + 1);  // + 1: Embree reads vertices with 16-byte loads
+    md.serial.resize(3 * n);
+    for (size_t t = 0; t < n; ++t) {
+        float p[3][3];
+        md.load(static_cast<uint32_t>(t), p);
+        enlarge(p, &md.enlarged[9 * t]);
+    }
+    for (size_t i = 0; i < 3 * n; ++i) md.serial[i] = static_cast<uint32_t>(i);
+    m_impl->bytes += static_cast<int64_t>(md.enlarged.size() * sizeof(float) + md.serial.size() * sizeof(uint32_t));
+    RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, md.enlarged.data(), 0,
+                               3 * sizeof(float), 3 * n);
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, md.serial.data(), 0,
+                               3 * sizeof(uint32_t), n);
+    rtcSetGeometryUserData(geom, &md);
+    rtcSetGeometryIntersectFilterFunction(geom, filter_intersect);
+    rtcSetGeometryOccludedFilterFunction(geom, filter_occluded);
     rtcCommitGeometry(geom);
     const uint32_t id = rtcAttachGeometry(m_impl->scene, geom);
     rtcReleaseGeometry(geom);
@@ -234,7 +269,7 @@ static void to_embree(const Ray& r, RTCRayHit& rh) {
     rh.ray.dir_y = r.dir.y;
     rh.ray.dir_z = r.dir.z;
     rh.ray.tnear = r.t_lo;
-    rh.ray.tfar = r.t_hi;
+    rh.ray.tfar = widen(r.t_hi);
     rh.ray.time = 0.0f;
     rh.ray.mask = 0xffffffffu;
     rh.ray.id = 0;
@@ -244,30 +279,21 @@ static void to_embree(const Ray& r, RTCRayHit& rh) {
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
 }
 
-static Hit from_embree(const RTCRayHit& rh) {
-    Hit h;
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
-    h.t = rh.ray.tfar;
-    h.mesh = rh.hit.geomID;
-    h.prim = rh.hit.primID;
-    h.u = rh.hit.u;
-    h.v = rh.hit.v;
-    return h;
-}
-
 Hit Accel::intersect(const Ray& ray) const {
     const RayFrame frame = frame_of(ray);
-    FrameContext fc{{}, &frame};
+    Best best{ray.t_lo, ray.t_hi, {}};
+    FrameContext fc{{}, &frame, &best};
     rtcInitIntersectContext(&fc.ctx);
     RTCRayHit rh;
     to_embree(ray, rh);
     rtcIntersect1(m_impl->scene, &fc.ctx, &rh);
-    return from_embree(rh);
+    return best.hit;
 }
 
 bool Accel::occluded(const Ray& ray) const {
     const RayFrame frame = frame_of(ray);
-    FrameContext fc{{}, &frame};
+    Best best{ray.t_lo, ray.t_hi, {}};
+    FrameContext fc{{}, &frame, &best};
     rtcInitIntersectContext(&fc.ctx);
     RTCRayHit rh;
     to_embree(ray, rh);
@@ -279,7 +305,8 @@ void Accel::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
     constexpr size_t kChunk = 256;
     RTCRayHit buf[kChunk];
     RayFrame frames[kChunk];
-    FrameContext fc{{}, frames};
+    Best best[kChunk];
+    FrameContext fc{{}, frames, best};
     rtcInitIntersectContext(&fc.ctx);
     for (size_t base = 0; base < rays.size(); base += kChunk) {
         const size_t n = std::min(kChunk, rays.size() - base);
@@ -287,9 +314,10 @@ void Accel::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
             to_embree(rays[base + i], buf[i]);
             buf[i].ray.id = static_cast<unsigned>(i);
             frames[i] = frame_of(rays[base + i]);
+            best[i] = {rays[base + i].t_lo, rays[base + i].t_hi, {}};
         }
         rtcIntersect1M(m_impl->scene, &fc.ctx, buf, static_cast<unsigned>(n), sizeof(RTCRayHit));
-        for (size_t i = 0; i < n; ++i) hits[base + i] = from_embree(buf[i]);
+        for (size_t i = 0; i < n; ++i) hits[base + i] = best[i].hit;
     }
 }
 

@@ -1,15 +1,15 @@
 #pragma once
 // The one wrapper around Embree 3 (every rtc* call of vitrail is in accel.cpp).
-// Meshes are shared with Embree, not copied: the caller keeps them alive and unchanged while
-// the Accel exists. Closest-hit and occlusion queries, one ray or a batch.
+// The caller keeps the meshes alive and unchanged while the Accel exists (the test reads them). Closest-hit and occlusion queries, one ray or a batch.
 //
-// Hits do not depend on the BVH (docs/ddm.md, determinism): the triangles are Embree user
-// geometry, Embree only builds and traverses the BVH over padded boxes, and each candidate is
-// decided by one watertight test (Woop, Benthin & Wald 2013) of the ray and the triangle's
-// three vertex floats, which also gives t, u, v; occluded(r) == intersect(r).valid(). A hit
-// needs t in [t_lo, t_hi]. Of the triangles a ray meets at the same smallest t (coplanar,
-// overlapping faces: a block standing on a floor; a ray through a shared edge), the one with
-// the lowest global primitive id wins, whatever order the traversal meets them in.
+// Hits do not depend on the BVH (docs/ddm.md, determinism): Embree traverses its BVH over
+// slightly enlarged copies of the triangles, and every triangle it reports is decided by one
+// watertight test (Woop, Benthin & Wald 2013) of the ray and the original three vertex floats,
+// which also gives t, u, v; occluded(r) == intersect(r).valid(). A hit needs t in
+// [t_lo, t_hi]. Of the triangles a ray meets at the same smallest t (coplanar, overlapping
+// faces: a block standing on a floor; a ray through a shared edge), the one with the lowest
+// global primitive id wins, whatever order the traversal meets them in. The copies cost
+// 48 bytes per triangle (counted in memory_bytes()).
 #include <cstddef>
 #include <cstdint>
 #include <memory>
