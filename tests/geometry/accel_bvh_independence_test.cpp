@@ -85,9 +85,9 @@ TEST(AccelBvhIndependence, IssueFifteenRayGrazingAWallEdge) {
 TEST(AccelBvhIndependence, RandomEdgeGrazingRaysAgreeOverSubsets) {
     // A jittered wall of 12 x 12 quads (288 triangles) at x ~ 12.5 (coordinates like the
     // nave's), and rays aimed within 1e-5 of a random edge of a random triangle, from random
-    // directions. Each ray's closest hit in an Accel over a random subset of the triangles
-    // must be the nearest (lowest id on ties) of the hits in one-triangle Accels: whatever
-    // the BVH groups together, each triangle answers the same.
+    // directions (a quarter nearly along the wall). Each ray's closest hit in an Accel over a
+    // random subset of the triangles must be the nearest (lowest id on ties) of the hits in
+    // one-triangle Accels: whatever the BVH groups together, each triangle answers the same.
     std::mt19937 g(2026);
     std::uniform_real_distribution<float> U(0.0f, 1.0f);
     const int n = 12;
@@ -126,8 +126,14 @@ TEST(AccelBvhIndependence, RandomEdgeGrazingRaysAgreeOverSubsets) {
         out = normalize(out);
         const float off = (U(g) < 0.5f ? -1.0f : 1.0f) * std::pow(10.0f, -8.0f + 3.0f * U(g));
         const Vec3f target = on + out * off;
+        // Every fourth ray nearly along the wall: 1e-6 to 1e-1 rad off its plane (log-uniform).
         Vec3f dir = normalize(Vec3f{U(g) - 0.5f, U(g) - 0.5f, U(g) - 0.5f});
         if (std::fabs(dir.x) < 0.05f) dir = normalize(Vec3f{0.3f, dir.y, dir.z});
+        if (r % 4 == 3) {
+            const float along = std::pow(10.0f, -6.0f + 5.0f * U(g));
+            dir = normalize(Vec3f{std::copysign(std::sin(along), dir.x), dir.y * std::cos(along) / std::hypot(dir.y, dir.z),
+                                  dir.z * std::cos(along) / std::hypot(dir.y, dir.z)});
+        }
         const Ray ray{target - dir * (0.05f + 3.0f * U(g)), dir, 0.0f, kInfinity};
         // The reference: nearest over the one-triangle Accels, lowest id on ties.
         Hit best;
