@@ -2,10 +2,12 @@
 
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
-#include <limits>
 #include <cstdlib>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -13,51 +15,187 @@
 
 namespace vitrail::geometry {
 
+// One mesh as the filters read it (their user data), with Embree's enlarged copy.
+struct MeshData {
+    const float* positions;
+    const uint32_t* indices;
+    const uint32_t* global_prim;
+    uint32_t prim_offset;
+    const std::vector<std::unique_ptr<MeshData>>* all;  // every mesh of the Accel, by geometry id
+    std::vector<float> enlarged;   // Embree's copy: each triangle's own 3 vertices, pushed outwards
+    std::vector<uint32_t> serial;  // 0, 1, 2, ...: Embree's index buffer of the copy
+    uint32_t global(uint32_t prim) const { return global_prim ? global_prim[prim] : prim_offset + prim; }
+    void load(uint32_t prim, float (&p)[3][3]) const {
+        for (int k = 0; k < 3; ++k) {
+            const float* q = positions + 3 * size_t(indices[3 * size_t(prim) + k]);
+            p[k][0] = q[0], p[k][1] = q[1], p[k][2] = q[2];
+        }
+    }
+};
+
 struct Accel::Impl {
     RTCDevice device = nullptr;
     RTCScene scene = nullptr;
     std::atomic<int64_t> bytes{0};
-    struct Ids {
-        const uint32_t* global_prim;
-        uint32_t prim_offset;
-        uint32_t global(uint32_t prim) const { return global_prim ? global_prim[prim] : prim_offset + prim; }
-    };
-    std::vector<std::unique_ptr<Ids>> ids;  // per geometry (the filter's user data)
+    std::vector<std::unique_ptr<MeshData>> meshes;
 };
 
 namespace {
 
-// An intersection context that remembers, per ray of a call, the t of the hit kept so far
-// (Embree sets tfar to the candidate's t before calling the filter).
-struct TieContext {
-    RTCIntersectContext ctx;  // first: Embree passes &ctx to the filter
-    const Accel::Impl* impl;
-    float* kept_t;            // indexed by RTCRay::id
+// Woop, Benthin & Wald 2013, "Watertight Ray/Triangle Intersection", JCGT 2(1), section 3
+// (figure 3): the ray is turned into +z by an axis permutation and a shear, the three edge
+// functions are evaluated in 2D, again in double when one is exactly 0, and a hit needs them
+// all of one sign. The answer is a function of the ray and the triangle's three vertices
+// only (see docs/ddm.md, determinism): it cannot depend on the BVH.
+struct RayFrame {
+    int kx, ky, kz;
+    float sx, sy, sz;
+    float org[3];
+    RayFrame() = default;
+    RayFrame(const float (&o)[3], const float (&d)[3]) {
+        const float ax = std::fabs(d[0]), ay = std::fabs(d[1]), az = std::fabs(d[2]);
+        kz = (ax > ay) ? (ax > az ? 0 : 2) : (ay > az ? 1 : 2);
+        kx = kz == 2 ? 0 : kz + 1;
+        ky = kx == 2 ? 0 : kx + 1;
+        if (d[kz] < 0.0f) std::swap(kx, ky);  // keeps the winding: the sign test is unchanged
+        sx = d[kx] / d[kz];
+        sy = d[ky] / d[kz];
+        sz = 1.0f / d[kz];
+        org[0] = o[0], org[1] = o[1], org[2] = o[2];
+    }
 };
 
-void closest_tie_filter(const RTCFilterFunctionNArguments* args) {
-    const auto* tc = reinterpret_cast<const TieContext*>(args->context);
-    const auto* ids = static_cast<const Accel::Impl::Ids*>(args->geometryUserPtr);
-    RTCHitN* kept = RTCRayHitN_HitN(reinterpret_cast<RTCRayHitN*>(args->ray), args->N);
-    for (unsigned i = 0; i < args->N; ++i) {
+inline RayFrame frame_of(const Ray& r) {
+    const float o[3] = {r.org.x, r.org.y, r.org.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
+    return RayFrame(o, d);
+}
+
+struct TriHit {
+    float t, u, v;  // u, v: barycentrics of vertices 1 and 2 (Embree's convention)
+};
+
+// True when the ray meets the triangle (either side) at t in [t_lo, t_hi].
+inline bool watertight(const RayFrame& r, const float (&p)[3][3], float t_lo, float t_hi, TriHit& out) {
+    float x[3], y[3], z[3];
+    for (int k = 0; k < 3; ++k) {
+        const float dz = p[k][r.kz] - r.org[r.kz];
+        x[k] = (p[k][r.kx] - r.org[r.kx]) - r.sx * dz;
+        y[k] = (p[k][r.ky] - r.org[r.ky]) - r.sy * dz;
+        z[k] = r.sz * dz;
+    }
+    // e0 = U (weight of vertex 0), e1 = V (vertex 1), e2 = W (vertex 2).
+    float e0 = x[2] * y[1] - y[2] * x[1];
+    float e1 = x[0] * y[2] - y[0] * x[2];
+    float e2 = x[1] * y[0] - y[1] * x[0];
+    if (e0 == 0.0f || e1 == 0.0f || e2 == 0.0f) {
+        e0 = float(double(x[2]) * y[1] - double(y[2]) * x[1]);
+        e1 = float(double(x[0]) * y[2] - double(y[0]) * x[2]);
+        e2 = float(double(x[1]) * y[0] - double(y[1]) * x[0]);
+    }
+    if ((e0 < 0.0f || e1 < 0.0f || e2 < 0.0f) && (e0 > 0.0f || e1 > 0.0f || e2 > 0.0f)) return false;
+    const float det = e0 + e1 + e2;
+    if (det == 0.0f) return false;
+    const float inv = 1.0f / det;
+    const float t = (e0 * z[0] + e1 * z[1] + e2 * z[2]) * inv;
+    if (!(t >= t_lo && t <= t_hi)) return false;
+    out = {t, e1 * inv, e2 * inv};
+    return true;
+}
+
+// The hit kept so far for one ray, and its interval.
+struct Best {
+    float t_lo, t_hi;
+    Hit hit;
+};
+
+// Every query passes this context (Embree hands it to the filters): per ray (by RTCRay::id)
+// its frame, computed once per query, and the hit kept so far.
+struct FrameContext {
+    RTCIntersectContext ctx;  // first: Embree passes &ctx to the filters
+    const RayFrame* frames;
+    Best* best;
+};
+
+// Margin of Embree's interval over ours: Embree computes t on the enlarged copy, a few
+// roundings away from the test's t; it must not cull a candidate the test would accept.
+inline float widen(float t) { return t + std::fabs(t) * 0x1p-12f + 0x1p-100f; }
+
+// Embree's triangles are enlarged copies (below), so Embree reports every triangle the
+// watertight test could accept, plus a hair more; each report is decided here by the test on
+// the original vertices. The hit kept is in the context, Embree's tfar only culls (widened).
+void filter_intersect(const RTCFilterFunctionNArguments* args) {
+    auto* fc = reinterpret_cast<const FrameContext*>(args->context);
+    const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
+    const unsigned N = args->N;
+    for (unsigned i = 0; i < N; ++i) {
         if (args->valid[i] == 0) continue;
-        const float t = RTCRayN_tfar(args->ray, args->N, i);
-        float& best = tc->kept_t[RTCRayN_id(args->ray, args->N, i)];
-        if (t > best) {
+        const unsigned id = RTCRayN_id(args->ray, N, i);
+        Best& b = fc->best[id];
+        const uint32_t prim = RTCHitN_primID(args->hit, N, i), geom = RTCHitN_geomID(args->hit, N, i);
+        float p[3][3];
+        m->load(prim, p);
+        TriHit h;
+        bool take = watertight(fc->frames[id], p, b.t_lo, b.hit.valid() ? b.hit.t : b.t_hi, h);
+        // Of faces at the same t (coplanar, overlapping), the lowest global primitive id wins.
+        if (take && b.hit.valid() && h.t == b.hit.t &&
+            m->global(prim) >= (*m->all)[b.hit.mesh]->global(b.hit.prim))
+            take = false;
+        if (!take) {
             args->valid[i] = 0;
             continue;
         }
-        if (t == best) {
-            const uint32_t kg = RTCHitN_geomID(kept, args->N, i);
-            if (kg != RTC_INVALID_GEOMETRY_ID) {
-                const uint32_t kept_id = tc->impl->ids[kg]->global(RTCHitN_primID(kept, args->N, i));
-                if (ids->global(RTCHitN_primID(args->hit, args->N, i)) >= kept_id) {
-                    args->valid[i] = 0;
-                    continue;
-                }
-            }
+        b.hit.t = h.t, b.hit.u = h.u, b.hit.v = h.v, b.hit.mesh = geom, b.hit.prim = prim;
+        RTCRayN_tfar(args->ray, N, i) = widen(h.t);
+    }
+}
+
+// The same test: occluded(r) == intersect(r).valid().
+void filter_occluded(const RTCFilterFunctionNArguments* args) {
+    auto* fc = reinterpret_cast<const FrameContext*>(args->context);
+    const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
+    const unsigned N = args->N;
+    for (unsigned i = 0; i < N; ++i) {
+        if (args->valid[i] == 0) continue;
+        const unsigned id = RTCRayN_id(args->ray, N, i);
+        const Best& b = fc->best[id];
+        float p[3][3];
+        m->load(RTCHitN_primID(args->hit, N, i), p);
+        TriHit h;
+        if (!watertight(fc->frames[id], p, b.t_lo, b.t_hi, h)) args->valid[i] = 0;
+    }
+}
+
+// Embree's copy of a triangle: each vertex moved outwards along its angle's bisector so that
+// every edge moves out by `pad` (2^-14 of the largest coordinate, at least 2^-14 m), the
+// move capped at 16 pad for sharp angles; in the triangle's plane.
+void enlarge(const float (&p)[3][3], float* out) {
+    double mag = 1.0;
+    for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a) mag = std::max(mag, std::fabs(double(p[k][a])));
+    const double pad = mag * 0x1p-14;
+    for (int k = 0; k < 3; ++k) {
+        double e1[3], e2[3], l1 = 0, l2 = 0;
+        for (int a = 0; a < 3; ++a) {
+            e1[a] = double(p[(k + 1) % 3][a]) - p[k][a];
+            e2[a] = double(p[(k + 2) % 3][a]) - p[k][a];
+            l1 += e1[a] * e1[a];
+            l2 += e2[a] * e2[a];
         }
-        best = t;
+        l1 = std::sqrt(l1), l2 = std::sqrt(l2);
+        double bis[3], lb = 0, cosang = 0;
+        for (int a = 0; a < 3; ++a) {
+            e1[a] /= l1, e2[a] /= l2;
+            bis[a] = e1[a] + e2[a];
+            lb += bis[a] * bis[a];
+            cosang += e1[a] * e2[a];
+        }
+        lb = std::sqrt(lb);
+        const double sin_half = std::sqrt(std::max(0.0, (1.0 - cosang) / 2.0));
+        const double move = pad / std::max(sin_half, 1.0 / 16.0);
+        for (int a = 0; a < 3; ++a) {
+            const double q = double(p[k][a]) - bis[a] / lb * move;
+            out[3 * k + a] = std::isfinite(q) ? float(q) : p[k][a];  // degenerate: unchanged
+        }
     }
 }
 
@@ -93,14 +231,27 @@ Accel::~Accel() {
 }
 
 uint32_t Accel::add_mesh(const AccelMeshView& mesh) {
+    m_impl->meshes.push_back(std::make_unique<MeshData>(
+        MeshData{mesh.positions, mesh.indices, mesh.global_prim, mesh.prim_offset, &m_impl->meshes, {}, {}}));
+    MeshData& md = *m_impl->meshes.back();
+    const size_t n = mesh.triangle_count;
+    md.enlarged.resize(9 * n + 1);  // + 1: Embree reads vertices with 16-byte loads
+    md.serial.resize(3 * n);
+    for (size_t t = 0; t < n; ++t) {
+        float p[3][3];
+        md.load(static_cast<uint32_t>(t), p);
+        enlarge(p, &md.enlarged[9 * t]);
+    }
+    for (size_t i = 0; i < 3 * n; ++i) md.serial[i] = static_cast<uint32_t>(i);
+    m_impl->bytes += static_cast<int64_t>(md.enlarged.size() * sizeof(float) + md.serial.size() * sizeof(uint32_t));
     RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions, 0,
-                               3 * sizeof(float), mesh.vertex_count);
-    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices, 0,
-                               3 * sizeof(uint32_t), mesh.triangle_count);
-    m_impl->ids.push_back(std::make_unique<Impl::Ids>(Impl::Ids{mesh.global_prim, mesh.prim_offset}));
-    rtcSetGeometryUserData(geom, m_impl->ids.back().get());
-    rtcSetGeometryIntersectFilterFunction(geom, closest_tie_filter);
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, md.enlarged.data(), 0,
+                               3 * sizeof(float), 3 * n);
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, md.serial.data(), 0,
+                               3 * sizeof(uint32_t), n);
+    rtcSetGeometryUserData(geom, &md);
+    rtcSetGeometryIntersectFilterFunction(geom, filter_intersect);
+    rtcSetGeometryOccludedFilterFunction(geom, filter_occluded);
     rtcCommitGeometry(geom);
     const uint32_t id = rtcAttachGeometry(m_impl->scene, geom);
     rtcReleaseGeometry(geom);
@@ -118,7 +269,7 @@ static void to_embree(const Ray& r, RTCRayHit& rh) {
     rh.ray.dir_y = r.dir.y;
     rh.ray.dir_z = r.dir.z;
     rh.ray.tnear = r.t_lo;
-    rh.ray.tfar = r.t_hi;
+    rh.ray.tfar = widen(r.t_hi);
     rh.ray.time = 0.0f;
     rh.ray.mask = 0xffffffffu;
     rh.ray.id = 0;
@@ -128,51 +279,45 @@ static void to_embree(const Ray& r, RTCRayHit& rh) {
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
 }
 
-static Hit from_embree(const RTCRayHit& rh) {
-    Hit h;
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return h;
-    h.t = rh.ray.tfar;
-    h.mesh = rh.hit.geomID;
-    h.prim = rh.hit.primID;
-    h.u = rh.hit.u;
-    h.v = rh.hit.v;
-    return h;
-}
-
 Hit Accel::intersect(const Ray& ray) const {
-    float kept = std::numeric_limits<float>::infinity();
-    TieContext tc{{}, m_impl.get(), &kept};
-    rtcInitIntersectContext(&tc.ctx);
+    const RayFrame frame = frame_of(ray);
+    Best best{ray.t_lo, ray.t_hi, {}};
+    FrameContext fc{{}, &frame, &best};
+    rtcInitIntersectContext(&fc.ctx);
     RTCRayHit rh;
     to_embree(ray, rh);
-    rtcIntersect1(m_impl->scene, &tc.ctx, &rh);
-    return from_embree(rh);
+    rtcIntersect1(m_impl->scene, &fc.ctx, &rh);
+    return best.hit;
 }
 
 bool Accel::occluded(const Ray& ray) const {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
+    const RayFrame frame = frame_of(ray);
+    Best best{ray.t_lo, ray.t_hi, {}};
+    FrameContext fc{{}, &frame, &best};
+    rtcInitIntersectContext(&fc.ctx);
     RTCRayHit rh;
     to_embree(ray, rh);
-    rtcOccluded1(m_impl->scene, &ctx, &rh.ray);
+    rtcOccluded1(m_impl->scene, &fc.ctx, &rh.ray);
     return rh.ray.tfar < 0.0f;  // Embree sets tfar = -inf on occlusion
 }
 
 void Accel::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
     constexpr size_t kChunk = 256;
     RTCRayHit buf[kChunk];
-    float kept[kChunk];
-    TieContext tc{{}, m_impl.get(), kept};
-    rtcInitIntersectContext(&tc.ctx);
+    RayFrame frames[kChunk];
+    Best best[kChunk];
+    FrameContext fc{{}, frames, best};
+    rtcInitIntersectContext(&fc.ctx);
     for (size_t base = 0; base < rays.size(); base += kChunk) {
         const size_t n = std::min(kChunk, rays.size() - base);
         for (size_t i = 0; i < n; ++i) {
             to_embree(rays[base + i], buf[i]);
             buf[i].ray.id = static_cast<unsigned>(i);
-            kept[i] = std::numeric_limits<float>::infinity();
+            frames[i] = frame_of(rays[base + i]);
+            best[i] = {rays[base + i].t_lo, rays[base + i].t_hi, {}};
         }
-        rtcIntersect1M(m_impl->scene, &tc.ctx, buf, static_cast<unsigned>(n), sizeof(RTCRayHit));
-        for (size_t i = 0; i < n; ++i) hits[base + i] = from_embree(buf[i]);
+        rtcIntersect1M(m_impl->scene, &fc.ctx, buf, static_cast<unsigned>(n), sizeof(RTCRayHit));
+        for (size_t i = 0; i < n; ++i) hits[base + i] = best[i].hit;
     }
 }
 
