@@ -148,6 +148,8 @@ TEST(ColorCli, BadFilesExitWithCode2AndOneLine) {
         {"no_overlap.csv", "wavelength_nm,value\n900,0.5\n1000,0.5\n", "no data between 360 and 830 nm"},
         {"not_number.csv", "wavelength_nm,value\n400,0.5\n500,abc\n", "not a number"},
         {"three_columns.csv", "wavelength_nm,a,b\n400,0.5,1\n500,0.5,1\n", "expected 2 columns"},
+        {"float_overflow.csv", "wavelength_nm,value\n400,1e39\n500,0.5\n", "not a finite single-precision number"},
+        {"far_wavelength.csv", "wavelength_nm,value\n400,0.5\n1e39,0.5\n", "1e39"},
     };
     for (const auto& c : cases) {
         const std::string f = test::write_temp(c.name, c.text);

@@ -2,6 +2,9 @@
 #include "vitrail/optics/ior.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
 
 #include <string>
 
@@ -163,7 +166,16 @@ void expect_input_error(F&& f, std::initializer_list<std::string> parts) {
 
 TEST(Ior, BadInputNamesFileAndField) {
     expect_input_error([] { named_material("unobtainium"); }, {"unknown material 'unobtainium'", "metal/Au"});
-    expect_input_error([] { load_refractiveindex_yaml("/nonexistent/x.yml"); }, {"/nonexistent/x.yml", "cannot open"});
+    expect_input_error([] { load_refractiveindex_yaml("/nonexistent/x.yml"); }, {"/nonexistent/x.yml", "not found"});
+    // Only regular files are opened: a device or a FIFO is refused at once, never read.
+    expect_input_error([] { load_refractiveindex_yaml("/dev/zero"); }, {"/dev/zero", "not a regular file"});
+    const std::string fifo = test::temp_dir() + "/ior_fifo.yml";
+    std::filesystem::remove(fifo);
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+    expect_input_error([&] { load_refractiveindex_yaml(fifo); }, {fifo, "FIFO"});
+    // A value finite as a double but not as a float.
+    const std::string huge = test::write_temp("huge_n.yml", "DATA:\n  - type: tabulated n\n    data: |\n      0.5 1e39\n");
+    expect_input_error([&] { load_refractiveindex_yaml(huge); }, {"huge_n.yml:4", "single-precision"});
     expect_input_error([] { named_material("/nonexistent/x.csv"); }, {"/nonexistent/x.csv"});
     const std::string f10 = write_temp("f10.yml", formula_yaml(10, "1 2 3"));
     expect_input_error([&] { load_refractiveindex_yaml(f10); }, {f10 + ":2:", "DATA[0].type", "formula 10"});

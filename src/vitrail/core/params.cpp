@@ -1,22 +1,63 @@
 #include "vitrail/core/params.h"
 
-#include <fstream>
-#include <sstream>
+#include <cmath>
+#include <limits>
 
 #include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
 
 namespace vitrail {
+
+namespace {
+
+// nlohmann reports a number that overflows a double (1e400) as out_of_range.406 without a
+// position; a second, SAX-only pass over the text finds where the parser stopped.
+struct ErrorPosition : nlohmann::json_sax<Json> {
+    size_t at = 0;
+    bool null() override { return true; }
+    bool boolean(bool) override { return true; }
+    bool number_integer(number_integer_t) override { return true; }
+    bool number_unsigned(number_unsigned_t) override { return true; }
+    bool number_float(number_float_t, const string_t&) override { return true; }
+    bool string(string_t&) override { return true; }
+    bool binary(binary_t&) override { return true; }
+    bool start_object(std::size_t) override { return true; }
+    bool key(string_t&) override { return true; }
+    bool end_object() override { return true; }
+    bool start_array(std::size_t) override { return true; }
+    bool end_array() override { return true; }
+    bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception&) override {
+        at = position;
+        return false;
+    }
+};
+
+void line_column(const std::string& text, size_t byte, size_t& line, size_t& column) {
+    line = 1;
+    column = 1;
+    const size_t end = std::min<size_t>(byte > 0 ? byte - 1 : 0, text.size());
+    for (size_t i = 0; i < end; ++i) {
+        if (text[i] == '\n') { ++line; column = 1; } else { ++column; }
+    }
+}
+
+}  // namespace
 
 Json parse_json_text(const std::string& text, const std::string& file) {
     try {
         return Json::parse(text);
+    } catch (const Json::out_of_range& e) {
+        ErrorPosition where;
+        Json::sax_parse(text, &where);
+        size_t line = 1, column = 1;
+        line_column(text, where.at, line, column);
+        std::string what = e.what();
+        if (auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
+        input_error("{}:{}:{}: malformed JSON: {}", file, line, column, what);
     } catch (const Json::parse_error& e) {
         // Byte offset -> line and column (1-based).
         size_t line = 1, column = 1;
-        const size_t end = std::min<size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
-        for (size_t i = 0; i < end; ++i) {
-            if (text[i] == '\n') { ++line; column = 1; } else { ++column; }
-        }
+        line_column(text, e.byte, line, column);
         std::string what = e.what();
         // nlohmann's message: "[json.exception.parse_error.101] parse error at line 1, column 5: ..."
         if (auto pos = what.rfind(": "); pos != std::string::npos) what = what.substr(pos + 2);
@@ -25,11 +66,7 @@ Json parse_json_text(const std::string& text, const std::string& file) {
 }
 
 Json parse_json_file(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) input_error("{}: cannot open file", path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return parse_json_text(ss.str(), path);
+    return parse_json_text(read_input_file(path, "JSON file"), path);
 }
 
 size_t edit_distance(const std::string& a, const std::string& b) {
@@ -91,6 +128,9 @@ static double as_number(const JsonObject& o, const std::string& key, const Json&
     if (!j.is_number()) o.fail(key, "expected a number");
     const double v = j.get<double>();
     if (!std::isfinite(v)) o.fail(key, "expected a finite number");
+    // vitrail computes in single precision: a number must also be finite as a float.
+    if (std::fabs(v) > static_cast<double>(std::numeric_limits<float>::max()))
+        o.fail(key, fmt::format("{} is too large (beyond the single-precision range)", v));
     return v;
 }
 
@@ -108,6 +148,8 @@ int64_t JsonObject::integer_in(const std::string& key, int64_t fallback, int64_t
     const Json* j = find(key);
     if (!j) return fallback;
     if (!j->is_number_integer()) fail(key, "expected an integer");
+    if (j->is_number_unsigned() && j->get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()))
+        fail(key, fmt::format("value {} is outside [{}, {}]", j->get<uint64_t>(), lo, hi));
     const int64_t v = j->get<int64_t>();
     if (v < lo || v > hi) fail(key, fmt::format("value {} is outside [{}, {}]", v, lo, hi));
     return v;

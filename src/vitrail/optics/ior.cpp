@@ -6,17 +6,20 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <sstream>
 
 #include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
 #include "vitrail/core/log.h"
 #include "vitrail/core/paths.h"
 
 namespace vitrail::optics {
 
 using spectral::DenseSpectrum;
+using spectral::kMaxWavelengthNm;
 
 // --- IorSpectrum, ComplexIor ------------------------------------------------------------------
 
@@ -227,6 +230,8 @@ TableColumns parse_table(const std::string& path, const std::string& field, cons
             const double x = std::strtod(tok.c_str(), &end);
             if (end == tok.c_str() || *end != '\0' || !std::isfinite(x))
                 input_error("{}:{}: {}: '{}' is not a number", path, line, field, tok);
+            if (std::fabs(x) > static_cast<double>(std::numeric_limits<float>::max()))
+                input_error("{}:{}: {}: '{}' is not a finite single-precision number", path, line, field, tok);
             v.push_back(x);
         }
         if (v.empty()) continue;
@@ -257,11 +262,11 @@ void check_values(const std::string& path, const std::string& field, const YAML:
 }  // namespace
 
 ComplexIor load_refractiveindex_yaml(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) input_error("{}: cannot open file", path);
+    // A regular file of bounded size and line length (core/input_file.h).
+    const std::string text = read_text_input(path, "YAML file");
     YAML::Node root;
     try {
-        root = YAML::LoadFile(path);
+        root = YAML::Load(text);
     } catch (const YAML::ParserException& e) {
         input_error("{}:{}: malformed YAML: {}", path, e.mark.line + 1, e.msg);
     } catch (const YAML::BadFile&) {
@@ -342,7 +347,7 @@ ComplexIor load_refractiveindex_yaml(const std::string& path) {
                             path, line_of(block), where);
             const std::vector<double> r = numbers(range, where + ".wavelength_range");
             const std::vector<double> c = numbers(coef, where + ".coefficients");
-            if (r.size() != 2 || !(r[0] > 0.0) || !(r[1] > r[0]))
+            if (r.size() != 2 || !(r[0] > 0.0) || !(r[1] > r[0]) || r[1] > kMaxWavelengthNm * 1e-3)
                 input_error("{}:{}: {}.wavelength_range: expected two increasing positive wavelengths in um",
                             path, line_of(range), where);
             if (c.empty() || c.size() > 17)
@@ -370,7 +375,13 @@ ComplexIor load_ior_file(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
     if (ext == ".csv") return load_ior_csv(path);
-    if (ext == ".yml" || ext == ".yaml") return load_refractiveindex_yaml(path);
+    if (ext == ".yml" || ext == ".yaml") {
+        try {
+            return load_refractiveindex_yaml(path);
+        } catch (const YAML::Exception& e) {
+            input_error("{}:{}: malformed YAML: {}", path, e.mark.line + 1, e.msg);
+        }
+    }
     input_error("{}: unknown optical-constants file type '{}' (expected .csv, .yml or .yaml)", path, ext);
 }
 

@@ -7,6 +7,7 @@
 
 #include "vitrail/color/rgb_to_spectrum.h"
 #include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
 #include "vitrail/core/log.h"
 #include "vitrail/io/mesh_import.h"
 #include "vitrail/scene/material_loader.h"
@@ -137,6 +138,7 @@ public:
         }
         if (root.has("sun")) read_sun(root.object("sun"));
         root.finish();
+        for (const auto& w : m_warnings) log::warning(w);
         if (!m_defaulted.empty()) {
             std::string names;
             for (const auto& n : m_defaulted) names += (names.empty() ? "" : ", ") + n;
@@ -316,15 +318,17 @@ public:
             } else {
                 fs::path p(file);
                 if (p.is_relative()) p = fs::path(m_base) / p;
-                std::error_code ec;
-                if (!fs::is_regular_file(p, ec)) o.fail("file", fmt::format("mesh file '{}' not found", p.string()));
+                try {
+                    check_regular_input(p.string(), "mesh file");  // a folder or a FIFO is refused unopened
+                } catch (const InputError& e) {
+                    o.fail("file", e.what());
+                }
                 io::ImportedModel model = io::import_model(p.string());
                 mesh = std::move(model.mesh);
                 mf.imported = std::move(model.materials);
                 degenerate = model.degenerate_triangles;
             }
-            if (degenerate)
-                log::warning(fmt::format("{}: {} degenerate triangles skipped", file, degenerate));
+            if (degenerate) m_warnings.push_back(fmt::format("{}: {} degenerate triangles skipped", file, degenerate));
             m_scene.stats.degenerate_skipped += degenerate;
             mf.names = mesh.material_names;
             mf.used.assign(mf.names.size(), 0);
@@ -425,6 +429,7 @@ private:
     Scene m_scene;
     std::map<std::string, uint32_t> m_material_index;
     std::set<std::string> m_defaulted;
+    std::vector<std::string> m_warnings;  // printed once the scene has loaded (an error prints alone)
 };
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include "vitrail/color/colorspace.h"
 #include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
 #include "vitrail/io/spectral_exr.h"
 
 #define STB_IMAGE_IMPLEMENTATION
@@ -18,6 +19,7 @@ namespace vitrail::scene {
 
 namespace {
 constexpr int kN = spectral::kSpectrumSamples;
+constexpr int64_t kMaxTexels = int64_t(1) << 26;  // 64 Mtexel (12 bytes each once fitted)
 }
 
 SpectralTexture SpectralTexture::tabulated(int width, int height, float lambda0_nm, float step_nm, int bins,
@@ -144,9 +146,12 @@ float SpectralTexture::lookup(Vec2f uv, float lambda_nm) const {
 }
 
 SpectralTexture load_rgb_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) input_error("{}: texture file not found", path);
+    check_regular_input(path, "texture file");
     int w = 0, h = 0, n = 0;
+    if (!stbi_info(path.c_str(), &w, &h, &n))
+        input_error("{}: not a readable PNG or JPEG image ({})", path, stbi_failure_reason());
+    if (static_cast<int64_t>(w) * h > kMaxTexels)
+        input_error("{}: {} x {} texels is more than the limit of {} texels", path, w, h, kMaxTexels);
     unsigned char* px = stbi_load(path.c_str(), &w, &h, &n, 3);
     if (!px) input_error("{}: not a readable PNG or JPEG image ({})", path, stbi_failure_reason());
     // sRGB decode through a 256-entry table, then one fit per distinct texel value.
@@ -165,8 +170,7 @@ SpectralTexture load_rgb_texture(const std::string& path, float scale, TextureFi
 
 SpectralTexture load_spectral_texture(const std::string& path, float scale, TextureFilter filter,
                                       TextureWrap wrap) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) input_error("{}: spectral texture file not found", path);
+    check_regular_input(path, "spectral texture file");
     const io::SpectralExr exr = io::read_spectral_exr(path);
     const io::SpectralImage& im = exr.image;
     const auto& l = im.wavelengths_nm;

@@ -5,10 +5,11 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
 
 namespace vitrail::spectral {
 
@@ -92,8 +93,9 @@ static bool parse_double(const std::string& s, double& out) {
 }
 
 CsvTable read_csv_table(const std::string& path, bool allow_negative) {
-    std::ifstream in(path);
-    if (!in) input_error("{}: cannot open file", path);
+    // A regular file of bounded size and line length (a FIFO or /dev/zero is refused at once).
+    std::istringstream in(read_text_input(path, "spectrum file"));
+    constexpr double kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
     CsvTable t;
     t.path = path;
     std::string line;
@@ -120,13 +122,19 @@ CsvTable read_csv_table(const std::string& path, bool allow_negative) {
         for (size_t i = 0; i < cells.size(); ++i) {
             if (!parse_double(cells[i], row[i]))
                 input_error("{}:{}: '{}' is not a number", path, line_no, cells[i]);
-            if (!std::isfinite(row[i])) input_error("{}:{}: value '{}' is not finite", path, line_no, cells[i]);
+            // Values are used as floats: finite as a double is not enough (1e39 is inf as a float).
+            if (!std::isfinite(row[i]) || std::fabs(row[i]) > kFloatMax)
+                input_error("{}:{}: value '{}' is not a finite single-precision number", path, line_no, cells[i]);
             if (i > 0 && !allow_negative && row[i] < 0)
                 input_error("{}:{}: negative value {} in column '{}'", path, line_no, cells[i], t.header[i]);
         }
         if (row[0] <= 0) input_error("{}:{}: wavelength {} nm must be positive", path, line_no, cells[0]);
+        if (row[0] > kMaxWavelengthNm)
+            input_error("{}:{}: wavelength {} nm is beyond {} nm (is the column in nm?)", path, line_no, cells[0],
+                        kMaxWavelengthNm);
         if (!t.rows.empty()) {
-            if (row[0] == t.rows.back()[0])
+            if (row[0] == t.rows.back()[0] ||
+                static_cast<float>(row[0]) == static_cast<float>(t.rows.back()[0]))
                 input_error("{}:{}: duplicate wavelength {} nm", path, line_no, cells[0]);
             if (row[0] < t.rows.back()[0])
                 input_error("{}:{}: wavelengths not sorted ({} nm after {} nm)", path, line_no, cells[0],
@@ -158,8 +166,15 @@ int CsvTable::column_index(const std::string& name) const {
 
 PiecewiseLinearSpectrum read_spectrum_csv(const std::string& path, int column, bool allow_negative) {
     CsvTable t = read_csv_table(path, allow_negative);
-    if (column < 1 || column >= static_cast<int>(t.header.size()))
-        input_error("{}: no column {} (the file has {} value columns)", path, column, t.header.size() - 1);
+    // One value column only: a wider table is refused rather than read by position (which
+    // column is meant cannot be told from the file; docs/scene-format.md, "Spectrum files").
+    if (t.header.size() != 2) {
+        std::string names;
+        for (size_t i = 1; i < t.header.size(); ++i) names += (i > 1 ? ", " : "") + t.header[i];
+        input_error("{}: {} value columns ({}); a spectrum file has exactly one: 'wavelength_nm,value'", path,
+                    t.header.size() - 1, names);
+    }
+    if (column != 1) input_error("{}: no value column {} (the file has one)", path, column);
     return t.column(column);
 }
 

@@ -74,10 +74,14 @@ private:
     float m_max = 0.0f;
 };
 
-// Reads a spectrum CSV: a header row, then "wavelength_nm,value" rows (more columns: pick
-// one with `column`, 1-based after the wavelength). Rejects with file:line messages: no
-// header, non-numbers, unsorted or duplicate wavelengths, NaN, and (if !allow_negative)
-// negative values.
+// Reads a spectrum CSV: a header row, then "wavelength_nm,value" rows; exactly one value
+// column (a file with more is refused: `column` must be 1). Only a regular file is opened
+// (core/input_file.h: size and line length bounded). Rejects with file:line messages: no
+// header, non-numbers, unsorted or duplicate wavelengths (also after rounding to float),
+// values not finite as a float, wavelengths beyond kMaxWavelengthNm, and (if
+// !allow_negative) negative values.
+inline constexpr double kMaxWavelengthNm = 1e6;  // 1 mm
+
 PiecewiseLinearSpectrum read_spectrum_csv(const std::string& path, int column = 1,
                                           bool allow_negative = false);
 

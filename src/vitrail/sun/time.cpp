@@ -11,6 +11,8 @@ namespace vitrail::sun {
 
 namespace {
 
+constexpr int kMinYear = -2000, kMaxYear = 6000;
+
 // A tiny cursor over the time string; every failure names the field and the whole input.
 struct Cursor {
     const std::string& s;
@@ -71,6 +73,10 @@ CivilTime parse_iso8601(const std::string& text, Calendar calendar) {
         ++c.i;
     }
     t.year = sign * static_cast<int>(c.digits(4, false, "year (at least 4 digits)"));
+    // The solar position algorithm (Reda & Andreas 2004, sun/spa.h) is stated valid for the
+    // years -2000 to 6000: outside them the sun's position is not computed.
+    if (t.year < kMinYear || t.year > kMaxYear)
+        c.fail(fmt::format("year {} is outside the supported years {} to {}", t.year, kMinYear, kMaxYear));
     c.expect('-', "after the year");
     t.month = static_cast<int>(c.digits(2, true, "month"));
     c.expect('-', "after the month");
