@@ -29,12 +29,7 @@ Vec3f parse_vec3(const std::string& text, const std::string& option) {
 }
 
 void write_json_file(const std::string& path, const nlohmann::json& j) {
-    write_atomically(path, [&](const std::filesystem::path& tmp) {
-        std::ofstream out(tmp);
-        if (!out) input_error("{}: cannot open for writing", path);
-        out << j.dump(2) << "\n";
-        if (!out) input_error("{}: write failed", path);
-    });
+    write_file_atomically(path, j.dump(2) + "\n");  // errors at write and at close (a full disk) are seen
 }
 
 static std::string clock_text(double s) {

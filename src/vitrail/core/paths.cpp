@@ -1,9 +1,13 @@
 #include "vitrail/core/paths.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 
 #include "vitrail/core/config.h"
 #include "vitrail/core/error.h"
@@ -45,6 +49,88 @@ void commit_temp(const fs::path& temp, const fs::path& target) {
     std::error_code ec;
     fs::rename(temp, target, ec);
     if (ec) input_error("{}: cannot write: {}", target.string(), ec.message());
+}
+
+fs::path writable_temp_dir(const std::string& option) {
+    const char* env = std::getenv("TMPDIR");
+    const fs::path dir = env && *env ? fs::path(env) : fs::path("/tmp");
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK | X_OK) != 0)
+        input_error("{}: the temporary folder '{}' (TMPDIR) is missing or not writable; set TMPDIR to a writable "
+                    "folder", option, dir.string());
+    return dir;
+}
+
+namespace {
+
+void write_all(int fd, std::initializer_list<std::string_view> parts, const fs::path& target) {
+    for (std::string_view bytes : parts) {
+        size_t done = 0;
+        while (done < bytes.size()) {
+            const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+            if (n < 0) {
+                if (errno == EINTR) continue;
+                input_error("{}: cannot write: {}", target.string(), std::strerror(errno));
+            }
+            done += static_cast<size_t>(n);
+        }
+    }
+}
+
+void close_checked(int fd, const fs::path& target) {
+    if (::close(fd) != 0) input_error("{}: cannot write: {}", target.string(), std::strerror(errno));
+}
+
+}  // namespace
+
+void write_file_atomically(const fs::path& target, std::string_view bytes) { write_file_atomically(target, {bytes}); }
+
+void write_file_atomically(const fs::path& target, std::initializer_list<std::string_view> bytes) {
+    const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    // Never replace a folder, a device or a FIFO by a file.
+    struct stat st {};
+    if (::stat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+        input_error("{}: cannot write: exists and is not a regular file", target.string());
+    int fd = ::open(folder.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0666);
+    if (fd >= 0) {
+        // Unnamed until complete: a kill before linkat leaves nothing.
+        const fs::path tmp = temp_path_for(target);
+        try {
+            write_all(fd, bytes, target);
+            const std::string proc = fmt::format("/proc/self/fd/{}", fd);
+            if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, tmp.c_str(), AT_SYMLINK_FOLLOW) != 0)
+                input_error("{}: cannot write: {}", target.string(), std::strerror(errno));
+        } catch (...) {
+            ::close(fd);
+            throw;
+        }
+        try {
+            close_checked(fd, target);
+            commit_temp(tmp, target);
+        } catch (...) {
+            std::error_code ec;
+            fs::remove(tmp, ec);
+            throw;
+        }
+        return;
+    }
+    const int err = errno;
+    if (err != EOPNOTSUPP && err != EISDIR && err != EINVAL && err != ENOENT)
+        input_error("{}: cannot write: {}", target.string(), std::strerror(err));
+    if (err == ENOENT && !fs::is_directory(folder))
+        input_error("{}: cannot write: folder '{}' does not exist", target.string(), folder.string());
+    // No O_TMPFILE here: a named temporary, removed on any error.
+    write_atomically(target, [&](const fs::path& tmp) {
+        const int f = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (f < 0) input_error("{}: cannot write: {}", target.string(), std::strerror(errno));
+        try {
+            write_all(f, bytes, target);
+        } catch (...) {
+            ::close(f);
+            throw;
+        }
+        close_checked(f, target);
+    });
 }
 
 }  // namespace vitrail

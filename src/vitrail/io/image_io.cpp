@@ -13,40 +13,66 @@
 #include <memory>
 
 #include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
 #include "vitrail/core/paths.h"
+#include "vitrail/io/exr_memory.h"
 
 namespace vitrail::io {
 
+namespace {
+
+// libpng's errors end in a longjmp back to write_png8 with the message kept (nothing is
+// printed: the one line on stderr is vitrail's); its warnings are dropped.
+struct PngState {
+    std::string bytes;
+    std::string error;
+};
+
+void png_error_handler(png_structp png, png_const_charp message) {
+    auto* st = static_cast<PngState*>(png_get_error_ptr(png));
+    if (st) st->error = message ? message : "unknown error";
+    png_longjmp(png, 1);
+}
+
+void png_warning_handler(png_structp, png_const_charp) {}
+
+void png_write_memory(png_structp png, png_bytep data, png_size_t n) {
+    auto* st = static_cast<PngState*>(png_get_io_ptr(png));
+    st->bytes.append(reinterpret_cast<const char*>(data), n);
+}
+
+void png_flush_memory(png_structp) {}
+
+}  // namespace
+
 void write_png8(const std::string& path, const ImageF& rgb) {
     if (rgb.channels != 3) throw std::logic_error("write_png8 needs 3 channels");
-    write_atomically(path, [&](const std::filesystem::path& tmp) {
-        FILE* f = std::fopen(tmp.c_str(), "wb");
-        if (!f) input_error("{}: cannot open for writing", path);
-        std::unique_ptr<FILE, int (*)(FILE*)> guard(f, std::fclose);
-        png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-        png_infop info = png_create_info_struct(png);
-        std::vector<unsigned char> row(size_t(rgb.width) * 3);
-        if (setjmp(png_jmpbuf(png))) {
-            png_destroy_write_struct(&png, &info);
-            input_error("{}: PNG write failed", path);
-        }
-        png_init_io(png, f);
-        png_set_IHDR(png, info, rgb.width, rgb.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-                     PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-        png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
-        png_write_info(png, info);
-        for (int y = 0; y < rgb.height; ++y) {
-            const float* p = rgb.pixel(0, y);
-            for (int i = 0; i < rgb.width * 3; ++i) {
-                const float v = std::isfinite(p[i]) ? std::clamp(p[i], 0.0f, 1.0f) : 0.0f;
-                row[size_t(i)] = static_cast<unsigned char>(std::lround(v * 255.0f));
-            }
-            png_write_row(png, row.data());
-        }
-        png_write_end(png, info);
+    PngState st;
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &st, png_error_handler, png_warning_handler);
+    if (!png) input_error("{}: PNG write failed (out of memory)", path);
+    png_infop info = png_create_info_struct(png);
+    std::vector<unsigned char> row(size_t(rgb.width) * 3);
+    if (setjmp(png_jmpbuf(png))) {
         png_destroy_write_struct(&png, &info);
-        if (std::fflush(f) != 0) input_error("{}: write failed", path);
-    });
+        input_error("{}: PNG write failed: {}", path, st.error);
+    }
+    if (!info) png_error(png, "out of memory");
+    png_set_write_fn(png, &st, png_write_memory, png_flush_memory);
+    png_set_IHDR(png, info, rgb.width, rgb.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    png_write_info(png, info);
+    for (int y = 0; y < rgb.height; ++y) {
+        const float* p = rgb.pixel(0, y);
+        for (int i = 0; i < rgb.width * 3; ++i) {
+            const float v = std::isfinite(p[i]) ? std::clamp(p[i], 0.0f, 1.0f) : 0.0f;
+            row[size_t(i)] = static_cast<unsigned char>(std::lround(v * 255.0f));
+        }
+        png_write_row(png, row.data());
+    }
+    png_write_end(png, info);
+    png_destroy_write_struct(&png, &info);
+    write_file_atomically(path, st.bytes);
 }
 
 static std::vector<std::string> default_names(int channels) {
@@ -65,26 +91,27 @@ static std::vector<std::string> default_names(int channels) {
 void write_exr(const std::string& path, const ImageF& image, const std::vector<std::string>& names_in) {
     const auto names = names_in.empty() ? default_names(image.channels) : names_in;
     if (static_cast<int>(names.size()) != image.channels) throw std::logic_error("write_exr: channel names");
-    write_atomically(path, [&](const std::filesystem::path& tmp) {
-        try {
-            Imf::Header header(image.width, image.height);
-            header.compression() = Imf::ZIP_COMPRESSION;
-            Imf::FrameBuffer fb;
-            const size_t xs = sizeof(float) * image.channels, ys = xs * image.width;
-            for (int c = 0; c < image.channels; ++c) {
-                header.channels().insert(names[c], Imf::Channel(Imf::FLOAT));
-                fb.insert(names[c], Imf::Slice(Imf::FLOAT, (char*)(image.data.data() + c), xs, ys));
-            }
-            Imf::OutputFile out(tmp.c_str(), header);
-            out.setFrameBuffer(fb);
-            out.writePixels(image.height);
-        } catch (const std::exception& e) {
-            input_error("{}: cannot write EXR: {}", path, e.what());
+    MemoryExrStream stream;
+    try {
+        Imf::Header header(image.width, image.height);
+        header.compression() = Imf::ZIP_COMPRESSION;
+        Imf::FrameBuffer fb;
+        const size_t xs = sizeof(float) * image.channels, ys = xs * image.width;
+        for (int c = 0; c < image.channels; ++c) {
+            header.channels().insert(names[c], Imf::Channel(Imf::FLOAT));
+            fb.insert(names[c], Imf::Slice(Imf::FLOAT, (char*)(image.data.data() + c), xs, ys));
         }
-    });
+        Imf::OutputFile out(stream, header);
+        out.setFrameBuffer(fb);
+        out.writePixels(image.height);
+    } catch (const std::exception& e) {
+        input_error("{}: cannot write EXR: {}", path, e.what());
+    }
+    write_file_atomically(path, stream.bytes());
 }
 
 ImageF read_exr(const std::string& path, std::vector<std::string>* channel_names) {
+    check_regular_input(path, "EXR file");
     try {
         Imf::InputFile in(path.c_str());
         const auto dw = in.header().dataWindow();
@@ -117,6 +144,7 @@ ImageF read_exr(const std::string& path, std::vector<std::string>* channel_names
 }
 
 ImageF read_png(const std::string& path) {
+    check_regular_input(path, "PNG file");
     png_image image{};
     image.version = PNG_IMAGE_VERSION;
     if (!png_image_begin_read_from_file(&image, path.c_str())) input_error("{}: cannot read PNG", path);

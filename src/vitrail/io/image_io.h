@@ -1,6 +1,8 @@
 #pragma once
 // Image files: 8-bit sRGB-encoded PNG (libpng) and linear float EXR (OpenEXR). Both are
-// written atomically (temp file + rename): a failed write leaves no file behind.
+// encoded in memory and committed with write_file_atomically (core/paths.h): a failed or
+// killed write leaves no file behind. libpng prints nothing (its errors become the one
+// InputError line). Readers open regular files only (core/input_file.h).
 #include <string>
 
 #include "vitrail/core/image.h"

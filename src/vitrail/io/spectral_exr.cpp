@@ -1,4 +1,5 @@
 #include "vitrail/io/spectral_exr.h"
+#include "vitrail/io/exr_memory.h"
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -55,7 +56,8 @@ void write_spectral_exr(const std::filesystem::path& path, const SpectralImage& 
     if (rgb && (rgb->width != img.width || rgb->height != img.height || rgb->channels != 3))
         input_error("{}: RGB preview is {}x{}x{}, expected {}x{}x3", path.string(), rgb->width, rgb->height,
                     rgb->channels, img.width, img.height);
-    write_atomically(path, [&](const std::filesystem::path& tmp) {
+    MemoryExrStream stream;
+    {
         try {
             Imf::Header header(img.width, img.height);
             header.compression() = Imf::ZIP_COMPRESSION;
@@ -76,7 +78,7 @@ void write_spectral_exr(const std::filesystem::path& path, const SpectralImage& 
                 header.channels().insert(name, Imf::Channel(Imf::FLOAT));
                 fb.insert(name, Imf::Slice(Imf::FLOAT, (char*)(img.data.data() + b), xs, ys));
             }
-            Imf::OutputFile out(tmp.c_str(), header);
+            Imf::OutputFile out(stream, header);
             out.setFrameBuffer(fb);
             out.writePixels(img.height);
         } catch (const InputError&) {
@@ -84,7 +86,8 @@ void write_spectral_exr(const std::filesystem::path& path, const SpectralImage& 
         } catch (const std::exception& e) {
             input_error("{}: cannot write spectral EXR: {}", path.string(), e.what());
         }
-    });
+    }
+    write_file_atomically(path, stream.bytes());
 }
 
 SpectralExr read_spectral_exr(const std::filesystem::path& path) {
