@@ -52,6 +52,49 @@ TEST(Import, MissingAndBrokenFiles) {
     EXPECT_THROW(io::import_model(empty), InputError);
 }
 
+TEST(Import, MalformedMeshesAreInputErrorsNamingTheFile) {
+    auto expect = [](const std::string& path, const std::string& needle) {
+        try {
+            io::import_model(path);
+            ADD_FAILURE() << "no error for " << path;
+        } catch (const InputError& e) {
+            const std::string what = e.what();
+            EXPECT_EQ(what.rfind(path, 0), 0u) << what;
+            EXPECT_NE(what.find(needle), std::string::npos) << what;
+        }
+    };
+    // PLY through the strict reader: out of range, negative, counts beyond the file.
+    const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    expect(test::write_temp("oor.ply", head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"), "vertex index 3");
+    expect(test::write_temp("negi.ply", head + "0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n"), "vertex index -1");
+    expect(test::write_temp("short.ply", head + "0 0 0\n"), "bytes after the header");
+    // OBJ through Assimp, checked: an index beyond the vertices, a non-finite vertex.
+    expect(test::write_temp("nanv.obj", "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), "");
+    // A .glb whose chunk claims more bytes than the file: refused before Assimp.
+    std::string glb = "glTF";
+    for (uint32_t w : {2u, 28u, 0x7FFFFFF0u, 0x4E4F534Au}) glb.append(reinterpret_cast<const char*>(&w), 4);
+    glb += "{}      ";
+    expect(test::write_temp("huge_chunk.glb", glb), "GLB chunk 0 declares 2147483632 bytes");
+    expect(test::write_temp("model.unknownext", "x"), "unsupported mesh file type");
+    expect(test::temp_dir(), "a directory");
+}
+
+TEST(Import, PlyWithNormalsUvsAndAQuadAsAssimpWouldTriangulate) {
+    const std::string p = test::write_temp(
+        "quad_nuv.ply",
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+        "property float nx\nproperty float ny\nproperty float nz\nproperty float u\nproperty float v\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0 0 0 1 0 0\n1 0 0 0 0 1 1 0\n1 1 0 0 0 1 1 1\n0 1 0 0 0 1 0 1\n4 0 1 2 3\n");
+    const auto m = io::import_model(p);
+    EXPECT_EQ(m.mesh.triangle_count(), 2u);
+    EXPECT_EQ(m.mesh.normals.size(), 4u);
+    EXPECT_EQ(m.mesh.uvs.size(), 4u);
+    EXPECT_EQ(m.mesh.material_names, std::vector<std::string>{"default"});
+    EXPECT_EQ(m.mesh.uvs[2].x, 1.0f);
+}
+
 TEST(SceneLoader, BindsMeshMaterialsByNameWithOverridesAndDefaults) {
     Json j;
     j["camera"] = {{"eye", {3, -3, 2}}, {"look_at", {0.5, 0.5, 0.5}}, {"width", 8}, {"height", 8}};

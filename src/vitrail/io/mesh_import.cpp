@@ -6,24 +6,155 @@
 #include <assimp/scene.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <limits>
 
 #include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
+#include "vitrail/io/ply_reader.h"
 
 namespace vitrail::io {
 
+namespace {
+
+std::string lower_extension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
+}
+
+uint32_t le32(const unsigned char* b) {
+    return uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24;
+}
+
+// glTF 2.0 binary container (Khronos glTF 2.0 specification, section 4.4 "GLB File Format"):
+// a 12-byte header (magic, version, length), then chunks (length, type, data). Every length is
+// checked against the file size before Assimp sees the file.
+void check_glb(const std::string& path, uint64_t size) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char h[12];
+    if (size < 12 || !in.read(reinterpret_cast<char*>(h), 12))
+        input_error("{}: GLB file shorter than its 12-byte header", path);
+    if (std::memcmp(h, "glTF", 4) != 0) input_error("{}: not a GLB file (no 'glTF' magic)", path);
+    if (le32(h + 4) != 2) input_error("{}: GLB version {} (only 2 is supported)", path, le32(h + 4));
+    const uint64_t total = le32(h + 8);
+    if (total > size) input_error("{}: GLB header declares {} bytes, the file has {} (truncated?)", path, total, size);
+    uint64_t at = 12;
+    int chunk = 0;
+    while (at < total) {
+        unsigned char c[8];
+        if (total - at < 8 || !in.seekg(static_cast<std::streamoff>(at)) || !in.read(reinterpret_cast<char*>(c), 8))
+            input_error("{}: GLB chunk {} header runs past the end of the file", path, chunk);
+        const uint64_t len = le32(c);
+        if (len > total - at - 8)
+            input_error("{}: GLB chunk {} declares {} bytes, more than the {} left in the file", path, chunk, len,
+                        total - at - 8);
+        at += 8 + len;
+        ++chunk;
+    }
+    if (chunk == 0) input_error("{}: GLB file has no chunks", path);
+}
+
+bool finite3(const aiVector3D& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// What Assimp returned, checked before use: index ranges and finite values.
+void check_assimp_scene(const aiScene* s, const std::string& path) {
+    for (unsigned i = 0; i < s->mNumMeshes; ++i) {
+        const aiMesh* am = s->mMeshes[i];
+        if (!am || (am->mNumVertices > 0 && !am->mVertices))
+            input_error("{}: mesh {} has no vertex array", path, i);
+        for (unsigned v = 0; v < am->mNumVertices; ++v) {
+            if (!finite3(am->mVertices[v])) input_error("{}: mesh {} vertex {} is not finite", path, i, v);
+            if (am->HasNormals() && !finite3(am->mNormals[v]))
+                input_error("{}: mesh {} normal {} is not finite", path, i, v);
+            if (am->HasTextureCoords(0) && !finite3(am->mTextureCoords[0][v]))
+                input_error("{}: mesh {} texture coordinate {} is not finite", path, i, v);
+        }
+        for (unsigned f = 0; f < am->mNumFaces; ++f) {
+            const aiFace& face = am->mFaces[f];
+            if (face.mNumIndices > 0 && !face.mIndices) input_error("{}: mesh {} face {} has no indices", path, i, f);
+            for (unsigned k = 0; k < face.mNumIndices; ++k)
+                if (face.mIndices[k] >= am->mNumVertices)
+                    input_error("{}: mesh {} face {}: vertex index {} is outside [0, {})", path, i, f,
+                                face.mIndices[k], am->mNumVertices);
+        }
+    }
+}
+
+// Drops zero-area and non-finite triangles of `m` (counted in model.degenerate_triangles).
+void append_triangle(ImportedModel& model, uint32_t a, uint32_t b, uint32_t c, uint32_t mat) {
+    auto& out = model.mesh;
+    const Vec3f pa = out.positions[a], pb = out.positions[b], pc = out.positions[c];
+    const Vec3f n = cross(pb - pa, pc - pa);
+    const float area2 = length(n);
+    if (!(area2 > 0.0f) || !std::isfinite(area2)) {
+        ++model.degenerate_triangles;
+        return;
+    }
+    out.indices.insert(out.indices.end(), {a, b, c});
+    out.material.push_back(mat);
+}
+
+ImportedModel import_ply(const std::string& path) {
+    PlyMesh ply = read_ply(path);
+    ImportedModel model;
+    ImportedMaterial fallback;
+    fallback.name = "default";
+    model.materials.push_back(fallback);
+    auto& out = model.mesh;
+    out.name = std::filesystem::path(path).stem().string();
+    out.material_names.push_back("default");
+    out.positions = std::move(ply.mesh.positions);
+    out.normals = std::move(ply.mesh.normals);
+    out.uvs = std::move(ply.mesh.uvs);
+    const auto& idx = ply.mesh.indices;
+    for (size_t t = 0; t + 2 < idx.size(); t += 3) append_triangle(model, idx[t], idx[t + 1], idx[t + 2], 0);
+    if (out.indices.empty()) input_error("{}: the mesh has no (non-degenerate) triangles", path);
+    return model;
+}
+
+}  // namespace
+
 ImportedModel import_model(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) input_error("{}: mesh file not found", path);
+    const uint64_t size = check_regular_input(path, "mesh file");
+    const std::string ext = lower_extension(path);
+    if (ext == ".ply") return import_ply(path);
+    if (ext == ".glb") check_glb(path, size);
     Assimp::Importer importer;
-    // Points and lines are dropped; polygons are triangulated; node transforms are applied.
+    // Only the importer that claims the extension is used (otherwise Assimp tries every
+    // importer's signature in turn, which is slow and lets any reader see any file).
+    if (ext.empty() || !importer.IsExtensionSupported(ext))
+        input_error("{}: unsupported mesh file type '{}' (use .obj, .ply, .gltf, .glb or another Assimp format)",
+                    path, ext);
+    // Points and lines are dropped; polygons are triangulated; node transforms are applied;
+    // Assimp checks its own data structure (indices in range, counts) first.
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-    const aiScene* s = importer.ReadFile(
-        path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_SortByPType);
-    if (!s && std::string(importer.GetErrorString()).find("No output meshes") != std::string::npos)
-        input_error("{}: the mesh has no (non-degenerate) triangles", path);
-    if (!s || (s->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !s->mRootNode)
-        input_error("{}: cannot read mesh: {}", path, importer.GetErrorString());
+    const aiScene* s = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate |
+                                                   aiProcess_PreTransformVertices | aiProcess_SortByPType);
+    auto fail = [&](const std::string& message) {
+        // Free Assimp's memory before the exception leaves (the importer also would, but a
+        // scene it could not finish is dropped here at once).
+        importer.FreeScene();
+        throw InputError(message);
+    };
+    if (!s) {
+        std::string why = importer.GetErrorString();
+        if (why.find("No output meshes") != std::string::npos)
+            fail(fmt::format("{}: the mesh has no (non-degenerate) triangles", path));
+        for (auto& c : why)
+            if (c == '\n' || c == '\r') c = ' ';
+        fail(fmt::format("{}: cannot read mesh: {}", path, why));
+    }
+    if ((s->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !s->mRootNode)
+        fail(fmt::format("{}: cannot read mesh: the file holds no complete scene", path));
+    try {
+        check_assimp_scene(s, path);
+    } catch (const InputError& e) {
+        fail(e.what());
+    }
 
     ImportedModel model;
     for (unsigned m = 0; m < s->mNumMaterials; ++m) {
@@ -68,6 +199,8 @@ ImportedModel import_model(const std::string& path) {
     for (unsigned i = 0; i < s->mNumMeshes; ++i) {
         const aiMesh* am = s->mMeshes[i];
         if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+        if (out.positions.size() + am->mNumVertices > std::numeric_limits<uint32_t>::max())
+            input_error("{}: more than {} vertices", path, std::numeric_limits<uint32_t>::max());
         const uint32_t base = static_cast<uint32_t>(out.positions.size());
         for (unsigned v = 0; v < am->mNumVertices; ++v) {
             out.positions.push_back({am->mVertices[v].x, am->mVertices[v].y, am->mVertices[v].z});
@@ -78,16 +211,7 @@ ImportedModel import_model(const std::string& path) {
         for (unsigned f = 0; f < am->mNumFaces; ++f) {
             const aiFace& face = am->mFaces[f];
             if (face.mNumIndices != 3) continue;
-            const uint32_t a = base + face.mIndices[0], b = base + face.mIndices[1], c = base + face.mIndices[2];
-            const Vec3f pa = out.positions[a], pb = out.positions[b], pc = out.positions[c];
-            const Vec3f n = cross(pb - pa, pc - pa);
-            const float area2 = length(n);
-            if (!(area2 > 0.0f) || !std::isfinite(area2)) {
-                ++model.degenerate_triangles;
-                continue;
-            }
-            out.indices.insert(out.indices.end(), {a, b, c});
-            out.material.push_back(mat);
+            append_triangle(model, base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2], mat);
         }
     }
     if (out.indices.empty()) input_error("{}: the mesh has no (non-degenerate) triangles", path);

@@ -1,7 +1,10 @@
 #pragma once
-// The one wrapper around Assimp: OBJ, PLY, glTF 2.0 (.gltf/.glb) and the other formats Assimp
-// reads become one TriangleMesh per file (node transforms applied), with the file's own
-// material names and the few material properties vitrail uses to guess defaults.
+// Mesh files become one TriangleMesh per file (node transforms applied), with the file's own
+// material names and the few material properties vitrail uses to guess defaults. PLY is read
+// by vitrail's strict reader (io/ply_reader.h); OBJ, glTF 2.0 (.gltf/.glb) and the other
+// formats by Assimp, chosen by the file's extension, with Assimp's data-structure validation
+// on and every index and value checked again here (a .glb's chunk lengths are checked against
+// the file size before Assimp opens it). Errors: InputError, one line naming the file.
 #include <string>
 #include <vector>
 
