@@ -45,10 +45,6 @@ void run_partition(const PartitionArgs& a) {
     p.directory.source = {{"scene", a.scene.empty() ? std::string() : fs::absolute(a.scene).lexically_normal().string()},
                           {"bays", a.bays},
                           {"up", a.up_axis}};
-    // Remove sub-model files of an earlier partition with more sub-domains.
-    if (ddm::is_partition_dir(out))
-        for (const auto& e : fs::directory_iterator(out, ec))
-            if (e.path().extension() == ".vsm") fs::remove(e.path(), ec);
     ddm::write_partition(p, out);
     if (!a.quiet) std::fputs(ddm::describe_partition(out).c_str(), stdout);
 }

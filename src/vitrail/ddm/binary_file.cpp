@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
 #include "vitrail/core/paths.h"
 
 namespace vitrail::ddm {
@@ -26,19 +27,17 @@ int64_t write_binary_file(const fs::path& file, const BinaryKind& kind, const Di
     h.word1 = word1;
     h.payload_bytes = payload.size();
     h.payload_hash = payload_hash(payload.data(), payload.size());
-    write_atomically(file, [&](const fs::path& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out.write(reinterpret_cast<const char*>(&h), sizeof h);
-        out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
-        if (!out) input_error("{}: cannot write the {} file", file.string(), kind.what);
-    });
+    write_file_atomically(file, {std::string_view(reinterpret_cast<const char*>(&h), sizeof h), payload});
     return static_cast<int64_t>(sizeof h + payload.size());
 }
 
 std::string read_binary_file(const fs::path& file, const BinaryKind& kind, const Directory& d, BinaryHeader* header) {
-    std::ifstream in(file, std::ios::binary | std::ios::ate);
+    std::error_code ec;
+    if (!fs::exists(file, ec)) bad_file(file, fmt::format("cannot open the {} file (not found)", kind.what));
+    const std::string what = fmt::format("{} file", kind.what);
+    const auto size = static_cast<size_t>(check_regular_input(file.string(), what.c_str()));
+    std::ifstream in(file, std::ios::binary);
     if (!in) bad_file(file, fmt::format("cannot open the {} file", kind.what));
-    const auto size = static_cast<size_t>(in.tellg());
     in.seekg(0);
     if (size < sizeof(BinaryHeader)) bad_file(file, fmt::format("truncated {} file ({} bytes)", kind.what, size));
     BinaryHeader& h = *header;

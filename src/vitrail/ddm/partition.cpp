@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fcntl.h>
+#include <stdio.h>
+
 #include <cstring>
 #include <fstream>
 #include <numeric>
@@ -9,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
 #include "vitrail/core/paths.h"
 #include "vitrail/core/rng.h"
 #include "vitrail/ddm/binary_file.h"
@@ -315,7 +319,11 @@ int64_t write_sub_model(const SubModel& s, const Directory& d, const fs::path& f
                              payload);
 }
 
-std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d, int sd, geometry::BuildQuality quality) {
+namespace {
+
+// A sub-model file's arrays (no BVH), checked against what the directory says of it: the
+// triangle and vertex counts, and every vertex inside the directory's root box.
+std::unique_ptr<SubModel> read_sub_model_arrays(const fs::path& dir, const Directory& d, int sd) {
     const fs::path file = dir / d.sub_models.at(sd).file;
     BinaryHeader h{};
     std::string payload = read_binary_file(file, kSubModelFile, d, &h);
@@ -335,9 +343,39 @@ std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d
         s->meshes.push_back(std::move(m));
     }
     if (r.remaining() != 0) r.fail("trailing bytes");
-    std::string().swap(payload);  // freed before the BVH build: the peak holds one copy of the arrays
+    const SubModelInfo& info = d.sub_models[static_cast<size_t>(sd)];
+    const fs::path dir_file = dir / kDirectoryFile;
+    if (s->triangle_count() != info.triangles)
+        bad_file(dir_file, fmt::format("sub-model {} holds {} triangles, the directory says {} (edited or foreign file?)",
+                                       file.filename().string(), s->triangle_count(), info.triangles));
+    if (s->vertex_count() != info.vertices)
+        bad_file(dir_file, fmt::format("sub-model {} holds {} vertices, the directory says {} (edited or foreign file?)",
+                                       file.filename().string(), s->vertex_count(), info.vertices));
+    for (const auto& m : s->meshes) {
+        for (size_t v = 0; v < m.vertex_count(); ++v) {
+            const Vec3f p{m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
+            for (int a = 0; a < 3; ++a)
+                if (!(p[a] >= d.root.lo[a] && p[a] <= d.root.hi[a]))
+                    bad_file(dir_file, fmt::format("sub-model {} has a vertex outside the root box (edited root?)",
+                                                   file.filename().string()));
+        }
+        for (uint32_t idx : m.indices)
+            if (idx >= m.vertex_count()) bad_file(file, "corrupt sub-model file (vertex index out of range)");
+    }
+    return s;
+}
+
+}  // namespace
+
+std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d, int sd, geometry::BuildQuality quality) {
+    auto s = read_sub_model_arrays(dir, d, sd);
     s->build_accel(quality);
     return s;
+}
+
+void check_partition_files(const fs::path& dir, const Directory& d) {
+    for (int k = 0; k < d.domains; ++k) (void)read_sub_model_arrays(dir, d, k);
+    if (!d.replicated_file.empty()) (void)read_replicated_file(dir, d);
 }
 
 nlohmann::json partition_summary(const Directory& d) {
@@ -365,10 +403,10 @@ nlohmann::json partition_summary(const Directory& d) {
     return j;
 }
 
-void write_partition(const Partition& p, const fs::path& dir) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (!fs::is_directory(dir)) input_error("-o {}: cannot create the folder", dir.string());
+namespace {
+
+// Writes the partition's files into `dir` (a new, empty folder).
+void write_partition_files(const Partition& p, const fs::path& dir) {
     Directory d = p.directory;
     for (int k = 0; k < d.domains; ++k) {
         d.sub_models[k].file = fmt::format("sd_{:04d}.vsm", k);
@@ -376,18 +414,57 @@ void write_partition(const Partition& p, const fs::path& dir) {
     }
     d.replicated_file.clear();
     d.replicated_file_bytes = 0;
-    std::error_code rm;
-    fs::remove(dir / kReplicatedFile, rm);  // of an earlier partition in this folder
     if (p.replicated) {
         d.replicated_file = kReplicatedFile;
         d.replicated_file_bytes = write_replicated_file(*p.replicated, d, dir / d.replicated_file);
     }
     const std::string text = partition_summary(d).dump(1);
-    write_atomically(dir / kDirectoryFile, [&](const fs::path& tmp) {
-        std::ofstream out(tmp);
-        out << text << "\n";
-        if (!out) input_error("{}: cannot write", (dir / kDirectoryFile).string());
-    });
+    write_file_atomically(dir / kDirectoryFile, text + "\n");
+}
+
+// Puts the complete folder `fresh` in place of `dir` (which may hold an older partition, or
+// be an empty folder, or not exist): swapped in one step where the kernel can
+// (renameat2 RENAME_EXCHANGE), else moved aside, replaced and removed.
+void swap_in(const fs::path& fresh, const fs::path& dir) {
+    std::error_code ec;
+    if (!fs::exists(dir, ec)) {
+        fs::rename(fresh, dir, ec);
+        if (ec) input_error("-o {}: cannot create the folder: {}", dir.string(), ec.message());
+        return;
+    }
+    if (::renameat2(AT_FDCWD, fresh.c_str(), AT_FDCWD, dir.c_str(), RENAME_EXCHANGE) == 0) {
+        fs::remove_all(fresh, ec);  // now the old partition
+        return;
+    }
+    const fs::path old = temp_path_for(dir);
+    fs::rename(dir, old, ec);
+    if (ec) input_error("-o {}: cannot replace the old partition: {}", dir.string(), ec.message());
+    fs::rename(fresh, dir, ec);
+    if (ec) {
+        std::error_code back;
+        fs::rename(old, dir, back);
+        input_error("-o {}: cannot replace the old partition: {}", dir.string(), ec.message());
+    }
+    fs::remove_all(old, ec);
+}
+
+}  // namespace
+
+void write_partition(const Partition& p, const fs::path& dir) {
+    // A sibling temporary folder, swapped in whole once complete: an error (a full disk) or a
+    // kill leaves the old partition as it was and no partial one.
+    std::error_code ec;
+    const fs::path target = dir.filename().empty() ? dir.parent_path() : dir;
+    const fs::path fresh = temp_path_for(target);
+    if (!fs::create_directory(fresh, ec) || ec)
+        input_error("-o {}: cannot create a folder beside it: {}", dir.string(), ec ? ec.message() : "exists");
+    try {
+        write_partition_files(p, fresh);
+        swap_in(fresh, target);
+    } catch (...) {
+        fs::remove_all(fresh, ec);
+        throw;
+    }
 }
 
 bool is_partition_dir(const fs::path& dir) {
@@ -397,11 +474,10 @@ bool is_partition_dir(const fs::path& dir) {
 
 Directory read_directory(const fs::path& dir) {
     const fs::path file = dir / kDirectoryFile;
-    std::ifstream in(file);
-    if (!in) bad_file(file, "cannot open the partition directory file");
+    const std::string text = read_input_file(file.string(), "partition directory file");
     Directory d;
     try {
-        const nlohmann::json j = nlohmann::json::parse(in);
+        const nlohmann::json j = nlohmann::json::parse(text);
         if (j.value("format", "") != "vitrail-partition") bad_file(file, "not a vitrail partition directory");
         if (j.at("version").get<uint32_t>() != kVersion) bad_file(file, "unsupported partition version");
         d.domains = j.at("domains").get<int>();
@@ -448,6 +524,28 @@ Directory read_directory(const fs::path& dir) {
     }
     for (int c : seen)
         if (c != 1) bad_file(file, "malformed kd tree (leaves)");
+    // Figures: finite, consistent boxes and counts (the sub-model files are checked against
+    // them when read).
+    auto finite_box = [](const Bounds3f& b) {
+        for (int a = 0; a < 3; ++a)
+            if (!std::isfinite(b.lo[a]) || !std::isfinite(b.hi[a]) || !(b.lo[a] <= b.hi[a])) return false;
+        return true;
+    };
+    if (!finite_box(d.root)) bad_file(file, "root: not a finite box");
+    if (!std::isfinite(d.eps_assign) || d.eps_assign < 0) bad_file(file, "eps_assign: must be finite and >= 0");
+    uint64_t stored = 0, duplicated = 0;
+    for (const auto& s : d.sub_models) {
+        if (s.file.empty() || fs::path(s.file).has_parent_path() || s.file == "." || s.file == "..")
+            bad_file(file, fmt::format("sub_models: '{}' is not a file name in the partition folder", s.file));
+        if (!finite_box(s.box)) bad_file(file, fmt::format("sub_models: {}: box is not a finite box", s.file));
+        if (s.duplicated > s.triangles)
+            bad_file(file, fmt::format("sub_models: {}: more duplicated triangles than triangles", s.file));
+        stored += s.triangles;
+        duplicated += s.duplicated;
+    }
+    if (stored - duplicated != d.scene_triangles)
+        bad_file(file, fmt::format("scene_triangles {} disagrees with the sub-models ({} stored, {} duplicated)",
+                                   d.scene_triangles, stored, duplicated));
     return d;
 }
 
@@ -502,6 +600,7 @@ scene::Scene replicated_scene(scene::Scene&& full) {
 
 std::string describe_partition(const fs::path& dir) {
     const Directory d = read_directory(dir);
+    check_partition_files(dir, d);  // as a render reads them: a truncated or edited file is an error
     std::string out = fmt::format("partition {}: {} sub-domains of a scene of {} triangles (hash {:016x})\n",
                                   dir.string(), d.domains, d.scene_triangles, d.scene_hash);
     int64_t total_file = 0;

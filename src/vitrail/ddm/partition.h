@@ -119,8 +119,9 @@ uint64_t scene_geometry_hash(const scene::Scene& scene);
 // Cuts `scene` into `domains` sub-domains (1 <= domains <= 4096).
 Partition partition_scene(const scene::Scene& scene, int domains);
 
-// Writes dir/partition.json, dir/sd_<k>.vsm and (when p.replicated is set) dir/replicated.vsm,
-// creating dir; partition.json last. directory.source describes how to load the replicated
+// Writes dir/partition.json, dir/sd_<k>.vsm and (when p.replicated is set) dir/replicated.vsm
+// into a sibling temporary folder, then swaps it in place of dir whole (an older partition in
+// dir is replaced only once the new one is complete; on any error nothing is left behind). directory.source describes how to load the replicated
 // part's description again (see cmd_partition.cpp).
 void write_partition(const Partition& p, const std::filesystem::path& dir);
 // True if dir holds a partition directory file.
@@ -131,6 +132,9 @@ Directory read_directory(const std::filesystem::path& dir);
 // (scene hash or sub-domain differs from the directory's), or a bad magic/version.
 std::unique_ptr<SubModel> read_sub_model(const std::filesystem::path& dir, const Directory& d, int sd,
                                          geometry::BuildQuality quality = geometry::BuildQuality::High);
+// Reads every file of the partition as a render would (sizes, checksums, counts against the
+// directory, vertices inside the root box), without building BVHs. InputError on the first bad one.
+void check_partition_files(const std::filesystem::path& dir, const Directory& d);
 // Writes one sub-model file (used by write_partition and by out-of-core renders of a scene).
 int64_t write_sub_model(const SubModel& m, const Directory& d, const std::filesystem::path& file);
 
