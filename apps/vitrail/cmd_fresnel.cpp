@@ -16,6 +16,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/optics/fresnel.h"
 #include "vitrail/optics/ior.h"
+#include "vitrail/spectral/spectrum.h"
 
 namespace vitrail::app {
 
@@ -48,6 +49,11 @@ void run_fresnel(const FresnelArgs& a) {
     if (by_material) {
         if (!(a.wavelength_nm > 0.0) || !std::isfinite(a.wavelength_nm))
             input_error("fresnel: --wavelength {} nm must be positive", a.wavelength_nm);
+        // Optical constants are tabulated on vitrail's spectral grid (spectral/spectrum.h):
+        // beyond it a value would be the grid's end value, not the material's.
+        constexpr double lo = spectral::DenseSpectrum::kDenseMinNm, hi = spectral::DenseSpectrum::kDenseMaxNm;
+        if (a.wavelength_nm < lo || a.wavelength_nm > hi)
+            input_error("fresnel: --wavelength {} nm is outside the supported range {}-{} nm", a.wavelength_nm, lo, hi);
         const optics::ComplexIor& m = optics::named_material(a.material);
         n = m.n(static_cast<float>(a.wavelength_nm));
         k = m.k(static_cast<float>(a.wavelength_nm));

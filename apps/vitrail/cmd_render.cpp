@@ -43,6 +43,7 @@ void check_output_path(const std::string& path, const char* option) {
     std::error_code ec;
     if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
         input_error("{} {}: folder '{}' does not exist", option, path, parent.string());
+    check_output_file(path, option);  // output.h: not a folder, folder writable
 }
 
 sun::CivilTime parse_time_option(const std::string& text, sun::Calendar calendar, const char* option) {
@@ -224,8 +225,11 @@ void add_render_command(CLI::App& app) {
     cmd->add_option("--spp", a->spp, "Samples per pixel");
     cmd->add_option("--width", a->width, "Image width in pixels");
     cmd->add_option("--height", a->height, "Image height in pixels");
-    cmd->add_option("--threads", a->threads, "Worker threads (0: all cores)")->capture_default_str();
-    cmd->add_option("--seed", a->seed, "Random seed (same seed, same image, any thread count)");
+    cmd->add_option("--threads", a->threads, "Worker threads (0: all cores)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 65536));
+    cmd->add_option("--seed", a->seed, "Random seed (same seed, same image, any thread count)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--integrator", a->integrator, "direct | path");
     cmd->add_option("--max-depth", a->max_depth, "Maximum scattering vertices per path");
     cmd->add_option("--camera-eye", a->eye, "Camera position X,Y,Z (m)");
@@ -234,7 +238,7 @@ void add_render_command(CLI::App& app) {
     cmd->add_option("--fov", a->fov, "Vertical field of view, degrees");
     cmd->add_option("--wavelengths", a->wavelengths, "Wavelength range MIN,MAX in nm (default 360,830)");
     cmd->add_option("--up", a->up_axis, "Up axis of a bare model file: y or z")->capture_default_str();
-    cmd->add_option("--bays", a->bays, "Bays of the built-in nave")->capture_default_str();
+    cmd->add_option("--bays", a->bays, "Bays of the built-in nave")->capture_default_str()->check(CLI::Range(1, 100000));
     cmd->add_option("--stats", a->stats_file, "Write render statistics (JSON)");
     cmd->add_option("--time", a->time, "Time of the scene's sun entry, ISO 8601 with UTC offset");
     cmd->add_option("--time-range", a->time_range,

@@ -1,5 +1,7 @@
 #include "output.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -44,12 +46,20 @@ static void parse_range(const std::string& s, double& lo, double& hi) {
         input_error("--falsecolor-range: expected MIN,MAX with 0 < MIN < MAX (cd/m^2), got '{}'", s);
 }
 
-static void check_parent(const std::string& path, const char* option) {
-    const auto parent = std::filesystem::path(path).parent_path();
+void check_output_file(const std::string& path, const char* option) {
+    namespace fs = std::filesystem;
+    const fs::path p(path);
+    const fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
     std::error_code ec;
-    if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
-        input_error("{} {}: folder '{}' does not exist", option, path, parent.string());
+    if (!fs::is_directory(parent, ec)) input_error("{} {}: folder '{}' does not exist", option, path, parent.string());
+    if (fs::is_directory(p, ec)) input_error("{} {}: is a folder, not a file", option, path);
+    if (fs::exists(p, ec) && !fs::is_regular_file(p, ec))
+        input_error("{} {}: exists and is not a regular file (not replaced)", option, path);
+    if (::access(parent.c_str(), W_OK | X_OK) != 0)
+        input_error("{} {}: folder '{}' is not writable", option, path, parent.string());
 }
+
+static void check_parent(const std::string& path, const char* option) { check_output_file(path, option); }
 
 void validate_output_args(const OutputArgs& a, OutputKind kind) {
     double v;
@@ -80,11 +90,11 @@ void validate_output_args(const OutputArgs& a, OutputKind kind) {
     if (a.bins < 1 || a.bins > 512) input_error("--bins: {} is outside [1, 512]", a.bins);
     if (a.observer != 0 && a.observer != 2 && a.observer != 10) input_error("--observer: expected 2 or 10, got {}", a.observer);
     if (!a.luminance_map.empty()) {
-        if (output_kind(a.luminance_map) != OutputKind::Exr) input_error("--luminance-map: expected an .exr file");
+        if (output_kind(a.luminance_map, "--luminance-map") != OutputKind::Exr) input_error("--luminance-map: expected an .exr file");
         check_parent(a.luminance_map, "--luminance-map");
     }
     if (!a.falsecolor.empty()) {
-        if (output_kind(a.falsecolor) != OutputKind::Png) input_error("--falsecolor: expected a .png file");
+        if (output_kind(a.falsecolor, "--falsecolor") != OutputKind::Png) input_error("--falsecolor: expected a .png file");
         check_parent(a.falsecolor, "--falsecolor");
     }
     if (!a.falsecolor_range.empty()) {
@@ -93,12 +103,12 @@ void validate_output_args(const OutputArgs& a, OutputKind kind) {
     }
 }
 
-OutputKind output_kind(const std::string& path) {
+OutputKind output_kind(const std::string& path, const char* option) {
     std::string ext = std::filesystem::path(path).extension().string();
     for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext == ".png") return OutputKind::Png;
     if (ext == ".exr") return OutputKind::Exr;
-    input_error("-o {}: unsupported image type (use .png or .exr)", path);
+    input_error("{} {}: unsupported image type (use .png or .exr)", option, path);
 }
 
 int spectral_bins_for(const OutputArgs& a, OutputKind kind) { return a.spectral && kind == OutputKind::Exr ? a.bins : 0; }

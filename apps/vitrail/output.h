@@ -27,9 +27,13 @@ struct OutputArgs {
     int observer = 0;                    // 2 (CIE 1931) or 10 (CIE 1964); 0: the scene's
 };
 
+// An output path checked before rendering: its folder exists and is writable, and the path
+// is not a folder. InputError "OPTION PATH: ..." otherwise.
+void check_output_file(const std::string& path, const char* option);
+
 void add_output_options(CLI::App& cmd, OutputArgs& args);
 void validate_output_args(const OutputArgs& args, OutputKind kind);
-OutputKind output_kind(const std::string& path);
+OutputKind output_kind(const std::string& path, const char* option = "-o");
 int spectral_bins_for(const OutputArgs& args, OutputKind kind);
 spectral::Observer::Kind observer_kind(const OutputArgs& args, const scene::Scene& scene);
 void write_outputs(const std::string& path, OutputKind kind, const render::Film& film, const scene::Scene& scene,

@@ -5,6 +5,7 @@
 
 #include "render_options.h"
 #include "vitrail/core/error.h"
+#include "vitrail/core/paths.h"
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/ddm/mpi_transport.h"
 #include "vitrail/ddm/partition.h"
@@ -57,6 +58,7 @@ std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, con
                                                   const DomainArgs& a, render::RenderStats& stats) {
     if (a.memory_budget_mib < 0) input_error("--memory-budget: {} MiB is negative", a.memory_budget_mib);
     if (a.domains < 1 || a.domains > 4096) input_error("--domains: {} is outside [1, 4096]", a.domains);
+    if (a.memory_budget_mib > 0) writable_temp_dir("--memory-budget");  // spills go there
     const bool folder = is_partition_arg(scene.source);
     const int ranks = ddm::launched_ranks();
     if (!folder && a.domains == 1 && a.memory_budget_mib == 0 && ranks <= 1) return render::render_image(scene, ro, stats);

@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include "render_options.h"
 #include "vitrail/core/error.h"
 
@@ -19,6 +21,12 @@ void add_photon_options(CLI::App& cmd, PhotonArgs& a) {
 void apply_photon_args(const PhotonArgs& a, scene::PhotonSettings& s) {
     if (a.photons) {
         if (!(*a.photons >= 1 && *a.photons <= 1e11)) input_error("--photons: {} is outside [1, 1e11]", *a.photons);
+        // A pass stores at least one photon (48 bytes) per photon emitted: refuse what cannot fit.
+        const double mem = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+        if (mem > 0 && *a.photons * 48.0 > mem)
+            input_error("--photons: {:g} photons per pass need at least {:.1f} GiB for the photon map (48 bytes "
+                        "each), more than this machine's {:.1f} GiB of memory",
+                        *a.photons, *a.photons * 48.0 / 1073741824.0, mem / 1073741824.0);
         s.photons = static_cast<uint64_t>(*a.photons);
     }
     if (a.gather_radius) {

@@ -89,5 +89,17 @@ TEST(FresnelCli, BadInputIsOneLineAndExitTwo) {
     EXPECT_NE(run_vitrail("fresnel --n 1.5 --angle 91").err.find("[0, 90]"), std::string::npos);
 }
 
+TEST(FresnelCli, WavelengthBeyondTheSpectralGridIsRefusedNotClamped) {
+    // A file covering 4600 nm: the value there is not the grid's end value at 2500 nm.
+    const std::string f = test::write_temp("wide_ir.csv", "wavelength_nm,n,k\n300,1.5,0\n5000,2.5,0\n");
+    const auto r = run_vitrail("fresnel --material '" + f + "' --wavelength 4600 --angle 0 --json");
+    EXPECT_EQ(r.exit_code, 2) << r.out;
+    EXPECT_NE(r.err.find("--wavelength 4600"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("200-2500 nm"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+    EXPECT_TRUE(r.out.empty());
+    EXPECT_EQ(run_vitrail("fresnel --material '" + f + "' --wavelength 2400 --angle 0 --json").exit_code, 0);
+}
+
 }  // namespace
 }  // namespace vitrail
