@@ -23,7 +23,7 @@ const char* kind_of(mode_t mode) {
 }
 
 [[noreturn]] void fail_stat(const std::string& path, const char* what, int err) {
-    if (err == ENOENT || err == ENOTDIR) input_error("{}: {} not found", path, what);
+    if (err == ENOENT || err == ENOTDIR) input_error("{}: {} not found (cannot open)", path, what);
     input_error("{}: cannot open {}: {}", path, what, std::strerror(err));
 }
 

@@ -168,7 +168,9 @@ PiecewiseLinearSpectrum read_spectrum_csv(const std::string& path, int column, b
     CsvTable t = read_csv_table(path, allow_negative);
     // One value column only: a wider table is refused rather than read by position (which
     // column is meant cannot be told from the file; docs/scene-format.md, "Spectrum files").
-    if (t.header.size() != 2) {
+    // The one wider layout read by position is the optical constants' wavelength_nm,n,k (docs/
+    // materials.md), whose first value column is the real index by name.
+    if (t.header.size() != 2 && t.header[1] != "n") {
         std::string names;
         for (size_t i = 1; i < t.header.size(); ++i) names += (i > 1 ? ", " : "") + t.header[i];
         input_error("{}: {} value columns ({}); a spectrum file has exactly one: 'wavelength_nm,value'", path,
