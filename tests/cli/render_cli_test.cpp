@@ -170,7 +170,7 @@ TEST(Cli, BadInputIsOneLineAndExitCode2) {
             .dump());
     expect_bad_input("render " + neg_scene + " -o " + out, "neg.csv:3: negative", out);
     const std::string empty_mesh = test::write_temp("empty_mesh.obj", "v 0 0 0\nv 1 0 0\n");
-    expect_bad_input("render " + empty_mesh + " -o " + out, "no (non-degenerate) triangles", out);
+    expect_bad_input("render " + empty_mesh + " -o " + out, "contains no faces", out);
 }
 
 TEST(Cli, SunTimeAndImageSequence) {

@@ -58,7 +58,7 @@ void expect_identical(scene::Scene& s, const std::string& name, const std::vecto
         s.settings.spp = c.spp;
         s.settings.seed = c.seed;
         const uint64_t ref = test::reference_checksum(s, 2);
-        const test::DdmRun r = test::ddm_render(s, c.K, test::ddm_options(2));
+        const test::DdmRun r = test::ddm_render(s, c.K, test::ddm_options(), 2);
         EXPECT_EQ(r.checksum, ref) << describe(name, c);
         EXPECT_EQ(r.counters.created, r.counters.retired) << describe(name, c);
     }
