@@ -4,6 +4,7 @@
 #   scripts/setup.sh render   renders the built-in nave to nave.png
 #   scripts/setup.sh test     runs the whole test suite (ctest)
 #   scripts/setup.sh build    only builds
+# (The sanitizer builds and fuzz targets: scripts/sanitize.sh, scripts/fuzz.sh, scripts/tsan.sh.)
 # BUILD_DIR (default: build) and JOBS (default: 2) may be set in the environment.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,6 +18,9 @@ packages=(
   libembree-dev libtbb-dev libopenexr-dev libassimp-dev nlohmann-json3-dev libyaml-cpp-dev
   libcli11-dev libfmt-dev libpng-dev libstb-dev libnanoflann-dev
   libopenmpi-dev openmpi-bin libgtest-dev libgmock-dev libbenchmark-dev
+  # scripts/sanitize.sh, fuzz.sh, tsan.sh (README "Fuzzing and sanitizers"): clang, its
+  # sanitizer run-times and libFuzzer
+  clang libclang-rt-14-dev libfuzzer-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

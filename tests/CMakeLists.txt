@@ -37,8 +37,9 @@ foreach(domain ${domains})
   endif()
   target_link_libraries(vitrail_${domain}_tests PRIVATE ${lib} vitrail_test_support GTest::gtest_main
                         vitrail_warnings vitrail_fp)
+  # Labelled by domain (ctest -L), e.g. for the ThreadSanitizer subset of scripts/tsan.sh.
   gtest_discover_tests(vitrail_${domain}_tests WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${domain})
 endforeach()
 
 # tests/cli/*_test.cpp: end-to-end tests of the executable, one program per file.
@@ -50,5 +51,5 @@ foreach(src ${cli_srcs})
                         vitrail_warnings)
   add_dependencies(vitrail_cli_${name} vitrail)
   gtest_discover_tests(vitrail_cli_${name} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS cli_${name})
 endforeach()

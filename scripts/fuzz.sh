@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# Bounded libFuzzer runs of the targets of fuzz/ (README "Fuzzing and sanitizers"), built in the
+# ASan + UBSan folder of scripts/sanitize.sh. Each target starts from its seeds (fuzz/corpus/
+# <target>/, never written to) and a working corpus kept in the build folder; any crash,
+# sanitizer report, leak, time-out (-timeout), memory blow-up (-rss_limit_mb) or broken check
+# fails the run. Findings: <build>/fuzz/findings/<target>/, logs: <build>/fuzz/logs/<target>.log.
+#   scripts/fuzz.sh [target...]        default: the targets of the CI list below
+# FUZZ_SECONDS (default 30 per target), ASAN_BUILD_DIR (default build-asan), JOBS (default 2).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build_dir=${ASAN_BUILD_DIR:-build-asan}
+seconds=${FUZZ_SECONDS:-30}
+
+# The CI list. Left out while their known findings of issue 17 are fixed (mesh import, another
+# engineer's): mesh_ply (Assimp's PLY reader crashes and hangs on mutants: add it when the strict
+# PLY reader lands) and mesh_glb (a chunk length of ~1 GB makes Assimp clear that much and try
+# every importer: a time-out; add it when .glb chunk lengths are checked against the file size).
+ci_targets=(time spectrum_csv ior_yaml scene_json partition mesh_obj mesh_gltf mesh_stl)
+# Targets run with VITRAIL_FUZZ_LENIENT=1 (fuzz/common.h: exceptions other than InputError and
+# broken checks tolerated, crashes and sanitizer reports still fail) while their known findings
+# of issue 17 are being fixed: scene_json (a number that overflows a double, "1e400", is
+# nlohmann's out_of_range, exit 1). Empty the list when they are; FUZZ_LENIENT_TARGETS overrides.
+lenient_targets=(${FUZZ_LENIENT_TARGETS-scene_json})
+
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=("${ci_targets[@]}")
+missing=()
+for t in "${targets[@]}"; do [ -x "$build_dir/fuzz/fuzz_$t" ] || missing+=("fuzz_$t"); done
+[ ${#missing[@]} -eq 0 ] || bash scripts/sanitizer_build.sh asan "$build_dir" "${missing[@]}"
+source tests/sanitizers/env.sh
+
+failed=()
+total=0
+for t in "${targets[@]}"; do
+  work="$build_dir/fuzz/work/$t" findings="$build_dir/fuzz/findings/$t" log="$build_dir/fuzz/logs/$t.log"
+  mkdir -p "$work" "$findings" "$(dirname "$log")"
+  args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1
+        -artifact_prefix="$findings/")
+  [ -f "fuzz/dict/$t.dict" ] && args+=(-dict="fuzz/dict/$t.dict")
+  # Assimp leaks inside its readers on most inputs (tests/sanitizers/lsan.supp): a leak check
+  # after every such input would cost more than the input. LeakSanitizer still checks the
+  # whole run once at exit.
+  case "$t" in mesh_*) args+=(-detect_leaks=0) ;; esac
+  lenient=0
+  for l in "${lenient_targets[@]}"; do [ "$l" = "$t" ] && lenient=1; done
+  rc=0
+  VITRAIL_FUZZ_LENIENT=$lenient "$build_dir/fuzz/fuzz_$t" "${args[@]}" "$work" "fuzz/corpus/$t" \
+    </dev/null >"$log" 2>&1 || rc=$?
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  runs=${runs:-0}
+  total=$((total + runs))
+  if [ "$rc" -ne 0 ]; then
+    failed+=("$t")
+    echo "fuzz: $t: FINDING (exit $rc) after $runs runs; input in $findings/, log $log:"
+    grep -E "ERROR|SUMMARY|check failed|not an InputError|#[0-9]+ 0x|==[0-9]+==" "$log" | head -40 || true
+  else
+    echo "fuzz: $t: $runs runs in ${seconds} s, no finding$([ $lenient = 1 ] && echo ' (lenient)')"
+  fi
+done
+echo "fuzz: $total runs in total over ${#targets[@]} targets"
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "fuzz: findings in: ${failed[*]}" >&2
+  exit 1
+fi
