@@ -44,7 +44,7 @@ struct Folders {
         scene::Scene s = scene::load_scene_file(source_scene().string(), lo);
         ddm::Partition p = ddm::partition_scene(s, kDomains);
         p.replicated = ddm::make_replicated_part(std::move(s), std::move(record));
-        p.directory.source = {{"scene", source_scene().string()}};
+        p.directory.source = {{"scene", "examples/dielectric.json"}};  // as cmd_partition records it; not read
         ddm::write_partition(p, seed);
         directory = ddm::read_directory(seed);
         dir_mode = fuzz::scratch_dir() / "dir";
