@@ -9,11 +9,20 @@
 
 using namespace vitrail;
 
+namespace {
+std::string base;
+scene::MeshMap meshes;
+}  // namespace
+
+// Before the first input, so that the time it takes is not counted against -timeout.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+    base = fuzz::source_path("examples").string();
+    meshes["meshes/stage.obj"] = io::import_model(fuzz::source_path("examples/meshes/stage.obj").string()).mesh;
+    return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size > 64 * 1024) return 0;
-    static const std::string base = fuzz::source_path("examples").string();
-    static const scene::MeshMap meshes = {
-        {"meshes/stage.obj", io::import_model(fuzz::source_path("examples/meshes/stage.obj").string()).mesh}};
     const std::string text(reinterpret_cast<const char*>(data), size);
     fuzz::run([&] {
         const Json j = parse_json_text(text, "fuzz.json");

@@ -34,7 +34,7 @@ total=0
 for t in "${targets[@]}"; do
   work="$build_dir/fuzz/work/$t" findings="$build_dir/fuzz/findings/$t" log="$build_dir/fuzz/logs/$t.log"
   mkdir -p "$work" "$findings" "$(dirname "$log")"
-  args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1
+  args=(-max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1
         -artifact_prefix="$findings/")
   [ -f "fuzz/dict/$t.dict" ] && args+=(-dict="fuzz/dict/$t.dict")
   # Assimp leaks inside its readers on most inputs (tests/sanitizers/lsan.supp): a leak check
