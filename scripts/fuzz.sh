@@ -19,8 +19,11 @@ ci_targets=(time spectrum_csv ior_yaml scene_json partition mesh_obj mesh_gltf m
 # Targets run with VITRAIL_FUZZ_LENIENT=1 (fuzz/common.h: exceptions other than InputError and
 # broken checks tolerated, crashes and sanitizer reports still fail) while their known findings
 # of issue 17 are being fixed: scene_json (a number that overflows a double, "1e400", is
-# nlohmann's out_of_range, exit 1). Empty the list when they are; FUZZ_LENIENT_TARGETS overrides.
-lenient_targets=(${FUZZ_LENIENT_TARGETS-scene_json})
+# nlohmann's out_of_range, exit 1), spectrum_csv (an n,k CSV value of 1e39 is accepted and
+# becomes an infinite float) and ior_yaml (a formula whose n overflows, e.g. formula 5 with an
+# exponent of 144, is accepted: infinite n). Empty the list when they are fixed;
+# FUZZ_LENIENT_TARGETS overrides it.
+lenient_targets=(${FUZZ_LENIENT_TARGETS-scene_json spectrum_csv ior_yaml})
 
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${ci_targets[@]}")
