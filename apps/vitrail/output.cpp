@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <tuple>
 
 #include "vitrail/color/adaptation.h"
+#include "vitrail/color/develop.h"
 #include "vitrail/color/colorspace.h"
 #include "vitrail/color/tonemap.h"
 #include "vitrail/core/error.h"
@@ -17,9 +19,11 @@
 namespace vitrail::app {
 
 void add_output_options(CLI::App& cmd, OutputArgs& a) {
-    cmd.add_option("--exposure", a.exposure, "PNG exposure: EV100, or auto (key 0.18); default: the scene's, else auto");
+    cmd.add_option("--exposure", a.exposure,
+                   "PNG exposure: EV100, or auto (key 0.18); default: the scene's, else auto");
     cmd.add_option("--tonemap", a.tonemap, "PNG tone mapping: none (clip), reinhard, aces")->capture_default_str();
-    cmd.add_option("--colorspace", a.colorspace, "Output RGB: srgb, display-p3, rec2020, acescg")->capture_default_str();
+    cmd.add_option("--colorspace", a.colorspace, "Output RGB: srgb, display-p3, rec2020, acescg")
+        ->capture_default_str();
     cmd.add_option("--adaptation", a.adaptation, "Chromatic adaptation: bradford, cat02, vonkries, none")
         ->capture_default_str();
     cmd.add_option("--white-balance", a.white_balance,
@@ -27,7 +31,8 @@ void add_output_options(CLI::App& cmd, OutputArgs& a) {
         ->capture_default_str();
     cmd.add_option("--luminance-map", a.luminance_map, "Also write luminance (cd/m^2) to this EXR");
     cmd.add_option("--falsecolor", a.falsecolor, "Also write a false-colour luminance PNG with a cd/m^2 legend");
-    cmd.add_option("--falsecolor-range", a.falsecolor_range, "False-colour scale MIN,MAX in cd/m^2 (default: from the image)");
+    cmd.add_option("--falsecolor-range", a.falsecolor_range,
+                   "False-colour scale MIN,MAX in cd/m^2 (default: from the image)");
     cmd.add_flag("--spectral", a.spectral, "With -o X.exr: spectral radiance channels (Fichet et al. 2021 layout)");
     cmd.add_option("--bins", a.bins, "Spectral bins for --spectral")->capture_default_str();
     cmd.add_option("--observer", a.observer, "CIE observer: 2 (1931) or 10 (1964); default: the scene's (2)");
@@ -61,40 +66,30 @@ void check_output_file(const std::string& path, const char* option) {
 
 static void check_parent(const std::string& path, const char* option) { check_output_file(path, option); }
 
+static color::DevelopChoice develop_choice(const OutputArgs& a) {
+    color::DevelopChoice c;
+    c.exposure = a.exposure;
+    c.tonemap = a.tonemap;
+    c.colorspace = a.colorspace;
+    c.adaptation = a.adaptation;
+    c.white_balance = a.white_balance;
+    return c;
+}
+
 void validate_output_args(const OutputArgs& a, OutputKind kind) {
-    double v;
-    if (!a.exposure.empty() && a.exposure != "auto" && !parse_float(a.exposure, v)) input_error("--exposure: expected EV100 or auto, got '{}'", a.exposure);
-    try {
-        color::parse_tonemap(a.tonemap);
-    } catch (const InputError& e) {
-        input_error("--tonemap: {}", e.what());
-    }
-    try {
-        color::RgbColorSpace::by_name(a.colorspace);
-    } catch (const InputError& e) {
-        input_error("--colorspace: {}", e.what());
-    }
-    try {
-        color::parse_adaptation(a.adaptation);
-    } catch (const InputError& e) {
-        input_error("--adaptation: {}", e.what());
-    }
-    if (a.white_balance != "auto" && a.white_balance != "none") {
-        try {
-            color::white_balance_source(a.white_balance);
-        } catch (const InputError& e) {
-            input_error("--white-balance: {}", e.what());
-        }
-    }
+    color::validate(develop_choice(a));
     if (a.spectral && kind != OutputKind::Exr) input_error("--spectral: needs an .exr output (-o X.exr)");
     if (a.bins < 1 || a.bins > 512) input_error("--bins: {} is outside [1, 512]", a.bins);
-    if (a.observer != 0 && a.observer != 2 && a.observer != 10) input_error("--observer: expected 2 or 10, got {}", a.observer);
+    if (a.observer != 0 && a.observer != 2 && a.observer != 10)
+        input_error("--observer: expected 2 or 10, got {}", a.observer);
     if (!a.luminance_map.empty()) {
-        if (output_kind(a.luminance_map, "--luminance-map") != OutputKind::Exr) input_error("--luminance-map: expected an .exr file");
+        if (output_kind(a.luminance_map, "--luminance-map") != OutputKind::Exr)
+            input_error("--luminance-map: expected an .exr file");
         check_parent(a.luminance_map, "--luminance-map");
     }
     if (!a.falsecolor.empty()) {
-        if (output_kind(a.falsecolor, "--falsecolor") != OutputKind::Png) input_error("--falsecolor: expected a .png file");
+        if (output_kind(a.falsecolor, "--falsecolor") != OutputKind::Png)
+            input_error("--falsecolor: expected a .png file");
         check_parent(a.falsecolor, "--falsecolor");
     }
     if (!a.falsecolor_range.empty()) {
@@ -111,48 +106,18 @@ OutputKind output_kind(const std::string& path, const char* option) {
     input_error("{} {}: unsupported image type (use .png or .exr)", option, path);
 }
 
-int spectral_bins_for(const OutputArgs& a, OutputKind kind) { return a.spectral && kind == OutputKind::Exr ? a.bins : 0; }
+int spectral_bins_for(const OutputArgs& a, OutputKind kind) {
+    return a.spectral && kind == OutputKind::Exr ? a.bins : 0;
+}
 
 spectral::Observer::Kind observer_kind(const OutputArgs& a, const scene::Scene& scene) {
     const int o = a.observer != 0 ? a.observer : scene.settings.observer;
     return o == 10 ? spectral::Observer::Kind::Cie1964_10deg : spectral::Observer::Kind::Cie1931_2deg;
 }
 
-// The scene's dominant illuminant for --white-balance auto: the sun's beam at that hour, else
-// the brightest emitter, else the environment (sky: its diffuse spectrum).
-static spectral::PiecewiseLinearSpectrum dominant_illuminant(const scene::Scene& s) {
-    auto tab = [](const spectral::DenseSpectrum& d) {
-        std::vector<float> l, v;
-        for (int nm = 360; nm <= 830; ++nm) {
-            l.push_back(float(nm));
-            v.push_back(d(float(nm)));
-        }
-        return spectral::PiecewiseLinearSpectrum(l, v);
-    };
-    for (const auto& sun : s.suns)
-        if (sun.irradiance.max_value() > 0) return tab(sun.irradiance);
-    const scene::Material* best = nullptr;
-    for (const auto& m : s.materials)
-        if (m.emissive && (!best || m.emission.max_value() > best->emission.max_value())) best = &m;
-    if (best) return tab(best->emission);
-    if (s.environment.present) return tab(s.environment.is_sky ? s.environment.sky.diffuse_horizontal() : s.environment.radiance);
-    input_error("--white-balance auto: the scene has no light to adapt to");
-}
-
 static color::DevelopSettings develop_settings(const OutputArgs& a, const scene::Scene& scene) {
-    color::DevelopSettings d;
-    d.colorspace = &color::RgbColorSpace::by_name(a.colorspace);
-    d.adaptation = color::parse_adaptation(a.adaptation);
-    d.tonemap = color::parse_tonemap(a.tonemap);
-    if (a.white_balance == "auto") {
-        const auto ill = dominant_illuminant(scene);
-        d.white_balance_xyz = color::white_balance_source("auto", &ill);
-    } else {
-        d.white_balance_xyz = color::white_balance_source(a.white_balance);
-    }
-    if (!a.exposure.empty() && a.exposure != "auto") d.exposure_ev100 = std::stod(a.exposure);
-    else if (a.exposure.empty() && scene.settings.exposure_ev) d.exposure_ev100 = *scene.settings.exposure_ev;
-    return d;
+    const auto dominant = a.white_balance == "auto" ? scene.dominant_illuminant() : std::nullopt;
+    return color::develop_settings(develop_choice(a), dominant ? &*dominant : nullptr, scene.settings.exposure_ev);
 }
 
 void write_outputs(const std::string& path, OutputKind kind, const render::Film& film, const scene::Scene& scene,
@@ -185,15 +150,7 @@ void write_outputs(const std::string& path, OutputKind kind, const render::Film&
             if (!a.falsecolor_range.empty()) {
                 parse_range(a.falsecolor_range, lo, hi);
             } else {
-                // From the 1st to the 99th percentile of the lit pixels, in whole decades.
-                std::vector<float> v;
-                for (float y : lum.data)
-                    if (y > 0) v.push_back(y);
-                std::sort(v.begin(), v.end());
-                lo = v.empty() ? 1.0 : v[v.size() / 100];
-                hi = v.empty() ? 10.0 : v[v.size() - 1 - v.size() / 100];
-                lo = std::pow(10.0, std::floor(std::log10(std::max(lo, 1e-6))));
-                hi = std::pow(10.0, std::ceil(std::log10(std::max(hi, lo * 10))));
+                std::tie(lo, hi) = color::falsecolor_auto_range(lum);
             }
             io::write_png8(a.falsecolor, color::falsecolor(lum, static_cast<float>(lo), static_cast<float>(hi)));
         }

@@ -15,7 +15,8 @@ const char* to_string(IntegratorKind k) {
 }
 
 bool integrator_from_string(const std::string& name, IntegratorKind& out) {
-    for (IntegratorKind k : {IntegratorKind::Direct, IntegratorKind::Path, IntegratorKind::Photon, IntegratorKind::Sppm})
+    for (IntegratorKind k :
+         {IntegratorKind::Direct, IntegratorKind::Path, IntegratorKind::Photon, IntegratorKind::Sppm})
         if (name == to_string(k)) {
             out = k;
             return true;
@@ -97,8 +98,10 @@ void Scene::set_sun_time(const sun::CivilTime& time) {
     s.half_angle_rad = static_cast<float>(sun_state.angular_radius_deg * kPiD / 180.0);
     s.irradiance = sun_state.above_horizon ? sun_state.direct_normal_dense : DenseSpectrum(0.0f);
     s.prepare();
-    if (suns.empty()) suns.push_back(s);
-    else suns[0] = s;
+    if (suns.empty())
+        suns.push_back(s);
+    else
+        suns[0] = s;
     if (sun_sky) environment.set_sky(sun_state.sky);
 }
 
@@ -176,5 +179,24 @@ double Scene::reference_luminance() const {
 }
 
 int64_t Scene::memory_bytes() const { return stats.mesh_bytes + m_accel->memory_bytes(); }
+
+std::optional<spectral::PiecewiseLinearSpectrum> Scene::dominant_illuminant() const {
+    auto tab = [](const spectral::DenseSpectrum& d) {
+        std::vector<float> l, v;
+        for (int nm = 360; nm <= 830; ++nm) {
+            l.push_back(float(nm));
+            v.push_back(d(float(nm)));
+        }
+        return spectral::PiecewiseLinearSpectrum(l, v);
+    };
+    for (const auto& sun : suns)
+        if (sun.irradiance.max_value() > 0) return tab(sun.irradiance);
+    const Material* best = nullptr;
+    for (const auto& m : materials)
+        if (m.emissive && (!best || m.emission.max_value() > best->emission.max_value())) best = &m;
+    if (best) return tab(best->emission);
+    if (environment.present) return tab(environment.is_sky ? environment.sky.diffuse_horizontal() : environment.radiance);
+    return std::nullopt;
+}
 
 }  // namespace vitrail::scene

@@ -26,16 +26,16 @@ bool integrator_from_string(const std::string& name, IntegratorKind& out);
 
 // Photon mapping settings (render/photon/). 0 means "choose automatically".
 struct PhotonSettings {
-    uint64_t photons = 1000000;      // photons per pass (photon: the whole map)
-    float gather_radius_m = 0.0f;    // initial/fixed gather radius; 0: from the scene size
-    int knn = 0;                     // k nearest neighbours (0: fixed radius)
-    int final_gather_rays = 16;      // photon: final-gathering rays per camera hit
-    float caustic_radius_m = 0.0f;   // 0: same as gather radius
-    float alpha = 2.0f / 3.0f;       // sppm radius reduction (Hachisuka & Jensen 2009)
-    int passes = 0;                  // sppm stopping rules: passes, time, noise (any that is set)
+    uint64_t photons = 1000000;     // photons per pass (photon: the whole map)
+    float gather_radius_m = 0.0f;   // initial/fixed gather radius; 0: from the scene size
+    int knn = 0;                    // k nearest neighbours (0: fixed radius)
+    int final_gather_rays = 16;     // photon: final-gathering rays per camera hit
+    float caustic_radius_m = 0.0f;  // 0: same as gather radius
+    float alpha = 2.0f / 3.0f;      // sppm radius reduction (Hachisuka & Jensen 2009)
+    int passes = 0;                 // sppm stopping rules: passes, time, noise (any that is set)
     double time_limit_s = 0.0;
-    double noise_target = 0.0;       // relative standard error over the image
-    int write_every = 0;             // sppm: write an intermediate image every K passes
+    double noise_target = 0.0;  // relative standard error over the image
+    int write_every = 0;        // sppm: write an intermediate image every K passes
 };
 
 struct RenderSettings {
@@ -44,9 +44,9 @@ struct RenderSettings {
     int max_depth = 8;  // path vertices after the camera
     uint64_t seed = 0;
     spectral::WavelengthRange wavelengths;  // 360-830 nm by default
-    std::optional<float> exposure_ev;  // EV100 for PNG output; unset: auto exposure
-    int observer = 2;                  // CIE 1931 2 degree (2) or CIE 1964 10 degree (10)
-    int rr_start_depth = 3;  // Russian roulette from this depth on
+    std::optional<float> exposure_ev;       // EV100 for PNG output; unset: auto exposure
+    int observer = 2;                       // CIE 1931 2 degree (2) or CIE 1964 10 degree (10)
+    int rr_start_depth = 3;                 // Russian roulette from this depth on
     PhotonSettings photon;
 };
 
@@ -107,8 +107,8 @@ public:
     Portals portals;  // pass-through (glass) triangles: sky next-event estimation goes through them
     // A "sun" entry (date, hour, place): suns[0] and the sky follow it (set_sun_time()).
     std::optional<sun::SunInput> sun_input;
-    bool sun_sky = true;             // the sun entry also lights the sky
-    sun::SunState sun_state;         // of the last set_sun_time()
+    bool sun_sky = true;      // the sun entry also lights the sky
+    sun::SunState sun_state;  // of the last set_sun_time()
     Bounds3f bounds;
     SceneStats stats;
     // A replicated scene (ddm::replicated_scene) holds only some triangles of the full scene:
@@ -134,6 +134,10 @@ public:
     // A reference luminance (cd/m^2) for the film's fixed-point scale: the brightest of a white
     // Lambertian surface under the sun, the emitters and the environment.
     double reference_luminance() const;
+    // The light an observer in the scene adapts to (--white-balance auto, color/develop.h): the
+    // sun's beam at that hour, else the brightest emitter, else the environment (a sky: its
+    // diffuse spectrum), tabulated 360-830 nm; nullopt when the scene has no light.
+    std::optional<spectral::PiecewiseLinearSpectrum> dominant_illuminant() const;
     // The full scene's global id of global primitive g (see full_prim).
     uint32_t full_scene_prim(uint32_t g) const { return full_prim.empty() || g >= full_prim.size() ? g : full_prim[g]; }
     int64_t memory_bytes() const;
