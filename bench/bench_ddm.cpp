@@ -1,4 +1,4 @@
-// Domain decomposition figures (ddm.md §14) at this machine's scale: the paper's Table 1 grid
+// Domain decomposition figures (docs/ddm.md "Benchmark") at this machine's scale: the paper's Table 1 grid
 // (threads {1, 2} x sub-domains {1, 2, 4, 8}) in threads mode with CPU time, hand-overs per
 // path, bytes per ray, busy imbalance and resident sub-model memory per K; virtual ranks
 // {1, 2, 4} (round-robin owners) with a modelled GigE cluster time; swapping overhead under
@@ -11,7 +11,7 @@
 // --segments is the nave generator's curve tessellation (triangles grow as its square):
 // 24 bays x 12 segments = 258 k triangles (default), x 48 segments = 3.0 M triangles.
 //
-// Cluster model (ddm.md §14, assumed GigE figures): rank r owns the sub-domains k % R == r;
+// Cluster model (docs/ddm.md "Benchmark", assumed GigE figures): rank r owns the sub-domains k % R == r;
 // its compute is the measured CPU time of the whole render times its share of BVH queries,
 // divided by the threads per node; its traffic is the hand-overs between sub-domains of
 // different owners (96-byte records, counted), in 64 KiB messages costing 50 us each plus
@@ -55,7 +55,8 @@ struct Args {
     int bays = 24, segments = 12, width = 160, height = 120, spp = 4, repeat = 3, swap_domains = 16;
     double disk_mib_s = 200;
     bool real_disk = true;
-    int budget_div = 0;  // 0: budgets 1/2, 1/4, 1/8; else only 1/budget_div  // also the rows at this machine's disk speed
+    int budget_div =
+        0;  // 0: budgets 1/2, 1/4, 1/8; else only 1/budget_div  // also the rows at this machine's disk speed
     std::string only;  // "", "table" or "swap"
 };
 
@@ -121,8 +122,8 @@ RunFigures run_in_core(const scene::Scene& s, ddm::Partition& p, int threads) {
     return run(s, src, threads);
 }
 
-void modelled_cluster(const RunFigures& f, int K, int R, int threads_per_node, double* bound_overlap, double* bound_serial,
-                      double* bytes_per_path, double* rank_imbalance) {
+void modelled_cluster(const RunFigures& f, int K, int R, int threads_per_node, double* bound_overlap,
+                      double* bound_serial, double* bytes_per_path, double* rank_imbalance) {
     std::vector<double> cpu(R, 0.0), bytes(R, 0.0);
     const double per_query = f.queries ? f.cpu_s / f.queries : 0;
     for (int k = 0; k < K; ++k) cpu[k % R] += f.counters.queries_per_sd[k] * per_query / threads_per_node;
@@ -238,12 +239,13 @@ void print_swapping(const Args& a, const scene::Scene& s, uint64_t ref) {
     files.directory = &dir;
     files.folder = folder;
 
-    std::printf("\nSwapping under a memory budget (K = %d, T = 2, %.1f MiB resident in all; median of %d runs,\n"
-                " each ratio against an in-core run made just before it). Reads are honest: the files are\n"
-                " synced and dropped from the page cache (fadvise DONTNEED) before each run and by the loader\n"
-                " after each read; 'emul' rows also hold each load until file bytes / %.0f MiB/s has elapsed\n"
-                " (read and BVH build overlap it), 'disk' rows read at this machine's disk speed.\n",
-                K, total / 1048576.0, a.repeat, a.disk_mib_s);
+    std::printf(
+        "\nSwapping under a memory budget (K = %d, T = 2, %.1f MiB resident in all; median of %d runs,\n"
+        " each ratio against an in-core run made just before it). Reads are honest: the files are\n"
+        " synced and dropped from the page cache (fadvise DONTNEED) before each run and by the loader\n"
+        " after each read; 'emul' rows also hold each load until file bytes / %.0f MiB/s has elapsed\n"
+        " (read and BVH build overlap it), 'disk' rows read at this machine's disk speed.\n",
+        K, total / 1048576.0, a.repeat, a.disk_mib_s);
     std::printf("%8s %5s %8s %7s %8s %7s %6s %6s %10s %8s %9s %10s %s\n", "budget", "disk", "wall_s", "ratio", "cpu_s",
                 "cpu_x", "loads", "evict", "MiB_loaded", "ms/load", "spilled", "io_stall_s", "same_image");
     for (double disk : {a.disk_mib_s, 0.0}) {
@@ -287,9 +289,10 @@ void print_swapping(const Args& a, const scene::Scene& s, uint64_t ref) {
 
 void print_tables(const Args& a) {
     const scene::Scene s = build_nave(a);
-    std::printf("bench_ddm: generated nave, %d bays, %d segments, %zu triangles, %.1f MiB of mesh arrays; %dx%d, %d spp, "
-                "path\n\n",
-                a.bays, a.segments, s.stats.triangles, s.stats.mesh_bytes / 1048576.0, a.width, a.height, a.spp);
+    std::printf(
+        "bench_ddm: generated nave, %d bays, %d segments, %zu triangles, %.1f MiB of mesh arrays; %dx%d, %d spp, "
+        "path\n\n",
+        a.bays, a.segments, s.stats.triangles, s.stats.mesh_bytes / 1048576.0, a.width, a.height, a.spp);
     std::fflush(stdout);
     uint64_t ref = 0;
     if (a.only.empty() || a.only == "table") print_table1(a, s, &ref);
@@ -325,18 +328,30 @@ int main(int argc, char** argv) {
             if (i + 1 < argc) v = std::atof(argv[++i]);
         };
         double v = 0;
-        if (!std::strcmp(argv[i], "--bays")) next(v), a.bays = int(v);
-        else if (!std::strcmp(argv[i], "--width")) next(v), a.width = int(v);
-        else if (!std::strcmp(argv[i], "--height")) next(v), a.height = int(v);
-        else if (!std::strcmp(argv[i], "--spp")) next(v), a.spp = int(v);
-        else if (!std::strcmp(argv[i], "--segments")) next(v), a.segments = int(v);
-        else if (!std::strcmp(argv[i], "--repeat")) next(v), a.repeat = std::max(1, int(v));
-        else if (!std::strcmp(argv[i], "--swap-domains")) next(v), a.swap_domains = int(v);
-        else if (!std::strcmp(argv[i], "--disk-mib-s")) next(a.disk_mib_s);
-        else if (!std::strcmp(argv[i], "--budget-div")) next(v), a.budget_div = int(v);
-        else if (!std::strcmp(argv[i], "--real-disk")) next(v), a.real_disk = v != 0;
-        else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) a.only = argv[++i];
-        else rest.push_back(argv[i]);
+        if (!std::strcmp(argv[i], "--bays"))
+            next(v), a.bays = int(v);
+        else if (!std::strcmp(argv[i], "--width"))
+            next(v), a.width = int(v);
+        else if (!std::strcmp(argv[i], "--height"))
+            next(v), a.height = int(v);
+        else if (!std::strcmp(argv[i], "--spp"))
+            next(v), a.spp = int(v);
+        else if (!std::strcmp(argv[i], "--segments"))
+            next(v), a.segments = int(v);
+        else if (!std::strcmp(argv[i], "--repeat"))
+            next(v), a.repeat = std::max(1, int(v));
+        else if (!std::strcmp(argv[i], "--swap-domains"))
+            next(v), a.swap_domains = int(v);
+        else if (!std::strcmp(argv[i], "--disk-mib-s"))
+            next(a.disk_mib_s);
+        else if (!std::strcmp(argv[i], "--budget-div"))
+            next(v), a.budget_div = int(v);
+        else if (!std::strcmp(argv[i], "--real-disk"))
+            next(v), a.real_disk = v != 0;
+        else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
+            a.only = argv[++i];
+        else
+            rest.push_back(argv[i]);
     }
     print_tables(a);
     int n = static_cast<int>(rest.size());

@@ -64,13 +64,27 @@ void run_sample(benchmark::State& state, const Bsdf& b) {
     state.SetItemsProcessed(state.iterations());
 }
 
-void BM_ConductorRoughEval(benchmark::State& s) { run_eval(s, ConductorBsdf::from_roughness(named_material("gold"), 0.4f)); }
-void BM_ConductorRoughSample(benchmark::State& s) { run_sample(s, ConductorBsdf::from_roughness(named_material("gold"), 0.4f)); }
-void BM_ConductorSmoothSample(benchmark::State& s) { run_sample(s, ConductorBsdf::from_roughness(named_material("gold"), 0.0f)); }
-void BM_DielectricRoughEval(benchmark::State& s) { run_eval(s, DielectricBsdf::from_roughness(named_material("glass/soda-lime"), 0.4f)); }
-void BM_DielectricRoughSample(benchmark::State& s) { run_sample(s, DielectricBsdf::from_roughness(named_material("glass/soda-lime"), 0.4f)); }
-void BM_DielectricSmoothSample(benchmark::State& s) { run_sample(s, DielectricBsdf::from_roughness(named_material("glass/BK7"), 0.0f)); }
-void BM_ThinGlassSample(benchmark::State& s) { run_sample(s, ThinGlassBsdf(&named_material("glass/soda-lime-green"), 0.004f)); }
+void BM_ConductorRoughEval(benchmark::State& s) {
+    run_eval(s, ConductorBsdf::from_roughness(named_material("gold"), 0.4f));
+}
+void BM_ConductorRoughSample(benchmark::State& s) {
+    run_sample(s, ConductorBsdf::from_roughness(named_material("gold"), 0.4f));
+}
+void BM_ConductorSmoothSample(benchmark::State& s) {
+    run_sample(s, ConductorBsdf::from_roughness(named_material("gold"), 0.0f));
+}
+void BM_DielectricRoughEval(benchmark::State& s) {
+    run_eval(s, DielectricBsdf::from_roughness(named_material("glass/soda-lime"), 0.4f));
+}
+void BM_DielectricRoughSample(benchmark::State& s) {
+    run_sample(s, DielectricBsdf::from_roughness(named_material("glass/soda-lime"), 0.4f));
+}
+void BM_DielectricSmoothSample(benchmark::State& s) {
+    run_sample(s, DielectricBsdf::from_roughness(named_material("glass/BK7"), 0.0f));
+}
+void BM_ThinGlassSample(benchmark::State& s) {
+    run_sample(s, ThinGlassBsdf(&named_material("glass/soda-lime-green"), 0.004f));
+}
 void BM_ThinGlassFixedSample(benchmark::State& s) {
     run_sample(s, ThinGlassBsdf::fixed(SampledSpectrum(0.08f), SampledSpectrum(0.85f)));
 }

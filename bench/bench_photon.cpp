@@ -88,7 +88,9 @@ struct Cloud {
     size_t kdtree_get_point_count() const { return v->size(); }
     float kdtree_get_pt(size_t i, size_t d) const { return (*v)[i].p[d]; }
     template <class B>
-    bool kdtree_get_bbox(B&) const { return false; }
+    bool kdtree_get_bbox(B&) const {
+        return false;
+    }
 };
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Cloud>, Cloud, 3, uint32_t>;
 
@@ -127,7 +129,8 @@ void BM_QueryHashGrid(benchmark::State& state) {
                 found += out.size();
             }
         }
-    state.counters["queries_per_s"] = benchmark::Counter(double(q.size()) * state.iterations(), benchmark::Counter::kIsRate);
+    state.counters["queries_per_s"] =
+        benchmark::Counter(double(q.size()) * state.iterations(), benchmark::Counter::kIsRate);
     state.counters["found_per_query"] = double(found) / (q.size() * state.iterations());
 }
 BENCHMARK(BM_QueryHashGrid)->Arg(0)->Arg(50)->Unit(benchmark::kMillisecond);
@@ -152,7 +155,8 @@ void BM_QueryKdTree(benchmark::State& state) {
                 found += t.knnSearch(pt, 16 * k, idx.data(), d2.data());
             }
         }
-    state.counters["queries_per_s"] = benchmark::Counter(double(q.size()) * state.iterations(), benchmark::Counter::kIsRate);
+    state.counters["queries_per_s"] =
+        benchmark::Counter(double(q.size()) * state.iterations(), benchmark::Counter::kIsRate);
     state.counters["found_per_query"] = double(found) / (q.size() * state.iterations());
 }
 BENCHMARK(BM_QueryKdTree)->Arg(0)->Arg(50)->Unit(benchmark::kMillisecond);
@@ -231,11 +235,20 @@ void BM_EqualTimeCaustic(benchmark::State& state) {
     sphere.material_names = {"glass"};
     nlohmann::json j = {
         {"vitrail", 1},
-        {"camera", {{"eye", {0, -1.5, 2.5}}, {"look_at", {0, 0, 0.2}}, {"up", {0, 0, 1}}, {"fov_deg", 35}, {"width", 32}, {"height", 32}}},
+        {"camera",
+         {{"eye", {0, -1.5, 2.5}},
+          {"look_at", {0, 0, 0.2}},
+          {"up", {0, 0, 1}},
+          {"fov_deg", 35},
+          {"width", 32},
+          {"height", 32}}},
         {"render", {{"max_depth", 12}}},
-        {"materials", {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}}, {"glass", {{"type", "dielectric"}, {"ior", 1.5}}}}},
+        {"materials",
+         {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}}, {"glass", {{"type", "dielectric"}, {"ior", 1.5}}}}},
         {"meshes", nlohmann::json::array({{{"file", "plane"}}, {{"file", "sphere"}}})},
-        {"lights", nlohmann::json::array({{{"type", "sun"}, {"direction", {0.2, -0.3, 1}}, {"irradiance", 1.0}, {"angular_diameter_deg", 2}}})}};
+        {"lights",
+         nlohmann::json::array(
+             {{{"type", "sun"}, {"direction", {0.2, -0.3, 1}}, {"irradiance", 1.0}, {"angular_diameter_deg", 2}}})}};
     scene::Scene s;
     try {
         s = scene::load_scene_json(j, "caustic", ".", {{"plane", plane}, {"sphere", sphere}});

@@ -38,9 +38,10 @@ void frame(const char* name, const scene::Scene& s, int threads, int repeat) {
         best_wall = std::min(best_wall, render::now_s() - w0);
         rays = st.rays;
     }
-    std::printf("%-6s %d x %d, %d thread(s): %.3f CPU s/frame, %.3f wall s/frame, %.2f Mrays per CPU s (checksum %016llx)\n",
-                name, s.camera.width, s.camera.height, threads, best_cpu, best_wall, rays / best_cpu / 1e6,
-                (unsigned long long)checksum);
+    std::printf(
+        "%-6s %d x %d, %d thread(s): %.3f CPU s/frame, %.3f wall s/frame, %.2f Mrays per CPU s (checksum %016llx)\n",
+        name, s.camera.width, s.camera.height, threads, best_cpu, best_wall, rays / best_cpu / 1e6,
+        (unsigned long long)checksum);
 }
 
 }  // namespace
@@ -51,14 +52,22 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&] { return i + 1 < argc ? std::atof(argv[++i]) : 0.0; };
-        if (a == "--bays") bays = int(next());
-        else if (a == "--width") w = int(next());
-        else if (a == "--height") h = int(next());
-        else if (a == "--spp") spp = int(next());
-        else if (a == "--passes") passes = int(next());
-        else if (a == "--photons") photons = next();
-        else if (a == "--threads") threads = int(next());
-        else if (a == "--repeat") repeat = std::max(1, int(next()));
+        if (a == "--bays")
+            bays = int(next());
+        else if (a == "--width")
+            w = int(next());
+        else if (a == "--height")
+            h = int(next());
+        else if (a == "--spp")
+            spp = int(next());
+        else if (a == "--passes")
+            passes = int(next());
+        else if (a == "--photons")
+            photons = next();
+        else if (a == "--threads")
+            threads = int(next());
+        else if (a == "--repeat")
+            repeat = std::max(1, int(next()));
     }
     scene::Scene s = scene::load_builtin_nave(bays);
     s.camera.width = w;

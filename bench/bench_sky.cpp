@@ -43,20 +43,27 @@ int main(int argc, char** argv) {
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string a = argv[i];
         const int v = std::atoi(argv[i + 1]);
-        if (a == "--spp") spp = v;
-        else if (a == "--ref-spp") ref_spp = v;
-        else if (a == "--width") w = v;
-        else if (a == "--height") h = v;
+        if (a == "--spp")
+            spp = v;
+        else if (a == "--ref-spp")
+            ref_spp = v;
+        else if (a == "--width")
+            w = v;
+        else if (a == "--height")
+            h = v;
     }
     scene::Scene s = scene::load_builtin_nave(3);
     s.camera.width = w;
     s.camera.height = h;
     s.camera.prepare();
-    s.settings.integrator = std::getenv("BENCH_DIRECT") ? scene::IntegratorKind::Direct : scene::IntegratorKind::Path;  // BENCH_DIRECT=1: direct light only
+    s.settings.integrator = std::getenv("BENCH_DIRECT")
+                                ? scene::IntegratorKind::Direct
+                                : scene::IntegratorKind::Path;  // BENCH_DIRECT=1: direct light only
     const double t0 = render::now_s();
     const int frames = 20;
     for (int i = 0; i < frames; ++i) s.set_sun_time(s.sun_input->time);
-    std::printf("sun frame set-up (SPA + SPCTRAL2 + sky sampling table): %.2f ms\n", (render::now_s() - t0) / frames * 1e3);
+    std::printf("sun frame set-up (SPA + SPCTRAL2 + sky sampling table): %.2f ms\n",
+                (render::now_s() - t0) / frames * 1e3);
 
     for (const bool sun_on : {false, true}) {
         // Sky alone (the sun's beam set to zero), then sun and sky.
@@ -69,8 +76,8 @@ int main(int argc, char** argv) {
         s.portals = {};
         const ImageF without = render_y(s, spp, &t_np);
         s.portals = saved;
-        std::printf("\n%s: nave (3 bays) %d x %d, path, reference %d spp (%.1f s)\n", sun_on ? "sun and sky" : "sky only",
-                    w, h, ref_spp, t_ref);
+        std::printf("\n%s: nave (3 bays) %d x %d, path, reference %d spp (%.1f s)\n",
+                    sun_on ? "sun and sky" : "sky only", w, h, ref_spp, t_ref);
         std::printf("%d spp, sky sampled through the %zu glass portal triangles: relative RMSE %.3f (%.2f s)\n", spp,
                     saved.triangles.size(), rel_rmse(with_portals, ref), t_p);
         std::printf("%d spp, sky sampled over the whole dome:                  relative RMSE %.3f (%.2f s)\n", spp,

@@ -50,14 +50,15 @@ struct BareEmbree {
     static void fill(const geometry::Ray& r, RTCRayHit& rh) {
         rh.ray.org_x = r.org.x, rh.ray.org_y = r.org.y, rh.ray.org_z = r.org.z;
         rh.ray.dir_x = r.dir.x, rh.ray.dir_y = r.dir.y, rh.ray.dir_z = r.dir.z;
-        rh.ray.tnear = r.t_lo, rh.ray.tfar = r.t_hi, rh.ray.time = 0, rh.ray.mask = ~0u, rh.ray.id = 0, rh.ray.flags = 0;
+        rh.ray.tnear = r.t_lo, rh.ray.tfar = r.t_hi, rh.ray.time = 0, rh.ray.mask = ~0u, rh.ray.id = 0,
+        rh.ray.flags = 0;
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     }
     // Seconds to trace all rays (closest hit) and shadow rays (occlusion or closest hit when the
     // scene has glass, as the renderer does) with `threads` threads.
-    double replay(const std::vector<geometry::Ray>& rays, const std::vector<geometry::Ray>& shadows, bool shadow_closest,
-                  int threads, uint64_t* checksum) {
+    double replay(const std::vector<geometry::Ray>& rays, const std::vector<geometry::Ray>& shadows,
+                  bool shadow_closest, int threads, uint64_t* checksum) {
         tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
         std::atomic<uint64_t> sum{0};
         const double t0 = render::now_s();
@@ -115,8 +116,8 @@ void run(const std::string& name, scene::Scene& s, int w, int h, int spp) {
         render_s[threads] = st.phase_s["trace"];
         rays = st.rays;
         std::printf("render, %d thread(s): %.3f s, %.2f Mrays/s (camera %lu, continuation %lu, shadow %lu)\n", threads,
-                    st.phase_s["trace"], st.mrays_per_s, (unsigned long)st.camera_rays, (unsigned long)st.continuation_rays,
-                    (unsigned long)st.shadow_rays);
+                    st.phase_s["trace"], st.mrays_per_s, (unsigned long)st.camera_rays,
+                    (unsigned long)st.continuation_rays, (unsigned long)st.shadow_rays);
     }
     std::printf("thread scaling: 2 threads = %.2fx one thread\n", render_s[1] / render_s[2]);
 
@@ -137,9 +138,10 @@ void run(const std::string& name, scene::Scene& s, int w, int h, int spp) {
         const double t = bare.replay(rec, rec_shadow, pass_through, threads, &c);
         const double bare_rate = (rec.size() + rec_shadow.size()) / t / 1e6;
         const double vitrail_rate = rays / render_s[threads] / 1e6;
-        std::printf("bare Embree, %d thread(s): %zu rays + %zu shadow rays in %.3f s = %.2f Mrays/s; "
-                    "vitrail/bare = %.0f%%\n",
-                    threads, rec.size(), rec_shadow.size(), t, bare_rate, 100 * vitrail_rate / bare_rate);
+        std::printf(
+            "bare Embree, %d thread(s): %zu rays + %zu shadow rays in %.3f s = %.2f Mrays/s; "
+            "vitrail/bare = %.0f%%\n",
+            threads, rec.size(), rec_shadow.size(), t, bare_rate, 100 * vitrail_rate / bare_rate);
     }
     std::printf("peak RSS %.1f MiB\n", render::peak_rss_mib());
 }
@@ -152,11 +154,16 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&] { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
-        if (a == "--bays") bays = next();
-        else if (a == "--width") w = next();
-        else if (a == "--height") h = next();
-        else if (a == "--spp") spp = next();
-        else if (a == "--no-sibenik") sibenik = false;
+        if (a == "--bays")
+            bays = next();
+        else if (a == "--width")
+            w = next();
+        else if (a == "--height")
+            h = next();
+        else if (a == "--spp")
+            spp = next();
+        else if (a == "--no-sibenik")
+            sibenik = false;
     }
     {
         auto s = scene::load_builtin_nave(6);

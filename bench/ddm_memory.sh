@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Peak memory per MPI rank against the number of ranks (issue #5, ddm.md §14): partitions a
+# Peak memory per MPI rank against the number of ranks (issue #5, docs/ddm.md "Benchmark"): partitions a
 # large generated nave into K sub-domains, renders a tiny image of the partition folder under
 # `mpirun -np R` for each R, and prints each rank's peak RSS (--stats, ddm.per_rank) next to
 # the scene's resident size / R and the sub-models the rank owns (k % R == r). Prints figures,

@@ -26,8 +26,10 @@ struct Scratch {
         // In memory when possible: the targets write a file per input.
         std::string base = "/tmp";
         std::error_code ec;
-        if (const char* t = std::getenv("TMPDIR"); t && *t) base = t;
-        else if (fs::is_directory("/dev/shm", ec)) base = "/dev/shm";
+        if (const char* t = std::getenv("TMPDIR"); t && *t)
+            base = t;
+        else if (fs::is_directory("/dev/shm", ec))
+            base = "/dev/shm";
         std::string templ = base + "/vitrail-fuzz-XXXXXX";
         if (!mkdtemp(templ.data())) {
             std::perror("vitrail fuzz: mkdtemp");

@@ -35,7 +35,7 @@ std::string read_all(const fs::path& p) {
 
 struct Folders {
     fs::path seed, dir_mode, file_mode;  // the valid folder; the folders modes 0 and 1/2 write into
-    ddm::Directory directory;           // of the valid folder
+    ddm::Directory directory;            // of the valid folder
     Folders() {
         seed = fuzz::scratch_dir() / "seed";
         scene::LoadRecord record;

@@ -29,9 +29,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const std::string path = fuzz::write_file("fuzz.csv", data + 1, size - 1);
     fuzz::run([&] {
         switch (mode % 3) {
-            case 0:
-                check_spectrum(spectral::read_spectrum_csv(path, 1 + (mode >> 2) % 3, (mode & 0x80) != 0));
-                break;
+            case 0: check_spectrum(spectral::read_spectrum_csv(path, 1 + (mode >> 2) % 3, (mode & 0x80) != 0)); break;
             case 1: {
                 const spectral::CsvTable t = spectral::read_csv_table(path, (mode & 0x80) != 0);
                 for (int c = 1; c < static_cast<int>(t.header.size()) && c <= 4; ++c) check_spectrum(t.column(c));

@@ -11,19 +11,14 @@ cd "$(dirname "$0")/.."
 build_dir=${ASAN_BUILD_DIR:-build-asan}
 seconds=${FUZZ_SECONDS:-30}
 
-# The CI list. Left out while their known findings of issue 17 are fixed (mesh import, another
-# engineer's): mesh_ply (Assimp's PLY reader crashes and hangs on mutants: add it when the strict
-# PLY reader lands) and mesh_glb (a chunk length of ~1 GB makes Assimp clear that much and try
-# every importer: a time-out; add it when .glb chunk lengths are checked against the file size).
-ci_targets=(time spectrum_csv ior_yaml scene_json partition mesh_obj mesh_gltf mesh_stl)
+# The CI list: every target (mesh_ply reads through vitrail's strict PLY reader, io/ply_reader.h;
+# a .glb's chunk lengths are checked against the file size before Assimp sees it).
+ci_targets=(time spectrum_csv ior_yaml scene_json partition mesh_obj mesh_ply mesh_gltf mesh_glb mesh_stl)
 # Targets run with VITRAIL_FUZZ_LENIENT=1 (fuzz/common.h: exceptions other than InputError and
-# broken checks tolerated, crashes and sanitizer reports still fail) while their known findings
-# of issue 17 are being fixed: scene_json (a number that overflows a double, "1e400", is
-# nlohmann's out_of_range, exit 1), spectrum_csv (an n,k CSV value of 1e39 is accepted and
-# becomes an infinite float) and ior_yaml (a formula whose n overflows, e.g. formula 5 with an
-# exponent of 144, is accepted: infinite n). Empty the list when they are fixed;
-# FUZZ_LENIENT_TARGETS overrides it.
-lenient_targets=(${FUZZ_LENIENT_TARGETS-scene_json spectrum_csv ior_yaml})
+# broken checks tolerated, crashes and sanitizer reports still fail) while a known finding of
+# issue 17 is open: ior_yaml (a formula whose n overflows somewhere in its range, e.g. formula 5
+# with an exponent of 144, is accepted: infinite n). FUZZ_LENIENT_TARGETS overrides the list.
+lenient_targets=(${FUZZ_LENIENT_TARGETS-ior_yaml})
 
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${ci_targets[@]}")

@@ -60,10 +60,10 @@ void run_color(const ColorOptions& o) {
         return;
     }
     const char* obs_name = o.observer == "2" ? "CIE 1931 2 deg" : "CIE 1964 10 deg";
-    std::string what = kind == SpectrumKind::Reflectance
-                           ? fmt::format("reflectance under {}, {}, Y = 100 for the perfect reflector", o.illuminant,
-                                         obs_name)
-                           : fmt::format("emission (radiance, W m^-2 sr^-1 nm^-1), {}, Y in cd/m^2", obs_name);
+    std::string what =
+        kind == SpectrumKind::Reflectance
+            ? fmt::format("reflectance under {}, {}, Y = 100 for the perfect reflector", o.illuminant, obs_name)
+            : fmt::format("emission (radiance, W m^-2 sr^-1 nm^-1), {}, Y in cd/m^2", obs_name);
     std::printf("%s", fmt::format("spectrum     {}\n"
                                   "             {}\n"
                                   "XYZ          {:.6g}  {:.6g}  {:.6g}\n"
@@ -83,8 +83,7 @@ void run_color(const ColorOptions& o) {
 void add_color_command(CLI::App& app) {
     auto opts = std::make_shared<ColorOptions>();
     auto* cmd = app.add_subcommand("color", "CIE XYZ, xy and sRGB of a measured spectrum (CSV)");
-    cmd->add_option("--spectrum", opts->spectrum, "CSV file: a header row, then wavelength_nm,value rows")
-        ->required();
+    cmd->add_option("--spectrum", opts->spectrum, "CSV file: a header row, then wavelength_nm,value rows")->required();
     cmd->add_option("--kind", opts->kind, "reflectance (default) or emission (radiance, W m^-2 sr^-1 nm^-1)");
     cmd->add_option("--illuminant", opts->illuminant,
                     "for a reflectance: D65 (default), A, D50, E, D<nn>, <T>K or a CSV file");

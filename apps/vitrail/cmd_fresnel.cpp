@@ -36,8 +36,7 @@ void run_fresnel(const FresnelArgs& a) {
         input_error("fresnel: give either --n (with optional --k) or --material with --wavelength ({})",
                     by_value ? "both were given" : "neither was given");
     if (by_material && a.k_opt->count() > 0) input_error("fresnel: --k goes with --n, not with --material");
-    if (by_material && a.wavelength_opt->count() == 0)
-        input_error("fresnel: --material needs --wavelength NM");
+    if (by_material && a.wavelength_opt->count() == 0) input_error("fresnel: --material needs --wavelength NM");
     if (by_value && a.wavelength_opt->count() > 0)
         input_error("fresnel: --wavelength goes with --material (with --n the index is given directly)");
     if (!(a.angle_deg >= 0.0 && a.angle_deg <= 90.0))
@@ -94,8 +93,8 @@ void run_fresnel(const FresnelArgs& a) {
 
 void add_fresnel_command(CLI::App& app) {
     auto args = std::make_shared<FresnelArgs>();
-    auto* cmd = app.add_subcommand(
-        "fresnel", "Fresnel reflectances (s, p, unpolarised) of a smooth interface onto n + ik");
+    auto* cmd =
+        app.add_subcommand("fresnel", "Fresnel reflectances (s, p, unpolarised) of a smooth interface onto n + ik");
     args->n_opt = cmd->add_option("--n", args->n, "Real refractive index n of the material");
     args->k_opt = cmd->add_option("--k", args->k, "Extinction coefficient k (default 0)");
     args->material_opt = cmd->add_option("--material", args->material,

@@ -61,10 +61,10 @@ void add_info_command(CLI::App& app) {
                               {"direction", {sun.to_sun.x, sun.to_sun.y, sun.to_sun.z}},
                               {"angular_diameter_deg", 2 * sun.half_angle_rad * 180 / kPi}});
         if (s.environment.present) lights.push_back({{"type", "environment"}});
-        if (!s.area_lights.empty())
-            lights.push_back({{"type", "area"}, {"triangles", s.area_lights.triangles.size()}});
+        if (!s.area_lights.empty()) lights.push_back({{"type", "area"}, {"triangles", s.area_lights.triangles.size()}});
         j["lights"] = lights;
-        j["memory_bytes"] = {{"scene", s.memory_bytes()}, {"film", film_bytes}, {"total", s.memory_bytes() + film_bytes}};
+        j["memory_bytes"] = {
+            {"scene", s.memory_bytes()}, {"film", film_bytes}, {"total", s.memory_bytes() + film_bytes}};
         if (a->json) {
             std::printf("%s\n", j.dump(2).c_str());
             return;
@@ -79,7 +79,9 @@ void add_info_command(CLI::App& app) {
         for (const auto& m : s.materials)
             std::printf("  %-24s %s%s\n", m.name.c_str(), material_type(m), m.emissive ? " (emissive)" : "");
         std::printf("lights      %zu sun(s)%s%s\n", s.suns.size(), s.environment.present ? ", environment" : "",
-                    s.area_lights.empty() ? "" : fmt::format(", {} emissive triangles", s.area_lights.triangles.size()).c_str());
+                    s.area_lights.empty()
+                        ? ""
+                        : fmt::format(", {} emissive triangles", s.area_lights.triangles.size()).c_str());
         std::printf("memory      %.1f MiB (scene %.1f, film %.1f)\n", (s.memory_bytes() + film_bytes) / 1048576.0,
                     s.memory_bytes() / 1048576.0, film_bytes / 1048576.0);
     });

@@ -42,9 +42,10 @@ void run_partition(const PartitionArgs& a) {
     scene::Scene scene = load_scene_arg(a.scene, so);
     ddm::Partition p = ddm::partition_scene(scene, a.domains);
     p.replicated = ddm::make_replicated_part(std::move(scene), std::move(record));
-    p.directory.source = {{"scene", a.scene.empty() ? std::string() : fs::absolute(a.scene).lexically_normal().string()},
-                          {"bays", a.bays},
-                          {"up", a.up_axis}};
+    p.directory.source = {
+        {"scene", a.scene.empty() ? std::string() : fs::absolute(a.scene).lexically_normal().string()},
+        {"bays", a.bays},
+        {"up", a.up_axis}};
     ddm::write_partition(p, out);
     if (!a.quiet) std::fputs(ddm::describe_partition(out).c_str(), stdout);
 }
@@ -53,10 +54,12 @@ void run_partition(const PartitionArgs& a) {
 
 void add_partition_command(CLI::App& app) {
     auto a = std::make_shared<PartitionArgs>();
-    auto* cmd = app.add_subcommand("partition", "Cut a scene into sub-domains for decomposed (out-of-core, MPI) rendering");
+    auto* cmd =
+        app.add_subcommand("partition", "Cut a scene into sub-domains for decomposed (out-of-core, MPI) rendering");
     cmd->add_option("scene", a->scene, "Scene JSON, or a bare model; none: the built-in nave");
     cmd->add_option("--domains", a->domains, "Number of sub-domains K")->required();
-    cmd->add_option("-o,--output", a->output, "Output folder (partition.json + one .vsm file per sub-domain)")->required();
+    cmd->add_option("-o,--output", a->output, "Output folder (partition.json + one .vsm file per sub-domain)")
+        ->required();
     cmd->add_option("--bays", a->bays, "Bays of the built-in nave")->capture_default_str();
     cmd->add_option("--up", a->up_axis, "Up axis of a bare model file: y or z")->capture_default_str();
     cmd->add_flag("-q,--quiet", a->quiet, "No summary");

@@ -62,10 +62,14 @@ double parse_duration_s(const std::string& text) {
     const double v = std::strtod(text.c_str(), &end);
     const std::string unit = end ? std::string(end) : "";
     double k = 0;
-    if (unit == "s") k = 1;
-    else if (unit == "m" || unit == "min") k = 60;
-    else if (unit == "h") k = 3600;
-    else if (unit == "d") k = 86400;
+    if (unit == "s")
+        k = 1;
+    else if (unit == "m" || unit == "min")
+        k = 60;
+    else if (unit == "h")
+        k = 3600;
+    else if (unit == "d")
+        k = 86400;
     if (text.empty() || k == 0 || !(v > 0) || !std::isfinite(v))
         input_error("--time-range STEP: expected a positive duration such as 90s, 30m, 1h, got '{}'", text);
     return v * k;
@@ -196,14 +200,16 @@ int run_render(const RenderArgs& a) {
         ro.on_intermediate = [&](const render::Film& f, int pass) {
             const std::filesystem::path p(a.output);
             const std::string path =
-                (p.parent_path() / fmt::format("{}_pass{:04}{}", p.stem().string(), pass, p.extension().string())).string();
+                (p.parent_path() / fmt::format("{}_pass{:04}{}", p.stem().string(), pass, p.extension().string()))
+                    .string();
             write_outputs(path, kind, f, scene, a.out);
         };
     }
     render::RenderStats stats;
     stats.phase_s["load"] = t_loaded - t_start;
     auto film = render_with_domains(scene, ro, a.ddm, stats);
-    if (ro.on_progress && (stats.interrupted || st.integrator == scene::IntegratorKind::Sppm)) std::fprintf(stderr, "\n");
+    if (ro.on_progress && (stats.interrupted || st.integrator == scene::IntegratorKind::Sppm))
+        std::fprintf(stderr, "\n");
     if (!film) return stats.interrupted ? 128 + stats.signal : 0;  // an MPI rank that does not write the image
     const double t_out = render::now_s();
     write_outputs(a.output, kind, *film, scene, a.out);
@@ -253,7 +259,9 @@ void add_render_command(CLI::App& app) {
     cmd->add_option("--fov", a->fov, "Vertical field of view, degrees");
     cmd->add_option("--wavelengths", a->wavelengths, "Wavelength range MIN,MAX in nm (default 360,830)");
     cmd->add_option("--up", a->up_axis, "Up axis of a bare model file: y or z")->capture_default_str();
-    cmd->add_option("--bays", a->bays, "Bays of the built-in nave")->capture_default_str()->check(CLI::Range(1, 100000));
+    cmd->add_option("--bays", a->bays, "Bays of the built-in nave")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100000));
     cmd->add_option("--stats", a->stats_file, "Write render statistics (JSON)");
     cmd->add_option("--time", a->time, "Time of the scene's sun entry, ISO 8601 with UTC offset");
     cmd->add_option("--time-range", a->time_range,

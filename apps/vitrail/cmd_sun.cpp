@@ -119,16 +119,17 @@ void run_sun(const SunArgs& a) {
     }
 
     auto opt = [](const nlohmann::json& v) { return v.is_null() ? std::string("none") : v.get<std::string>(); };
-    std::printf("vitrail sun: %s (%s calendar), %.6f N, %.6f E, %.1f m, %.2f hPa, %.1f C\n",
-                to_string(in.time).c_str(), greg ? "Gregorian" : "Julian", a.lat, a.lon, a.altitude_m,
-                in.observer.pressure_hPa, a.temperature_C);
+    std::printf("vitrail sun: %s (%s calendar), %.6f N, %.6f E, %.1f m, %.2f hPa, %.1f C\n", to_string(in.time).c_str(),
+                greg ? "Gregorian" : "Julian", a.lat, a.lon, a.altitude_m, in.observer.pressure_hPa, a.temperature_C);
     std::printf("  julian day (UT)      %.6f\n", s.jd_ut);
     std::printf("  delta T              %.2f s%s\n", s.delta_t_s, a.delta_t_s ? " (given)" : " (Espenak-Meeus)");
     std::printf("  zenith               %.5f deg\n", p.zenith_deg);
     std::printf("  azimuth              %.5f deg (from north, clockwise)\n", p.azimuth_deg);
     std::printf("  elevation            %.5f deg (%.5f without refraction)\n", p.elevation_deg, p.elevation_true_deg);
-    if (s.above_horizon) std::printf("  air mass             %.4f\n", s.air_mass);
-    else std::printf("  air mass             none (sun below the horizon)\n");
+    if (s.above_horizon)
+        std::printf("  air mass             %.4f\n", s.air_mass);
+    else
+        std::printf("  air mass             none (sun below the horizon)\n");
     std::printf("  direction (E, N, U)  %.6f %.6f %.6f\n", enu[0], enu[1], enu[2]);
     std::printf("  earth-sun distance   %.8f AU\n", p.earth_sun_distance_au);
     std::printf("  sunrise              %s\n", opt(local(times.sunrise_jd)).c_str());
@@ -138,8 +139,9 @@ void run_sun(const SunArgs& a) {
                 a.min_nm, a.max_nm);
     std::printf("  diffuse horizontal   %.2f W/m2 over %g-%g nm\n",
                 integrate(irr.wavelength_nm, irr.diffuse_horizontal), a.min_nm, a.max_nm);
-    std::printf("\n  wavelength_nm  extraterrestrial  direct_normal  diffuse_horizontal   (W m^-2 nm^-1, every 10 nm; "
-                "--json for all)\n");
+    std::printf(
+        "\n  wavelength_nm  extraterrestrial  direct_normal  diffuse_horizontal   (W m^-2 nm^-1, every 10 nm; "
+        "--json for all)\n");
     for (size_t i = 0; i < irr.wavelength_nm.size(); ++i) {
         const double l = irr.wavelength_nm[i];
         if (std::fmod(l, 10.0) != 0.0 && i + 1 != irr.wavelength_nm.size() && i != 0) continue;
@@ -158,15 +160,17 @@ void add_sun_command(CLI::App& app) {
     cmd->add_option("--lon", a->lon, "Longitude, degrees east (-180..180)")->required();
     cmd->add_option("--time", a->time, "Local time ISO 8601 with offset, e.g. 2003-10-17T12:30:30-07:00")->required();
     cmd->add_option("--altitude", a->altitude_m, "Altitude above sea level, m")->capture_default_str();
-    cmd->add_option("--pressure", a->pressure_hPa, "Surface pressure, hPa (default: standard atmosphere at --altitude; "
-                                                   "0 = no refraction and no Rayleigh scattering)");
+    cmd->add_option("--pressure", a->pressure_hPa,
+                    "Surface pressure, hPa (default: standard atmosphere at --altitude; "
+                    "0 = no refraction and no Rayleigh scattering)");
     cmd->add_option("--temperature", a->temperature_C, "Air temperature, C (refraction)")->capture_default_str();
     cmd->add_option("--ozone", a->ozone, "Ozone column, atm-cm")->capture_default_str();
     cmd->add_option("--water", a->water, "Precipitable water, cm")->capture_default_str();
     cmd->add_option("--aod500", a->aod500, "Aerosol optical depth at 500 nm")->capture_default_str();
     cmd->add_option("--alpha", a->alpha, "Angstrom exponent of the aerosol optical depth")->capture_default_str();
     cmd->add_option("--albedo", a->albedo, "Ground albedo (diffuse multiple reflections)")->capture_default_str();
-    cmd->add_option("--calendar", a->calendar, "Calendar of the date: auto (Julian before 1582-10-15), julian, gregorian")
+    cmd->add_option("--calendar", a->calendar,
+                    "Calendar of the date: auto (Julian before 1582-10-15), julian, gregorian")
         ->capture_default_str();
     cmd->add_option("--delta-t", a->delta_t_s, "TT - UT in seconds (default: Espenak-Meeus polynomials)");
     cmd->add_option("--min-nm", a->min_nm, "First output wavelength, nm (>= 300)")->capture_default_str();

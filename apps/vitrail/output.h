@@ -14,8 +14,8 @@ namespace vitrail::app {
 enum class OutputKind { Png, Exr };
 
 struct OutputArgs {
-    std::string exposure;           // EV100, or "auto" (key 0.18); empty: the scene's, else auto
-    std::string tonemap = "aces";   // none | reinhard | aces (PNG only)
+    std::string exposure;          // EV100, or "auto" (key 0.18); empty: the scene's, else auto
+    std::string tonemap = "aces";  // none | reinhard | aces (PNG only)
     std::string colorspace = "srgb";
     std::string adaptation = "bradford";
     std::string white_balance = "none";  // auto | none | D65 | A | <CCT>K | ...
@@ -24,7 +24,7 @@ struct OutputArgs {
     std::string falsecolor_range;        // "MIN,MAX" cd/m^2 (default: from the image)
     bool spectral = false;               // -o X.exr --spectral: per-wavelength channels
     int bins = 16;
-    int observer = 0;                    // 2 (CIE 1931) or 10 (CIE 1964); 0: the scene's
+    int observer = 0;  // 2 (CIE 1931) or 10 (CIE 1964); 0: the scene's
 };
 
 // An output path checked before rendering: its folder exists and is writable, and the path

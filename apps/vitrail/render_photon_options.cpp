@@ -22,11 +22,13 @@ void apply_photon_args(const PhotonArgs& a, scene::PhotonSettings& s) {
     if (a.photons) {
         if (!(*a.photons >= 1 && *a.photons <= 1e11)) input_error("--photons: {} is outside [1, 1e11]", *a.photons);
         // A pass stores at least one photon (48 bytes) per photon emitted: refuse what cannot fit.
-        const double mem = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGE_SIZE));
+        const double mem =
+            static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGE_SIZE));
         if (mem > 0 && *a.photons * 48.0 > mem)
-            input_error("--photons: {:g} photons per pass need at least {:.1f} GiB for the photon map (48 bytes "
-                        "each), more than this machine's {:.1f} GiB of memory",
-                        *a.photons, *a.photons * 48.0 / 1073741824.0, mem / 1073741824.0);
+            input_error(
+                "--photons: {:g} photons per pass need at least {:.1f} GiB for the photon map (48 bytes "
+                "each), more than this machine's {:.1f} GiB of memory",
+                *a.photons, *a.photons * 48.0 / 1073741824.0, mem / 1073741824.0);
         s.photons = static_cast<uint64_t>(*a.photons);
     }
     if (a.gather_radius) {
@@ -44,7 +46,8 @@ void apply_photon_args(const PhotonArgs& a, scene::PhotonSettings& s) {
         s.knn = *a.knn;
     }
     if (a.final_gather) {
-        if (*a.final_gather < 0 || *a.final_gather > 4096) input_error("--final-gather: {} is outside [0, 4096]", *a.final_gather);
+        if (*a.final_gather < 0 || *a.final_gather > 4096)
+            input_error("--final-gather: {} is outside [0, 4096]", *a.final_gather);
         s.final_gather_rays = *a.final_gather;
     }
     if (a.alpha) {
@@ -56,11 +59,13 @@ void apply_photon_args(const PhotonArgs& a, scene::PhotonSettings& s) {
         s.passes = *a.passes;
     }
     if (a.time_limit) {
-        if (!(*a.time_limit > 0) || !std::isfinite(*a.time_limit)) input_error("--time-limit: {} must be > 0 seconds", *a.time_limit);
+        if (!(*a.time_limit > 0) || !std::isfinite(*a.time_limit))
+            input_error("--time-limit: {} must be > 0 seconds", *a.time_limit);
         s.time_limit_s = *a.time_limit;
     }
     if (a.noise_target) {
-        if (!(*a.noise_target > 0 && *a.noise_target < 1)) input_error("--noise-target: {} must be in (0, 1)", *a.noise_target);
+        if (!(*a.noise_target > 0 && *a.noise_target < 1))
+            input_error("--noise-target: {} must be in (0, 1)", *a.noise_target);
         s.noise_target = *a.noise_target;
     }
     if (a.write_every) {

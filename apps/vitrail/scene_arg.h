@@ -9,8 +9,8 @@
 namespace vitrail::app {
 
 struct SceneArgOptions {
-    char up_axis = 'y';  // for bare models
-    int bays = 6;        // for the built-in nave
+    char up_axis = 'y';       // for bare models
+    int bays = 6;             // for the built-in nave
     scene::LoadOptions load;  // record the load, or load without geometry (scene_loader.h)
 };
 

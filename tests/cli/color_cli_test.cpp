@@ -98,13 +98,13 @@ TEST(ColorCli, ColorCheckerUnderD65MatchesStraightforwardSummation) {
 }
 
 TEST(ColorCli, D65AndAAsEmittersHaveTheirChromaticities) {
-    const json d65 = run_json("--spectrum '" + data_file("illuminants/cie_illuminant_D65_5nm.csv").string() +
-                              "' --kind emission");
+    const json d65 =
+        run_json("--spectrum '" + data_file("illuminants/cie_illuminant_D65_5nm.csv").string() + "' --kind emission");
     EXPECT_NEAR(d65["xy"][0].get<double>(), 0.3127, 1e-4);
     EXPECT_NEAR(d65["xy"][1].get<double>(), 0.3290, 1e-4);
     for (int i = 0; i < 3; ++i) EXPECT_EQ(d65["sRGB8"][i].get<int>(), 255);
-    const json a = run_json("--spectrum '" + data_file("illuminants/cie_illuminant_A_1nm.csv").string() +
-                            "' --kind emission");
+    const json a =
+        run_json("--spectrum '" + data_file("illuminants/cie_illuminant_A_1nm.csv").string() + "' --kind emission");
     EXPECT_NEAR(a["xy"][0].get<double>(), 0.4476, 1e-4);
     EXPECT_NEAR(a["xy"][1].get<double>(), 0.4074, 1e-4);
 }

@@ -109,7 +109,8 @@ TEST(DdmCli, FolderDomainsAndBudgetRendersAreIdenticalToOneDomain) {
 
 TEST(DdmCli, BudgetBelowLargestSubModelFailsBeforeRendering) {
     fs::remove(tmp("nobudget.exr"));
-    const auto r = run_vitrail("render " + partition_dir() + " " + kImage + " --memory-budget 0.01 -o " + tmp("nobudget.exr"));
+    const auto r =
+        run_vitrail("render " + partition_dir() + " " + kImage + " --memory-budget 0.01 -o " + tmp("nobudget.exr"));
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("smaller than the largest sub-model"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(tmp("nobudget.exr")));
@@ -153,7 +154,8 @@ bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 
 
 std::string mpirun(int ranks) {
     return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-           "timeout 120 mpirun --oversubscribe --bind-to none -np " + std::to_string(ranks) + " '" + test::vitrail_exe() + "' ";
+           "timeout 120 mpirun --oversubscribe --bind-to none -np " +
+           std::to_string(ranks) + " '" + test::vitrail_exe() + "' ";
 }
 
 int shell(const std::string& cmd) {
@@ -229,18 +231,21 @@ TEST(DdmCli, CausticsUnderAGlassBlockAreIdenticalUnderMpi) {
         const std::string opts = " --width 40 --height 30 --spp 2 -q --integrator " + std::string(integ) +
                                  (photons ? " --photons 20000 --passes 2 --gather-radius 0.05" : "");
         const std::string ref = tmp(std::string("cref_") + integ + ".exr");
-        auto r = run_vitrail("render '" + scene + "'" + opts + " --threads 2 --stats " + tmp("cref.json") + " -o " + ref);
+        auto r =
+            run_vitrail("render '" + scene + "'" + opts + " --threads 2 --stats " + tmp("cref.json") + " -o " + ref);
         ASSERT_EQ(r.exit_code, 0) << r.err;
         const auto st = nlohmann::json::parse(slurp(tmp("cref.json")));
         if (photons) {
-            EXPECT_GT(st[std::string(integ) == "photon" ? "photons_stored_caustic" : "photons_stored_global"].get<double>(), 0);
+            EXPECT_GT(
+                st[std::string(integ) == "photon" ? "photons_stored_caustic" : "photons_stored_global"].get<double>(),
+                0);
         }
         for (int R : {2, 4}) {
             const std::string out = tmp(std::string("cmpi_") + integ + std::to_string(R) + ".exr");
             fs::remove(out);
             const std::string log = tmp("cmpi.log");
-            const int rc = shell(mpirun(R) + "render '" + scene + "' --domains 5" + opts + " --threads 1 -o " + out + " >" +
-                                 log + " 2>&1");
+            const int rc = shell(mpirun(R) + "render '" + scene + "' --domains 5" + opts + " --threads 1 -o " + out +
+                                 " >" + log + " 2>&1");
             ASSERT_EQ(rc, 0) << slurp(log);
             EXPECT_TRUE(slurp(out) == slurp(ref)) << integ << " R=" << R;
         }
@@ -253,12 +258,16 @@ TEST(DdmCli, RankKilledMidRenderEndsTheJobQuickly) {
     // A render long enough to be killed in the middle; rank 1 (a child of mpirun) gets SIGKILL.
     const std::string script =
         mpirun(2) + "render " + partition_dir() + " --width 200 --height 150 --spp 512 -q --threads 1 -o " +
-        tmp("killed.exr") + " >" + log + " 2>&1 & MP=$!; sleep 2; "
+        tmp("killed.exr") + " >" + log +
+        " 2>&1 & MP=$!; sleep 2; "
         "K=$(pgrep -P $MP | while read p; do pgrep -P $p; echo $p; done | xargs -r ps -o pid=,comm= -p | "
         "awk '$2==\"vitrail\"{print $1}' | tail -1); "
-        "[ -n \"$K\" ] || { echo no-rank-found >>" + log + "; kill $MP; exit 3; }; "
+        "[ -n \"$K\" ] || { echo no-rank-found >>" +
+        log +
+        "; kill $MP; exit 3; }; "
         "kill -9 $K; T0=$(date +%s%N); wait $MP; RC=$?; T1=$(date +%s%N); "
-        "echo \"rc=$RC ms=$(( (T1 - T0) / 1000000 ))\" >>" + log;
+        "echo \"rc=$RC ms=$(( (T1 - T0) / 1000000 ))\" >>" +
+        log;
     const int rc = shell("bash -c '" + [&] {
         std::string s;
         for (char c : script) s += (c == '\'') ? std::string("'\\''") : std::string(1, c);

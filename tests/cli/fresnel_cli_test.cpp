@@ -58,7 +58,8 @@ TEST(FresnelCli, MaterialByNameAndFile) {
     EXPECT_NEAR(run_json("--material metal/Au --wavelength 550 --angle 0")["R"].get<double>(), 0.848, 6e-4);
     // A refractiveindex.info file: fused silica at 587.56 nm, n = 1.45846: R = 0.034887.
     const double n = 1.45846, r = (n - 1) * (n - 1) / ((n + 1) * (n + 1));
-    const auto j = run_json("--material '" + test::test_data("optics/main_SiO2_Malitson.yml") + "' --wavelength 587.56 --angle 0");
+    const auto j =
+        run_json("--material '" + test::test_data("optics/main_SiO2_Malitson.yml") + "' --wavelength 587.56 --angle 0");
     EXPECT_NEAR(j["R"].get<double>(), r, 1e-6);
 }
 
@@ -70,20 +71,21 @@ TEST(FresnelCli, TableWithoutJson) {
 }
 
 TEST(FresnelCli, BadInputIsOneLineAndExitTwo) {
-    for (const char* args : {"--n 1.5 --material gold --wavelength 500 --angle 10",  // both
-                             "--angle 10",                                          // neither
-                             "--n 1.5 --k -0.1 --angle 10", "--n 0 --angle 10", "--n -2 --angle 10",
-                             "--n 1.5 --angle 91", "--n 1.5 --angle -1",
-                             "--material unobtainium --wavelength 500 --angle 10",
-                             "--material gold --angle 10",  // no wavelength
-                             "--n 1.5"}) {                  // no angle
+    for (const char* args :
+         {"--n 1.5 --material gold --wavelength 500 --angle 10",  // both
+          "--angle 10",                                           // neither
+          "--n 1.5 --k -0.1 --angle 10", "--n 0 --angle 10", "--n -2 --angle 10", "--n 1.5 --angle 91",
+          "--n 1.5 --angle -1", "--material unobtainium --wavelength 500 --angle 10",
+          "--material gold --angle 10",  // no wavelength
+          "--n 1.5"}) {                  // no angle
         const auto r = run_vitrail(std::string("fresnel ") + args);
         EXPECT_EQ(r.exit_code, 2) << args;
         EXPECT_TRUE(r.out.empty()) << args;
         ASSERT_FALSE(r.err.empty()) << args;
         EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << args << ": " << r.err;
     }
-    EXPECT_NE(run_vitrail("fresnel --material unobtainium --wavelength 500 --angle 10").err.find("unknown material 'unobtainium'"),
+    EXPECT_NE(run_vitrail("fresnel --material unobtainium --wavelength 500 --angle 10")
+                  .err.find("unknown material 'unobtainium'"),
               std::string::npos);
     EXPECT_NE(run_vitrail("fresnel --n 1.5 --k -0.1 --angle 10").err.find("--k"), std::string::npos);
     EXPECT_NE(run_vitrail("fresnel --n 1.5 --angle 91").err.find("[0, 90]"), std::string::npos);

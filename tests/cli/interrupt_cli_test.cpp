@@ -77,10 +77,16 @@ Stopped start_and_signal(const std::string& prefix, const std::string& args, con
     fs::create_directories(t);
     fs::remove(rc);
     const std::string script = "export TMPDIR='" + t + "'; " + prefix + " '" + test::vitrail_exe() + "' " + args +
-                               " 2>'" + log + "' >/dev/null & P=$!; "
-                               "for i in $(seq 300); do grep -q \"%\" '" + log + "' 2>/dev/null && break; sleep 0.1; done; "
-                               "sleep 0.5; ls -A '" + t + "' | grep -c ^vitrail >'" + seen + "'; kill -" + signal + " $P; "
-                               "wait $P; echo $? >'" + rc + "'";
+                               " 2>'" + log +
+                               "' >/dev/null & P=$!; "
+                               "for i in $(seq 300); do grep -q \"%\" '" +
+                               log +
+                               "' 2>/dev/null && break; sleep 0.1; done; "
+                               "sleep 0.5; ls -A '" +
+                               t + "' | grep -c ^vitrail >'" + seen + "'; kill -" + signal +
+                               " $P; "
+                               "wait $P; echo $? >'" +
+                               rc + "'";
     bash(script);
     Stopped s;
     s.exit_code = std::atoi(slurp(rc).c_str());
@@ -96,7 +102,8 @@ TEST(InterruptCli, SigtermStopsAnOutOfCoreRenderAndRemovesItsTemporaryFolders) {
     const std::string out = tmp("ooc.exr");
     fs::remove(out);
     const Stopped s = start_and_signal(
-        "timeout 60", "render " + kLong + " --domains 8 --memory-budget " + std::to_string(quarter_budget_mib()) + " -o " + out,
+        "timeout 60",
+        "render " + kLong + " --domains 8 --memory-budget " + std::to_string(quarter_budget_mib()) + " -o " + out,
         "TERM");
     EXPECT_EQ(s.exit_code, 143) << s.err;  // 128 + SIGTERM, not killed by the timeout (124)
     // The sub-model folder exists while it runs (spill files are unlinked once open).
@@ -124,10 +131,11 @@ TEST(InterruptCli, SigintToMpirunEndsTheJobAndLeavesNothingInTmpdir) {
     const double budget = quarter_budget_mib();  // makes the partition folder
     const std::string out = tmp("mpi.exr");
     const Stopped s = start_and_signal(
-        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 60 mpirun --allow-run-as-root --oversubscribe "
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 60 mpirun --allow-run-as-root "
+        "--oversubscribe "
         "--bind-to none -np 2",
-        "render " + d + " --width 200 --height 150 --spp 256 --threads 1 --memory-budget " + std::to_string(budget) + " -o " +
-            out,
+        "render " + d + " --width 200 --height 150 --spp 256 --threads 1 --memory-budget " + std::to_string(budget) +
+            " -o " + out,
         "INT");
     EXPECT_NE(s.exit_code, 124) << "the job hung\n" << s.err;
     EXPECT_NE(s.exit_code, 0) << s.err;
@@ -165,8 +173,9 @@ TEST(InterruptCli, SigtermToEveryRankStopsTheJobTogether) {
 TEST(InterruptCli, ProgressIntoALogFileIsAFewPlainLines) {
     const std::string out = tmp("log.exr"), log = tmp("progress.log");
     const auto t0 = std::chrono::steady_clock::now();
-    const std::string cmd = fmt::format("'{}' render --bays 2 --width 160 --height 120 --spp 16 --threads 2 -o '{}' 2>'{}'",
-                                        test::vitrail_exe(), out, log);
+    const std::string cmd =
+        fmt::format("'{}' render --bays 2 --width 160 --height 120 --spp 16 --threads 2 -o '{}' 2>'{}'",
+                    test::vitrail_exe(), out, log);
     const int rc = bash(cmd);
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::string text = slurp(log);

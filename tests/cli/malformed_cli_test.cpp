@@ -62,7 +62,8 @@ std::string slurp(const std::string& path) {
 }
 
 std::string replace_all(std::string s, const std::string& from, const std::string& to) {
-    for (size_t i = s.find(from); i != std::string::npos; i = s.find(from, i + to.size())) s.replace(i, from.size(), to);
+    for (size_t i = s.find(from); i != std::string::npos; i = s.find(from, i + to.size()))
+        s.replace(i, from.size(), to);
     return s;
 }
 
@@ -108,9 +109,7 @@ std::string binary_ply(int nv_decl, int nf_decl, std::vector<int> idx = {0, 1, 2
     return s;
 }
 
-std::string ascii_ply(const std::string& body, int nv = 4, int nf = 2) {
-    return ply_header("ascii", nv, nf) + body;
-}
+std::string ascii_ply(const std::string& body, int nv = 4, int nf = 2) { return ply_header("ascii", nv, nf) + body; }
 const std::string kAsciiBody = "0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2\n3 0 2 3\n";
 
 std::string glb(uint32_t declared_total, uint32_t chunk_len, const std::string& chunk, bool magic = true) {
@@ -194,25 +193,29 @@ std::vector<Case> generate() {
     const std::string good_ascii = ascii_ply(kAsciiBody);
     for (size_t i = 1; i < good_ascii.size() - 1; i += 5)
         if (good_ascii[i] != '\n' && good_ascii[i - 1] != '\n') g.mesh(".ply", good_ascii.substr(0, i));
-    for (const char* b : {"0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 4\n3 0 2 3\n", "0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 -1 2\n3 0 2 3\n",
-                          "0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2.5\n3 0 2 3\n", "0 0 x\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2\n3 0 2 3\n",
-                          "nan 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2\n3 0 2 3\n", "1e39 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2\n3 0 2 3\n",
-                          "0 0 0\n2 0 0\n2 3 0\n0 3 0\n9 0 1 2\n3 0 2 3\n", "0 0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2\n3 0 2 3\n",
-                          "0 0 0\n2 0 0\n2 3 0\n0 3 0\n-3 0 1 2\n3 0 2 3\n", "0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 0 0\n3 1 1 1\n"})
+    for (const char* b :
+         {"0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 4\n3 0 2 3\n", "0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 -1 2\n3 0 2 3\n",
+          "0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2.5\n3 0 2 3\n", "0 0 x\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2\n3 0 2 3\n",
+          "nan 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2\n3 0 2 3\n", "1e39 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2\n3 0 2 3\n",
+          "0 0 0\n2 0 0\n2 3 0\n0 3 0\n9 0 1 2\n3 0 2 3\n", "0 0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 1 2\n3 0 2 3\n",
+          "0 0 0\n2 0 0\n2 3 0\n0 3 0\n-3 0 1 2\n3 0 2 3\n", "0 0 0\n2 0 0\n2 3 0\n0 3 0\n3 0 0 0\n3 1 1 1\n"})
         g.mesh(".ply", ascii_ply(b));
-    for (const char* h : {"ply\nformat ascii 1.0\nelem", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nend_he",
-                          "ply\nformat ascii 1.0\nelement vertex -4\nend_header\n", "ply\nformat binary 1.0\nend_header\n",
-                          "ply\nformat ascii 1.0\nelement vertex 4\nproperty quad x\nend_header\n", "", "ply\n",
-                          "PLY\nformat ascii 1.0\nend_header\n", "\x00\x01\x02\x03", "ply\nformat ascii 1.0\nend_header\n"})
+    for (const char* h :
+         {"ply\nformat ascii 1.0\nelem", "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nend_he",
+          "ply\nformat ascii 1.0\nelement vertex -4\nend_header\n", "ply\nformat binary 1.0\nend_header\n",
+          "ply\nformat ascii 1.0\nelement vertex 4\nproperty quad x\nend_header\n", "", "ply\n",
+          "PLY\nformat ascii 1.0\nend_header\n", "\x00\x01\x02\x03", "ply\nformat ascii 1.0\nend_header\n"})
         g.mesh(".ply", h);
     // OBJ.
-    for (const char* o : {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -9\n",
-                          "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "v 1e39 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
-                          "v 0 0 0\nv 1 0 0\n", "", "\x7f\x45\x4c\x46\x02\x01\x01", "v 0 0 0\nv 0 0 0\nv 0 0 0\nf 1 2 3\n",
-                          "f 1 2 3\n", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "mtllib nope.mtl\nv 0 0 0\nv 1 0 0\nf 1 2 1\n"})
+    for (const char* o :
+         {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -9\n",
+          "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "v 1e39 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "v 0 0 0\nv 1 0 0\n", "",
+          "\x7f\x45\x4c\x46\x02\x01\x01", "v 0 0 0\nv 0 0 0\nv 0 0 0\nf 1 2 3\n", "f 1 2 3\n",
+          "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "mtllib nope.mtl\nv 0 0 0\nv 1 0 0\nf 1 2 1\n"})
         g.mesh(".obj", o);
     // glTF and GLB.
-    for (const char* t : {"{", "{}", R"({"asset":{"version":"2.0"}})", R"({"asset":{"version":"2.0"},"buffers":[{"uri":"nope.bin","byteLength":36}]})",
+    for (const char* t : {"{", "{}", R"({"asset":{"version":"2.0"}})",
+                          R"({"asset":{"version":"2.0"},"buffers":[{"uri":"nope.bin","byteLength":36}]})",
                           R"({"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":7}}]}]})",
                           "not json at all", R"({"asset":{"version":"9.0"}})"})
         g.mesh(".gltf", t);
@@ -286,16 +289,22 @@ std::vector<Case> generate() {
     g.scene_text("\xff\xfe{}");
 
     // Spectrum CSV files, as a reflectance in a scene and through `vitrail color`.
-    const std::vector<std::string> csvs = {
-        "wavelength_nm,value\n400,1e39\n700,0.5\n",         "wavelength_nm,value\n1e39,0.5\n",
-        "wavelength_nm,value\n400,0.5\n1e39,0.5\n",         "wavelength_nm,a,b\n400,0.1,0.9\n700,0.1,0.9\n",
-        "wavelength_nm,value\n400,nan\n",                   "wavelength_nm,value\n400,x\n",
-        "wavelength_nm,value\n500,0.5\n400,0.5\n",          "wavelength_nm,value\n400,0.5\n400,0.6\n",
-        "400,0.5\n",                                        "",
-        "wavelength_nm,value\n",                            "wavelength_nm,value\n400,-0.5\n",
-        "wavelength_nm,value\n400,0.5,0.2\n",               "wavelength_nm,value\n-400,0.5\n",
-        "wavelength_nm,value\n400.0000001,0.5\n400.00000011,0.5\n",
-        "wavelength_nm,value\n400," + std::string(2 << 20, '5') + "\n"};
+    const std::vector<std::string> csvs = {"wavelength_nm,value\n400,1e39\n700,0.5\n",
+                                           "wavelength_nm,value\n1e39,0.5\n",
+                                           "wavelength_nm,value\n400,0.5\n1e39,0.5\n",
+                                           "wavelength_nm,a,b\n400,0.1,0.9\n700,0.1,0.9\n",
+                                           "wavelength_nm,value\n400,nan\n",
+                                           "wavelength_nm,value\n400,x\n",
+                                           "wavelength_nm,value\n500,0.5\n400,0.5\n",
+                                           "wavelength_nm,value\n400,0.5\n400,0.6\n",
+                                           "400,0.5\n",
+                                           "",
+                                           "wavelength_nm,value\n",
+                                           "wavelength_nm,value\n400,-0.5\n",
+                                           "wavelength_nm,value\n400,0.5,0.2\n",
+                                           "wavelength_nm,value\n-400,0.5\n",
+                                           "wavelength_nm,value\n400.0000001,0.5\n400.00000011,0.5\n",
+                                           "wavelength_nm,value\n400," + std::string(2 << 20, '5') + "\n"};
     for (const auto& c : csvs) {
         const std::string p = g.file(".csv", c);
         json j = base_scene();
@@ -312,12 +321,20 @@ std::vector<Case> generate() {
 
     // refractiveindex.info YAML through `vitrail fresnel --material` and a scene's conductor.
     const std::vector<std::string> ymls = {
-        "DATA: [", "- just a list\n", "REFERENCES: x\n", "DATA: 5\n", "DATA:\n  - type: tabulated n\n",
-        "DATA:\n  - type: tabulated n\n    data: |\n      0.5 x\n", "DATA:\n  - type: tabulated n\n    data: |\n      0.5 1e39\n",
-        "DATA:\n  - type: tabulated nk\n    data: |\n      0.5 1.5\n", "DATA:\n  - type: formula 42\n",
+        "DATA: [",
+        "- just a list\n",
+        "REFERENCES: x\n",
+        "DATA: 5\n",
+        "DATA:\n  - type: tabulated n\n",
+        "DATA:\n  - type: tabulated n\n    data: |\n      0.5 x\n",
+        "DATA:\n  - type: tabulated n\n    data: |\n      0.5 1e39\n",
+        "DATA:\n  - type: tabulated nk\n    data: |\n      0.5 1.5\n",
+        "DATA:\n  - type: formula 42\n",
         "DATA:\n  - type: formula 1\n    wavelength_range: 0.3 1e39\n    coefficients: 0 1\n",
-        "DATA:\n  - type: tabulated k\n    data: |\n      0.5 0.1\n", "DATA:\n  - type: tabulated n\n    data: |\n      0.6 1.5\n      0.5 1.5\n",
-        "DATA:\n  - type: tabulated n\n    data: |\n      0.5 -1.5\n", "DATA:\n  - type: something\n",
+        "DATA:\n  - type: tabulated k\n    data: |\n      0.5 0.1\n",
+        "DATA:\n  - type: tabulated n\n    data: |\n      0.6 1.5\n      0.5 1.5\n",
+        "DATA:\n  - type: tabulated n\n    data: |\n      0.5 -1.5\n",
+        "DATA:\n  - type: something\n",
         "DATA:\n  - {type: tabulated n, data: [1, 2]}\n"};
     for (const auto& y : ymls) {
         const std::string p = g.file(".yml", y);
@@ -339,37 +356,64 @@ std::vector<Case> generate() {
 
     // Options out of range (render, fresnel, color, sun, partition, info).
     const std::vector<std::pair<std::string, std::string>> opts = {
-        {"--threads -1", "--threads"},           {"--threads x", "--threads"},
-        {"--spp -1", "--spp"},                   {"--spp 0", "--spp"},
-        {"--spp 99999999999", "--spp"},          {"--width -8", "--width"},
-        {"--height 0", "--height"},              {"--width 99999", "--width"},
-        {"--max-depth 0", "--max-depth"},        {"--max-depth 100000", "--max-depth"},
-        {"--fov 0", "fov"},                      {"--fov 1e39", "fov"},
-        {"--fov 180", "fov"},                    {"--camera-eye 1,2", "--camera-eye"},
-        {"--camera-eye 1,2,nan", "--camera-eye"}, {"--camera-up 0,0,0", "camera"},
-        {"--integrator x", "--integrator"},      {"--wavelengths 100,200", "--wavelengths"},
-        {"--wavelengths 500,400", "--wavelengths"}, {"--wavelengths x", "--wavelengths"},
-        {"--up x", "--up"},                      {"--photons 1e11", "--photons"},
-        {"--photons 0", "--photons"},            {"--photons -5", "--photons"},
-        {"--alpha 1", "--alpha"},                {"--knn -1", "--knn"},
-        {"--passes 0", "--passes"},              {"--time-limit -1", "--time-limit"},
-        {"--noise-target 2", "--noise-target"},  {"--gather-radius -1", "--gather-radius"},
-        {"--memory-budget -5", "--memory-budget"}, {"--domains 0", "--domains"},
-        {"--domains 5000", "--domains"},         {"--exposure x", "--exposure"},
-        {"--tonemap x", "--tonemap"},            {"--colorspace x", "--colorspace"},
-        {"--adaptation x", "--adaptation"},      {"--white-balance x", "--white-balance"},
-        {"--bins 0", "--bins"},                  {"--observer 5", "--observer"},
-        {"--falsecolor-range 5,1", "--falsecolor-range"}, {"--falsecolor {OUT}/x.exr", "--falsecolor"},
-        {"--luminance-map {OUT}/x.png", "--luminance-map"}, {"--spectral", "--spectral"},
-        {"--time 999999999-06-21T12:00:00Z", "--time"}, {"--time 2020-13-01T12:00:00Z", "--time"},
-        {"--time 2020-01-01", "--time"},         {"--time -999999-01-01T00:00:00Z", "--time"},
+        {"--threads -1", "--threads"},
+        {"--threads x", "--threads"},
+        {"--spp -1", "--spp"},
+        {"--spp 0", "--spp"},
+        {"--spp 99999999999", "--spp"},
+        {"--width -8", "--width"},
+        {"--height 0", "--height"},
+        {"--width 99999", "--width"},
+        {"--max-depth 0", "--max-depth"},
+        {"--max-depth 100000", "--max-depth"},
+        {"--fov 0", "fov"},
+        {"--fov 1e39", "fov"},
+        {"--fov 180", "fov"},
+        {"--camera-eye 1,2", "--camera-eye"},
+        {"--camera-eye 1,2,nan", "--camera-eye"},
+        {"--camera-up 0,0,0", "camera"},
+        {"--integrator x", "--integrator"},
+        {"--wavelengths 100,200", "--wavelengths"},
+        {"--wavelengths 500,400", "--wavelengths"},
+        {"--wavelengths x", "--wavelengths"},
+        {"--up x", "--up"},
+        {"--photons 1e11", "--photons"},
+        {"--photons 0", "--photons"},
+        {"--photons -5", "--photons"},
+        {"--alpha 1", "--alpha"},
+        {"--knn -1", "--knn"},
+        {"--passes 0", "--passes"},
+        {"--time-limit -1", "--time-limit"},
+        {"--noise-target 2", "--noise-target"},
+        {"--gather-radius -1", "--gather-radius"},
+        {"--memory-budget -5", "--memory-budget"},
+        {"--domains 0", "--domains"},
+        {"--domains 5000", "--domains"},
+        {"--exposure x", "--exposure"},
+        {"--tonemap x", "--tonemap"},
+        {"--colorspace x", "--colorspace"},
+        {"--adaptation x", "--adaptation"},
+        {"--white-balance x", "--white-balance"},
+        {"--bins 0", "--bins"},
+        {"--observer 5", "--observer"},
+        {"--falsecolor-range 5,1", "--falsecolor-range"},
+        {"--falsecolor {OUT}/x.exr", "--falsecolor"},
+        {"--luminance-map {OUT}/x.png", "--luminance-map"},
+        {"--spectral", "--spectral"},
+        {"--time 999999999-06-21T12:00:00Z", "--time"},
+        {"--time 2020-13-01T12:00:00Z", "--time"},
+        {"--time 2020-01-01", "--time"},
+        {"--time -999999-01-01T00:00:00Z", "--time"},
         {"--time-range 2020-01-01T00:00:00Z 2019-01-01T00:00:00Z 1h", "--time-range"},
         {"--time-range 2020-01-01T00:00:00Z 2020-01-02T00:00:00Z 0s", "--time-range"},
-        {"--stats {OUT}", "--stats"},            {"--stats /nonexistent_dir/s.json", "--stats"},
+        {"--stats {OUT}", "--stats"},
+        {"--stats /nonexistent_dir/s.json", "--stats"},
         {"--stats /dev/null", "--stats"},
-        {"--luminance-map {OUT}", "--luminance-map"}, {"--luminance-map {OUT}/l.exr.d/", "--luminance-map"},
+        {"--luminance-map {OUT}", "--luminance-map"},
+        {"--luminance-map {OUT}/l.exr.d/", "--luminance-map"},
         {"--bays -3", "--bays"},
-        {"--seed -1", "--seed"},                 {"--frobnicate", "frobnicate"}};
+        {"--seed -1", "--seed"},
+        {"--frobnicate", "frobnicate"}};
     for (const auto& [o, needle] : opts) g.add(kRender + o, needle);
     g.add("render -q --width 8 --height 8 --spp 1 -o {OUT}", "-o");
     g.add("render -q --width 8 --height 8 --spp 1 -o /dev/null", "/dev/null");
@@ -377,13 +421,18 @@ std::vector<Case> generate() {
     g.add("render -q --width 8 --height 8 --spp 1 -o {OUT}/x.jpg", "x.jpg");
     g.add("render -q --width 8 --height 8 --spp 1 -o /nonexistent_dir/x.png", "/nonexistent_dir");
     for (const auto& [o, needle] : std::vector<std::pair<std::string, std::string>>{
-             {"fresnel --n -1 --angle 10", "--n"}, {"fresnel --n 1.5 --angle 91", "--angle"},
-             {"fresnel --n 1.5 --k -1 --angle 10", "--k"}, {"fresnel --n 1.5 --angle 10 --outside 0", "--outside"},
-             {"fresnel --angle 10", "--n"}, {"fresnel --n nan --angle 10", "--n"},
+             {"fresnel --n -1 --angle 10", "--n"},
+             {"fresnel --n 1.5 --angle 91", "--angle"},
+             {"fresnel --n 1.5 --k -1 --angle 10", "--k"},
+             {"fresnel --n 1.5 --angle 10 --outside 0", "--outside"},
+             {"fresnel --angle 10", "--n"},
+             {"fresnel --n nan --angle 10", "--n"},
              {"fresnel --material nope --wavelength 500 --angle 10", "nope"},
              {"fresnel --material metal/Au --angle 10", "--wavelength"},
-             {"color --kind x --spectrum " + test::test_data("../../data/illuminants/cie_illuminant_A_5nm.csv"), "--kind"},
-             {"color --observer 3 --spectrum " + test::test_data("../../data/illuminants/cie_illuminant_A_5nm.csv"), "--observer"},
+             {"color --kind x --spectrum " + test::test_data("../../data/illuminants/cie_illuminant_A_5nm.csv"),
+              "--kind"},
+             {"color --observer 3 --spectrum " + test::test_data("../../data/illuminants/cie_illuminant_A_5nm.csv"),
+              "--observer"},
              {"sun --lat 45 --lon 5 --time 999999999-06-21T12:00:00Z", "time"},
              {"sun --lat 45 --lon 5 --time x", "time"},
              {"sun --lat 95 --lon 5 --time 2020-06-21T12:00:00Z", "lat"},
@@ -401,8 +450,10 @@ std::vector<Case> generate() {
 void check(const Case& c, const Outcome& o, int& crashes, int& hangs) {
     const bool signaled = WIFSIGNALED(o.status);
     const int code = WIFEXITED(o.status) ? WEXITSTATUS(o.status) : -1;
-    if (code == 124 || code == 137 || (signaled && WTERMSIG(o.status) == SIGKILL)) ++hangs;
-    else if (signaled || code > 128) ++crashes;
+    if (code == 124 || code == 137 || (signaled && WTERMSIG(o.status) == SIGKILL))
+        ++hangs;
+    else if (signaled || code > 128)
+        ++crashes;
     EXPECT_EQ(code, 2) << c.args << "\nstderr: " << o.err;
     EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << c.args << "\nstderr: " << o.err;
     EXPECT_NE(o.err.find(c.needle), std::string::npos) << c.args << "\nexpected '" << c.needle << "' in: " << o.err;
@@ -461,8 +512,9 @@ TEST(Malformed, PartitionFoldersEditedOrTruncated) {
         };
     };
     const std::string sd0 = dir["sub_models"][0]["file"];
-    variant(edit_json([](json& j) { j["sub_models"][0]["triangles"] = j["sub_models"][0]["triangles"].get<int>() + 1; }),
-            "partition.json");
+    variant(
+        edit_json([](json& j) { j["sub_models"][0]["triangles"] = j["sub_models"][0]["triangles"].get<int>() + 1; }),
+        "partition.json");
     variant(edit_json([](json& j) { j["scene_triangles"] = 7; }), "partition.json");
     variant(edit_json([](json& j) { j["root"] = {{0.1, 0.1, 0.1}, {0.2, 0.2, 0.2}}; }), "partition.json");
     variant(edit_json([](json& j) { j["root"] = {{0, 0, 0}, {1e39, 0, 0}}; }), "partition.json");
@@ -473,11 +525,13 @@ TEST(Malformed, PartitionFoldersEditedOrTruncated) {
     variant([&](const std::string& d) { fs::resize_file(d + "/" + sd0, fs::file_size(d + "/" + sd0) / 2); }, sd0);
     variant([&](const std::string& d) { fs::resize_file(d + "/" + sd0, 10); }, sd0);
     variant([&](const std::string& d) { fs::remove(d + "/" + sd0); }, sd0);
-    variant([&](const std::string& d) {
-        std::string s = slurp(d + "/" + sd0);
-        s[s.size() - 5] ^= 0x55;
-        std::ofstream(d + "/" + sd0, std::ios::binary) << s;
-    }, sd0);
+    variant(
+        [&](const std::string& d) {
+            std::string s = slurp(d + "/" + sd0);
+            s[s.size() - 5] ^= 0x55;
+            std::ofstream(d + "/" + sd0, std::ios::binary) << s;
+        },
+        sd0);
     variant([&](const std::string& d) { std::ofstream(d + "/partition.json") << "{\"format\": "; }, "partition.json");
     variant([&](const std::string& d) { fs::remove(d + "/replicated.vsm"); }, "replicated");
     int crashes = 0, hangs = 0;
@@ -511,8 +565,9 @@ TEST(Malformed, StatsThatCannotBeWrittenIsAnError) {
     fs::remove_all(out);
     fs::create_directories(out);
     // SIGXFSZ ignored (inherited through exec), so write() fails with EFBIG instead of a kill.
-    const std::string cmd = "trap '' XFSZ; ulimit -f 1; '" + test::vitrail_exe() + "' render -q --width 4 --height 4 --spp 1 -o " + out +
-                            "/x.png --stats " + out + "/s.json 2>" + out + "/../fsize.err";
+    const std::string cmd = "trap '' XFSZ; ulimit -f 1; '" + test::vitrail_exe() +
+                            "' render -q --width 4 --height 4 --spp 1 -o " + out + "/x.png --stats " + out +
+                            "/s.json 2>" + out + "/../fsize.err";
     const int status = std::system(cmd.c_str());
     const std::string err = slurp(out + "/../fsize.err");
     EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2) << err;

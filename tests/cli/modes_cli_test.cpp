@@ -29,7 +29,9 @@ std::string slurp(const fs::path& p) {
     return s.str();
 }
 
-std::string tmp(const std::string& name) { return test::temp_dir() + "/modes_" + std::to_string(::getpid()) + "_" + name; }
+std::string tmp(const std::string& name) {
+    return test::temp_dir() + "/modes_" + std::to_string(::getpid()) + "_" + name;
+}
 
 bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
 
@@ -41,15 +43,17 @@ int shell(const std::string& cmd) {
 // The image of `integrator` with `observer` rendered with `mode` ("" one domain, "--domains 3",
 // or "mpi": --domains 3 over 2 ranks).
 std::string render(const std::string& integrator, int observer, const std::string& mode) {
-    const std::string out = tmp(integrator + "_" + std::to_string(observer) + "_" + std::to_string(mode.size()) + ".exr");
+    const std::string out =
+        tmp(integrator + "_" + std::to_string(observer) + "_" + std::to_string(mode.size()) + ".exr");
     fs::remove(out);
-    const std::string args = "render " + kImage + " --integrator " + integrator + " --observer " + std::to_string(observer) +
-                             " -o " + out;
+    const std::string args =
+        "render " + kImage + " --integrator " + integrator + " --observer " + std::to_string(observer) + " -o " + out;
     if (mode == "mpi") {
         const std::string log = tmp("mpi.log");
-        const int rc = shell("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-                             "timeout 120 mpirun --oversubscribe --bind-to none -np 2 '" + test::vitrail_exe() + "' " + args +
-                             " --domains 3 --threads 1 >" + log + " 2>&1");
+        const int rc = shell(
+            "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+            "timeout 120 mpirun --oversubscribe --bind-to none -np 2 '" +
+            test::vitrail_exe() + "' " + args + " --domains 3 --threads 1 >" + log + " 2>&1");
         EXPECT_EQ(rc, 0) << slurp(log);
     } else {
         const auto r = run_vitrail(args + " --threads 2 " + mode);

@@ -78,10 +78,11 @@ struct JobResult {
 JobResult mpirun_render(int ranks, const std::string& dir, const std::string& extra) {
     const std::string out = tmp("out.exr"), log = tmp("job.log");
     fs::remove(out);
-    const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-                            "timeout 60 mpirun --allow-run-as-root --oversubscribe --bind-to none -np " +
-                            std::to_string(ranks) + " '" + test::vitrail_exe() + "' render " + dir + " " + kImage + " " +
-                            extra + " -o " + out + " >/dev/null 2>" + log;
+    const std::string cmd =
+        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+        "timeout 60 mpirun --allow-run-as-root --oversubscribe --bind-to none -np " +
+        std::to_string(ranks) + " '" + test::vitrail_exe() + "' render " + dir + " " + kImage + " " + extra + " -o " +
+        out + " >/dev/null 2>" + log;
     const auto t0 = std::chrono::steady_clock::now();
     const int st = std::system(cmd.c_str());
     JobResult r;
@@ -113,7 +114,8 @@ void expect_one_line_exit_2(int ranks, int sd, Damage how, const std::string& ex
     EXPECT_EQ(lines_with(r.err, file), 1) << what << ": one line naming the file\n" << r.err;
     EXPECT_EQ(lines_with(r.err, "vitrail: error: "), 1) << what << "\n" << r.err;
     EXPECT_EQ(lines_with(r.err, "vitrail: error: "), lines_with(r.err, "vitrail: error: " + d + "/" + file))
-        << what << "\n" << r.err;
+        << what << "\n"
+        << r.err;
     EXPECT_EQ(lines_with(r.err, why), 1) << what << "\n" << r.err;
 }
 

@@ -34,8 +34,9 @@ TEST(PhotonCli, BadSettingsExitWithCode2) {
 
 TEST(PhotonCli, SppmOnTheNaveWritesImageAndStatistics) {
     const std::string out = temp_dir() + "/photon_sppm.png", stats = temp_dir() + "/photon_sppm.json";
-    const auto r = run_vitrail("render -q --bays 2 --width 16 --height 12 --integrator sppm --photons 4000 --passes 2 -o " +
-                               out + " --stats " + stats);
+    const auto r =
+        run_vitrail("render -q --bays 2 --width 16 --height 12 --integrator sppm --photons 4000 --passes 2 -o " + out +
+                    " --stats " + stats);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::ifstream f(stats);
     const Json j = Json::parse(f);
@@ -48,8 +49,10 @@ TEST(PhotonCli, SppmOnTheNaveWritesImageAndStatistics) {
 
 TEST(PhotonCli, PhotonIntegratorRuns) {
     const std::string out = temp_dir() + "/photon_photon.png", stats = temp_dir() + "/photon_photon.json";
-    const auto r = run_vitrail("render -q --bays 2 --width 12 --height 8 --spp 2 --integrator photon --photons 5000 "
-                               "--final-gather 4 -o " + out + " --stats " + stats);
+    const auto r = run_vitrail(
+        "render -q --bays 2 --width 12 --height 8 --spp 2 --integrator photon --photons 5000 "
+        "--final-gather 4 -o " +
+        out + " --stats " + stats);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::ifstream f(stats);
     const Json j = Json::parse(f);

@@ -70,7 +70,8 @@ TEST(Cli, RendersTheBuiltInNaveToPngAndExr) {
     for (float v : img.data) mean += v / img.data.size();
     EXPECT_GT(mean, 0.02) << "the image is black";
     const auto j = nlohmann::json::parse(slurp(stats));
-    for (const char* key : {"wall_s", "rays", "mrays_per_s", "peak_rss_mib", "phases_s"}) EXPECT_TRUE(j.contains(key)) << key;
+    for (const char* key : {"wall_s", "rays", "mrays_per_s", "peak_rss_mib", "phases_s"})
+        EXPECT_TRUE(j.contains(key)) << key;
     EXPECT_GT(j["rays"].get<double>(), 64 * 36 * 2);
     EXPECT_GT(j["phases_s"]["trace"].get<double>(), 0);
 
@@ -120,7 +121,9 @@ TEST(Cli, GenerateInfoAndRenderTheGeneratedScene) {
     r = run_vitrail("info " + dir + "/nave.json");
     EXPECT_NE(r.out.find("triangles"), std::string::npos);
     const std::string png = tmp("gen.png");
-    r = run_vitrail(dir + "/nave.json" == "" ? "" : "render " + dir + "/nave.json --width 32 --height 18 --spp 1 --quiet -o " + png);
+    r = run_vitrail(dir + "/nave.json" == ""
+                        ? ""
+                        : "render " + dir + "/nave.json --width 32 --height 18 --spp 1 --quiet -o " + png);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(fs::exists(png));
 }
@@ -139,8 +142,10 @@ TEST(Cli, RendersABareModelWithDefaults) {
 TEST(Cli, CameraOverrides) {
     const std::string a = tmp("cam_a.exr"), b = tmp("cam_b.exr");
     ASSERT_EQ(run_vitrail("render --width 24 --height 16 --spp 1 --quiet -o " + a).exit_code, 0);
-    const auto r = run_vitrail("render --width 24 --height 16 --spp 1 --quiet --camera-eye 2,-3,1.6 "
-                               "--camera-look-at 10,0,8 --camera-up 0,0,1 --fov 40 -o " + b);
+    const auto r = run_vitrail(
+        "render --width 24 --height 16 --spp 1 --quiet --camera-eye 2,-3,1.6 "
+        "--camera-look-at 10,0,8 --camera-up 0,0,1 --fov 40 -o " +
+        b);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(slurp(a), slurp(b));
 }
@@ -149,8 +154,8 @@ TEST(Cli, BadInputIsOneLineAndExitCode2) {
     const std::string out = tmp("never.png");
     const std::string bad_json = test::write_temp("bad.json", "{\n  \"camera\": {\n    \"eye\": [0, 0, 1],,\n  }\n}\n");
     expect_bad_input("render " + bad_json + " -o " + out, "bad.json:3:", out);
-    const std::string unknown = test::write_temp(
-        "unknown.json", R"({"camera": {"eye": [0,0,1], "look_at": [1,0,1]}, "meshs": []})");
+    const std::string unknown =
+        test::write_temp("unknown.json", R"({"camera": {"eye": [0,0,1], "look_at": [1,0,1]}, "meshs": []})");
     expect_bad_input("render " + unknown + " -o " + out, "did you mean 'meshes'", out);
     expect_bad_input("render missing_scene.json -o " + out, "missing_scene.json", out);
     expect_bad_input("render --width 0 -o " + out, "--width", out);
@@ -163,11 +168,10 @@ TEST(Cli, BadInputIsOneLineAndExitCode2) {
     expect_bad_input("render --frobnicate", "frobnicate");
     const std::string neg_csv = test::write_temp("neg.csv", "wavelength_nm,value\n400,0.5\n500,-0.1\n");
     const std::string neg_scene = test::write_temp(
-        "neg_scene.json",
-        nlohmann::json{{"camera", {{"eye", {0, 0, 1}}, {"look_at", {1, 0, 1}}}},
-                       {"materials", {{"m", {{"type", "diffuse"}, {"reflectance", neg_csv}}}}},
-                       {"meshes", {{{"file", test::test_data("models/tri.ply")}, {"material", "m"}}}}}
-            .dump());
+        "neg_scene.json", nlohmann::json{{"camera", {{"eye", {0, 0, 1}}, {"look_at", {1, 0, 1}}}},
+                                         {"materials", {{"m", {{"type", "diffuse"}, {"reflectance", neg_csv}}}}},
+                                         {"meshes", {{{"file", test::test_data("models/tri.ply")}, {"material", "m"}}}}}
+                              .dump());
     expect_bad_input("render " + neg_scene + " -o " + out, "neg.csv:3: negative", out);
     const std::string empty_mesh = test::write_temp("empty_mesh.obj", "v 0 0 0\nv 1 0 0\n");
     expect_bad_input("render " + empty_mesh + " -o " + out, "contains no faces", out);
@@ -183,32 +187,38 @@ TEST(Cli, SunTimeAndImageSequence) {
     EXPECT_FALSE(fs::exists(dir + "/f_0003.png"));
     // Noon and night differ; at night (sun below the horizon) the nave is dark but valid.
     const std::string noon = tmp("noon.exr"), night = tmp("night.exr");
-    ASSERT_EQ(run_vitrail("render --width 24 --height 14 --spp 2 --quiet --time 1250-06-21T12:00:00+00:09 -o " + noon).exit_code, 0);
-    ASSERT_EQ(run_vitrail("render --width 24 --height 14 --spp 2 --quiet --time 1250-06-21T23:30:00+00:09 -o " + night).exit_code, 0);
+    ASSERT_EQ(run_vitrail("render --width 24 --height 14 --spp 2 --quiet --time 1250-06-21T12:00:00+00:09 -o " + noon)
+                  .exit_code,
+              0);
+    ASSERT_EQ(run_vitrail("render --width 24 --height 14 --spp 2 --quiet --time 1250-06-21T23:30:00+00:09 -o " + night)
+                  .exit_code,
+              0);
     double sum_noon = 0, sum_night = 0;
     for (float v : io::read_exr(noon).data) sum_noon += v;
     for (float v : io::read_exr(night).data) sum_night += v;
     EXPECT_GT(sum_noon, 100 * std::max(sum_night, 1e-9));
     expect_bad_input("render --time 1250-06-21T12:00:00 -o " + tmp("x.png"), "--time");
     const std::string fixed_sun = test::write_temp(
-        "fixed_sun.json",
-        nlohmann::json{{"camera", {{"eye", {0, -5, 1}}, {"look_at", {1, 1, 0}}}},
-                       {"meshes", {{{"file", test::test_data("models/tri.ply")}}}},
-                       {"lights", {{{"type", "sun"}, {"direction", {0, 0, 1}}, {"irradiance", 1.0}}}}}
-            .dump());
+        "fixed_sun.json", nlohmann::json{{"camera", {{"eye", {0, -5, 1}}, {"look_at", {1, 1, 0}}}},
+                                         {"meshes", {{{"file", test::test_data("models/tri.ply")}}}},
+                                         {"lights", {{{"type", "sun"}, {"direction", {0, 0, 1}}, {"irradiance", 1.0}}}}}
+                              .dump());
     expect_bad_input("render " + fixed_sun + " -q --time 2020-01-01T12:00:00Z -o " + tmp("x.png"), "no \"sun\" entry");
     ASSERT_EQ(run_vitrail("render " + test::test_data("models/tri.ply") +
                           " -q --width 16 --height 8 --spp 1 --time 2020-01-01T12:00:00Z -o " + tmp("bare_t.png"))
                   .exit_code,
-              0) << "a bare model has a default sun entry";
+              0)
+        << "a bare model has a default sun entry";
     expect_bad_input("render --time-range 1250-06-21T12:00:00+00:09 1250-06-21T13:00:00+00:09 soon -o " + tmp("x.png"),
                      "STEP");
 }
 
 TEST(Cli, ColourOutputs) {
     const std::string png = tmp("c.png"), lum = tmp("lum.exr"), fc = tmp("fc.png"), spec = tmp("spec.exr");
-    auto r = run_vitrail("render --width 32 --height 18 --spp 2 --quiet --white-balance auto --tonemap reinhard "
-                         "--colorspace display-p3 --observer 10 -o " + png + " --luminance-map " + lum + " --falsecolor " + fc);
+    auto r = run_vitrail(
+        "render --width 32 --height 18 --spp 2 --quiet --white-balance auto --tonemap reinhard "
+        "--colorspace display-p3 --observer 10 -o " +
+        png + " --luminance-map " + lum + " --falsecolor " + fc);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(fs::exists(png));
     EXPECT_TRUE(fs::exists(fc));

@@ -48,7 +48,8 @@ TEST(SunCli, JsonContractOnTheSpaExample) {
     // Direction: unit, east = sin(az) cos(el), north = cos(az) cos(el), up = sin(el).
     const auto d = j["direction_to_sun_enu"].get<std::vector<double>>();
     ASSERT_EQ(d.size(), 3u);
-    const double el = j["elevation_deg"].get<double>() * std::numbers::pi / 180, az = j["azimuth_deg"].get<double>() * std::numbers::pi / 180;
+    const double el = j["elevation_deg"].get<double>() * std::numbers::pi / 180,
+                 az = j["azimuth_deg"].get<double>() * std::numbers::pi / 180;
     EXPECT_NEAR(d[0], std::sin(az) * std::cos(el), 1e-9);
     EXPECT_NEAR(d[1], std::cos(az) * std::cos(el), 1e-9);
     EXPECT_NEAR(d[2], std::sin(el), 1e-9);
@@ -90,8 +91,9 @@ TEST(SunCli, MedievalJulianDateAndOptions) {
     const Json g = run_json("sun --lat 48.4478 --lon 1.4876 --time 1250-06-21T12:00:00+00:00 --calendar gregorian");
     EXPECT_DOUBLE_EQ(g["julian_day"].get<double>(), 2177792.0 - 7.0);
     // Negative years and an explicit atmosphere; --lon=-x form.
-    const Json n = run_json("sun --lat 37.97 --lon=23.72 --time -0500-03-21T12:00:00+01:35 --ozone 0.3 --water 2 "
-                            "--aod500 0.2");
+    const Json n = run_json(
+        "sun --lat 37.97 --lon=23.72 --time -0500-03-21T12:00:00+01:35 --ozone 0.3 --water 2 "
+        "--aod500 0.2");
     EXPECT_GT(n["elevation_deg"].get<double>(), 40.0);
     // More aerosol, less direct light.
     const Json clean = run_json("sun --lat 37.97 --lon=23.72 --time -0500-03-21T12:00:00+01:35 --aod500 0.02");

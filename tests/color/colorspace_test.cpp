@@ -98,9 +98,8 @@ TEST(Adaptation, MapsSourceWhiteExactlyToDestinationWhite) {
 TEST(Adaptation, BradfordD50ToD65MatchesLindbloom) {
     // B. Lindbloom, "Chromatic Adaptation" (brucelindbloom.com), Bradford D50 -> D65 with
     // D50 = (0.96422, 1, 0.82521) and D65 = (0.95047, 1, 1.08883).
-    const double m[3][3] = {{0.9555766, -0.0230393, 0.0631636},
-                            {-0.0282895, 1.0099416, 0.0210077},
-                            {0.0122982, -0.0204830, 1.3299098}};
+    const double m[3][3] = {
+        {0.9555766, -0.0230393, 0.0631636}, {-0.0282895, 1.0099416, 0.0210077}, {0.0122982, -0.0204830, 1.3299098}};
     expect_matrix_near(adaptation_matrix(Adaptation::Bradford, {0.96422, 1, 0.82521}, {0.95047, 1, 1.08883}), m, 1e-6);
 }
 

@@ -60,7 +60,8 @@ TEST(Illuminants, DaylightSeriesReproducesTheD65AndD50Tables) {
     for (float l = 300; l <= 830; l += 5) EXPECT_NEAR(d65(l), illuminant_d65()(l), 1e-3) << l << " nm";
     // D50 (3 printed decimals) agrees to 0.2 % only: the CIE derived it before today's basis.
     const auto d50 = cie_daylight(DaylightFactors{-1.040, 0.367});
-    for (float l = 300; l <= 780; l += 5) EXPECT_NEAR(d50(l), illuminant_d50()(l), 0.002 * illuminant_d50()(l) + 0.01) << l << " nm";
+    for (float l = 300; l <= 780; l += 5)
+        EXPECT_NEAR(d50(l), illuminant_d50()(l), 0.002 * illuminant_d50()(l) + 0.01) << l << " nm";
     // Unrounded M at 6504 K: still D65 within the effect of the rounding (< 0.1 units).
     const auto raw = cie_daylight(6504.0, false);
     for (float l = 300; l <= 830; l += 5) EXPECT_NEAR(raw(l), illuminant_d65()(l), 0.1) << l << " nm";
@@ -132,7 +133,7 @@ TEST(Illuminants, UnknownNameListsTheValidForms) {
         EXPECT_NE(m.find("<T>K"), std::string::npos) << m;
         EXPECT_NE(m.find("CSV"), std::string::npos) << m;
     }
-    EXPECT_THROW(illuminant_by_name("D1"), InputError);      // 100 K: outside the locus
+    EXPECT_THROW(illuminant_by_name("D1"), InputError);  // 100 K: outside the locus
     EXPECT_THROW(illuminant_by_name("0K"), InputError);
     EXPECT_THROW(illuminant_by_name("missing/file.csv"), InputError);
 }

@@ -20,7 +20,8 @@ template <typename F>
 Vec3d rgb_under_d65(F&& refl) {
     const auto& r2s = RgbToSpectrum::srgb();
     const auto& d65 = r2s.illuminant();
-    Vec3d xyz = reflectance_xyz(refl, [&](float l) { return d65(l); }, spectral::Observer::cie1931());
+    Vec3d xyz = reflectance_xyz(
+        refl, [&](float l) { return d65(l); }, spectral::Observer::cie1931());
     for (double& v : xyz) v /= 100.0;
     return r2s.space().xyz_to_rgb() * xyz;
 }

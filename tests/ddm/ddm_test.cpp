@@ -47,13 +47,18 @@ scene::Scene room_scene(const std::string& integrator, bool glazed, bool area_li
                         int spp = 4) {
     const Vec3f sd = normalize(Vec3f{0.3f, 0.2f, 0.9f});
     Json lights = Json::array();
-    lights.push_back({{"type", "sun"}, {"direction", {sd.x, sd.y, sd.z}}, {"irradiance", 1.0}, {"angular_diameter_deg", 0.53}});
+    lights.push_back(
+        {{"type", "sun"}, {"direction", {sd.x, sd.y, sd.z}}, {"irradiance", 1.0}, {"angular_diameter_deg", 0.53}});
     Json meshes = Json::array({{{"file", "room"}}});
     if (area_light) meshes.push_back({{"file", "lamp"}});
     Json j = {{"vitrail", 1},
               {"camera",
-               {{"eye", {0.85, 0.15, 0.6}}, {"look_at", {0.2, 0.8, 0.3}}, {"up", {0, 0, 1}}, {"fov_deg", 70},
-                {"width", 24}, {"height", 20}}},
+               {{"eye", {0.85, 0.15, 0.6}},
+                {"look_at", {0.2, 0.8, 0.3}},
+                {"up", {0, 0, 1}},
+                {"fov_deg", 70},
+                {"width", 24},
+                {"height", 20}}},
               {"render", {{"spp", spp}, {"integrator", integrator}, {"max_depth", 12}}},
               {"materials",
                {{"wall", {{"type", "diffuse"}, {"reflectance", 0.5}}},
@@ -164,7 +169,8 @@ TEST(DdmPartition, EveryTriangleStoredAndBoxesTileTheScene) {
         EXPECT_NEAR(volume, double(e.x) * e.y * e.z, 1e-4 * volume);
         if (K > 1) {
             // Balanced by bytes: no sub-model holds more than twice its share.
-            for (int k = 0; k < K; ++k) EXPECT_LT(p.sub_models[k]->array_bytes(), 2.0 * p.sub_models[0]->array_bytes() * K);
+            for (int k = 0; k < K; ++k)
+                EXPECT_LT(p.sub_models[k]->array_bytes(), 2.0 * p.sub_models[0]->array_bytes() * K);
         }
     }
 }
@@ -391,7 +397,8 @@ uint64_t expect_photon_identical(const scene::Scene& s, const std::string& what,
 TEST(DdmPhoton, PhotonAndSppmIdenticalToOneDomainInAGlazedRoom) {
     // Sun and sky photons aimed at the pane, handed over between sub-domains, stored where they
     // land; the maps of a sub-domain hold its photons and the ghosts of its neighbours'.
-    for (const auto& [integ, fg] : std::vector<std::pair<std::string, int>>{{"photon", 0}, {"photon", 4}, {"sppm", 0}}) {
+    for (const auto& [integ, fg] :
+         std::vector<std::pair<std::string, int>>{{"photon", 0}, {"photon", 4}, {"sppm", 0}}) {
         scene::Scene s = room_scene("path", true);
         photon_settings(s, integ, fg);
         expect_photon_identical(s, integ + " fg=" + std::to_string(fg), {2, 3, 8}, {1, 2});
@@ -429,16 +436,23 @@ TEST(DdmPhoton, CausticUnderAGlassSphereIdenticalToOneDomain) {
     mm["plane"] = quad_mesh({-2, -2, 0}, {4, 0, 0}, {0, 4, 0}, "floor");
     mm["sphere"] = test::sphere_mesh({0, 0, 0.5f}, 0.4f, 24, 12, "glass");
     for (const char* integ : {"photon", "sppm"}) {
-        Json j = {{"vitrail", 1},
-                  {"camera",
-                   {{"eye", {0.3, -1.5, 2}}, {"look_at", {0, 0, 0.2}}, {"up", {0, 0, 1}}, {"fov_deg", 40}, {"width", 20},
-                    {"height", 16}}},
-                  {"render", {{"spp", 2}, {"integrator", integ}, {"max_depth", 10}}},
-                  {"materials",
-                   {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}}, {"glass", {{"type", "dielectric"}, {"ior", 1.5}}}}},
-                  {"meshes", Json::array({{{"file", "plane"}}, {{"file", "sphere"}}})},
-                  {"lights", Json::array({{{"type", "sun"}, {"direction", {0.2, 0.1, 1}}, {"irradiance", 1.0},
-                                           {"angular_diameter_deg", 2}}})}};
+        Json j = {
+            {"vitrail", 1},
+            {"camera",
+             {{"eye", {0.3, -1.5, 2}},
+              {"look_at", {0, 0, 0.2}},
+              {"up", {0, 0, 1}},
+              {"fov_deg", 40},
+              {"width", 20},
+              {"height", 16}}},
+            {"render", {{"spp", 2}, {"integrator", integ}, {"max_depth", 10}}},
+            {"materials",
+             {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}},
+              {"glass", {{"type", "dielectric"}, {"ior", 1.5}}}}},
+            {"meshes", Json::array({{{"file", "plane"}}, {{"file", "sphere"}}})},
+            {"lights",
+             Json::array(
+                 {{{"type", "sun"}, {"direction", {0.2, 0.1, 1}}, {"irradiance", 1.0}, {"angular_diameter_deg", 2}}})}};
         scene::Scene s = test::scene_from(j, mm);
         photon_settings(s, integ, 0);
         s.settings.photon.gather_radius_m = 0.03f;

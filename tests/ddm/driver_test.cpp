@@ -47,7 +47,8 @@ std::unique_ptr<render::Film> render_with(const scene::Scene& s, int K, const re
 
 TEST(RenderDriver, ObserverReachesTheFilmForEveryIntegratorAndBackend) {
     using scene::IntegratorKind;
-    for (IntegratorKind integ : {IntegratorKind::Direct, IntegratorKind::Path, IntegratorKind::Photon, IntegratorKind::Sppm}) {
+    for (IntegratorKind integ :
+         {IntegratorKind::Direct, IntegratorKind::Path, IntegratorKind::Photon, IntegratorKind::Sppm}) {
         const scene::Scene s = small_nave(integ);
         uint64_t sum[2][2] = {};  // [observer][backend]
         for (int o = 0; o < 2; ++o) {
@@ -86,8 +87,10 @@ TEST(RenderDriver, InterruptedPathRenderHoldsTheCompletedRounds) {
         ro.threads = 2;
         // K = 1: asked from the progress callback in the first round; K = 3: before the render
         // (the first round is always completed).
-        if (K == 1) ro.on_progress = [](const render::Progress&) { core::request_interrupt(SIGINT); };
-        else core::request_interrupt(SIGTERM);
+        if (K == 1)
+            ro.on_progress = [](const render::Progress&) { core::request_interrupt(SIGINT); };
+        else
+            core::request_interrupt(SIGTERM);
         render::RenderStats st;
         const auto film = render_with(s, K, ro, st);
         core::clear_interrupt();

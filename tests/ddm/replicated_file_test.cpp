@@ -29,8 +29,12 @@ Json room_json(bool lamp_emits = true) {
     const Vec3f sd = normalize(Vec3f{0.3f, 0.2f, 0.9f});
     return {{"vitrail", 1},
             {"camera",
-             {{"eye", {0.85, 0.15, 0.6}}, {"look_at", {0.2, 0.8, 0.3}}, {"up", {0, 0, 1}}, {"fov_deg", 70},
-              {"width", 24}, {"height", 20}}},
+             {{"eye", {0.85, 0.15, 0.6}},
+              {"look_at", {0.2, 0.8, 0.3}},
+              {"up", {0, 0, 1}},
+              {"fov_deg", 70},
+              {"width", 24},
+              {"height", 20}}},
             {"render", {{"spp", 4}, {"integrator", "path"}, {"max_depth", 8}}},
             {"materials",
              {{"wall", {{"type", "diffuse"}, {"reflectance", 0.5}}},
@@ -38,8 +42,7 @@ Json room_json(bool lamp_emits = true) {
               {"lamp", lamp_emits ? Json{{"type", "diffuse"}, {"reflectance", 0.0}, {"emission", 5.0}}
                                   : Json{{"type", "diffuse"}, {"reflectance", 0.0}}}}},
             {"meshes", Json::array({{{"file", "room"}}, {{"file", "lamp"}}})},
-            {"lights",
-             Json::array({{{"type", "sun"}, {"direction", {sd.x, sd.y, sd.z}}, {"irradiance", 1.0}}})}};
+            {"lights", Json::array({{{"type", "sun"}, {"direction", {sd.x, sd.y, sd.z}}, {"irradiance", 1.0}}})}};
 }
 
 scene::MeshMap room_meshes() {
@@ -239,9 +242,7 @@ TEST(DdmReplicatedFile, BadReplicatedFilesAreClearErrorsNamingTheFile) {
         std::ifstream in(file, std::ios::binary);
         return std::string(std::istreambuf_iterator<char>(in), {});
     }();
-    auto restore = [&] {
-        std::ofstream(file, std::ios::binary | std::ios::trunc) << good;
-    };
+    auto restore = [&] { std::ofstream(file, std::ios::binary | std::ios::trunc) << good; };
     auto load_error = [&] { return error_of([&] { load_room_replicated(dir); }); };
 
     // Truncated.

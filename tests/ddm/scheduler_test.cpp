@@ -1,4 +1,4 @@
-// The out-of-core scheduler of the decomposed renderer (ddm.md §9): under budgets down to a
+// The out-of-core scheduler of the decomposed renderer (docs/ddm.md "Scheduling"): under budgets down to a
 // single resident sub-model, with one or several threads, spilling or not, the image is
 // bit-identical to the one-domain render, every record is retired, the resident bytes never
 // exceed the budget, every sub-domain that traced rays was loaded, and the emulated disk holds

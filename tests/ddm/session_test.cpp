@@ -32,8 +32,10 @@ public:
         ::setenv("TMPDIR", m_dir.c_str(), 1);
     }
     ~FreshTmpdir() {
-        if (m_had) ::setenv("TMPDIR", m_old.c_str(), 1);
-        else ::unsetenv("TMPDIR");
+        if (m_had)
+            ::setenv("TMPDIR", m_old.c_str(), 1);
+        else
+            ::unsetenv("TMPDIR");
     }
     int entries() const {
         int n = 0;

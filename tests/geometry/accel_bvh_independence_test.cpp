@@ -71,10 +71,13 @@ TEST(AccelBvhIndependence, IssueFifteenRayGrazingAWallEdge) {
     s.add({x0, ya, z1}, {x0, yb, z1}, {x0, yb, z2});  // 49065
     s.add({x0, ya, z2}, {x1, yb, z3}, {x1, ya, z3});
     s.add({x0, ya, z2}, {x0, yb, z2}, {x1, yb, z3});
-    const Ray ray{{0x1.8f667ep+3f, -0x1.78817p+2f, 0x1.623b26p+0f}, {0x1.c5a7f2p-2f, -0x1.3242ap-1f, 0x1.55e73p-1f},
-                  0.0f, kInfinity};
+    const Ray ray{{0x1.8f667ep+3f, -0x1.78817p+2f, 0x1.623b26p+0f},
+                  {0x1.c5a7f2p-2f, -0x1.3242ap-1f, 0x1.55e73p-1f},
+                  0.0f,
+                  kInfinity};
     const SubsetAccel alone(s, {2}), all(s, {0, 1, 2, 3, 4}), pair(s, {1, 2});
-    const Hit h_alone = alone.accel->intersect(ray), h_all = all.accel->intersect(ray), h_pair = pair.accel->intersect(ray);
+    const Hit h_alone = alone.accel->intersect(ray), h_all = all.accel->intersect(ray),
+              h_pair = pair.accel->intersect(ray);
     expect_same(alone, h_alone, all, h_all, "alone vs all five");
     expect_same(alone, h_alone, pair, h_pair, "alone vs pair");
     EXPECT_FALSE(h_all.valid()) << "the ray passes outside the triangle (double precision: w = -1.03e-7)";
@@ -104,7 +107,8 @@ TEST(AccelBvhIndependence, RandomEdgeGrazingRaysAgreeOverSubsets) {
             s.add(a, c, d);
         }
     std::vector<std::unique_ptr<SubsetAccel>> single;
-    for (uint32_t t = 0; t < s.size(); ++t) single.push_back(std::make_unique<SubsetAccel>(s, std::vector<uint32_t>{t}));
+    for (uint32_t t = 0; t < s.size(); ++t)
+        single.push_back(std::make_unique<SubsetAccel>(s, std::vector<uint32_t>{t}));
     std::vector<std::unique_ptr<SubsetAccel>> subsets;
     for (int k = 0; k < 6; ++k) {
         std::vector<uint32_t> tris;
@@ -131,7 +135,8 @@ TEST(AccelBvhIndependence, RandomEdgeGrazingRaysAgreeOverSubsets) {
         if (std::fabs(dir.x) < 0.05f) dir = normalize(Vec3f{0.3f, dir.y, dir.z});
         if (r % 4 == 3) {
             const float along = std::pow(10.0f, -6.0f + 5.0f * U(g));
-            dir = normalize(Vec3f{std::copysign(std::sin(along), dir.x), dir.y * std::cos(along) / std::hypot(dir.y, dir.z),
+            dir = normalize(Vec3f{std::copysign(std::sin(along), dir.x),
+                                  dir.y * std::cos(along) / std::hypot(dir.y, dir.z),
                                   dir.z * std::cos(along) / std::hypot(dir.y, dir.z)});
         }
         const Ray ray{target - dir * (0.05f + 3.0f * U(g)), dir, 0.0f, kInfinity};

@@ -27,8 +27,11 @@ struct Vtx {
     float x, y, z, nx, ny, nz, u, v;
     unsigned char quality;
 };
-const Vtx kVerts[5] = {{0, 0, 0, 0, 0, 1, 0, 0, 7},     {1, 0, 0, 0, 0, 1, 1, 0, 8},   {1, 1, 0, 0, 0, 1, 1, 1, 9},
-                       {0, 1, 0, 0, 0, 1, 0, 1, 10},    {0.5f, 0.5f, 2, 0, 1, 0, 0.5f, 0.25f, 11}};
+const Vtx kVerts[5] = {{0, 0, 0, 0, 0, 1, 0, 0, 7},
+                       {1, 0, 0, 0, 0, 1, 1, 0, 8},
+                       {1, 1, 0, 0, 0, 1, 1, 1, 9},
+                       {0, 1, 0, 0, 0, 1, 0, 1, 10},
+                       {0.5f, 0.5f, 2, 0, 1, 0, 0.5f, 0.25f, 11}};
 
 std::string header(const std::string& format) {
     return "ply\nformat " + format +
@@ -166,7 +169,8 @@ TEST(PlyReader, MatchesAssimpOnTheRepositoryFileAndOnEachEncoding) {
 TEST(PlyReader, IntegerTypesAndAlternativeNames) {
     const std::string s =
         "ply\r\nformat ascii 1.0\r\nelement vertex 3\r\nproperty double x\r\nproperty int16 y\r\nproperty uchar z\r\n"
-        "property float s\r\nproperty float t\r\nelement face 1\r\nproperty list int uint vertex_index\r\nend_header\r\n"
+        "property float s\r\nproperty float t\r\nelement face 1\r\nproperty list int uint "
+        "vertex_index\r\nend_header\r\n"
         "0.5 -2 7 0.25 0.75\r\n1 0 0 0 0\r\n0 1 0 0 0\r\n3 2 1 0\r\n";
     const auto m = parse_ply(s, "alt.ply");
     EXPECT_EQ(m.mesh.positions[0], (Vec3f{0.5f, -2.0f, 7.0f}));
@@ -198,28 +202,39 @@ TEST(PlyReader, MalformedFilesAreRefusedWithOneLineNamingTheFile) {
         {"unknown keyword", "ply\nformat ascii 1.0\nvertex 3\nend_header\n", "unknown keyword"},
         {"negative count", "ply\nformat ascii 1.0\nelement vertex -3\nend_header\n", "not a non-negative integer"},
         {"count junk", "ply\nformat ascii 1.0\nelement vertex 3x\nend_header\n", "not a non-negative integer"},
-        {"huge count", "ply\nformat binary_little_endian 1.0\nelement vertex 99999999999\nproperty float x\n"
-                       "property float y\nproperty float z\nelement face 0\nproperty list uchar int vertex_indices\n"
-                       "end_header\n", "more than"},
-        {"count beyond file", "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
-                              "property float y\nproperty float z\nelement face 0\n"
-                              "property list uchar int vertex_indices\nend_header\n" + std::string(24, '\0'),
+        {"huge count",
+         "ply\nformat binary_little_endian 1.0\nelement vertex 99999999999\nproperty float x\n"
+         "property float y\nproperty float z\nelement face 0\nproperty list uchar int vertex_indices\n"
+         "end_header\n",
+         "more than"},
+        {"count beyond file",
+         "ply\nformat binary_little_endian 1.0\nelement vertex 1000\nproperty float x\n"
+         "property float y\nproperty float z\nelement face 0\n"
+         "property list uchar int vertex_indices\nend_header\n" +
+             std::string(24, '\0'),
          "bytes after the header"},
         {"unknown type", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float128 x\nend_header\n", "unknown type"},
-        {"float list count", "ply\nformat ascii 1.0\nelement face 1\nproperty list float int vertex_indices\nend_header\n",
-         "list count"},
+        {"float list count",
+         "ply\nformat ascii 1.0\nelement face 1\nproperty list float int vertex_indices\nend_header\n", "list count"},
         {"property first", "ply\nformat ascii 1.0\nproperty float x\nend_header\n", "before any 'element'"},
         {"no vertex", "ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int vertex_indices\nend_header\n",
          "no 'element vertex'"},
-        {"no face", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
-                    "end_header\n0 0 0\n", "no 'element face'"},
-        {"no z", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nelement face 0\n"
-                 "property list uchar int vertex_indices\nend_header\n0 0\n", "x, y and z"},
-        {"float indices", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                          "property float z\nelement face 0\nproperty list uchar float vertex_indices\nend_header\n0 0 0\n",
+        {"no face",
+         "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+         "end_header\n0 0 0\n",
+         "no 'element face'"},
+        {"no z",
+         "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nelement face 0\n"
+         "property list uchar int vertex_indices\nend_header\n0 0\n",
+         "x, y and z"},
+        {"float indices",
+         "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+         "property float z\nelement face 0\nproperty list uchar float vertex_indices\nend_header\n0 0 0\n",
          "list of integers"},
-        {"duplicate element", "ply\nformat ascii 1.0\nelement vertex 0\nelement vertex 0\nend_header\n", "second element"},
-        {"duplicate property", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float x\nend_header\n",
+        {"duplicate element", "ply\nformat ascii 1.0\nelement vertex 0\nelement vertex 0\nend_header\n",
+         "second element"},
+        {"duplicate property",
+         "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float x\nend_header\n",
          "second property"},
         {"ascii index out of range", good.substr(0, good.find("3 0 1 4 0")) + "3 0 1 5 0\n4 0 1 2 3 0\n0 1\n",
          "vertex index 5 is outside [0, 5)"},

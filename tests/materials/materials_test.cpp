@@ -148,8 +148,8 @@ TEST(MaterialParse, Errors) {
     EXPECT_NE(e.find("not found"), std::string::npos) << e;
     e = parse_error({{"type", "thin_glass"}, {"transmittance_map", {{"points", Json::array()}}}});
     EXPECT_NE(e.find("points"), std::string::npos) << e;
-    e = parse_error({{"type", "thin_glass"},
-                     {"transmittance_map", {{"points", {{{"uv", {0.5}}, {"spectrum", 0.5}}}}}}});
+    e = parse_error(
+        {{"type", "thin_glass"}, {"transmittance_map", {{"points", {{{"uv", {0.5}}, {"spectrum", 0.5}}}}}}});
     EXPECT_NE(e.find("/points/0/uv"), std::string::npos) << e;
     e = parse_error({{"type", "conductor"}, {"material", "gold"}, {"roughnes", 0.1}});
     EXPECT_NE(e.find("roughness"), std::string::npos) << "unknown key suggests: " << e;
@@ -287,7 +287,9 @@ TEST(MaterialThinGlass, PhysicalMatchesThinSlabClosedForm) {
 
 TEST(MaterialThinGlass, MeasuredTransmittanceScalesTheSlab) {
     const std::string f = test::write_temp("pane_t.csv", "wavelength_nm,t\n380,0.50\n550,0.80\n780,0.70\n");
-    const Material m = parse({{"type", "thin_glass"}, {"material", "glass/soda-lime"}, {"thickness_mm", 4},
+    const Material m = parse({{"type", "thin_glass"},
+                              {"material", "glass/soda-lime"},
+                              {"thickness_mm", 4},
                               {"transmittance", "pane_t.csv"}});
     const auto w = at(380, 465, 550, 780);
     const float expect[4] = {0.50f, 0.65f, 0.80f, 0.70f};
@@ -313,8 +315,10 @@ TEST(MaterialTransmittanceMap, PointsLookupAtKnownUvs) {
     const auto w = at(400, 500, 600, 700);
     auto amber = [](float l) { return 0.05f + 0.70f * (l - 360) / 470; };
     for (const char* mode : {"nearest", "idw"}) {
-        const Material m = parse({{"type", "thin_glass"}, {"material", "glass/soda-lime"},
-                                  {"transmittance_map", {{"points", points}, {"interpolation", mode}, {"resolution", 40}}}});
+        const Material m =
+            parse({{"type", "thin_glass"},
+                   {"material", "glass/soda-lime"},
+                   {"transmittance_map", {{"points", points}, {"interpolation", mode}, {"resolution", 40}}}});
         const float tol = std::string(mode) == "nearest" ? 1e-4f : 0.02f;
         const SampledSpectrum a = m.shadow_transmittance(1.0f, w, {0.2f, 0.2f});
         const SampledSpectrum b = m.shadow_transmittance(1.0f, w, {0.8f, 0.2f});
@@ -346,7 +350,8 @@ TEST(MaterialTransmittanceMap, SpectralExrLookupAtKnownUvs) {
     }
     const std::string path = test::temp_dir() + "/glass_map.exr";
     io::write_spectral_exr(path, im);
-    const Material m = parse({{"type", "thin_glass"}, {"material", "glass/soda-lime"},
+    const Material m = parse({{"type", "thin_glass"},
+                              {"material", "glass/soda-lime"},
                               {"transmittance_map", {{"exr", "glass_map.exr"}, {"filter", "nearest"}}}});
     const auto w = at(400, 450, 600, 700);
     const SampledSpectrum left = m.shadow_transmittance(1.0f, w, {0.25f, 0.5f});
@@ -413,8 +418,9 @@ TEST(MaterialTexture, SpectralExrReflectance) {
     EXPECT_NEAR(top[2], 0.7f, 1e-5f);
     EXPECT_NEAR(bottom[1], 0.5f, 1e-5f);
     // Above 1 after scale: an error.
-    EXPECT_NE(parse_error({{"type", "diffuse"}, {"reflectance", {{"texture", "refl.exr"}, {"scale", 2}}}}).find("[0, 1]"),
-              std::string::npos);
+    EXPECT_NE(
+        parse_error({{"type", "diffuse"}, {"reflectance", {{"texture", "refl.exr"}, {"scale", 2}}}}).find("[0, 1]"),
+        std::string::npos);
 }
 
 // --- Energy: no sample weight exceeds 1 ----------------------------------------------------------

@@ -57,8 +57,8 @@ double albedo(const Bsdf& bsdf, Vec3f wo, const SampledWavelengths& lambdas, int
 TEST(ConductorBsdf, SamplingMatchesPdf) {
     const ComplexIor& au = named_material("gold");
     const auto lambdas = wavelengths();
-    for (auto [alpha_x, alpha_y, theta] : {std::tuple{0.3f, 0.3f, 0.4}, std::tuple{0.5f, 0.5f, 1.2},
-                                           std::tuple{0.2f, 0.5f, 0.9}}) {
+    for (auto [alpha_x, alpha_y, theta] :
+         {std::tuple{0.3f, 0.3f, 0.4}, std::tuple{0.5f, 0.5f, 1.2}, std::tuple{0.2f, 0.5f, 0.9}}) {
         const ConductorBsdf b(&au, TrowbridgeReitz(alpha_x, alpha_y));
         const auto r = chi2_bsdf(b, spherical(theta, 0.8), lambdas);
         EXPECT_TRUE(r.passed) << r.to_string();

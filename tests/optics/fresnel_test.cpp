@@ -28,9 +28,11 @@ void conductor_real_form(double cos_i, double n, double k, double* rs, double* r
 }
 
 TEST(Fresnel, NormalIncidenceMatchesClosedForm) {
-    struct Case { double n1, n, k; };
-    for (const Case c : {Case{1.0, 1.5, 0.0}, Case{1.0, 0.43, 2.455}, Case{1.0, 1.2, 7.0},
-                         Case{1.33, 1.5, 0.0}, Case{1.5, 2.5, 4.0}}) {
+    struct Case {
+        double n1, n, k;
+    };
+    for (const Case c : {Case{1.0, 1.5, 0.0}, Case{1.0, 0.43, 2.455}, Case{1.0, 1.2, 7.0}, Case{1.33, 1.5, 0.0},
+                         Case{1.5, 2.5, 4.0}}) {
         const auto f = fresnel_exact(1.0, c.n1, {c.n, c.k});
         const double expect = ((c.n - c.n1) * (c.n - c.n1) + c.k * c.k) / ((c.n + c.n1) * (c.n + c.n1) + c.k * c.k);
         EXPECT_NEAR(f.rs, expect, 1e-14);
@@ -96,7 +98,10 @@ TEST(Fresnel, PublishedMetalReflectances) {
     // Normal-incidence reflectance at 550 nm from the bundled datasets, against the values
     // computed independently (numpy) in ../shared/data/README.md "Spot checks": gold McPeak 0.848,
     // aluminium McPeak 0.916, silver McPeak 0.988, lead Mathewson 0.661 (3 decimals printed).
-    struct Case { const char* name; double r; };
+    struct Case {
+        const char* name;
+        double r;
+    };
     for (const Case c : {Case{"gold", 0.848}, Case{"metal/Al", 0.916}, Case{"silver", 0.988}, Case{"lead", 0.661}}) {
         const ComplexIor& m = named_material(c.name);
         const double r = fresnel_exact(1.0, 1.0, {m.n(550.0f), m.k(550.0f)}).r();

@@ -30,8 +30,9 @@ ComplexIor load_text(const std::string& name, const std::string& text) {
 // the database document "Dispersion formulas" (2014-06-29), lambda in um.
 TEST(Ior, DatabaseFormulaFiles) {
     // Formula 1, fused silica (Malitson 1965): n_d(587.56 nm) = 1.45846 (Malitson's table: 1.4585).
-    EXPECT_NEAR(refractiveindex_formula(1, {0, 0.6961663, 0.0684043, 0.4079426, 0.1162414, 0.8974794, 9.896161}, 0.5875618),
-                1.458463687, 1e-9);
+    EXPECT_NEAR(
+        refractiveindex_formula(1, {0, 0.6961663, 0.0684043, 0.4079426, 0.1162414, 0.8974794, 9.896161}, 0.5875618),
+        1.458463687, 1e-9);
     const ComplexIor silica = load_refractiveindex_yaml(test_data("optics/main_SiO2_Malitson.yml"));
     EXPECT_NEAR(silica.n(587.56f), 1.45846, 2e-5);
     // Formula 1, sapphire e-ray at 500 nm: 1.76604997.
@@ -51,12 +52,15 @@ TEST(Ior, DatabaseFormulaFiles) {
 
 TEST(Ior, SyntheticFormulas) {
     // Formula 2 (Sellmeier-2), N-BK7: n_d = 1.5168000 (SCHOTT catalogue 1.51680).
-    EXPECT_NEAR(load_text("f2.yml", formula_yaml(2, "0 1.03961212 0.00600069867 0.231792344 0.0200179144 1.01046945 103.560653"))
-                    .n(587.5618f), 1.51680, 2e-6);
+    EXPECT_NEAR(load_text("f2.yml",
+                          formula_yaml(2, "0 1.03961212 0.00600069867 0.231792344 0.0200179144 1.01046945 103.560653"))
+                    .n(587.5618f),
+                1.51680, 2e-6);
     // Formula 3: n^2 = 2.25 + 0.01 l^-2 - 0.002 l^2; at 0.5 um: sqrt(2.2895) = 1.51310938.
     EXPECT_NEAR(load_text("f3.yml", formula_yaml(3, "2.25 0.01 -2 -0.002 2")).n(500.0f), 1.51310938, 2e-6);
     // Formula 4: n^2 = 2 + 0.5 l^2 / (l^2 - 0.1^1) + 0.02 l^2 / (l^2 - 3^2) + 0.001 l^2 = 2.83300...
-    EXPECT_NEAR(load_text("f4.yml", formula_yaml(4, "2.0 0.5 2 0.1 1 0.02 2 3 2 0.001 2", "0.4 2.0")).n(500.0f), 1.68315534, 2e-6);
+    EXPECT_NEAR(load_text("f4.yml", formula_yaml(4, "2.0 0.5 2 0.1 1 0.02 2 3 2 0.001 2", "0.4 2.0")).n(500.0f),
+                1.68315534, 2e-6);
     // Formula 5: Cauchy as in Rubin.
     EXPECT_NEAR(load_text("f5.yml", formula_yaml(5, "1.5130 -0.003169 2 0.003962 -2")).n(500.0f), 1.52805575, 2e-6);
     // Formula 6 with the argon coefficients.
@@ -70,11 +74,11 @@ TEST(Ior, SyntheticFormulas) {
 }
 
 TEST(Ior, SellmeierAndCauchyHelpers) {
-    const IorSpectrum bk7 = sellmeier({1.03961212, 0.231792344, 1.01046945},
-                                      {0.00600069867, 0.0200179144, 103.560653}, 300.0f, 2500.0f);
+    const IorSpectrum bk7 =
+        sellmeier({1.03961212, 0.231792344, 1.01046945}, {0.00600069867, 0.0200179144, 103.560653}, 300.0f, 2500.0f);
     EXPECT_NEAR(bk7(587.5618f), 1.51680, 2e-6);
-    EXPECT_NEAR(bk7(486.1327f), 1.52238, 1e-5);  // n_F (SCHOTT: 1.52238)
-    EXPECT_NEAR(bk7(656.2725f), 1.51432, 1e-5);  // n_C (SCHOTT: 1.51432)
+    EXPECT_NEAR(bk7(486.1327f), 1.52238, 1e-5);                         // n_F (SCHOTT: 1.52238)
+    EXPECT_NEAR(bk7(656.2725f), 1.51432, 1e-5);                         // n_C (SCHOTT: 1.51432)
     const IorSpectrum c = cauchy({1.5130, 0.003962}, 310.0f, 4600.0f);  // without the l^2 term
     EXPECT_NEAR(c(500.0f), 1.5130 + 0.003962 / 0.25, 2e-6);
     EXPECT_THROW(cauchy({-1.0}, 300.0f, 800.0f), InputError);
@@ -174,18 +178,22 @@ TEST(Ior, BadInputNamesFileAndField) {
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
     expect_input_error([&] { load_refractiveindex_yaml(fifo); }, {fifo, "FIFO"});
     // A value finite as a double but not as a float.
-    const std::string huge = test::write_temp("huge_n.yml", "DATA:\n  - type: tabulated n\n    data: |\n      0.5 1e39\n");
+    const std::string huge =
+        test::write_temp("huge_n.yml", "DATA:\n  - type: tabulated n\n    data: |\n      0.5 1e39\n");
     expect_input_error([&] { load_refractiveindex_yaml(huge); }, {"huge_n.yml:4", "single-precision"});
     expect_input_error([] { named_material("/nonexistent/x.csv"); }, {"/nonexistent/x.csv"});
     const std::string f10 = write_temp("f10.yml", formula_yaml(10, "1 2 3"));
     expect_input_error([&] { load_refractiveindex_yaml(f10); }, {f10 + ":2:", "DATA[0].type", "formula 10"});
-    const std::string neg_n = write_temp("neg_n.yml", "DATA:\n  - type: tabulated n\n    data: |\n        0.4 1.5\n        0.5 -1.5\n");
+    const std::string neg_n =
+        write_temp("neg_n.yml", "DATA:\n  - type: tabulated n\n    data: |\n        0.4 1.5\n        0.5 -1.5\n");
     expect_input_error([&] { load_refractiveindex_yaml(neg_n); }, {neg_n + ":5:", "DATA[0].data", "n = -1.5", "> 0"});
-    const std::string neg_k = write_temp("neg_k.yml", "DATA:\n  - type: tabulated nk\n    data: |\n        0.4 1.5 0.1\n        0.5 1.5 -0.1\n");
+    const std::string neg_k = write_temp(
+        "neg_k.yml", "DATA:\n  - type: tabulated nk\n    data: |\n        0.4 1.5 0.1\n        0.5 1.5 -0.1\n");
     expect_input_error([&] { load_refractiveindex_yaml(neg_k); }, {neg_k + ":5:", "k = -0.1", ">= 0"});
     const std::string empty = write_temp("empty.yml", "DATA:\n  - type: tabulated k\n    data: |\n\n");
     expect_input_error([&] { load_refractiveindex_yaml(empty); }, {empty, "DATA[0].data", "empty table"});
-    const std::string bad = write_temp("bad.yml", "DATA:\n  - type: formula 2\n    coefficients: [1, 2\n  wavelength_range: 0.3 0.4\n");
+    const std::string bad =
+        write_temp("bad.yml", "DATA:\n  - type: formula 2\n    coefficients: [1, 2\n  wavelength_range: 0.3 0.4\n");
     expect_input_error([&] { load_refractiveindex_yaml(bad); }, {bad + ":", "malformed YAML"});
     const std::string no_range = write_temp("no_range.yml", "DATA:\n  - type: formula 2\n    coefficients: 0 1 0.01\n");
     expect_input_error([&] { load_refractiveindex_yaml(no_range); }, {no_range, "wavelength_range"});

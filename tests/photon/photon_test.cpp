@@ -26,11 +26,11 @@ using test::quad_mesh;
 TriangleMesh room_with_opening(bool glazed) {
     const Vec3f ex{1, 0, 0}, ey{0, 1, 0}, ez{0, 0, 1};
     const Vec3f o{0, 0, 0};
-    TriangleMesh m = quad_mesh(o, ex, ey, "wall");          // floor, +z
-    m = merge(m, quad_mesh(o, ez, ex, "wall"));             // y = 0, +y
-    m = merge(m, quad_mesh(o + ey, ex, ez, "wall"));        // y = 1, -y
-    m = merge(m, quad_mesh(o, ey, ez, "wall"));             // x = 0, +x
-    m = merge(m, quad_mesh(o + ex, ez, ey, "wall"));        // x = 1, -x
+    TriangleMesh m = quad_mesh(o, ex, ey, "wall");    // floor, +z
+    m = merge(m, quad_mesh(o, ez, ex, "wall"));       // y = 0, +y
+    m = merge(m, quad_mesh(o + ey, ex, ez, "wall"));  // y = 1, -y
+    m = merge(m, quad_mesh(o, ey, ez, "wall"));       // x = 0, +x
+    m = merge(m, quad_mesh(o + ex, ez, ey, "wall"));  // x = 1, -x
     // Ceiling frame around the opening, normals down.
     m = merge(m, quad_mesh({0, 0, 1}, {0, 0.3f, 0}, {1, 0, 0}, "wall"));
     m = merge(m, quad_mesh({0, 0.7f, 1}, {0, 0.3f, 0}, {1, 0, 0}, "wall"));
@@ -53,8 +53,12 @@ Json room_json(const std::string& integrator, double sun_diameter_deg, bool area
     if (area_light) meshes.push_back({{"file", "lamp"}});
     Json j = {{"vitrail", 1},
               {"camera",
-               {{"eye", {0.85, 0.15, 0.6}}, {"look_at", {0.2, 0.8, 0.3}}, {"up", {0, 0, 1}}, {"fov_deg", 70},
-                {"width", 24}, {"height", 24}}},
+               {{"eye", {0.85, 0.15, 0.6}},
+                {"look_at", {0.2, 0.8, 0.3}},
+                {"up", {0, 0, 1}},
+                {"fov_deg", 70},
+                {"width", 24},
+                {"height", 24}}},
               {"render", {{"spp", 16}, {"integrator", integrator}, {"max_depth", 40}}},
               {"materials",
                {{"wall", {{"type", "diffuse"}, {"reflectance", 0.5}}},
@@ -65,7 +69,8 @@ Json room_json(const std::string& integrator, double sun_diameter_deg, bool area
     return j;
 }
 
-scene::Scene room_scene(const std::string& integrator, bool glazed, double sun_diameter_deg = 0.0, bool area_light = false) {
+scene::Scene room_scene(const std::string& integrator, bool glazed, double sun_diameter_deg = 0.0,
+                        bool area_light = false) {
     scene::MeshMap mm;
     mm["room"] = room_with_opening(glazed || area_light);
     // A lamp under the ceiling, facing down.
@@ -84,7 +89,8 @@ double power_through_opening(const scene::Scene& s, uint64_t n) {
         if (!e.valid || e.ray.dir.z >= 0) continue;
         const float t = (1.0f - e.ray.org.z) / e.ray.dir.z;
         const Vec3f p = e.ray.org + e.ray.dir * t;
-        if (p.x >= 0.3f && p.x <= 0.7f && p.y >= 0.3f && p.y <= 0.7f) sum += e.power[0] / render::photon::kWavelengthGroups;  // every group carries the whole flux
+        if (p.x >= 0.3f && p.x <= 0.7f && p.y >= 0.3f && p.y <= 0.7f)
+            sum += e.power[0] / render::photon::kWavelengthGroups;  // every group carries the whole flux
     }
     return sum;
 }
@@ -182,7 +188,8 @@ TEST(PhotonMap, RegionWithHaloAnswersLikeTheWholeMap) {
     std::vector<const Photon*> a, b;
     float ra = 0, rb = 0;
     for (int i = 0; i < 200; ++i) {
-        const Vec3f q{0.5f * to_unit_float(mix64(1000 + i)), to_unit_float(mix64(2000 + i)), to_unit_float(mix64(3000 + i))};
+        const Vec3f q{0.5f * to_unit_float(mix64(1000 + i)), to_unit_float(mix64(2000 + i)),
+                      to_unit_float(mix64(3000 + i))};
         for (int k : {0, 8}) {
             whole.query({q, r, k}, a, ra);
             part.query({q, r, k}, b, rb);
@@ -272,7 +279,8 @@ TEST(PhotonIntegrator, DiffuseRoomUnderALampMatchesPathTracer) {
     const Rendered lo = render_room(s);
     s.settings.photon.photons = 200000;
     const Rendered hi = render_room(s);
-    std::printf("photon/path mean %.5f rmse %.4g -> %.4g\n", mean_y(hi.xyz) / mean_y(ref), rmse_y(lo.xyz, ref), rmse_y(hi.xyz, ref));
+    std::printf("photon/path mean %.5f rmse %.4g -> %.4g\n", mean_y(hi.xyz) / mean_y(ref), rmse_y(lo.xyz, ref),
+                rmse_y(hi.xyz, ref));
     EXPECT_NEAR(mean_y(hi.xyz) / mean_y(ref), 1.0, 0.01);
     EXPECT_LT(rmse_y(hi.xyz, ref), rmse_y(lo.xyz, ref));
     EXPECT_EQ(hi.stats.extra["photons_shot"].get<uint64_t>(), 200000u);
@@ -287,7 +295,8 @@ TEST(SppmIntegrator, DiffuseRoomUnderALampMatchesPathTracer) {
     const Rendered lo = render_room(s);
     s.settings.photon.passes = 32;
     const Rendered hi = render_room(s);
-    std::printf("sppm/path mean %.5f rmse %.4g -> %.4g\n", mean_y(hi.xyz) / mean_y(ref), rmse_y(lo.xyz, ref), rmse_y(hi.xyz, ref));
+    std::printf("sppm/path mean %.5f rmse %.4g -> %.4g\n", mean_y(hi.xyz) / mean_y(ref), rmse_y(lo.xyz, ref),
+                rmse_y(hi.xyz, ref));
     EXPECT_NEAR(mean_y(hi.xyz) / mean_y(ref), 1.0, 0.01);
     EXPECT_LT(rmse_y(hi.xyz, ref), rmse_y(lo.xyz, ref));
     EXPECT_EQ(hi.stats.extra["passes"].get<int>(), 32);
@@ -389,13 +398,15 @@ TEST(PhotonEmission, GlassSphereFocusesTheFluxItIntercepts) {
     scene::MeshMap mm;
     mm["plane"] = quad_mesh({-2, -2, 0}, {4, 0, 0}, {0, 4, 0}, "floor");
     mm["sphere"] = test::sphere_mesh({0, 0, 0.5f}, 0.4f, 64, 32, "glass");
-    Json j = {{"vitrail", 1},
-              {"camera", {{"eye", {0, -3, 1}}, {"look_at", {0, 0, 0}}, {"width", 8}, {"height", 8}}},
-              {"render", {{"max_depth", 30}}},
-              {"materials",
-               {{"floor", {{"type", "diffuse"}, {"reflectance", 0.0}}}, {"glass", {{"type", "dielectric"}, {"ior", 1.5}}}}},
-              {"meshes", Json::array({{{"file", "plane"}}, {{"file", "sphere"}}})},
-              {"lights", Json::array({{{"type", "sun"}, {"direction", {0, 0, 1}}, {"irradiance", 1.0}, {"angular_diameter_deg", 0}}})}};
+    Json j = {
+        {"vitrail", 1},
+        {"camera", {{"eye", {0, -3, 1}}, {"look_at", {0, 0, 0}}, {"width", 8}, {"height", 8}}},
+        {"render", {{"max_depth", 30}}},
+        {"materials",
+         {{"floor", {{"type", "diffuse"}, {"reflectance", 0.0}}}, {"glass", {{"type", "dielectric"}, {"ior", 1.5}}}}},
+        {"meshes", Json::array({{{"file", "plane"}}, {{"file", "sphere"}}})},
+        {"lights",
+         Json::array({{{"type", "sun"}, {"direction", {0, 0, 1}}, {"irradiance", 1.0}, {"angular_diameter_deg", 0}}})}};
     const scene::Scene s = test::scene_from(j, mm);
     render::photon::PhotonEmitter em(s);
     render::photon::PhotonTraceOptions to;
@@ -418,16 +429,23 @@ TEST(SppmIntegrator, CausticUnderAGlassSphereMatchesPathReference) {
     mm["plane"] = quad_mesh({-2, -2, 0}, {4, 0, 0}, {0, 4, 0}, "floor");
     mm["sphere"] = test::sphere_mesh({0, 0, 0.5f}, 0.4f, 48, 24, "glass");
     auto make = [&](const std::string& integ) {
-        Json j = {{"vitrail", 1},
-                  {"camera",
-                   {{"eye", {0, -0.01, 3}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 20}, {"width", 16},
-                    {"height", 16}}},
-                  {"render", {{"spp", 16}, {"integrator", integ}, {"max_depth", 12}}},
-                  {"materials",
-                   {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}}, {"glass", {{"type", "dielectric"}, {"ior", 1.5}}}}},
-                  {"meshes", Json::array({{{"file", "plane"}}, {{"file", "sphere"}}})},
-                  {"lights", Json::array({{{"type", "sun"}, {"direction", {0, 0, 1}}, {"irradiance", 1.0},
-                                           {"angular_diameter_deg", 8}}})}};
+        Json j = {
+            {"vitrail", 1},
+            {"camera",
+             {{"eye", {0, -0.01, 3}},
+              {"look_at", {0, 0, 0}},
+              {"up", {0, 1, 0}},
+              {"fov_deg", 20},
+              {"width", 16},
+              {"height", 16}}},
+            {"render", {{"spp", 16}, {"integrator", integ}, {"max_depth", 12}}},
+            {"materials",
+             {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}},
+              {"glass", {{"type", "dielectric"}, {"ior", 1.5}}}}},
+            {"meshes", Json::array({{{"file", "plane"}}, {{"file", "sphere"}}})},
+            {"lights",
+             Json::array(
+                 {{{"type", "sun"}, {"direction", {0, 0, 1}}, {"irradiance", 1.0}, {"angular_diameter_deg", 8}}})}};
         return test::scene_from(j, mm);
     };
     scene::Scene path = make("path");
@@ -455,14 +473,20 @@ TEST(SppmIntegrator, LightThroughDispersiveGlassKeepsItsColour) {
     auto make = [&](const std::string& integ) {
         Json j = {{"vitrail", 1},
                   {"camera",
-                   {{"eye", {0, -0.01, 2}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fov_deg", 30}, {"width", 12},
+                   {{"eye", {0, -0.01, 2}},
+                    {"look_at", {0, 0, 0}},
+                    {"up", {0, 1, 0}},
+                    {"fov_deg", 30},
+                    {"width", 12},
                     {"height", 12}}},
                   {"render", {{"spp", 64}, {"integrator", integ}, {"max_depth", 8}}},
                   {"materials",
                    {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}},
                     {"glass", {{"type", "dielectric"}, {"material", "glass/BK7"}}}}},
                   {"meshes", Json::array({{{"file", "plane"}}, {{"file", "slab"}}})},
-                  {"lights", Json::array({{{"type", "sun"}, {"direction", {0.5, 0.3, 1}}, {"irradiance", 1.0},
+                  {"lights", Json::array({{{"type", "sun"},
+                                           {"direction", {0.5, 0.3, 1}},
+                                           {"irradiance", 1.0},
                                            {"angular_diameter_deg", 10}}})}};
         return test::scene_from(j, mm);
     };

@@ -14,8 +14,8 @@ namespace {
 Json plane_under_sun(float sun_elevation_deg, float reflectance, float irradiance, float z, const char* integrator) {
     const float el = degrees_to_radians(sun_elevation_deg);
     Json j;
-    j["camera"] = {{"eye", {0, 0, z + 5}}, {"look_at", {0, 0, z}}, {"up", {0, 1, 0}}, {"fov_deg", 20},
-                   {"width", 8}, {"height", 8}};
+    j["camera"] = {{"eye", {0, 0, z + 5}}, {"look_at", {0, 0, z}}, {"up", {0, 1, 0}},
+                   {"fov_deg", 20},        {"width", 8},           {"height", 8}};
     j["render"] = {{"spp", 2}, {"integrator", integrator}, {"max_depth", 8}};
     j["materials"] = {{"ground", {{"type", "diffuse"}, {"reflectance", reflectance}}}};
     j["meshes"] = Json::array({{{"file", "plane"}}});
@@ -81,7 +81,8 @@ TEST(Analytic, FurnaceGivesEmissionOverOneMinusAlbedo) {
     // A closed diffuse room of albedo rho whose walls all emit E: L = E / (1 - rho).
     for (float rho : {0.5f, 0.8f}) {
         Json j;
-        j["camera"] = {{"eye", {0.5, 0.5, 0.5}}, {"look_at", {0.5, 1.5, 0.3}}, {"fov_deg", 90}, {"width", 16}, {"height", 16}};
+        j["camera"] = {
+            {"eye", {0.5, 0.5, 0.5}}, {"look_at", {0.5, 1.5, 0.3}}, {"fov_deg", 90}, {"width", 16}, {"height", 16}};
         j["render"] = {{"spp", 64}, {"integrator", "path"}, {"max_depth", 1000}, {"seed", 3}};
         j["materials"] = {{"wall", {{"type", "diffuse"}, {"reflectance", rho}, {"emission", 1.0}}}};
         j["meshes"] = Json::array({{{"file", "room"}}});
@@ -116,7 +117,8 @@ TEST(Analytic, SkyThroughWindowPortalsIsUnbiased) {
     // A closed room with a glass skylight under a constant sky: the image is the same (within
     // noise) whether the sky is sampled through the pane (portals) or over the whole sphere.
     Json j;
-    j["camera"] = {{"eye", {0.5, 0.1, 0.5}}, {"look_at", {0.5, 1, 0.2}}, {"fov_deg", 80}, {"width", 16}, {"height", 16}};
+    j["camera"] = {
+        {"eye", {0.5, 0.1, 0.5}}, {"look_at", {0.5, 1, 0.2}}, {"fov_deg", 80}, {"width", 16}, {"height", 16}};
     j["render"] = {{"spp", 1024}, {"integrator", "path"}, {"max_depth", 6}, {"seed", 4}};
     j["materials"] = {{"wall", {{"type", "diffuse"}, {"reflectance", 0.6}}},
                       {"pane", {{"type", "thin_glass"}, {"transmittance", 0.9}, {"reflectance", 0.05}}}};

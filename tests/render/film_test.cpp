@@ -47,13 +47,15 @@ TEST(Film, DepositIsRoundedToTheQuantum) {
 }
 
 TEST(Film, SumsAreExactAndOrderFree) {
-    Film a(2, 1, 10.0, spectral::Observer::cie1931(), kRange, 4), b(2, 1, 10.0, spectral::Observer::cie1931(), kRange, 4);
+    Film a(2, 1, 10.0, spectral::Observer::cie1931(), kRange, 4),
+        b(2, 1, 10.0, spectral::Observer::cie1931(), kRange, 4);
     const int n = 1000;
     for (int i = 0; i < n; ++i) a.add(i % 2, SampledSpectrum(0.001f * (1 + i % 7)), hero((i + 0.5f) / n));
     for (int i = n - 1; i >= 0; --i) b.add(i % 2, SampledSpectrum(0.001f * (1 + i % 7)), hero((i + 0.5f) / n));
     EXPECT_EQ(a.checksum(), b.checksum());
     // n identical deposits read as n samples: exactly one deposit's value.
-    Film one(1, 1, 10.0, spectral::Observer::cie1931(), kRange), many(1, 1, 10.0, spectral::Observer::cie1931(), kRange);
+    Film one(1, 1, 10.0, spectral::Observer::cie1931(), kRange),
+        many(1, 1, 10.0, spectral::Observer::cie1931(), kRange);
     one.add(0, SampledSpectrum(0.002f), hero(0.7f));
     for (int i = 0; i < 64; ++i) many.add(0, SampledSpectrum(0.002f), hero(0.7f));
     EXPECT_EQ(one.xyz(1).data, many.xyz(64).data);

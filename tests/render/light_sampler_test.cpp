@@ -28,11 +28,9 @@ scene::Scene light_scene() {
     j["materials"] = {{"pane", {{"type", "thin_glass"}, {"transmittance", 0.9}, {"reflectance", 0.05}}},
                       {"lamp", {{"type", "diffuse"}, {"reflectance", 0.5}, {"emission", 3.0}}}};
     j["meshes"] = Json::array({{{"file", "pane"}}, {{"file", "lamp"}}});
-    j["lights"] = Json::array({{{"type", "environment"}, {"radiance", 1.0}},
-                               {{"type", "sun"},
-                                {"direction", {0.3, 0.2, 0.9}},
-                                {"irradiance", 2.0},
-                                {"angular_diameter_deg", 20}}});
+    j["lights"] = Json::array(
+        {{{"type", "environment"}, {"radiance", 1.0}},
+         {{"type", "sun"}, {"direction", {0.3, 0.2, 0.9}}, {"irradiance", 2.0}, {"angular_diameter_deg", 20}}});
     scene::MeshMap m;
     m["pane"] = test::quad_mesh({-0.5f, -0.4f, 1}, {1.0f, 0, 0}, {0, 0.8f, 0}, "pane");
     // Winding chosen so that the normal points toward -x (the lamp emits one-sided).
@@ -130,7 +128,7 @@ TEST(LightSampler, SkyMixtureOfDomeAndPortalIntegratesToOneAndMatchesEscapes) {
         if (!ls.sample_sky(kPoint, random_of(i), l)) return false;
         EXPECT_TRUE(l.sky());
         EXPECT_FLOAT_EQ(ls.evaluate(l, w)[0], 1.0f);  // the constant sky; sets l.pdf
-        EXPECT_EQ(l.divisor, 1.0f);  // divided by the completed pdf at arrival
+        EXPECT_EQ(l.divisor, 1.0f);                   // divided by the completed pdf at arrival
         *out = l.wi;
         if (i % 997 == 0) {
             // The dome part it carries, completed by the panes, is the pdf an escape reports.

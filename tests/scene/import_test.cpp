@@ -64,8 +64,9 @@ TEST(Import, MalformedMeshesAreInputErrorsNamingTheFile) {
         }
     };
     // PLY through the strict reader: out of range, negative, counts beyond the file.
-    const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                             "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    const std::string head =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
     expect(test::write_temp("oor.ply", head + "0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"), "vertex index 3");
     expect(test::write_temp("negi.ply", head + "0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n"), "vertex index -1");
     expect(test::write_temp("short.ply", head + "0 0 0\n"), "bytes after the header");
@@ -100,7 +101,8 @@ TEST(SceneLoader, BindsMeshMaterialsByNameWithOverridesAndDefaults) {
     j["camera"] = {{"eye", {3, -3, 2}}, {"look_at", {0.5, 0.5, 0.5}}, {"width", 8}, {"height", 8}};
     j["materials"] = {{"red_stone", {{"type", "diffuse"}, {"reflectance", 0.3}}},
                       {"clear", {{"type", "thin_glass"}, {"transmittance", 0.8}}}};
-    j["meshes"] = Json::array({{{"file", test::test_data("models/cube.obj")}, {"materials", {{"window_glass", "clear"}}}}});
+    j["meshes"] =
+        Json::array({{{"file", test::test_data("models/cube.obj")}, {"materials", {{"window_glass", "clear"}}}}});
     const auto s = scene::load_scene_json(j, "t.json", ".");
     ASSERT_EQ(s.materials.size(), 2u) << "only the scene's two materials are used";
     EXPECT_EQ(s.stats.triangles, 12u);
@@ -128,16 +130,64 @@ TEST(SceneLoader, BadInputNamesTheField) {
             EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
         }
     };
-    { Json j = base; j["camra"] = 1; expect(j, "did you mean 'camera'"); }
-    { Json j = base; j["meshes"][0]["material"] = "stome"; expect(j, "unknown material 'stome' (did you mean 'stone'?)"); }
-    { Json j = base; j["materials"]["stone"]["reflectance"] = -0.5; expect(j, "/materials/stone/reflectance"); }
-    { Json j = base; j["materials"]["stone"]["reflectance"] = 1.5; expect(j, "[0, 1]"); }
-    { Json j = base; j["camera"]["width"] = 1000000; expect(j, "/camera/width"); }
-    { Json j = base; j["camera"]["look_at"] = {3, -3, 2}; expect(j, "eye and look_at coincide"); }
-    { Json j = base; j["render"] = {{"spp", 0}}; expect(j, "/render/spp"); }
-    { Json j = base; j["render"] = {{"integrator", "magic"}}; expect(j, "unknown integrator 'magic'"); }
-    { Json j = base; j["render"] = {{"observer", 5}}; expect(j, "/render/observer"); }
-    { Json j = base; j["meshes"][0]["file"] = "missing.obj"; expect(j, "not found"); }
-    { Json j = base; j["lights"] = Json::array({{{"type", "sun"}, {"direction", {0, 0, 1}}, {"irradiance", "nope.csv"}}}); expect(j, "/lights/0/irradiance"); }
-    { Json j = base; j["lights"] = Json::array({{{"type", "laser"}}}); expect(j, "unknown light type 'laser'"); }
+    {
+        Json j = base;
+        j["camra"] = 1;
+        expect(j, "did you mean 'camera'");
+    }
+    {
+        Json j = base;
+        j["meshes"][0]["material"] = "stome";
+        expect(j, "unknown material 'stome' (did you mean 'stone'?)");
+    }
+    {
+        Json j = base;
+        j["materials"]["stone"]["reflectance"] = -0.5;
+        expect(j, "/materials/stone/reflectance");
+    }
+    {
+        Json j = base;
+        j["materials"]["stone"]["reflectance"] = 1.5;
+        expect(j, "[0, 1]");
+    }
+    {
+        Json j = base;
+        j["camera"]["width"] = 1000000;
+        expect(j, "/camera/width");
+    }
+    {
+        Json j = base;
+        j["camera"]["look_at"] = {3, -3, 2};
+        expect(j, "eye and look_at coincide");
+    }
+    {
+        Json j = base;
+        j["render"] = {{"spp", 0}};
+        expect(j, "/render/spp");
+    }
+    {
+        Json j = base;
+        j["render"] = {{"integrator", "magic"}};
+        expect(j, "unknown integrator 'magic'");
+    }
+    {
+        Json j = base;
+        j["render"] = {{"observer", 5}};
+        expect(j, "/render/observer");
+    }
+    {
+        Json j = base;
+        j["meshes"][0]["file"] = "missing.obj";
+        expect(j, "not found");
+    }
+    {
+        Json j = base;
+        j["lights"] = Json::array({{{"type", "sun"}, {"direction", {0, 0, 1}}, {"irradiance", "nope.csv"}}});
+        expect(j, "/lights/0/irradiance");
+    }
+    {
+        Json j = base;
+        j["lights"] = Json::array({{{"type", "laser"}}});
+        expect(j, "unknown light type 'laser'");
+    }
 }

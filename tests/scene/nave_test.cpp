@@ -122,14 +122,16 @@ private:
         const double e1[3] = {double(b.x) - a.x, double(b.y) - a.y, double(b.z) - a.z};
         const double e2[3] = {double(c.x) - a.x, double(c.y) - a.y, double(c.z) - a.z};
         const double dd[3] = {d.x, d.y, d.z};
-        const double pv[3] = {dd[1] * e2[2] - dd[2] * e2[1], dd[2] * e2[0] - dd[0] * e2[2], dd[0] * e2[1] - dd[1] * e2[0]};
+        const double pv[3] = {dd[1] * e2[2] - dd[2] * e2[1], dd[2] * e2[0] - dd[0] * e2[2],
+                              dd[0] * e2[1] - dd[1] * e2[0]};
         const double det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
         if (std::fabs(det) < 1e-18) return kInfinity;
         const double inv = 1.0 / det;
         const double tv[3] = {double(o.x) - a.x, double(o.y) - a.y, double(o.z) - a.z};
         const double u = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) * inv;
         if (u < -1e-9 || u > 1 + 1e-9) return kInfinity;
-        const double q[3] = {tv[1] * e1[2] - tv[2] * e1[1], tv[2] * e1[0] - tv[0] * e1[2], tv[0] * e1[1] - tv[1] * e1[0]};
+        const double q[3] = {tv[1] * e1[2] - tv[2] * e1[1], tv[2] * e1[0] - tv[0] * e1[2],
+                             tv[0] * e1[1] - tv[1] * e1[0]};
         const double v = (dd[0] * q[0] + dd[1] * q[1] + dd[2] * q[2]) * inv;
         if (v < -1e-9 || u + v > 1 + 1e-9) return kInfinity;
         return static_cast<float>((e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) * inv);
@@ -227,8 +229,8 @@ TEST(Nave, TrianglesAreValid) {
     ASSERT_EQ(m.indices.size() % 3, 0u);
     ASSERT_EQ(m.material.size(), m.triangle_count());
     ASSERT_EQ(m.normals.size(), m.positions.size());
-    for (const char* name : {"stone_floor", "stone_wall", "stone_pier", "stone_vault", "glass", "stained_glass_red",
-                             "stained_glass_blue"})
+    for (const char* name :
+         {"stone_floor", "stone_wall", "stone_pier", "stone_vault", "glass", "stained_glass_red", "stained_glass_blue"})
         EXPECT_NE(std::find(m.material_names.begin(), m.material_names.end(), name), m.material_names.end()) << name;
     size_t degenerate = 0, bad_normals = 0, flipped = 0;
     for (size_t t = 0; t < m.triangle_count(); ++t) {
@@ -258,7 +260,7 @@ TEST(Nave, FollowsTheWorldFrameAndParameters) {
     EXPECT_NEAR(b.lo.x, -p.wall_thickness_m - 0.4f, 1e-3f);  // roof overhang
     EXPECT_NEAR(b.hi.x, p.bays * p.bay_length_m + p.wall_thickness_m + 0.4f, 1e-3f);
     EXPECT_NEAR(b.lo.z, 0.0f, 1e-6f);
-    EXPECT_GT(b.hi.z, p.height_m);  // the roof is above the vault
+    EXPECT_GT(b.hi.z, p.height_m);        // the roof is above the vault
     EXPECT_NEAR(b.lo.y, -b.hi.y, 1e-4f);  // symmetric about the axis
     // The vault's ridge is at height_m on the axis: a ray straight up beside a transverse
     // rib (clear of the diagonal ribs that meet at the crown) hits the web there.
@@ -329,7 +331,8 @@ TEST(Nave, CameraIsInsideLookingEastAtEyeHeight) {
     // Inside: every axis direction from the eye hits the building close by, and the way to
     // the sky is through glass or not at all.
     Bvh bvh(nave.mesh);
-    for (Vec3f d : {Vec3f{1, 0, 0}, Vec3f{-1, 0, 0}, Vec3f{0, 1, 0}, Vec3f{0, -1, 0}, Vec3f{0, 0, 1}, Vec3f{0, 0, -1}}) {
+    for (Vec3f d :
+         {Vec3f{1, 0, 0}, Vec3f{-1, 0, 0}, Vec3f{0, 1, 0}, Vec3f{0, -1, 0}, Vec3f{0, 0, 1}, Vec3f{0, 0, -1}}) {
         const auto h = bvh.intersect(nave.camera_eye, d);
         ASSERT_GE(h.tri, 0);
         EXPECT_LT(h.t, p.bays * p.bay_length_m + 1);
@@ -463,7 +466,8 @@ TEST(Nave, SceneJsonHasTheFormatV1Keys) {
     const auto& nave = default_nave();
     const auto j = scene::nave_scene_json(nave, p, "nave.obj");
     EXPECT_EQ(j.at("vitrail"), 1);
-    for (const char* k : {"eye", "look_at", "up", "fov_deg", "width", "height"}) EXPECT_TRUE(j.at("camera").contains(k)) << k;
+    for (const char* k : {"eye", "look_at", "up", "fov_deg", "width", "height"})
+        EXPECT_TRUE(j.at("camera").contains(k)) << k;
     EXPECT_EQ(j["camera"]["up"], nlohmann::json::array({0, 0, 1}));
     EXPECT_EQ(j["camera"]["width"], 960);
     EXPECT_EQ(j["camera"]["height"], 540);
@@ -516,7 +520,8 @@ TEST(Nave, WriteNaveWritesFilesThatReopen) {
     const std::string dir = test::temp_dir() + "/nave_out/sub";
     std::filesystem::remove_all(test::temp_dir() + "/nave_out");
     scene::write_nave(dir, p);
-    for (const char* f : {"nave.json", "nave.obj", "nave.mtl"}) EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+    for (const char* f : {"nave.json", "nave.obj", "nave.mtl"})
+        EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
     const auto j = nlohmann::json::parse(slurp(dir + "/nave.json"));
     EXPECT_EQ(j["vitrail"], 1);
     EXPECT_EQ(j["meshes"][0]["file"], "nave.obj");
@@ -527,9 +532,12 @@ TEST(Nave, WriteNaveWritesFilesThatReopen) {
     size_t v = 0, vn = 0, f = 0, max_index = 0;
     std::set<std::string> used;
     while (std::getline(in, line)) {
-        if (line.rfind("v ", 0) == 0) ++v;
-        else if (line.rfind("vn ", 0) == 0) ++vn;
-        else if (line.rfind("usemtl ", 0) == 0) used.insert(line.substr(7));
+        if (line.rfind("v ", 0) == 0)
+            ++v;
+        else if (line.rfind("vn ", 0) == 0)
+            ++vn;
+        else if (line.rfind("usemtl ", 0) == 0)
+            used.insert(line.substr(7));
         else if (line.rfind("f ", 0) == 0) {
             ++f;
             std::istringstream ss(line.substr(2));

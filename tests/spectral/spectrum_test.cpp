@@ -45,7 +45,8 @@ TEST(Spectrum, CsvErrorsNameFileAndLine) {
         }
     };
     expect_error(csv("noheader.csv", "400,0.5\n500,0.6\n"), "noheader.csv:1: missing header");
-    expect_error(csv("unsorted.csv", "wavelength_nm,value\n500,0.5\n400,0.6\n"), "unsorted.csv:3: wavelengths not sorted");
+    expect_error(csv("unsorted.csv", "wavelength_nm,value\n500,0.5\n400,0.6\n"),
+                 "unsorted.csv:3: wavelengths not sorted");
     expect_error(csv("dup.csv", "wavelength_nm,value\n500,0.5\n500,0.6\n"), "dup.csv:3: duplicate");
     expect_error(csv("neg.csv", "wavelength_nm,value\n500,-0.5\n"), "neg.csv:2: negative");
     expect_error(csv("nan.csv", "wavelength_nm,value\n500,abc\n"), "nan.csv:2: 'abc' is not a number");

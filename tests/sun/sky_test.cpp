@@ -26,8 +26,8 @@ double horizontal_irradiance(const SkyModel& sky, float lambda_nm) {
         const double th = (i + 0.5) / kTheta * kPiD / 2.0;
         for (int j = 0; j < kPhi; ++j) {
             const double ph = (j + 0.5) / kPhi * 2.0 * kPiD;
-            const Vec3f d(static_cast<float>(std::sin(th) * std::sin(ph)), static_cast<float>(std::sin(th) * std::cos(ph)),
-                          static_cast<float>(std::cos(th)));
+            const Vec3f d(static_cast<float>(std::sin(th) * std::sin(ph)),
+                          static_cast<float>(std::sin(th) * std::cos(ph)), static_cast<float>(std::cos(th)));
             sum += sky.radiance(d, lambda_nm) * std::cos(th) * std::sin(th);
         }
     }
@@ -79,8 +79,9 @@ TEST(Sky, ShapeFollowsCieType12) {
     EXPECT_NEAR(sky.shape(dark), 1.0 - std::exp(-0.32 / std::cos(40.0 * kPiD / 180.0)), 1e-5);
     // Zenith: chi = zs, Z = 0: g = (1 + 10 (e^{-3 zs} - e^{-3 pi/2}) + 0.45 cos^2 zs)(1 - e^{-0.32}).
     const double chi = zs * kPiD / 180.0;
-    const double g_zenith = (1 + 10 * (std::exp(-3 * chi) - std::exp(-3 * kPiD / 2)) + 0.45 * std::cos(chi) * std::cos(chi)) *
-                            (1 - std::exp(-0.32));
+    const double g_zenith =
+        (1 + 10 * (std::exp(-3 * chi) - std::exp(-3 * kPiD / 2)) + 0.45 * std::cos(chi) * std::cos(chi)) *
+        (1 - std::exp(-0.32));
     EXPECT_NEAR(sky.shape(Vec3f(0, 0, 1)), g_zenith, 1e-6);
     EXPECT_NEAR(sky.relative(Vec3f(0, 0, 1)), g_zenith / sky.normalisation(), 1e-6);
     // The four-wavelength overload agrees with the scalar one.

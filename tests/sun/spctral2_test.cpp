@@ -65,8 +65,8 @@ TEST(Spctral2, MatchesAstmG173DirectCircumsolar) {
     const double ours_int = integrate(s.wavelength_nm, s.direct_normal, 400, 700);
     const double ref_int = integrate(s.wavelength_nm, ref_y, 400, 700);
     EXPECT_NEAR(ours_int / ref_int, 1.0, 0.05) << ours_int << " vs " << ref_int;
-    std::printf("G173 400-700 nm: ours %.2f W/m2, G173 %.2f W/m2 (ratio %.4f); worst 10 nm point %.1f%%\n",
-                ours_int, ref_int, ours_int / ref_int, 100 * worst);
+    std::printf("G173 400-700 nm: ours %.2f W/m2, G173 %.2f W/m2 (ratio %.4f); worst 10 nm point %.1f%%\n", ours_int,
+                ref_int, ours_int / ref_int, 100 * worst);
 }
 
 TEST(Spctral2, BirdTableAm0AgreesWithG173Am0) {

@@ -127,10 +127,10 @@ TEST(DeltaT, EspenakMeeusValues) {
     EXPECT_NEAR(delta_t_seconds(1200.0), 736.4, 0.05);
     EXPECT_NEAR(delta_t_seconds(1250.5), 601.5, 0.05);
     EXPECT_NEAR(delta_t_seconds(1300.0), 491.9, 0.05);
-    EXPECT_NEAR(delta_t_seconds(2000.0), 63.86, 1e-9);    // 1986-2005 piece, u = 0
-    EXPECT_NEAR(delta_t_seconds(2005.0), 64.69, 1e-9);    // 2014 revision, u = 0
-    EXPECT_NEAR(delta_t_seconds(2015.0), 67.62, 1e-9);    // 2014 revision, u = 0
-    EXPECT_NEAR(delta_t_seconds(0.0), 10583.6, 1e-9);     // -500..500 piece, u = 0
+    EXPECT_NEAR(delta_t_seconds(2000.0), 63.86, 1e-9);  // 1986-2005 piece, u = 0
+    EXPECT_NEAR(delta_t_seconds(2005.0), 64.69, 1e-9);  // 2014 revision, u = 0
+    EXPECT_NEAR(delta_t_seconds(2015.0), 67.62, 1e-9);  // 2014 revision, u = 0
+    EXPECT_NEAR(delta_t_seconds(0.0), 10583.6, 1e-9);   // -500..500 piece, u = 0
     // Long-term parabola outside -1999..3000: -20 + 32 u^2, u = (y - 1820)/100.
     EXPECT_NEAR(delta_t_seconds(-3000.0), -20.0 + 32.0 * 48.2 * 48.2, 1e-6);
     // The pieces join within a fraction of a second (largest jump 0.25 s at 1600... and the

@@ -54,8 +54,8 @@ std::string Chi2Result::to_string() const {
                        statistic, dof, p_value, pdf_integral, valid_fraction, passed ? "" : " (REJECTED)");
 }
 
-Chi2Result chi2_sphere_test(const std::function<bool(int64_t, Vec3f*)>& sample,
-                            const std::function<double(Vec3f)>& pdf, const Chi2Options& o) {
+Chi2Result chi2_sphere_test(const std::function<bool(int64_t, Vec3f*)>& sample, const std::function<double(Vec3f)>& pdf,
+                            const Chi2Options& o) {
     const int nt = o.theta_bins, np = o.phi_bins;
     const double two_pi = 2.0 * kPiD;
     auto bin_of = [&](Vec3f w) {
@@ -133,12 +133,15 @@ Chi2Result chi2_sphere_test(const std::function<bool(int64_t, Vec3f*)>& sample,
         for (size_t i = 0; i < expected.size(); ++i) {
             const double d = observed[i] - expected[i];
             if (expected[i] > 0 && d * d / expected[i] > 9.0)
-                fmt::print("bin theta {} phi {}: observed {} expected {:.1f}\n", i / np, i % np, observed[i], expected[i]);
+                fmt::print("bin theta {} phi {}: observed {} expected {:.1f}\n", i / np, i % np, observed[i],
+                           expected[i]);
         }
     }
     for (size_t i = 0; i < expected.size(); ++i) {
         if (expected[i] < o.min_expected) {
-            if (debug && observed[i] > 0) fmt::print("  small bin theta {} phi {}: observed {} expected {:.2f}\n", i / np, i % np, observed[i], expected[i]);
+            if (debug && observed[i] > 0)
+                fmt::print("  small bin theta {} phi {}: observed {} expected {:.2f}\n", i / np, i % np, observed[i],
+                           expected[i]);
             pooled_obs += observed[i];
             pooled_exp += expected[i];
             continue;

@@ -17,12 +17,12 @@
 namespace vitrail::test {
 
 struct Chi2Options {
-    int theta_bins = 20;          // bins in theta over [0, pi]
-    int phi_bins = 40;            // bins in phi over [0, 2 pi)
+    int theta_bins = 20;  // bins in theta over [0, pi]
+    int phi_bins = 40;    // bins in phi over [0, 2 pi)
     int64_t samples = 1'000'000;
-    int quadrature = 12;          // midpoint sub-samples per bin and axis for the expected counts
-    double min_expected = 5.0;    // bins below this are pooled into one
-    double significance = 0.01;   // reject if p < significance
+    int quadrature = 12;         // midpoint sub-samples per bin and axis for the expected counts
+    double min_expected = 5.0;   // bins below this are pooled into one
+    double significance = 0.01;  // reject if p < significance
 };
 
 struct Chi2Result {
@@ -37,8 +37,8 @@ struct Chi2Result {
 
 // `sample(i, &w)` draws the i-th sample (using its own random numbers) and returns false if
 // the sampler produced no direction; `pdf(w)` is the claimed solid-angle density.
-Chi2Result chi2_sphere_test(const std::function<bool(int64_t, Vec3f*)>& sample,
-                            const std::function<double(Vec3f)>& pdf, const Chi2Options& options = {});
+Chi2Result chi2_sphere_test(const std::function<bool(int64_t, Vec3f*)>& sample, const std::function<double(Vec3f)>& pdf,
+                            const Chi2Options& options = {});
 
 // P(X >= x) for X ~ chi-square with `dof` degrees of freedom.
 double chi2_survival(double x, int dof);

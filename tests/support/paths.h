@@ -5,9 +5,9 @@
 namespace vitrail::test {
 
 std::string test_data(const std::string& relative);  // tests/data/<relative>
-std::string shared_dir();                           // ../shared beside the checkout ("" if absent)
-std::string vitrail_exe();                          // the built executable
-std::string temp_dir();                             // a scratch folder in the build tree
+std::string shared_dir();                            // ../shared beside the checkout ("" if absent)
+std::string vitrail_exe();                           // the built executable
+std::string temp_dir();                              // a scratch folder in the build tree
 
 struct RunResult {
     int exit_code = -1;

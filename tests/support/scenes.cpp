@@ -55,12 +55,12 @@ geometry::TriangleMesh box_mesh(Vec3f lo, Vec3f hi, bool inward, const std::stri
     const Vec3f d = hi - lo;
     const Vec3f ex{d.x, 0, 0}, ey{0, d.y, 0}, ez{0, 0, d.z};
     // Six outward quads (u x v points out).
-    geometry::TriangleMesh m = quad_mesh(lo, ey, ex, material);             // z = lo (down)
-    m = merge(m, quad_mesh(lo + ez, ex, ey, material));                     // z = hi (up)
-    m = merge(m, quad_mesh(lo, ex, ez, material));                          // y = lo
-    m = merge(m, quad_mesh(lo + ey, ez, ex, material));                     // y = hi
-    m = merge(m, quad_mesh(lo, ez, ey, material));                          // x = lo
-    m = merge(m, quad_mesh(lo + ex, ey, ez, material));                     // x = hi
+    geometry::TriangleMesh m = quad_mesh(lo, ey, ex, material);  // z = lo (down)
+    m = merge(m, quad_mesh(lo + ez, ex, ey, material));          // z = hi (up)
+    m = merge(m, quad_mesh(lo, ex, ez, material));               // y = lo
+    m = merge(m, quad_mesh(lo + ey, ez, ex, material));          // y = hi
+    m = merge(m, quad_mesh(lo, ez, ey, material));               // x = lo
+    m = merge(m, quad_mesh(lo + ex, ey, ez, material));          // x = hi
     if (inward)
         for (size_t t = 0; t < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
     return m;

@@ -39,13 +39,11 @@ const RgbColorSpace& RgbColorSpace::srgb() {
     return s;
 }
 const RgbColorSpace& RgbColorSpace::display_p3() {
-    static const RgbColorSpace s("display-p3", {0.680, 0.320}, {0.265, 0.690}, {0.150, 0.060}, kD65,
-                                 Transfer::Srgb);
+    static const RgbColorSpace s("display-p3", {0.680, 0.320}, {0.265, 0.690}, {0.150, 0.060}, kD65, Transfer::Srgb);
     return s;
 }
 const RgbColorSpace& RgbColorSpace::rec2020() {
-    static const RgbColorSpace s("rec2020", {0.708, 0.292}, {0.170, 0.797}, {0.131, 0.046}, kD65,
-                                 Transfer::Rec2020);
+    static const RgbColorSpace s("rec2020", {0.708, 0.292}, {0.170, 0.797}, {0.131, 0.046}, kD65, Transfer::Rec2020);
     return s;
 }
 const RgbColorSpace& RgbColorSpace::acescg() {

@@ -31,8 +31,7 @@ enum class Transfer { Srgb, Rec2020, Linear };
 class RgbColorSpace {
 public:
     // white_xyz is the white with Y = 1; rgb (1,1,1) maps to it.
-    RgbColorSpace(std::string name, Chromaticity r, Chromaticity g, Chromaticity b, Vec3d white_xyz,
-                  Transfer transfer);
+    RgbColorSpace(std::string name, Chromaticity r, Chromaticity g, Chromaticity b, Vec3d white_xyz, Transfer transfer);
 
     static const RgbColorSpace& srgb();
     static const RgbColorSpace& display_p3();

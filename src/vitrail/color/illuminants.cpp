@@ -81,13 +81,13 @@ PiecewiseLinearSpectrum cie_daylight(DaylightFactors f) {
 double named_daylight_cct_K(double nominal_K) { return nominal_K * 1.4388 / 1.4380; }
 
 double planck_W_m2_sr_nm(double lambda_nm, double T) {
-    constexpr double h = 6.62607015e-34;   // J s (exact, CODATA 2018)
-    constexpr double c = 299792458.0;      // m/s (exact)
-    constexpr double kb = 1.380649e-23;    // J/K (exact)
+    constexpr double h = 6.62607015e-34;  // J s (exact, CODATA 2018)
+    constexpr double c = 299792458.0;     // m/s (exact)
+    constexpr double kb = 1.380649e-23;   // J/K (exact)
     if (!(T > 0.0) || !(lambda_nm > 0.0)) return 0.0;
     const double l = lambda_nm * 1e-9;
     const double b = 2.0 * h * c * c / (l * l * l * l * l) / std::expm1(h * c / (l * kb * T));  // per m
-    return b * 1e-9;                                                                                 // per nm
+    return b * 1e-9;                                                                            // per nm
 }
 
 PiecewiseLinearSpectrum blackbody(double T, bool normalise) {
@@ -131,9 +131,10 @@ PiecewiseLinearSpectrum illuminant_by_name(const std::string& name) {
     if (std::filesystem::is_regular_file(name, ec)) return spectral::read_spectrum_csv(name);
     if (name.find('/') != std::string::npos || name.find(".csv") != std::string::npos)
         input_error("{}: cannot open illuminant file", name);
-    input_error("unknown illuminant '{}' (expected D65, D50, A, E, D<nn> e.g. D75, <T>K e.g. 3000K, "
-                "or the path of a CSV file)",
-                name);
+    input_error(
+        "unknown illuminant '{}' (expected D65, D50, A, E, D<nn> e.g. D75, <T>K e.g. 3000K, "
+        "or the path of a CSV file)",
+        name);
 }
 
 double luminous_integral(const PiecewiseLinearSpectrum& s) {

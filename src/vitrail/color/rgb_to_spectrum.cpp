@@ -53,8 +53,7 @@ RgbToSpectrumTable RgbToSpectrumTable::load(const std::string& path) {
     in.read(reinterpret_cast<char*>(&version), 4);
     in.read(reinterpret_cast<char*>(&rxy), 4);
     in.read(reinterpret_cast<char*>(&rz), 4);
-    if (!in || std::memcmp(magic, kMagic, 8) != 0 || version != kVersion || rxy < 2 || rxy > 256 || rz < 2 ||
-        rz > 256)
+    if (!in || std::memcmp(magic, kMagic, 8) != 0 || version != kVersion || rxy < 2 || rxy > 256 || rz < 2 || rz > 256)
         input_error("{}: not a vitrail RGB-to-spectrum table (version {})", path, kVersion);
     RgbToSpectrumTable t;
     t.res_xy = rxy;
@@ -127,7 +126,9 @@ SigmoidPolynomial RgbToSpectrum::fit(float r, float g, float b) const {
     locate(m_table.z_nodes, z, zi, dz);
     float c[3];
     for (int i = 0; i < 3; ++i) {
-        auto co = [&](int dzi, int dyi, int dxi) { return m_table.coeffs[m_table.index(l, zi + dzi, yi + dyi, xi + dxi) + i]; };
+        auto co = [&](int dzi, int dyi, int dxi) {
+            return m_table.coeffs[m_table.index(l, zi + dzi, yi + dyi, xi + dxi) + i];
+        };
         auto lx = [&](int dzi, int dyi) { return co(dzi, dyi, 0) + dx * (co(dzi, dyi, 1) - co(dzi, dyi, 0)); };
         const float a0 = lx(0, 0) + dy * (lx(0, 1) - lx(0, 0));
         const float a1 = lx(1, 0) + dy * (lx(1, 1) - lx(1, 0));

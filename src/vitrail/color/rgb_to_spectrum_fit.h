@@ -41,8 +41,8 @@ public:
 private:
     void eval(const Coeffs& c, Vec3d& xyz, std::array<Vec3d, 3>* jacobian) const;
     RgbColorSpace m_space;
-    std::vector<double> m_t;                   // normalised wavelength per 1 nm sample
-    std::vector<std::array<double, 3>> m_w;    // illuminant x CMF / sum(illuminant ybar)
+    std::vector<double> m_t;                 // normalised wavelength per 1 nm sample
+    std::vector<std::array<double, 3>> m_w;  // illuminant x CMF / sum(illuminant ybar)
     Vec3d m_white;
 };
 

@@ -162,7 +162,8 @@ void palette(double t, float* rgb) {
     int i = 0;
     while (i < 5 && t > stops[i + 1][0]) ++i;
     const double f = (t - stops[i][0]) / (stops[i + 1][0] - stops[i][0]);
-    for (int c = 0; c < 3; ++c) rgb[c] = static_cast<float>(stops[i][c + 1] + f * (stops[i + 1][c + 1] - stops[i][c + 1]));
+    for (int c = 0; c < 3; ++c)
+        rgb[c] = static_cast<float>(stops[i][c + 1] + f * (stops[i + 1][c + 1] - stops[i][c + 1]));
 }
 
 std::string tick_label(double v) {

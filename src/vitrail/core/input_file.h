@@ -17,17 +17,14 @@ inline constexpr uint64_t kMaxBinaryFileBytes = uint64_t(16) << 30;  // 16 GiB
 
 // Checks that `path` names a regular file (following symlinks; stat only, never opens it).
 // `what` describes the file in the message ("mesh file", "spectrum file", ...). Returns its size.
-uint64_t check_regular_input(const std::string& path, const char* what,
-                             uint64_t max_bytes = kMaxBinaryFileBytes);
+uint64_t check_regular_input(const std::string& path, const char* what, uint64_t max_bytes = kMaxBinaryFileBytes);
 
 // Reads a whole regular file (opened with O_NONBLOCK, then checked with fstat, so a FIFO
 // never blocks), refusing files larger than `max_bytes`. Errors: "PATH: <what> ...".
-std::string read_input_file(const std::string& path, const char* what,
-                            uint64_t max_bytes = kMaxTextFileBytes);
+std::string read_input_file(const std::string& path, const char* what, uint64_t max_bytes = kMaxTextFileBytes);
 
 // Reads a text file as above and refuses any line longer than kMaxTextLineBytes
 // ("PATH:LINE: line longer than ...").
-std::string read_text_input(const std::string& path, const char* what,
-                            uint64_t max_bytes = kMaxTextFileBytes);
+std::string read_text_input(const std::string& path, const char* what, uint64_t max_bytes = kMaxTextFileBytes);
 
 }  // namespace vitrail

@@ -32,8 +32,18 @@ struct Vec3f {
     constexpr Vec3f operator*(float s) const { return {x * s, y * s, z * s}; }
     constexpr Vec3f operator/(float s) const { return {x / s, y / s, z / s}; }
     constexpr Vec3f operator*(Vec3f b) const { return {x * b.x, y * b.y, z * b.z}; }
-    Vec3f& operator+=(Vec3f b) { x += b.x; y += b.y; z += b.z; return *this; }
-    Vec3f& operator*=(float s) { x *= s; y *= s; z *= s; return *this; }
+    Vec3f& operator+=(Vec3f b) {
+        x += b.x;
+        y += b.y;
+        z += b.z;
+        return *this;
+    }
+    Vec3f& operator*=(float s) {
+        x *= s;
+        y *= s;
+        z *= s;
+        return *this;
+    }
     constexpr bool operator==(const Vec3f& b) const { return x == b.x && y == b.y && z == b.z; }
 };
 inline constexpr Vec3f operator*(float s, Vec3f v) { return v * s; }
@@ -67,8 +77,14 @@ struct Frame {
 struct Bounds3f {
     Vec3f lo{kInfinity, kInfinity, kInfinity};
     Vec3f hi{-kInfinity, -kInfinity, -kInfinity};
-    void extend(Vec3f p) { lo = vmin(lo, p); hi = vmax(hi, p); }
-    void extend(const Bounds3f& b) { lo = vmin(lo, b.lo); hi = vmax(hi, b.hi); }
+    void extend(Vec3f p) {
+        lo = vmin(lo, p);
+        hi = vmax(hi, p);
+    }
+    void extend(const Bounds3f& b) {
+        lo = vmin(lo, b.lo);
+        hi = vmax(hi, b.hi);
+    }
     bool empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
     Vec3f diagonal() const { return hi - lo; }
     Vec3f center() const { return (lo + hi) * 0.5f; }
@@ -78,7 +94,9 @@ struct Bounds3f {
 };
 
 template <typename T>
-constexpr T clamp(T v, T lo, T hi) { return v < lo ? lo : (v > hi ? hi : v); }
+constexpr T clamp(T v, T lo, T hi) {
+    return v < lo ? lo : (v > hi ? hi : v);
+}
 inline float lerp(float t, float a, float b) { return a + t * (b - a); }
 inline float safe_sqrt(float x) { return std::sqrt(std::max(0.0f, x)); }
 inline float degrees_to_radians(float d) { return d * (kPi / 180.0f); }

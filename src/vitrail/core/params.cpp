@@ -37,7 +37,12 @@ void line_column(const std::string& text, size_t byte, size_t& line, size_t& col
     column = 1;
     const size_t end = std::min<size_t>(byte > 0 ? byte - 1 : 0, text.size());
     for (size_t i = 0; i < end; ++i) {
-        if (text[i] == '\n') { ++line; column = 1; } else { ++column; }
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        } else {
+            ++column;
+        }
     }
 }
 
@@ -65,9 +70,7 @@ Json parse_json_text(const std::string& text, const std::string& file) {
     }
 }
 
-Json parse_json_file(const std::string& path) {
-    return parse_json_text(read_input_file(path, "JSON file"), path);
-}
+Json parse_json_file(const std::string& path) { return parse_json_text(read_input_file(path, "JSON file"), path); }
 
 size_t edit_distance(const std::string& a, const std::string& b) {
     std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
@@ -88,7 +91,10 @@ std::string nearest_word(const std::string& word, const std::vector<std::string>
     size_t best_d = std::string::npos;
     for (const auto& c : candidates) {
         const size_t d = edit_distance(word, c);
-        if (d < best_d) { best_d = d; best = c; }
+        if (d < best_d) {
+            best_d = d;
+            best = c;
+        }
     }
     // A plausible typo: at most a third of the word wrong (and at least one edit allowed).
     if (best_d == std::string::npos || best_d > std::max<size_t>(2, word.size() / 3)) return "";
@@ -97,13 +103,10 @@ std::string nearest_word(const std::string& word, const std::vector<std::string>
 
 JsonObject::JsonObject(const Json& json, std::string file, std::string pointer)
     : m_json(json), m_file(std::move(file)), m_pointer(std::move(pointer)) {
-    if (!m_json.is_object())
-        input_error("{}: {}: expected a JSON object", m_file, m_pointer.empty() ? "/" : m_pointer);
+    if (!m_json.is_object()) input_error("{}: {}: expected a JSON object", m_file, m_pointer.empty() ? "/" : m_pointer);
 }
 
-std::string JsonObject::where(const std::string& key) const {
-    return fmt::format("{}: {}/{}", m_file, m_pointer, key);
-}
+std::string JsonObject::where(const std::string& key) const { return fmt::format("{}: {}/{}", m_file, m_pointer, key); }
 
 void JsonObject::fail(const std::string& key, const std::string& message) const {
     if (key.empty()) input_error("{}: {}: {}", m_file, m_pointer.empty() ? "/" : m_pointer, message);

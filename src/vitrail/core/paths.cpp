@@ -33,8 +33,7 @@ fs::path data_file(const std::string& relative) {
     fs::path p = data_dir() / relative;
     std::error_code ec;
     if (!fs::exists(p, ec))
-        input_error("bundled data file {} not found (set VITRAIL_DATA_DIR to vitrail's data/ folder)",
-                    p.string());
+        input_error("bundled data file {} not found (set VITRAIL_DATA_DIR to vitrail's data/ folder)", p.string());
     return p;
 }
 
@@ -56,8 +55,10 @@ fs::path writable_temp_dir(const std::string& option) {
     const fs::path dir = env && *env ? fs::path(env) : fs::path("/tmp");
     std::error_code ec;
     if (!fs::is_directory(dir, ec) || ::access(dir.c_str(), W_OK | X_OK) != 0)
-        input_error("{}: the temporary folder '{}' (TMPDIR) is missing or not writable; set TMPDIR to a writable "
-                    "folder", option, dir.string());
+        input_error(
+            "{}: the temporary folder '{}' (TMPDIR) is missing or not writable; set TMPDIR to a writable "
+            "folder",
+            option, dir.string());
     return dir;
 }
 

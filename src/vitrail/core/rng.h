@@ -1,7 +1,7 @@
 #pragma once
 // Counter-based random numbers: every value is a hash of (seed, sample identity, branch,
 // dimension), never of a thread or a schedule, so an image is the same whatever the thread
-// count, the sub-domain count or the MPI ranks (docs/architecture.md, ddm.md §6).
+// count, the sub-domain count or the MPI ranks (docs/architecture.md, docs/ddm.md "Why the image is bit-identical").
 #include <cstdint>
 
 namespace vitrail {

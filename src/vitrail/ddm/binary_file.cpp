@@ -16,8 +16,8 @@ namespace {
 [[noreturn]] void bad_file(const fs::path& file, const std::string& why) { input_error("{}: {}", file.string(), why); }
 }  // namespace
 
-int64_t write_binary_file(const fs::path& file, const BinaryKind& kind, const Directory& d, uint32_t word0, uint32_t word1,
-                          const std::string& payload) {
+int64_t write_binary_file(const fs::path& file, const BinaryKind& kind, const Directory& d, uint32_t word0,
+                          uint32_t word1, const std::string& payload) {
     BinaryHeader h{};
     std::memcpy(h.magic, kind.magic, 8);
     h.version = kind.version;
@@ -42,13 +42,16 @@ std::string read_binary_file(const fs::path& file, const BinaryKind& kind, const
     if (size < sizeof(BinaryHeader)) bad_file(file, fmt::format("truncated {} file ({} bytes)", kind.what, size));
     BinaryHeader& h = *header;
     in.read(reinterpret_cast<char*>(&h), sizeof h);
-    if (std::memcmp(h.magic, kind.magic, 8) != 0) bad_file(file, fmt::format("not a vitrail {} file (bad magic)", kind.what));
+    if (std::memcmp(h.magic, kind.magic, 8) != 0)
+        bad_file(file, fmt::format("not a vitrail {} file (bad magic)", kind.what));
     if (h.version != kind.version)
         bad_file(file, fmt::format("{} format version {} (expected {})", kind.what, h.version, kind.version));
     if (h.scene_hash != d.scene_hash || h.domains != static_cast<uint32_t>(d.domains))
-        bad_file(file, fmt::format("{} from another partition or scene (scene hash differs from the directory's)", kind.what));
+        bad_file(file, fmt::format("{} from another partition or scene (scene hash differs from the directory's)",
+                                   kind.what));
     if (h.payload_bytes != size - sizeof h)
-        bad_file(file, fmt::format("truncated {} file ({} bytes, expected {})", kind.what, size, h.payload_bytes + sizeof h));
+        bad_file(file,
+                 fmt::format("truncated {} file ({} bytes, expected {})", kind.what, size, h.payload_bytes + sizeof h));
     std::string payload(h.payload_bytes, '\0');
     in.read(payload.data(), static_cast<std::streamsize>(payload.size()));
     if (!in) bad_file(file, "read error");
@@ -63,6 +66,8 @@ void PayloadReader::take(void* dst, size_t bytes) {
     m_off += bytes;
 }
 
-void PayloadReader::fail(const std::string& why) const { bad_file(m_file, fmt::format("corrupt {} file ({})", m_what, why)); }
+void PayloadReader::fail(const std::string& why) const {
+    bad_file(m_file, fmt::format("corrupt {} file ({})", m_what, why));
+}
 
 }  // namespace vitrail::ddm

@@ -27,7 +27,7 @@ static_assert(sizeof(BinaryHeader) == 64);
 struct BinaryKind {
     const char* magic;  // 8 characters
     uint32_t version;
-    const char* what;   // "sub-model", "replicated-part": in messages
+    const char* what;  // "sub-model", "replicated-part": in messages
 };
 
 // Writes header and payload to `file` (a temporary name, then renamed); returns its size.

@@ -26,33 +26,33 @@ namespace vitrail::ddm {
 // The decomposition's own settings, held next to render::RenderOptions (threads, film, progress
 // and the rest are there).
 struct DdmOptions {
-    int64_t memory_budget_bytes = 0;   // resident sub-models; 0: everything resident
-    std::filesystem::path spill_dir;   // queue spill files ("": a temporary folder)
-    size_t chunk_rays = 1024;          // rays a worker takes at once
+    int64_t memory_budget_bytes = 0;         // resident sub-models; 0: everything resident
+    std::filesystem::path spill_dir;         // queue spill files ("": a temporary folder)
+    size_t chunk_rays = 1024;                // rays a worker takes at once
     size_t max_live_rays = size_t(1) << 20;  // camera generation throttle (G_max)
-    size_t queue_memory_records = 0;   // per absent sub-domain, before spilling (0: from the budget)
-    double emulated_disk_mib_s = 0;    // > 0: the loader sleeps bytes / bandwidth (overlap tests)
+    size_t queue_memory_records = 0;         // per absent sub-domain, before spilling (0: from the budget)
+    double emulated_disk_mib_s = 0;          // > 0: the loader sleeps bytes / bandwidth (overlap tests)
 };
 
 // Where the sub-models come from: a partition in memory (all resident) or a folder.
 struct SubModelSource {
     const Directory* directory = nullptr;
     std::vector<std::unique_ptr<SubModel>>* in_memory = nullptr;  // taken over when a budget forces files
-    std::filesystem::path folder;  // partition folder (sub-model files)
+    std::filesystem::path folder;                                 // partition folder (sub-model files)
 };
 
 // What the orchestration counted (also copied into RenderStats::extra by render_domains).
 struct DdmCounters {
-    uint64_t created = 0;       // records entering the system (camera, continuations, shadows)
-    uint64_t retired = 0;       // records consumed (shaded, arrived, blocked, escaped)
-    uint64_t handovers = 0;     // records moved to another sub-domain's queue
+    uint64_t created = 0;             // records entering the system (camera, continuations, shadows)
+    uint64_t retired = 0;             // records consumed (shaded, arrived, blocked, escaped)
+    uint64_t handovers = 0;           // records moved to another sub-domain's queue
     uint64_t sent = 0, received = 0;  // records to / from other ranks (MPI)
-    uint64_t sd_queries = 0;    // BVH queries (one per segment per sub-domain visited)
-    uint64_t stuck = 0;         // routing made no progress (must stay 0)
+    uint64_t sd_queries = 0;          // BVH queries (one per segment per sub-domain visited)
+    uint64_t stuck = 0;               // routing made no progress (must stay 0)
     uint64_t loads = 0, evictions = 0, bytes_loaded = 0;
     uint64_t spilled_records = 0, spill_bytes = 0;
-    double io_stall_s = 0;      // worker time waiting while only absent sub-domains had rays
-    double load_s = 0;          // loader time reading files and building BVHs
+    double io_stall_s = 0;  // worker time waiting while only absent sub-domains had rays
+    double load_s = 0;      // loader time reading files and building BVHs
     int64_t peak_resident_bytes = 0;
     std::vector<double> busy_s_per_thread;
     std::vector<uint64_t> queries_per_sd;

@@ -9,7 +9,6 @@
 namespace vitrail::ddm {
 namespace detail {
 
-
 void accumulate(DdmCounters& t, const DdmCounters& c) {
     t.created += c.created;
     t.retired += c.retired;
@@ -104,7 +103,8 @@ DomainBackend::DomainBackend(const scene::Scene& scene, SubModelSource src, cons
     m_comm = detail::make_comm();
     // Loading may fail on some ranks only (a sub-model file one rank owns): every rank learns it.
     m_comm->agree_on_errors([&] {
-        m_session = std::make_unique<detail::Session>(*src.directory, src, m_opt, ro.threads, m_comm->rank(), m_comm->ranks());
+        m_session =
+            std::make_unique<detail::Session>(*src.directory, src, m_opt, ro.threads, m_comm->rank(), m_comm->ranks());
     });
     m_t0 = render::now_s();
 }
@@ -207,8 +207,10 @@ void DomainBackend::build_maps(const render::photon::MapSettings& ms) {
     m_total_caustic = 0;
     for (int sd = 0; sd < domains; ++sd) {
         if (!m_session->owns(sd)) continue;
-        for (const Photon& ph : m_global[sd].photons()) m_total_global += (ph.flags & render::photon::kPhotonGhost) ? 0 : 1;
-        for (const Photon& ph : m_caustic[sd].photons()) m_total_caustic += (ph.flags & render::photon::kPhotonGhost) ? 0 : 1;
+        for (const Photon& ph : m_global[sd].photons())
+            m_total_global += (ph.flags & render::photon::kPhotonGhost) ? 0 : 1;
+        for (const Photon& ph : m_caustic[sd].photons())
+            m_total_caustic += (ph.flags & render::photon::kPhotonGhost) ? 0 : 1;
     }
     m_total_global = m_comm->sum(m_total_global);
     m_total_caustic = m_comm->sum(m_total_caustic);
@@ -233,7 +235,8 @@ void DomainBackend::camera_pass(const render::RecordKernels& kernels, int sample
         for (int sd = 0; sd < domains; ++sd) {
             if (!m_session->owns(sd)) continue;
             cfg.sd_maps[sd].global = m_total_global > 0 ? &m_global[sd] : nullptr;
-            cfg.sd_maps[sd].caustic = kernels.maps->settings().caustic && m_total_caustic > 0 ? &m_caustic[sd] : nullptr;
+            cfg.sd_maps[sd].caustic =
+                kernels.maps->settings().caustic && m_total_caustic > 0 ? &m_caustic[sd] : nullptr;
         }
     }
     if (m_comm->rank() == 0) cfg.progress = progress;
@@ -275,8 +278,9 @@ void DomainBackend::finish_stats(render::RenderStats& stats) {
     m_comm->job_stats(stats, m_totals, render::now_s() - m_t0, dir.domains);
 }
 
-std::unique_ptr<render::Film> render_domains(const scene::Scene& scene, SubModelSource src, const render::RenderOptions& ro,
-                                             const DdmOptions& opt, render::RenderStats& stats, DdmCounters* counters_out) {
+std::unique_ptr<render::Film> render_domains(const scene::Scene& scene, SubModelSource src,
+                                             const render::RenderOptions& ro, const DdmOptions& opt,
+                                             render::RenderStats& stats, DdmCounters* counters_out) {
     DomainBackend backend(scene, src, ro, opt);
     auto film = render::render(scene, ro, stats, backend);
     if (counters_out) *counters_out = backend.totals();

@@ -35,7 +35,6 @@ namespace fs = std::filesystem;
 using render::PathState;
 using render::RayKind;
 
-
 // The routing parameter: the exact float t at which the segment entered its current
 // sub-domain (PathState::t_route; handed over, never recomputed: docs/ddm.md).
 inline float t_route(const PathState& ps) { return ps.t_route; }
@@ -69,14 +68,14 @@ struct Slot {
 // What one run of the engine traces besides its kernels (render::RecordKernels: camera paths
 // with the kernels of the integrator, photon mapping's map reads, or the photons of a pass).
 struct PassConfig {
-    std::vector<render::photon::MapSet> sd_maps;     // photon mapping: per sub-domain (own photons and ghosts)
-    int sample_begin = 0, samples = 0;               // camera samples of each pixel (0: settings.spp)
+    std::vector<render::photon::MapSet> sd_maps;  // photon mapping: per sub-domain (own photons and ghosts)
+    int sample_begin = 0, samples = 0;            // camera samples of each pixel (0: settings.spp)
     uint64_t photons_per_item = 4096;
-    render::PassProgress progress;                   // fraction of the run done, BVH queries so far
+    render::PassProgress progress;  // fraction of the run done, BVH queries so far
 };
 
 struct Local {
-    std::vector<std::vector<PathState>> out;  // per destination sub-domain
+    std::vector<std::vector<PathState>> out;         // per destination sub-domain
     std::vector<render::photon::PhotonStore> store;  // photons stored, per sub-domain where they landed
     render::photon::PhotonCounters pc;
     render::photon::MapCounters mc;
@@ -95,8 +94,15 @@ class Run {
 public:
     Run(const scene::Scene& scene, const Directory& dir, const DdmOptions& opt, const render::RecordKernels& kernels,
         PassConfig cfg = {})
-        : m_scene(scene), m_dir(dir), m_opt(opt), m_cfg(std::move(cfg)), m_kernels(kernels),
-          m_domains(dir.domains), m_queues(m_domains), m_slots(m_domains), m_store(m_domains) {
+        : m_scene(scene),
+          m_dir(dir),
+          m_opt(opt),
+          m_cfg(std::move(cfg)),
+          m_kernels(kernels),
+          m_domains(dir.domains),
+          m_queues(m_domains),
+          m_slots(m_domains),
+          m_store(m_domains) {
         const auto& cam = scene.camera;
         m_tiles_x = (cam.width + kTile - 1) / kTile;
         m_tiles_y = (cam.height + kTile - 1) / kTile;
@@ -105,7 +111,8 @@ public:
         m_chunks = (m_samples + m_spp_chunk - 1) / m_spp_chunk;
         m_items = m_tiles_x * m_tiles_y * m_chunks;
         if (m_kernels.photons) {
-            const uint64_t n = m_kernels.photons->options().photons, per = std::max<uint64_t>(1, m_cfg.photons_per_item);
+            const uint64_t n = m_kernels.photons->options().photons,
+                           per = std::max<uint64_t>(1, m_cfg.photons_per_item);
             m_items = static_cast<int>((n + per - 1) / per);
         }
         if (m_kernels.maps && m_cfg.sd_maps.size() != static_cast<size_t>(m_domains))
@@ -196,7 +203,8 @@ private:
     // accepted only inside [t_enter, t_exit): at_hit(index, surface, t); the others go on
     // from their t_exit.
     template <typename AtHit>
-    void accepted_hits(const std::vector<PathState>& batch, int sd, const SubModel& model, Local& local, AtHit&& at_hit);
+    void accepted_hits(const std::vector<PathState>& batch, int sd, const SubModel& model, Local& local,
+                       AtHit&& at_hit);
     void trace_chunk(int sd, const SubModel& model, Local& local);
 
     bool absent_has_rays() const;

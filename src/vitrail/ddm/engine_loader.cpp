@@ -74,7 +74,8 @@ double Run::est_load_s(int k) const {
 
 bool Run::resident_busy() const {
     for (int k = 0; k < m_domains; ++k)
-        if (m_slots[k].state == SlotState::Resident && (m_queues[k].pending() > 0 || m_slots[k].in_flight > 0)) return true;
+        if (m_slots[k].state == SlotState::Resident && (m_queues[k].pending() > 0 || m_slots[k].in_flight > 0))
+            return true;
     return false;
 }
 
@@ -137,7 +138,8 @@ void Run::loader_loop() {
                 for (int k = 0; k < m_domains; ++k) {
                     if (!evictable(k, m_queues[target].pending())) continue;
                     const double in = predicted_inflow(k);
-                    if (victim < 0 || in < victim_in || (in == victim_in && m_slots[k].last_use < m_slots[victim].last_use))
+                    if (victim < 0 || in < victim_in ||
+                        (in == victim_in && m_slots[k].last_use < m_slots[victim].last_use))
                         victim = k, victim_in = in;
                 }
                 if (victim < 0) break;

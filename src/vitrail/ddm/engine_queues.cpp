@@ -48,7 +48,8 @@ void Run::receive(std::vector<PathState>&& rays) {
     m_counters.received += n;
     std::vector<std::vector<PathState>> by_sd(m_domains);
     for (const auto& r : rays) {
-        if (r.sd >= m_domains || !owns(r.sd)) throw std::runtime_error("received a ray for a sub-domain this rank does not own");
+        if (r.sd >= m_domains || !owns(r.sd))
+            throw std::runtime_error("received a ray for a sub-domain this rank does not own");
         by_sd[r.sd].push_back(r);
     }
     for (int k = 0; k < m_domains; ++k) push(k, std::move(by_sd[k]));
@@ -99,7 +100,8 @@ void Run::pop(int sd, std::vector<PathState>& out) {
         const size_t n = static_cast<size_t>(std::min<uint64_t>(m_opt.chunk_rays, q.spill_written - q.spill_read));
         out.resize(n);
         fseeko(q.spill, static_cast<off_t>(q.spill_read * sizeof(PathState)), SEEK_SET);
-        if (std::fread(out.data(), sizeof(PathState), n, q.spill) != n) throw std::runtime_error("spill file read failed");
+        if (std::fread(out.data(), sizeof(PathState), n, q.spill) != n)
+            throw std::runtime_error("spill file read failed");
         q.spill_read += n;
         if (q.spill_read == q.spill_written) {
             q.spill_read = q.spill_written = 0;
@@ -148,7 +150,8 @@ void Run::flush(Local& local) {
     std::fill(local.queries_per_sd.begin(), local.queries_per_sd.end(), 0);
     if (!local.handover_matrix.empty()) {
         if (m_counters.handover_matrix.empty()) m_counters.handover_matrix.assign(local.handover_matrix.size(), 0);
-        for (size_t i = 0; i < local.handover_matrix.size(); ++i) m_counters.handover_matrix[i] += local.handover_matrix[i];
+        for (size_t i = 0; i < local.handover_matrix.size(); ++i)
+            m_counters.handover_matrix[i] += local.handover_matrix[i];
         std::fill(local.handover_matrix.begin(), local.handover_matrix.end(), 0);
     }
     local.kc = {};

@@ -88,8 +88,10 @@ void Run::generate(int item, Local& local) {
     const Item it = item_of(item);
     PathState ps;
     for (uint64_t i = it.i0; i < it.i1; ++i) {
-        if (m_kernels.photons->photon_path(i, ps)) start(ps, -1, local);
-        else ++local.retired;  // emits nothing
+        if (m_kernels.photons->photon_path(i, ps))
+            start(ps, -1, local);
+        else
+            ++local.retired;  // emits nothing
     }
     const int b = m_cfg.sample_begin;
     for (int y = it.y0; y < it.y1; ++y)
@@ -112,7 +114,8 @@ void Run::batch_queries(const std::vector<PathState>& batch, Local& local) const
 }
 
 template <typename AtHit>
-void Run::accepted_hits(const std::vector<PathState>& batch, int sd, const SubModel& model, Local& local, AtHit&& at_hit) {
+void Run::accepted_hits(const std::vector<PathState>& batch, int sd, const SubModel& model, Local& local,
+                        AtHit&& at_hit) {
     const size_t n = batch.size();
     local.hits.resize(n);
     model.accel().intersect(local.rays, local.hits);
@@ -133,7 +136,8 @@ void Run::trace_chunk(int sd, const SubModel& model, Local& local) {
         local.next_local.clear();
         local.cam.clear();
         local.sh.clear();
-        for (const auto& ps : local.cur) (ps.kind == static_cast<uint8_t>(RayKind::Shadow) ? local.sh : local.cam).push_back(ps);
+        for (const auto& ps : local.cur)
+            (ps.kind == static_cast<uint8_t>(RayKind::Shadow) ? local.sh : local.cam).push_back(ps);
         local.queries += local.cur.size();
         local.queries_per_sd[sd] += local.cur.size();
         // Camera, photon and gathering segments: closest hit, accepted only inside [t_enter, t_exit).

@@ -16,7 +16,8 @@ void Run::run(int threads) {
     m_t0 = render::now_s();
     m_last_report = m_t0;
     std::vector<std::thread> pool;
-    if (m_counters.busy_s_per_thread.size() != static_cast<size_t>(threads)) m_counters.busy_s_per_thread.assign(threads, 0.0);
+    if (m_counters.busy_s_per_thread.size() != static_cast<size_t>(threads))
+        m_counters.busy_s_per_thread.assign(threads, 0.0);
     std::thread loader;
     if (m_budget > 0) loader = std::thread([this] { loader_loop(); });
     for (int t = 0; t < threads; ++t) pool.emplace_back([this, t] { worker(t); });

@@ -107,7 +107,8 @@ MpiGuard::MpiGuard() : m_uncaught(std::uncaught_exceptions()) {}
 
 bool MpiGuard::must_abort() const {
     if (std::uncaught_exceptions() <= m_uncaught || g_agreed) return false;
-    print_line("vitrail: internal error: a rank left the render on an error the other ranks do not know; ending the job");
+    print_line(
+        "vitrail: internal error: a rank left the render on an error the other ranks do not know; ending the job");
     return true;
 }
 

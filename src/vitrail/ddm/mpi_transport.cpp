@@ -35,7 +35,8 @@ int launched_ranks() {
 #ifndef VITRAIL_HAVE_MPI
 
 std::unique_ptr<detail::Comm> detail::make_comm() {
-    if (launched_ranks() > 1) input_error("mpirun: this vitrail was built without MPI (configure with -DVITRAIL_WITH_MPI=ON)");
+    if (launched_ranks() > 1)
+        input_error("mpirun: this vitrail was built without MPI (configure with -DVITRAIL_WITH_MPI=ON)");
     return std::make_unique<Comm>();
 }
 
@@ -91,8 +92,8 @@ std::vector<T> exchange_records(std::vector<std::vector<T>>& out, MPI_Comm comm)
         total += static_cast<size_t>(recv_n[r]);
     }
     std::vector<T> recvbuf(total / sizeof(T));
-    MPI_Alltoallv(sendbuf.data(), send_n.data(), send_off.data(), MPI_BYTE, recvbuf.data(), recv_n.data(), recv_off.data(),
-                  MPI_BYTE, comm);
+    MPI_Alltoallv(sendbuf.data(), send_n.data(), send_off.data(), MPI_BYTE, recvbuf.data(), recv_n.data(),
+                  recv_off.data(), MPI_BYTE, comm);
     return recvbuf;
 }
 
@@ -188,9 +189,20 @@ void MpiComm::job_stats(render::RenderStats& stats, const DdmCounters& c, double
     unsigned long long all[3] = {};
     MPI_Reduce(mine, all, 3, MPI_UNSIGNED_LONG_LONG, MPI_SUM, 0, m_mpi.coll);
     const nlohmann::json& jd = stats.extra["ddm"];
-    RankFigures f{jd["cpu_s"].get<double>(), render_s, c.io_stall_s, message_s, render::peak_rss_mib(),
-                  double(c.sd_queries), double(c.handovers), double(c.sent), double(c.received), double(c.loads),
-                  double(c.evictions), double((K - rank + R - 1) / R), double(rounds), double(photons_sent)};
+    RankFigures f{jd["cpu_s"].get<double>(),
+                  render_s,
+                  c.io_stall_s,
+                  message_s,
+                  render::peak_rss_mib(),
+                  double(c.sd_queries),
+                  double(c.handovers),
+                  double(c.sent),
+                  double(c.received),
+                  double(c.loads),
+                  double(c.evictions),
+                  double((K - rank + R - 1) / R),
+                  double(rounds),
+                  double(photons_sent)};
     std::vector<RankFigures> figs(rank == 0 ? R : 0);
     MPI_Gather(&f, sizeof f, MPI_BYTE, figs.data(), sizeof f, MPI_BYTE, 0, m_mpi.coll);
     if (rank != 0) return;
@@ -202,12 +214,21 @@ void MpiComm::job_stats(render::RenderStats& stats, const DdmCounters& c, double
         cpu_sum += g.cpu_s;
         hand += g.handovers;
         sent += g.sent;
-        ranks.push_back({{"rank", r}, {"cpu_s", g.cpu_s}, {"trace_s", g.trace_s}, {"io_stall_s", g.io_stall_s},
-                         {"message_s", g.message_s}, {"peak_rss_mib", g.peak_rss_mib}, {"sd_queries", g.rays},
-                         {"handovers", g.handovers}, {"records_sent", g.sent}, {"records_received", g.received},
+        ranks.push_back({{"rank", r},
+                         {"cpu_s", g.cpu_s},
+                         {"trace_s", g.trace_s},
+                         {"io_stall_s", g.io_stall_s},
+                         {"message_s", g.message_s},
+                         {"peak_rss_mib", g.peak_rss_mib},
+                         {"sd_queries", g.rays},
+                         {"handovers", g.handovers},
+                         {"records_sent", g.sent},
+                         {"records_received", g.received},
                          {"bytes_sent", g.sent * sizeof(render::PathState)},
-                         {"bytes_received", g.received * sizeof(render::PathState)}, {"loads", g.loads},
-                         {"evictions", g.evictions}, {"sub_domains", g.sub_domains},
+                         {"bytes_received", g.received * sizeof(render::PathState)},
+                         {"loads", g.loads},
+                         {"evictions", g.evictions},
+                         {"sub_domains", g.sub_domains},
                          {"photon_records_sent", g.photons_sent},
                          {"photon_bytes_sent", g.photons_sent * sizeof(render::photon::Photon)}});
     }

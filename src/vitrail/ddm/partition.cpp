@@ -53,7 +53,6 @@ uint64_t hash_vec(uint64_t h, const std::vector<T>& v) {
     return v.empty() ? h : hash_bytes(h, v.data(), v.size() * sizeof(T));
 }
 
-
 nlohmann::json box_json(const Bounds3f& b) { return {{b.lo.x, b.lo.y, b.lo.z}, {b.hi.x, b.hi.y, b.hi.z}}; }
 
 Bounds3f box_from(const nlohmann::json& j) {
@@ -71,9 +70,9 @@ struct TriRef {
 };
 
 // Recursive kd build: splits the longest axis of `box` at the byte-weighted quantile
-// k_left / k of the centroids (ddm.md §3.2); leaves are numbered depth-first, left first.
-int build_kd(Directory& d, const Bounds3f& box, std::vector<uint32_t>& ids, const std::vector<TriRef>& tris,
-             int k, std::vector<Bounds3f>& leaf_boxes) {
+// k_left / k of the centroids (docs/ddm.md "Partition"); leaves are numbered depth-first, left first.
+int build_kd(Directory& d, const Bounds3f& box, std::vector<uint32_t>& ids, const std::vector<TriRef>& tris, int k,
+             std::vector<Bounds3f>& leaf_boxes) {
     const int index = static_cast<int>(d.nodes.size());
     d.nodes.push_back({});
     if (k == 1) {
@@ -128,9 +127,7 @@ void assign(const Directory& d, int n, const Bounds3f& tb, float eps, std::vecto
     if (tb.hi[node.axis] >= node.plane - eps) assign(d, node.right, tb, eps, out);
 }
 
-[[noreturn]] void bad_file(const fs::path& file, const std::string& why) {
-    input_error("{}: {}", file.string(), why);
-}
+[[noreturn]] void bad_file(const fs::path& file, const std::string& why) { input_error("{}: {}", file.string(), why); }
 
 }  // namespace
 
@@ -150,9 +147,7 @@ uint64_t Directory::duplicated_triangles() const {
     return t;
 }
 
-void SubModel::build_accel(geometry::BuildQuality quality) {
-    m_accel = geometry::build_accel(meshes, quality);
-}
+void SubModel::build_accel(geometry::BuildQuality quality) { m_accel = geometry::build_accel(meshes, quality); }
 
 scene::SurfacePoint SubModel::surface(const geometry::Hit& hit) const {
     // The same function as scene::Scene::surface, on the same vertex values.
@@ -279,7 +274,8 @@ Partition partition_scene(const scene::Scene& scene, int domains) {
             for (uint32_t i = 0; i < used.size(); ++i) {
                 const uint32_t v = used[i];
                 remap[v] = i;
-                sm.positions.insert(sm.positions.end(), {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]});
+                sm.positions.insert(sm.positions.end(),
+                                    {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]});
                 if (!m.normals.empty()) sm.normals.push_back(m.normals[v]);
                 if (!m.uvs.empty()) sm.uvs.push_back(m.uvs[v]);
             }
@@ -315,8 +311,8 @@ int64_t write_sub_model(const SubModel& s, const Directory& d, const fs::path& f
         put_mesh_arrays(payload, m);
         put_raw(payload, m.global_prim.data(), m.global_prim.size());
     }
-    return write_binary_file(file, kSubModelFile, d, static_cast<uint32_t>(s.sd), static_cast<uint32_t>(s.meshes.size()),
-                             payload);
+    return write_binary_file(file, kSubModelFile, d, static_cast<uint32_t>(s.sd),
+                             static_cast<uint32_t>(s.meshes.size()), payload);
 }
 
 namespace {
@@ -327,7 +323,8 @@ std::unique_ptr<SubModel> read_sub_model_arrays(const fs::path& dir, const Direc
     const fs::path file = dir / d.sub_models.at(sd).file;
     BinaryHeader h{};
     std::string payload = read_binary_file(file, kSubModelFile, d, &h);
-    if (h.word0 != static_cast<uint32_t>(sd)) bad_file(file, fmt::format("holds sub-domain {}, expected {}", h.word0, sd));
+    if (h.word0 != static_cast<uint32_t>(sd))
+        bad_file(file, fmt::format("holds sub-domain {}, expected {}", h.word0, sd));
 
     auto s = std::make_unique<SubModel>();
     s->sd = sd;
@@ -346,11 +343,13 @@ std::unique_ptr<SubModel> read_sub_model_arrays(const fs::path& dir, const Direc
     const SubModelInfo& info = d.sub_models[static_cast<size_t>(sd)];
     const fs::path dir_file = dir / kDirectoryFile;
     if (s->triangle_count() != info.triangles)
-        bad_file(dir_file, fmt::format("sub-model {} holds {} triangles, the directory says {} (edited or foreign file?)",
-                                       file.filename().string(), s->triangle_count(), info.triangles));
+        bad_file(dir_file,
+                 fmt::format("sub-model {} holds {} triangles, the directory says {} (edited or foreign file?)",
+                             file.filename().string(), s->triangle_count(), info.triangles));
     if (s->vertex_count() != info.vertices)
-        bad_file(dir_file, fmt::format("sub-model {} holds {} vertices, the directory says {} (edited or foreign file?)",
-                                       file.filename().string(), s->vertex_count(), info.vertices));
+        bad_file(dir_file,
+                 fmt::format("sub-model {} holds {} vertices, the directory says {} (edited or foreign file?)",
+                             file.filename().string(), s->vertex_count(), info.vertices));
     for (const auto& m : s->meshes) {
         for (size_t v = 0; v < m.vertex_count(); ++v) {
             const Vec3f p{m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
@@ -367,7 +366,8 @@ std::unique_ptr<SubModel> read_sub_model_arrays(const fs::path& dir, const Direc
 
 }  // namespace
 
-std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d, int sd, geometry::BuildQuality quality) {
+std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d, int sd,
+                                         geometry::BuildQuality quality) {
     auto s = read_sub_model_arrays(dir, d, sd);
     s->build_accel(quality);
     return s;
@@ -392,8 +392,12 @@ nlohmann::json partition_summary(const Directory& d) {
     j["nodes"] = nodes;
     nlohmann::json subs = nlohmann::json::array();
     for (const auto& s : d.sub_models)
-        subs.push_back({{"file", s.file}, {"box", box_json(s.box)}, {"triangles", s.triangles},
-                        {"duplicated", s.duplicated}, {"vertices", s.vertices}, {"file_bytes", s.file_bytes},
+        subs.push_back({{"file", s.file},
+                        {"box", box_json(s.box)},
+                        {"triangles", s.triangles},
+                        {"duplicated", s.duplicated},
+                        {"vertices", s.vertices},
+                        {"file_bytes", s.file_bytes},
                         {"resident_bytes", s.resident_bytes}});
     j["sub_models"] = subs;
     j["duplicated_triangles"] = d.duplicated_triangles();
@@ -486,8 +490,8 @@ Directory read_directory(const fs::path& dir) {
         d.root = box_from(j.at("root"));
         d.eps_assign = j.at("eps_assign").get<float>();
         for (const auto& n : j.at("nodes"))
-            d.nodes.push_back({n.at(0).get<int>(), n.at(1).get<float>(), n.at(2).get<int>(), n.at(3).get<int>(),
-                               n.at(4).get<int>()});
+            d.nodes.push_back(
+                {n.at(0).get<int>(), n.at(1).get<float>(), n.at(2).get<int>(), n.at(3).get<int>(), n.at(4).get<int>()});
         for (const auto& s : j.at("sub_models")) {
             SubModelInfo info;
             info.file = s.at("file").get<std::string>();
@@ -575,7 +579,8 @@ scene::Scene replicated_scene(scene::Scene&& full) {
                 const uint32_t v = m.indices[3 * t + j];
                 if (remap[v] == geometry::kInvalidId) {
                     remap[v] = static_cast<uint32_t>(e.positions.size() / 3);
-                    e.positions.insert(e.positions.end(), {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]});
+                    e.positions.insert(e.positions.end(),
+                                       {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]});
                     if (!m.normals.empty()) e.normals.push_back(m.normals[v]);
                     if (!m.uvs.empty()) e.uvs.push_back(m.uvs[v]);
                 }
@@ -609,14 +614,16 @@ std::string describe_partition(const fs::path& dir) {
         const auto& s = d.sub_models[k];
         total_file += s.file_bytes;
         total_tris += s.triangles;
-        out += fmt::format("  sd {:4d}  {:>10} triangles ({} duplicated)  {:8.2f} MiB on disk  {:8.2f} MiB resident  {}\n", k,
-                           s.triangles, s.duplicated, s.file_bytes / 1048576.0, s.resident_bytes / 1048576.0, s.file);
+        out +=
+            fmt::format("  sd {:4d}  {:>10} triangles ({} duplicated)  {:8.2f} MiB on disk  {:8.2f} MiB resident  {}\n",
+                        k, s.triangles, s.duplicated, s.file_bytes / 1048576.0, s.resident_bytes / 1048576.0, s.file);
     }
     const uint64_t dup = d.duplicated_triangles();
-    out += fmt::format("  total {} triangles stored, {} duplicated ({:.2f} % of the scene), {:.2f} MiB on disk, "
-                       "largest sub-model {:.2f} MiB resident\n",
-                       total_tris, dup, d.scene_triangles ? 100.0 * dup / d.scene_triangles : 0.0,
-                       total_file / 1048576.0, d.largest_resident_bytes() / 1048576.0);
+    out += fmt::format(
+        "  total {} triangles stored, {} duplicated ({:.2f} % of the scene), {:.2f} MiB on disk, "
+        "largest sub-model {:.2f} MiB resident\n",
+        total_tris, dup, d.scene_triangles ? 100.0 * dup / d.scene_triangles : 0.0, total_file / 1048576.0,
+        d.largest_resident_bytes() / 1048576.0);
     if (!d.replicated_file.empty())
         out += fmt::format("  replicated part (emitters, portals, on every process): {:.2f} MiB on disk  {}\n",
                            d.replicated_file_bytes / 1048576.0, d.replicated_file);

@@ -1,5 +1,5 @@
 #pragma once
-// The scene cut into K sub-domains (ddm.md §3): a spatial kd split of the scene box into K
+// The scene cut into K sub-domains (docs/ddm.md "Partition"): a spatial kd split of the scene box into K
 // disjoint leaf boxes balanced by bytes, each triangle stored in every sub-model whose box,
 // slightly enlarged, its bounding box overlaps (straddlers are duplicated), and the directory
 // (the kd tree, the boxes, the files) that every process holds. Sub-models are flat binary
@@ -29,19 +29,19 @@ struct KdNode {
 };
 
 struct SubModelInfo {
-    std::string file;          // relative to the partition folder ("" when in memory)
-    Bounds3f box;              // the leaf box (not enlarged)
-    uint64_t triangles = 0;    // stored, duplicates included
-    uint64_t duplicated = 0;   // triangles also stored in another sub-model (counted once per extra copy)
+    std::string file;         // relative to the partition folder ("" when in memory)
+    Bounds3f box;             // the leaf box (not enlarged)
+    uint64_t triangles = 0;   // stored, duplicates included
+    uint64_t duplicated = 0;  // triangles also stored in another sub-model (counted once per extra copy)
     uint64_t vertices = 0;
-    int64_t file_bytes = 0;     // arrays on disk
-    int64_t resident_bytes = 0; // arrays + BVH once loaded
+    int64_t file_bytes = 0;      // arrays on disk
+    int64_t resident_bytes = 0;  // arrays + BVH once loaded
 };
 
 // Replicated on every process: the top-level kd tree and what each sub-model holds.
 struct Directory {
     int domains = 1;
-    Bounds3f root;  // the scene box with a margin: every triangle lies strictly inside
+    Bounds3f root;              // the scene box with a margin: every triangle lies strictly inside
     std::vector<KdNode> nodes;  // nodes[0] is the root
     std::vector<SubModelInfo> sub_models;
     uint64_t scene_hash = 0;
@@ -121,8 +121,8 @@ Partition partition_scene(const scene::Scene& scene, int domains);
 
 // Writes dir/partition.json, dir/sd_<k>.vsm and (when p.replicated is set) dir/replicated.vsm
 // into a sibling temporary folder, then swaps it in place of dir whole (an older partition in
-// dir is replaced only once the new one is complete; on any error nothing is left behind). directory.source describes how to load the replicated
-// part's description again (see cmd_partition.cpp).
+// dir is replaced only once the new one is complete; on any error nothing is left behind). directory.source describes
+// how to load the replicated part's description again (see cmd_partition.cpp).
 void write_partition(const Partition& p, const std::filesystem::path& dir);
 // True if dir holds a partition directory file.
 bool is_partition_dir(const std::filesystem::path& dir);

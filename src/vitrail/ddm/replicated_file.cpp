@@ -73,8 +73,8 @@ void read_info(const nlohmann::json& j, scene::GeometryStandIn& g) {
     g.non_specular_area_m2 = j.at("non_specular_area_m2").get<double>();
     for (const auto& m : j.at("materials")) {
         g.material_names.push_back(m.at("name").get<std::string>());
-        g.material_flags.push_back(
-            static_cast<uint8_t>((m.at("emissive").get<bool>() ? 1 : 0) | (m.at("passes_shadow_rays").get<bool>() ? 2 : 0)));
+        g.material_flags.push_back(static_cast<uint8_t>((m.at("emissive").get<bool>() ? 1 : 0) |
+                                                        (m.at("passes_shadow_rays").get<bool>() ? 2 : 0)));
     }
     for (const auto& f : j.at("mesh_files")) {
         scene::MeshFileMaterials mf;
@@ -126,8 +126,7 @@ int64_t write_replicated_file(const ReplicatedPart& part, const Directory& d, co
     put_raw(meshes, &count, 1);
     for (const auto& m : g.meshes) {
         const MeshHeader mh{static_cast<uint32_t>(m.vertex_count()), static_cast<uint32_t>(m.triangle_count()),
-                            mesh_array_flags(!m.normals.empty(), !m.uvs.empty()),
-                            static_cast<uint32_t>(m.name.size())};
+                            mesh_array_flags(!m.normals.empty(), !m.uvs.empty()), static_cast<uint32_t>(m.name.size())};
         put_raw(meshes, &mh, 1);
         put_raw(meshes, m.name.data(), m.name.size());
         put_mesh_arrays(meshes, m);
@@ -144,9 +143,10 @@ int64_t write_replicated_file(const ReplicatedPart& part, const Directory& d, co
 
 ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
     if (d.replicated_file.empty())
-        input_error("{}: the partition has no replicated-part file (made by an older vitrail); "
-                    "run 'vitrail partition' again",
-                    (dir / "partition.json").string());
+        input_error(
+            "{}: the partition has no replicated-part file (made by an older vitrail); "
+            "run 'vitrail partition' again",
+            (dir / "partition.json").string());
     const fs::path file = dir / d.replicated_file;
     BinaryHeader h{};
     const std::string payload = read_binary_file(file, kReplicatedKind, d, &h);
@@ -194,15 +194,16 @@ ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
         }
     }
     if (r.remaining() != 0) r.fail("trailing bytes");
-    if (!have_info || !have_meshes || !have_prims) bad_file(file, "corrupt replicated-part file (a section is missing)");
+    if (!have_info || !have_meshes || !have_prims)
+        bad_file(file, "corrupt replicated-part file (a section is missing)");
     size_t tris = 0;
     for (const auto& m : g.meshes) tris += m.triangle_count();
     if (g.full_prim.size() != tris) bad_file(file, "corrupt replicated-part file (one primitive id per triangle)");
     for (const auto& m : g.meshes)
         for (uint32_t mi : m.material)
             if (mi >= g.material_names.size()) bad_file(file, "corrupt replicated-part file (material out of range)");
-    g.stale_hint = fmt::format("the scene changed since the partition {} was made; run 'vitrail partition' again",
-                               dir.string());
+    g.stale_hint =
+        fmt::format("the scene changed since the partition {} was made; run 'vitrail partition' again", dir.string());
     return part;
 }
 

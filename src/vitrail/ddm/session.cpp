@@ -53,11 +53,13 @@ Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt
     const int K = m_dir.domains;
     const bool budget = opt.memory_budget_bytes > 0;
     if (budget && opt.memory_budget_bytes < m_dir.largest_resident_bytes())
-        input_error("--memory-budget: {:.2f} MiB is smaller than the largest sub-model ({:.2f} MiB resident); "
-                    "use more --domains or a larger budget",
-                    opt.memory_budget_bytes / 1048576.0, m_dir.largest_resident_bytes() / 1048576.0);
+        input_error(
+            "--memory-budget: {:.2f} MiB is smaller than the largest sub-model ({:.2f} MiB resident); "
+            "use more --domains or a larger budget",
+            opt.memory_budget_bytes / 1048576.0, m_dir.largest_resident_bytes() / 1048576.0);
     if (budget && src.folder.empty() && ranks > 1)
-        input_error("--memory-budget under mpirun needs a partition folder (vitrail partition SCENE --domains K -o DIR)");
+        input_error(
+            "--memory-budget under mpirun needs a partition folder (vitrail partition SCENE --domains K -o DIR)");
     const double t0 = render::now_s();
     m_folder = src.folder;
     if (budget) {
@@ -84,7 +86,8 @@ Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt
         }
         m_queue_cap = opt.queue_memory_records;
         if (m_queue_cap == 0)
-            m_queue_cap = std::max<size_t>(4096, static_cast<size_t>(opt.memory_budget_bytes / 4 / sizeof(render::PathState) / K));
+            m_queue_cap = std::max<size_t>(
+                4096, static_cast<size_t>(opt.memory_budget_bytes / 4 / sizeof(render::PathState) / K));
     } else if (src.in_memory) {
         for (int k = 0; k < K; ++k)
             if (!owns(k)) (*src.in_memory)[k].reset();  // another rank's

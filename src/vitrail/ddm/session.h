@@ -31,7 +31,9 @@ public:
     // left on any rank).
     virtual void drive(Run& run, int threads);
     // Sends out[r] to rank r; returns what the other ranks sent here.
-    virtual std::vector<render::photon::Photon> exchange(std::vector<std::vector<render::photon::Photon>>&) { return {}; }
+    virtual std::vector<render::photon::Photon> exchange(std::vector<std::vector<render::photon::Photon>>&) {
+        return {};
+    }
     // v becomes the concatenation of every rank's v (rank order).
     virtual void gather_all(std::vector<uint64_t>&) {}
     virtual uint64_t sum(uint64_t x) { return x; }

@@ -137,8 +137,7 @@ void filter_intersect(const RTCFilterFunctionNArguments* args) {
         TriHit h;
         bool take = watertight(fc->frames[id], p, b.t_lo, b.hit.valid() ? b.hit.t : b.t_hi, h);
         // Of faces at the same t (coplanar, overlapping), the lowest global primitive id wins.
-        if (take && b.hit.valid() && h.t == b.hit.t &&
-            m->global(prim) >= (*m->all)[b.hit.mesh]->global(b.hit.prim))
+        if (take && b.hit.valid() && h.t == b.hit.t && m->global(prim) >= (*m->all)[b.hit.mesh]->global(b.hit.prim))
             take = false;
         if (!take) {
             args->valid[i] = 0;

@@ -1,6 +1,7 @@
 #pragma once
 // The one wrapper around Embree 3 (every rtc* call of vitrail is in accel.cpp).
-// The caller keeps the meshes alive and unchanged while the Accel exists (the test reads them). Closest-hit and occlusion queries, one ray or a batch.
+// The caller keeps the meshes alive and unchanged while the Accel exists (the test reads them). Closest-hit and
+// occlusion queries, one ray or a batch.
 //
 // Hits do not depend on the BVH (docs/ddm.md, determinism): Embree traverses its BVH over
 // slightly enlarged copies of the triangles, and every triangle it reports is decided by one
@@ -75,8 +76,10 @@ std::unique_ptr<Accel> build_accel(const Meshes& meshes, BuildQuality quality = 
         v.vertex_count = m.vertex_count();
         v.indices = m.indices.data();
         v.triangle_count = m.triangle_count();
-        if constexpr (requires { m.global_prim; }) v.global_prim = m.global_prim.data();
-        else v.prim_offset = m.prim_offset;
+        if constexpr (requires { m.global_prim; })
+            v.global_prim = m.global_prim.data();
+        else
+            v.prim_offset = m.prim_offset;
         accel->add_mesh(v);
     }
     accel->commit();

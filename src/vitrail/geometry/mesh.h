@@ -12,9 +12,9 @@ namespace vitrail::geometry {
 struct TriangleMesh {
     std::string name;
     std::vector<Vec3f> positions;
-    std::vector<Vec3f> normals;    // per vertex, optional (empty: geometric normals)
-    std::vector<Vec2f> uvs;        // per vertex, optional
-    std::vector<uint32_t> indices;  // 3 per triangle
+    std::vector<Vec3f> normals;      // per vertex, optional (empty: geometric normals)
+    std::vector<Vec2f> uvs;          // per vertex, optional
+    std::vector<uint32_t> indices;   // 3 per triangle
     std::vector<uint32_t> material;  // per triangle: index into material_names
     std::vector<std::string> material_names;
 

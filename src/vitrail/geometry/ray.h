@@ -1,7 +1,7 @@
 #pragma once
 // Rays and hits as the acceleration structure sees them. A ray is (o, d, [t_lo, t_hi)): the
 // origin and direction are never modified once a path segment starts, only the interval
-// moves (ddm.md §4.1), so every code path computes the same hits.
+// moves (docs/ddm.md "Routing and hand-over"), so every code path computes the same hits.
 #include <cstdint>
 
 #include "vitrail/core/math.h"

@@ -127,8 +127,7 @@ ImageF read_exr(const std::string& path, std::vector<std::string>* channel_names
         Imf::FrameBuffer fb;
         const size_t xs = sizeof(float) * img.channels, ys = xs * w;
         for (int c = 0; c < img.channels; ++c) {
-            if (!in.header().channels().findChannel(names[c]))
-                input_error("{}: no channel '{}'", path, names[c]);
+            if (!in.header().channels().findChannel(names[c])) input_error("{}: no channel '{}'", path, names[c]);
             char* base = (char*)(img.data.data() + c) - (dw.min.x * xs + dw.min.y * ys);
             fb.insert(names[c], Imf::Slice(Imf::FLOAT, base, xs, ys));
         }

@@ -64,8 +64,7 @@ bool finite3(const aiVector3D& v) { return std::isfinite(v.x) && std::isfinite(v
 void check_assimp_scene(const aiScene* s, const std::string& path) {
     for (unsigned i = 0; i < s->mNumMeshes; ++i) {
         const aiMesh* am = s->mMeshes[i];
-        if (!am || (am->mNumVertices > 0 && !am->mVertices))
-            input_error("{}: mesh {} has no vertex array", path, i);
+        if (!am || (am->mNumVertices > 0 && !am->mVertices)) input_error("{}: mesh {} has no vertex array", path, i);
         for (unsigned v = 0; v < am->mNumVertices; ++v) {
             if (!finite3(am->mVertices[v])) input_error("{}: mesh {} vertex {} is not finite", path, i, v);
             if (am->HasNormals() && !finite3(am->mNormals[v]))
@@ -78,8 +77,8 @@ void check_assimp_scene(const aiScene* s, const std::string& path) {
             if (face.mNumIndices > 0 && !face.mIndices) input_error("{}: mesh {} face {} has no indices", path, i, f);
             for (unsigned k = 0; k < face.mNumIndices; ++k)
                 if (face.mIndices[k] >= am->mNumVertices)
-                    input_error("{}: mesh {} face {}: vertex index {} is outside [0, {})", path, i, f,
-                                face.mIndices[k], am->mNumVertices);
+                    input_error("{}: mesh {} face {}: vertex index {} is outside [0, {})", path, i, f, face.mIndices[k],
+                                am->mNumVertices);
         }
     }
 }
@@ -127,8 +126,8 @@ ImportedModel import_model(const std::string& path) {
     // Only the importer that claims the extension is used (otherwise Assimp tries every
     // importer's signature in turn, which is slow and lets any reader see any file).
     if (ext.empty() || !importer.IsExtensionSupported(ext))
-        input_error("{}: unsupported mesh file type '{}' (use .obj, .ply, .gltf, .glb or another Assimp format)",
-                    path, ext);
+        input_error("{}: unsupported mesh file type '{}' (use .obj, .ply, .gltf, .glb or another Assimp format)", path,
+                    ext);
     // Points and lines are dropped; polygons are triangulated; node transforms are applied;
     // Assimp checks its own data structure (indices in range, counts) first.
     importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);

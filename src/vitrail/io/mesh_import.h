@@ -16,9 +16,9 @@ struct ImportedMaterial {
     std::string name;
     bool has_diffuse = false;
     float diffuse_rgb[3] = {0.5f, 0.5f, 0.5f};
-    float opacity = 1.0f;          // MTL d / glTF alpha
+    float opacity = 1.0f;                   // MTL d / glTF alpha
     float transmission_rgb[3] = {0, 0, 0};  // MTL Tf
-    std::string diffuse_texture;   // path as written in the file ("" if none)
+    std::string diffuse_texture;            // path as written in the file ("" if none)
 };
 
 struct ImportedModel {

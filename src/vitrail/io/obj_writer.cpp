@@ -112,10 +112,14 @@ void write_obj(const std::string& obj_path, const geometry::TriangleMesh& mesh, 
             out = fmt::format_to(out, "f");
             for (int k = 0; k < 3; ++k) {
                 const uint64_t i = uint64_t{mesh.indices[3 * t + k]} + 1;
-                if (has_t && has_n) fmt::format_to(out, " {0}/{0}/{0}", i);
-                else if (has_n) fmt::format_to(out, " {0}//{0}", i);
-                else if (has_t) fmt::format_to(out, " {0}/{0}", i);
-                else fmt::format_to(out, " {}", i);
+                if (has_t && has_n)
+                    fmt::format_to(out, " {0}/{0}/{0}", i);
+                else if (has_n)
+                    fmt::format_to(out, " {0}//{0}", i);
+                else if (has_t)
+                    fmt::format_to(out, " {0}/{0}", i);
+                else
+                    fmt::format_to(out, " {}", i);
             }
             fmt::format_to(out, "\n");
             f.maybe_flush();

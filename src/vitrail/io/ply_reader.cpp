@@ -32,9 +32,13 @@ std::optional<Type> type_from_name(std::string_view s) {
 
 size_t type_size(Type t) {
     switch (t) {
-        case Type::Int8: case Type::Uint8: return 1;
-        case Type::Int16: case Type::Uint16: return 2;
-        case Type::Int32: case Type::Uint32: case Type::Float32: return 4;
+        case Type::Int8:
+        case Type::Uint8: return 1;
+        case Type::Int16:
+        case Type::Uint16: return 2;
+        case Type::Int32:
+        case Type::Uint32:
+        case Type::Float32: return 4;
         case Type::Float64: return 8;
     }
     return 0;
@@ -94,14 +98,42 @@ public:
         if (swap)
             for (size_t i = 0; i < n / 2; ++i) std::swap(b[i], b[n - 1 - i]);
         switch (t) {
-            case Type::Int8: { int8_t v; std::memcpy(&v, b, 1); return v; }
+            case Type::Int8: {
+                int8_t v;
+                std::memcpy(&v, b, 1);
+                return v;
+            }
             case Type::Uint8: return b[0];
-            case Type::Int16: { int16_t v; std::memcpy(&v, b, 2); return v; }
-            case Type::Uint16: { uint16_t v; std::memcpy(&v, b, 2); return v; }
-            case Type::Int32: { int32_t v; std::memcpy(&v, b, 4); return v; }
-            case Type::Uint32: { uint32_t v; std::memcpy(&v, b, 4); return v; }
-            case Type::Float32: { float v; std::memcpy(&v, b, 4); return v; }
-            case Type::Float64: { double v; std::memcpy(&v, b, 8); return v; }
+            case Type::Int16: {
+                int16_t v;
+                std::memcpy(&v, b, 2);
+                return v;
+            }
+            case Type::Uint16: {
+                uint16_t v;
+                std::memcpy(&v, b, 2);
+                return v;
+            }
+            case Type::Int32: {
+                int32_t v;
+                std::memcpy(&v, b, 4);
+                return v;
+            }
+            case Type::Uint32: {
+                uint32_t v;
+                std::memcpy(&v, b, 4);
+                return v;
+            }
+            case Type::Float32: {
+                float v;
+                std::memcpy(&v, b, 4);
+                return v;
+            }
+            case Type::Float64: {
+                double v;
+                std::memcpy(&v, b, 8);
+                return v;
+            }
         }
         return 0.0;
     }
@@ -159,8 +191,7 @@ private:
         const char* b = tok.data();
         if (!tok.empty() && tok[0] == '+') ++b;
         const auto [p, ec] = std::from_chars(b, tok.data() + tok.size(), v);
-        if (ec != std::errc() || p != tok.data() + tok.size())
-            fail(fmt::format("'{}' is not a number", tok));
+        if (ec != std::errc() || p != tok.data() + tok.size()) fail(fmt::format("'{}' is not a number", tok));
         if (is_integer(t) && v != std::floor(v)) fail(fmt::format("'{}' is not an integer", tok));
         return v;
     }
@@ -189,8 +220,10 @@ private:
 uint64_t min_element_bytes(const Element& e, Format f) {
     uint64_t n = 0;
     for (const auto& p : e.props) {
-        if (f == Format::Ascii) n += 2;
-        else n += type_size(p.is_list ? p.count_type : p.type);
+        if (f == Format::Ascii)
+            n += 2;
+        else
+            n += type_size(p.is_list ? p.count_type : p.type);
     }
     return n;
 }
@@ -221,7 +254,8 @@ PlyMesh parse_ply(std::string_view data, const std::string& label) {
         if (line.size() > 4096) input_error("{}:{}: PLY header line too long", label, line_no);
         const auto w = words(line);
         if (line_no == 1) {
-            if (w.size() != 1 || w[0] != "ply") input_error("{}:1: not a PLY file (the first line must be 'ply')", label);
+            if (w.size() != 1 || w[0] != "ply")
+                input_error("{}:1: not a PLY file (the first line must be 'ply')", label);
             continue;
         }
         if (w.empty()) continue;
@@ -232,10 +266,14 @@ PlyMesh parse_ply(std::string_view data, const std::string& label) {
             if (w.size() != 3 || w[2] != "1.0")
                 input_error("{}:{}: PLY header: expected 'format ascii|binary_little_endian|binary_big_endian 1.0'",
                             label, line_no);
-            if (w[1] == "ascii") format = Format::Ascii;
-            else if (w[1] == "binary_little_endian") format = Format::BinaryLe;
-            else if (w[1] == "binary_big_endian") format = Format::BinaryBe;
-            else input_error("{}:{}: PLY header: unknown format '{}'", label, line_no, w[1]);
+            if (w[1] == "ascii")
+                format = Format::Ascii;
+            else if (w[1] == "binary_little_endian")
+                format = Format::BinaryLe;
+            else if (w[1] == "binary_big_endian")
+                format = Format::BinaryBe;
+            else
+                input_error("{}:{}: PLY header: unknown format '{}'", label, line_no, w[1]);
         } else if (key == "element") {
             if (!format) input_error("{}:{}: PLY header: 'element' before 'format'", label, line_no);
             if (w.size() != 3) input_error("{}:{}: PLY header: expected 'element NAME COUNT'", label, line_no);
@@ -244,10 +282,11 @@ PlyMesh parse_ply(std::string_view data, const std::string& label) {
             e.header_line = line_no;
             const auto [p, ec] = std::from_chars(w[2].data(), w[2].data() + w[2].size(), e.count);
             if (ec != std::errc() || p != w[2].data() + w[2].size())
-                input_error("{}:{}: PLY header: element '{}': count '{}' is not a non-negative integer", label,
-                            line_no, e.name, w[2]);
+                input_error("{}:{}: PLY header: element '{}': count '{}' is not a non-negative integer", label, line_no,
+                            e.name, w[2]);
             for (const auto& other : elements)
-                if (other.name == e.name) input_error("{}:{}: PLY header: a second element '{}'", label, line_no, e.name);
+                if (other.name == e.name)
+                    input_error("{}:{}: PLY header: a second element '{}'", label, line_no, e.name);
             elements.push_back(std::move(e));
         } else if (key == "property") {
             if (elements.empty()) input_error("{}:{}: PLY header: 'property' before any 'element'", label, line_no);
@@ -255,7 +294,8 @@ PlyMesh parse_ply(std::string_view data, const std::string& label) {
             if (w.size() == 5 && w[1] == "list") {
                 const auto ct = type_from_name(w[2]), it = type_from_name(w[3]);
                 if (!ct || !it) input_error("{}:{}: PLY header: unknown type in '{}'", label, line_no, line);
-                if (!is_integer(*ct)) input_error("{}:{}: PLY header: a list count must be an integer type", label, line_no);
+                if (!is_integer(*ct))
+                    input_error("{}:{}: PLY header: a list count must be an integer type", label, line_no);
                 p.is_list = true;
                 p.count_type = *ct;
                 p.type = *it;
@@ -270,8 +310,7 @@ PlyMesh parse_ply(std::string_view data, const std::string& label) {
                             label, line_no);
             }
             for (const auto& q : elements.back().props)
-                if (q.name == p.name)
-                    input_error("{}:{}: PLY header: a second property '{}'", label, line_no, p.name);
+                if (q.name == p.name) input_error("{}:{}: PLY header: a second property '{}'", label, line_no, p.name);
             elements.back().props.push_back(std::move(p));
         } else if (key == "end_header") {
             if (w.size() != 1) input_error("{}:{}: PLY header: 'end_header' followed by other words", label, line_no);
@@ -329,9 +368,10 @@ PlyMesh parse_ply(std::string_view data, const std::string& label) {
             if (m == 0 && e.count > 0)
                 input_error("{}:{}: PLY header: element '{}' has no properties", label, e.header_line, e.name);
             if (m > 0 && e.count > left / m)
-                input_error("{}:{}: PLY header: element '{}' declares {} entries, more than the {} bytes after the "
-                            "header can hold (truncated file?)",
-                            label, e.header_line, e.name, e.count, data.size() - pos);
+                input_error(
+                    "{}:{}: PLY header: element '{}' declares {} entries, more than the {} bytes after the "
+                    "header can hold (truncated file?)",
+                    label, e.header_line, e.name, e.count, data.size() - pos);
             left -= e.count * m;
         }
     }

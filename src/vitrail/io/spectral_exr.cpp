@@ -34,9 +34,9 @@ bool parse_spectral_channel_name(const std::string& name, int& stokes, double& w
     if (v.empty() || v == ".") return false;
     const std::string prefix = m[4].str();
     static const std::pair<const char*, double> prefixes[] = {
-        {"Y", 1e24}, {"Z", 1e21}, {"E", 1e18}, {"P", 1e15}, {"T", 1e12}, {"G", 1e9}, {"M", 1e6},  {"k", 1e3},
-        {"h", 1e2},  {"da", 1e1}, {"", 1.0},   {"d", 1e-1}, {"c", 1e-2}, {"m", 1e-3}, {"u", 1e-6}, {"n", 1e-9},
-        {"p", 1e-12}};
+        {"Y", 1e24}, {"Z", 1e21}, {"E", 1e18}, {"P", 1e15}, {"T", 1e12}, {"G", 1e9},
+        {"M", 1e6},  {"k", 1e3},  {"h", 1e2},  {"da", 1e1}, {"", 1.0},   {"d", 1e-1},
+        {"c", 1e-2}, {"m", 1e-3}, {"u", 1e-6}, {"n", 1e-9}, {"p", 1e-12}};
     double scale = 0;
     for (const auto& [p, s] : prefixes)
         if (prefix == p) scale = s;
@@ -48,8 +48,8 @@ bool parse_spectral_channel_name(const std::string& name, int& stokes, double& w
 void write_spectral_exr(const std::filesystem::path& path, const SpectralImage& img, const ImageF* rgb) {
     if (img.width <= 0 || img.height <= 0 || img.bins() == 0 ||
         img.data.size() != static_cast<size_t>(img.width) * img.height * img.bins())
-        input_error("{}: spectral image {}x{} with {} bins has inconsistent data", path.string(), img.width,
-                    img.height, img.bins());
+        input_error("{}: spectral image {}x{} with {} bins has inconsistent data", path.string(), img.width, img.height,
+                    img.bins());
     if (!std::is_sorted(img.wavelengths_nm.begin(), img.wavelengths_nm.end()) ||
         std::adjacent_find(img.wavelengths_nm.begin(), img.wavelengths_nm.end()) != img.wavelengths_nm.end())
         input_error("{}: spectral bin wavelengths must be strictly increasing", path.string());
@@ -115,7 +115,8 @@ SpectralExr read_spectral_exr(const std::filesystem::path& path) {
         const size_t n = bands.size();
         const size_t xs = n * sizeof(float), ys = xs * static_cast<size_t>(w);
         char* base = (char*)r.image.data.data() - dw.min.x * static_cast<long>(xs) - dw.min.y * static_cast<long>(ys);
-        for (size_t b = 0; b < n; ++b) fb.insert(bands[b].second, Imf::Slice(Imf::FLOAT, base + b * sizeof(float), xs, ys));
+        for (size_t b = 0; b < n; ++b)
+            fb.insert(bands[b].second, Imf::Slice(Imf::FLOAT, base + b * sizeof(float), xs, ys));
         if (has_rgb) {
             r.rgb_preview = ImageF(w, ht, 3);
             const size_t rxs = 3 * sizeof(float), rys = rxs * static_cast<size_t>(w);

@@ -22,7 +22,9 @@ struct SpectralImage {
 
     SpectralImage() = default;
     SpectralImage(int w, int h, std::vector<float> lambdas_nm)
-        : width(w), height(h), wavelengths_nm(std::move(lambdas_nm)),
+        : width(w),
+          height(h),
+          wavelengths_nm(std::move(lambdas_nm)),
           data(static_cast<size_t>(w) * h * wavelengths_nm.size(), 0.0f) {}
     int bins() const { return static_cast<int>(wavelengths_nm.size()); }
     float* pixel(int x, int y) { return data.data() + (static_cast<size_t>(y) * width + x) * wavelengths_nm.size(); }
@@ -47,8 +49,8 @@ void write_spectral_exr(const std::filesystem::path& path, const SpectralImage& 
                         const ImageF* rgb_preview = nullptr);
 
 struct SpectralExr {
-    SpectralImage image;       // the S0 channels, sorted by wavelength
-    ImageF rgb_preview;        // empty (channels == 0) if the file has no R, G, B
+    SpectralImage image;         // the S0 channels, sorted by wavelength
+    ImageF rgb_preview;          // empty (channels == 0) if the file has no R, G, B
     std::string layout_version;  // "" if the attribute is absent
     std::string emissive_units;  // "" if absent
 };

@@ -32,9 +32,7 @@ public:
         return ConductorBsdf(nullptr, TrowbridgeReitz::from_roughness(roughness));
     }
 
-    uint8_t flags() const {
-        return kBsdfReflection | (m_distrib.effectively_smooth() ? kBsdfSpecular : kBsdfGlossy);
-    }
+    uint8_t flags() const { return kBsdfReflection | (m_distrib.effectively_smooth() ? kBsdfSpecular : kBsdfGlossy); }
     // Unpolarised reflectance at |cos| of the angle to the (micro)normal.
     SampledSpectrum fresnel(float abs_cos_theta, const SampledWavelengths& lambdas) const;
 

@@ -32,12 +32,10 @@ float DielectricBsdf::eval_rough(Vec3f wo, Vec3f wi, float eta) const {
     // Back-facing microfacets contribute nothing.
     if (dot(wm, wi) * cos_i < 0.0f || dot(wm, wo) * cos_o < 0.0f) return 0.0f;
     const float f = fr_dielectric(dot(wo, wm), eta);
-    if (reflect_lobe)
-        return m_distrib.d(wm) * m_distrib.g(wo, wi) * f / std::fabs(4.0f * cos_i * cos_o);
+    if (reflect_lobe) return m_distrib.d(wm) * m_distrib.g(wo, wi) * f / std::fabs(4.0f * cos_i * cos_o);
     const float a = dot(wi, wm) + dot(wo, wm) / etap;
     const float denom = a * a * cos_i * cos_o;
-    float ft = m_distrib.d(wm) * (1.0f - f) * m_distrib.g(wo, wi) *
-               std::fabs(dot(wi, wm) * dot(wo, wm) / denom);
+    float ft = m_distrib.d(wm) * (1.0f - f) * m_distrib.g(wo, wi) * std::fabs(dot(wi, wm) * dot(wo, wm) / denom);
     if (m_mode == TransportMode::kRadiance) ft /= etap * etap;
     return ft;
 }
@@ -144,8 +142,8 @@ BsdfSample DielectricBsdf::sample(Vec3f wo, float u_lobe, Vec2f u2, const Sample
 }
 
 std::string DielectricBsdf::to_string() const {
-    return fmt::format("DielectricBsdf[{}, alpha=({:g}, {:g}), n_outside={:g}, {}]", m_ior->name(),
-                       m_distrib.alpha_x(), m_distrib.alpha_y(), m_n_outside,
+    return fmt::format("DielectricBsdf[{}, alpha=({:g}, {:g}), n_outside={:g}, {}]", m_ior->name(), m_distrib.alpha_x(),
+                       m_distrib.alpha_y(), m_n_outside,
                        m_mode == TransportMode::kRadiance ? "radiance" : "importance");
 }
 

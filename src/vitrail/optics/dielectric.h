@@ -43,9 +43,7 @@ public:
 
     uint8_t flags() const;
     // Relative index eta(lambda) = n(lambda) / n_outside at the path's wavelengths.
-    SampledSpectrum eta(const SampledWavelengths& lambdas) const {
-        return m_ior->n(lambdas) * (1.0f / m_n_outside);
-    }
+    SampledSpectrum eta(const SampledWavelengths& lambdas) const { return m_ior->n(lambdas) * (1.0f / m_n_outside); }
 
     SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& lambdas) const;
     float pdf(Vec3f wo, Vec3f wi, const SampledWavelengths& lambdas) const;

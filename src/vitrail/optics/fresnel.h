@@ -86,8 +86,6 @@ inline spectral::SampledSpectrum fr_conductor(float cos_theta_i, const spectral:
 // Brewster's angle (rad) for a non-absorbing pair: tan(theta_B) = n2 / n1.
 inline double brewster_angle_rad(double n1, double n2) { return std::atan2(n2, n1); }
 // Critical angle (rad) for n1 > n2: sin(theta_c) = n2 / n1; NaN if n1 <= n2.
-inline double critical_angle_rad(double n1, double n2) {
-    return n1 > n2 ? std::asin(n2 / n1) : std::nan("");
-}
+inline double critical_angle_rad(double n1, double n2) { return n1 > n2 ? std::asin(n2 / n1) : std::nan(""); }
 
 }  // namespace vitrail::optics

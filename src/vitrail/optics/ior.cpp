@@ -49,9 +49,8 @@ ComplexIor ComplexIor::constant(float n, float k) {
 }
 
 std::string ComplexIor::to_string() const {
-    return fmt::format("ComplexIor[{}: n(550 nm)={:.5g} k(550 nm)={:.5g}, range n {:g}-{:g} nm]",
-                       m_name, m_n.dense()(550.0f), m_k.dense()(550.0f), m_n.min_nm(),
-                       m_n.max_nm());
+    return fmt::format("ComplexIor[{}: n(550 nm)={:.5g} k(550 nm)={:.5g}, range n {:g}-{:g} nm]", m_name,
+                       m_n.dense()(550.0f), m_k.dense()(550.0f), m_n.min_nm(), m_n.max_nm());
 }
 
 // --- Formulas ---------------------------------------------------------------------------------
@@ -73,9 +72,8 @@ DenseSpectrum dense_from_formula(F&& f, float min_nm, float max_nm, float* bad_n
     };
     check(min_nm);
     check(max_nm);
-    return DenseSpectrum::from_function([&](float lambda_nm) {
-        return check(std::clamp<double>(lambda_nm, min_nm, max_nm));
-    });
+    return DenseSpectrum::from_function(
+        [&](float lambda_nm) { return check(std::clamp<double>(lambda_nm, min_nm, max_nm)); });
 }
 
 }  // namespace
@@ -127,31 +125,28 @@ double refractiveindex_formula(int type, const std::vector<double>& coefficients
         case 9:  // Exotic: n^2 = C1 + C2 / (l^2 - C3) + C4 (l - C5) / ((l - C5)^2 + C6)
             n2 = c[1] + c[2] / (l2 - c[3]) + c[4] * (l - c[5]) / ((l - c[5]) * (l - c[5]) + c[6]);
             break;
-        default:
-            return std::nan("");
+        default: return std::nan("");
     }
     return n2 > 0.0 ? std::sqrt(n2) : std::nan("");
 }
 
-IorSpectrum sellmeier(const std::vector<double>& b, const std::vector<double>& c_um2, float min_nm,
-                      float max_nm, const std::string& source) {
+IorSpectrum sellmeier(const std::vector<double>& b, const std::vector<double>& c_um2, float min_nm, float max_nm,
+                      const std::string& source) {
     if (b.size() != c_um2.size() || b.empty())
-        input_error("{}: Sellmeier needs as many B as C coefficients ({} vs {})", source, b.size(),
-                    c_um2.size());
+        input_error("{}: Sellmeier needs as many B as C coefficients ({} vs {})", source, b.size(), c_um2.size());
     std::vector<double> coef{0.0};
     for (size_t i = 0; i < b.size(); ++i) {
         coef.push_back(b[i]);
         coef.push_back(c_um2[i]);
     }
     float bad = 0.0f;
-    DenseSpectrum d = dense_from_formula(
-        [&](double l) { return refractiveindex_formula(2, coef, l); }, min_nm, max_nm, &bad);
+    DenseSpectrum d =
+        dense_from_formula([&](double l) { return refractiveindex_formula(2, coef, l); }, min_nm, max_nm, &bad);
     if (bad != 0.0f) input_error("{}: Sellmeier coefficients give n <= 0 at {:g} nm", source, bad);
     return IorSpectrum(std::move(d), min_nm, max_nm, source);
 }
 
-IorSpectrum cauchy(const std::vector<double>& coefficients, float min_nm, float max_nm,
-                   const std::string& source) {
+IorSpectrum cauchy(const std::vector<double>& coefficients, float min_nm, float max_nm, const std::string& source) {
     if (coefficients.empty()) input_error("{}: Cauchy needs at least one coefficient", source);
     float bad = 0.0f;
     DenseSpectrum d = dense_from_formula(
@@ -170,8 +165,7 @@ IorSpectrum cauchy(const std::vector<double>& coefficients, float min_nm, float 
 
 namespace {
 
-IorSpectrum tabulated(const std::vector<float>& lambda_nm, const std::vector<float>& v,
-                      const std::string& source) {
+IorSpectrum tabulated(const std::vector<float>& lambda_nm, const std::vector<float>& v, const std::string& source) {
     spectral::PiecewiseLinearSpectrum pl(lambda_nm, v);
     return IorSpectrum(DenseSpectrum(pl), lambda_nm.front(), lambda_nm.back(), source);
 }
@@ -182,14 +176,11 @@ ComplexIor load_ior_csv(const std::string& path) {
     const spectral::CsvTable t = spectral::read_csv_table(path, /*allow_negative=*/true);
     const int in = t.column_index("n");
     const int ik = t.column_index("k");
-    if (in < 0)
-        input_error("{}: no column 'n' (expected a header 'wavelength_nm,n,k' or 'wavelength_nm,n')",
-                    path);
+    if (in < 0) input_error("{}: no column 'n' (expected a header 'wavelength_nm,n,k' or 'wavelength_nm,n')", path);
     std::vector<float> lambda, n, k;
     for (size_t r = 0; r < t.rows.size(); ++r) {
         const auto& row = t.rows[r];
-        if (row[in] <= 0.0)
-            input_error("{}: row {} ({:g} nm): n = {:g} must be > 0", path, r + 1, row[0], row[in]);
+        if (row[in] <= 0.0) input_error("{}: row {} ({:g} nm): n = {:g} must be > 0", path, r + 1, row[0], row[in]);
         if (ik >= 0 && row[ik] < 0.0)
             input_error("{}: row {} ({:g} nm): k = {:g} must be >= 0", path, r + 1, row[0], row[ik]);
         lambda.push_back(static_cast<float>(row[0]));
@@ -213,8 +204,7 @@ struct TableColumns {
 };
 
 // Rows "lambda_um v1 [v2]" of a block scalar; `first_line` is the file line of its first row.
-TableColumns parse_table(const std::string& path, const std::string& field, const YAML::Node& data,
-                         int ncols) {
+TableColumns parse_table(const std::string& path, const std::string& field, const YAML::Node& data, int ncols) {
     TableColumns t;
     t.cols.resize(ncols);
     // A literal block scalar's mark is on its indicator line; rows start on the next line.
@@ -236,8 +226,7 @@ TableColumns parse_table(const std::string& path, const std::string& field, cons
         }
         if (v.empty()) continue;
         if (static_cast<int>(v.size()) != ncols + 1)
-            input_error("{}:{}: {}: expected {} numbers per row, found {}", path, line, field,
-                        ncols + 1, v.size());
+            input_error("{}:{}: {}: expected {} numbers per row, found {}", path, line, field, ncols + 1, v.size());
         const double lnm = v[0] * 1000.0;  // the database's wavelengths are in micrometres
         if (!(lnm > 0.0)) input_error("{}:{}: {}: wavelength {:g} um must be positive", path, line, field, v[0]);
         if (!t.lambda_nm.empty() && !(lnm > t.lambda_nm.back()))
@@ -249,13 +238,13 @@ TableColumns parse_table(const std::string& path, const std::string& field, cons
     return t;
 }
 
-void check_values(const std::string& path, const std::string& field, const YAML::Node& data,
-                  const TableColumns& t, int col, bool is_n) {
+void check_values(const std::string& path, const std::string& field, const YAML::Node& data, const TableColumns& t,
+                  int col, bool is_n) {
     for (size_t i = 0; i < t.lambda_nm.size(); ++i) {
         const float v = t.cols[col][i];
         if (is_n ? !(v > 0.0f) : !(v >= 0.0f))
-            input_error("{}:{}: {}: {} = {:g} at {:g} um must be {}", path, line_of(data) + 1 + i,
-                        field, is_n ? "n" : "k", v, t.lambda_nm[i] * 1e-3, is_n ? "> 0" : ">= 0");
+            input_error("{}:{}: {}: {} = {:g} at {:g} um must be {}", path, line_of(data) + 1 + i, field,
+                        is_n ? "n" : "k", v, t.lambda_nm[i] * 1e-3, is_n ? "> 0" : ">= 0");
     }
 }
 
@@ -289,8 +278,8 @@ ComplexIor load_refractiveindex_yaml(const std::string& path) {
         const std::string type = type_node.as<std::string>();
         auto set = [&](std::unique_ptr<IorSpectrum>& dst, IorSpectrum s, const char* what) {
             if (dst)
-                input_error("{}:{}: {}.type: a second block defines {} ('{}')", path,
-                            line_of(type_node), where, what, type);
+                input_error("{}:{}: {}.type: a second block defines {} ('{}')", path, line_of(type_node), where, what,
+                            type);
             dst = std::make_unique<IorSpectrum>(std::move(s));
         };
         if (type.rfind("tabulated ", 0) == 0) {
@@ -310,8 +299,10 @@ ComplexIor load_refractiveindex_yaml(const std::string& path) {
                 set(n, tabulated(t.lambda_nm, t.cols[0], path), "n");
                 set(k, tabulated(t.lambda_nm, t.cols[1], path), "k");
             } else {
-                input_error("{}:{}: {}.type: unsupported type '{}' (supported: tabulated n, tabulated k, "
-                            "tabulated nk, formula 1-9)", path, line_of(type_node), where, type);
+                input_error(
+                    "{}:{}: {}.type: unsupported type '{}' (supported: tabulated n, tabulated k, "
+                    "tabulated nk, formula 1-9)",
+                    path, line_of(type_node), where, type);
             }
         } else if (type.rfind("formula ", 0) == 0) {
             int ftype = 0;
@@ -343,28 +334,30 @@ ComplexIor load_refractiveindex_yaml(const std::string& path) {
                 return v;
             };
             if (!range.IsScalar() || !coef.IsScalar())
-                input_error("{}:{}: {}: wavelength_range and coefficients must be lists of numbers on one line",
-                            path, line_of(block), where);
+                input_error("{}:{}: {}: wavelength_range and coefficients must be lists of numbers on one line", path,
+                            line_of(block), where);
             const std::vector<double> r = numbers(range, where + ".wavelength_range");
             const std::vector<double> c = numbers(coef, where + ".coefficients");
             if (r.size() != 2 || !(r[0] > 0.0) || !(r[1] > r[0]) || r[1] > kMaxWavelengthNm * 1e-3)
-                input_error("{}:{}: {}.wavelength_range: expected two increasing positive wavelengths in um",
-                            path, line_of(range), where);
+                input_error("{}:{}: {}.wavelength_range: expected two increasing positive wavelengths in um", path,
+                            line_of(range), where);
             if (c.empty() || c.size() > 17)
-                input_error("{}:{}: {}.coefficients: expected 1 to 17 numbers, found {}", path,
-                            line_of(coef), where, c.size());
+                input_error("{}:{}: {}.coefficients: expected 1 to 17 numbers, found {}", path, line_of(coef), where,
+                            c.size());
             const float min_nm = static_cast<float>(r[0] * 1000.0);
             const float max_nm = static_cast<float>(r[1] * 1000.0);
             float bad = 0.0f;
-            DenseSpectrum d = dense_from_formula(
-                [&](double l) { return refractiveindex_formula(ftype, c, l); }, min_nm, max_nm, &bad);
+            DenseSpectrum d = dense_from_formula([&](double l) { return refractiveindex_formula(ftype, c, l); }, min_nm,
+                                                 max_nm, &bad);
             if (bad != 0.0f)
-                input_error("{}:{}: {}.coefficients: formula {} gives no positive n at {:g} um", path,
-                            line_of(coef), where, ftype, bad * 1e-3);
+                input_error("{}:{}: {}.coefficients: formula {} gives no positive n at {:g} um", path, line_of(coef),
+                            where, ftype, bad * 1e-3);
             set(n, IorSpectrum(std::move(d), min_nm, max_nm, path), "n");
         } else {
-            input_error("{}:{}: {}.type: unsupported type '{}' (supported: tabulated n, tabulated k, "
-                        "tabulated nk, formula 1-9)", path, line_of(type_node), where, type);
+            input_error(
+                "{}:{}: {}.type: unsupported type '{}' (supported: tabulated n, tabulated k, "
+                "tabulated nk, formula 1-9)",
+                path, line_of(type_node), where, type);
         }
     }
     if (!n) input_error("{}: DATA defines no refractive index n (only k)", path);
@@ -437,12 +430,11 @@ const ComplexIor& named_material(const std::string& name_or_path) {
     } else {
         std::error_code ec;
         const std::string ext = lower(std::filesystem::path(name_or_path).extension().string());
-        if (!std::filesystem::is_regular_file(name_or_path, ec) && ext != ".csv" && ext != ".yml" &&
-            ext != ".yaml") {
+        if (!std::filesystem::is_regular_file(name_or_path, ec) && ext != ".csv" && ext != ".yml" && ext != ".yaml") {
             std::string names;
             for (const auto& entry : material_library()) names += (names.empty() ? "" : ", ") + std::string(entry.name);
-            input_error("unknown material '{}' (known: {}; or give a path to a .csv or .yml file)",
-                        name_or_path, names);
+            input_error("unknown material '{}' (known: {}; or give a path to a .csv or .yml file)", name_or_path,
+                        names);
         }
         file = name_or_path;
     }

@@ -90,8 +90,8 @@ private:
 
 // Sellmeier: n^2 - 1 = sum_i B_i lambda^2 / (lambda^2 - C_i), C_i in um^2 (SCHOTT's form; the
 // refractiveindex.info "formula 2" without its constant term).
-IorSpectrum sellmeier(const std::vector<double>& b, const std::vector<double>& c_um2, float min_nm,
-                      float max_nm, const std::string& source = "Sellmeier formula");
+IorSpectrum sellmeier(const std::vector<double>& b, const std::vector<double>& c_um2, float min_nm, float max_nm,
+                      const std::string& source = "Sellmeier formula");
 // Cauchy: n = A + B / lambda^2 + C / lambda^4 (+ further even terms), coefficients[i] multiplies
 // lambda^(-2i), lambda in um.
 IorSpectrum cauchy(const std::vector<double>& coefficients, float min_nm, float max_nm,
@@ -114,7 +114,7 @@ const ComplexIor& named_material(const std::string& name_or_path);
 // The library's names and aliases, each with the bundled file it resolves to.
 struct NamedMaterialEntry {
     const char* name;
-    const char* file;  // relative to data/
+    const char* file;     // relative to data/
     const char* aliases;  // comma-separated, may be empty
 };
 const std::vector<NamedMaterialEntry>& material_library();

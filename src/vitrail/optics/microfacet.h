@@ -80,8 +80,8 @@ public:
         Vec3f vh = normalize(Vec3f(m_ax * w.x, m_ay * w.y, w.z));
         if (vh.z < 0.0f) vh = -vh;
         const float lensq = vh.x * vh.x + vh.y * vh.y;
-        const Vec3f t1 = lensq > 1e-12f ? Vec3f(-vh.y, vh.x, 0.0f) * (1.0f / std::sqrt(lensq))
-                                        : Vec3f(1.0f, 0.0f, 0.0f);
+        const Vec3f t1 =
+            lensq > 1e-12f ? Vec3f(-vh.y, vh.x, 0.0f) * (1.0f / std::sqrt(lensq)) : Vec3f(1.0f, 0.0f, 0.0f);
         const Vec3f t2 = cross(vh, t1);
         const float r = std::sqrt(u.x);
         const float phi = 2.0f * kPi * u.y;

@@ -17,8 +17,7 @@ void ThinGlassBsdf::reflectance_transmittance(float abs_cos_theta, const Sampled
               m_thickness_m, m_n_outside, r, t);
 }
 
-SampledSpectrum ThinGlassBsdf::shadow_transmittance(float abs_cos_theta,
-                                                    const SampledWavelengths& lambdas) const {
+SampledSpectrum ThinGlassBsdf::shadow_transmittance(float abs_cos_theta, const SampledWavelengths& lambdas) const {
     SampledSpectrum r, t;
     reflectance_transmittance(abs_cos_theta, lambdas, &r, &t);
     return t;

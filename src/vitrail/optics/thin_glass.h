@@ -51,8 +51,8 @@ public:
 
     uint8_t flags() const { return kBsdfReflection | kBsdfTransmission | kBsdfSpecular; }
     // R and T at |cos theta| of the incident direction.
-    void reflectance_transmittance(float abs_cos_theta, const SampledWavelengths& lambdas,
-                                   SampledSpectrum* r, SampledSpectrum* t) const;
+    void reflectance_transmittance(float abs_cos_theta, const SampledWavelengths& lambdas, SampledSpectrum* r,
+                                   SampledSpectrum* t) const;
     // The fraction of light a shadow ray through the pane keeps (T).
     SampledSpectrum shadow_transmittance(float abs_cos_theta, const SampledWavelengths& lambdas) const;
     // The lobe probabilities for R and T (header comment); 1 - pr - pt ends the path.

@@ -33,14 +33,13 @@ void polarised_r1(T cos_i, T eta, T* rs, T* rp, T* cos_t) {
 
 }  // namespace
 
-SlabResult thin_slab(double cos_theta_i, double n, double k, double thickness_m,
-                     double wavelength_nm, double n_outside) {
+SlabResult thin_slab(double cos_theta_i, double n, double k, double thickness_m, double wavelength_nm,
+                     double n_outside) {
     cos_theta_i = std::clamp(cos_theta_i, 0.0, 1.0);
     double rs1, rp1, cos_t;
     polarised_r1(cos_theta_i, n / n_outside, &rs1, &rp1, &cos_t);
-    const double tau = cos_t > 0.0 ? std::exp(-4.0 * 3.14159265358979323846 * k * thickness_m /
-                                              (wavelength_nm * 1e-9 * cos_t))
-                                   : 0.0;
+    const double tau =
+        cos_t > 0.0 ? std::exp(-4.0 * 3.14159265358979323846 * k * thickness_m / (wavelength_nm * 1e-9 * cos_t)) : 0.0;
     double rs, ts, rp, tp;
     combine(rs1, tau, &rs, &ts);
     combine(rp1, tau, &rp, &tp);
@@ -54,9 +53,9 @@ void thin_slab(float cos_theta_i, const spectral::SampledSpectrum& n, const spec
     for (int i = 0; i < spectral::kSpectrumSamples; ++i) {
         float rs1, rp1, cos_t;
         polarised_r1(cos_theta_i, n[i] / n_outside, &rs1, &rp1, &cos_t);
-        const float tau = cos_t > 0.0f ? std::exp(-4.0f * 3.14159265f * k[i] * thickness_m /
-                                                  (lambdas.lambda[i] * 1e-9f * cos_t))
-                                       : 0.0f;
+        const float tau = cos_t > 0.0f
+                              ? std::exp(-4.0f * 3.14159265f * k[i] * thickness_m / (lambdas.lambda[i] * 1e-9f * cos_t))
+                              : 0.0f;
         float rs, ts, rp, tp;
         combine(rs1, tau, &rs, &ts);
         combine(rp1, tau, &rp, &tp);

@@ -27,8 +27,8 @@ struct SlabResult {
 };
 
 // cos_theta_i in [0, 1]; n, k of the slab, n_outside of the medium on both sides.
-SlabResult thin_slab(double cos_theta_i, double n, double k, double thickness_m,
-                     double wavelength_nm, double n_outside = 1.0);
+SlabResult thin_slab(double cos_theta_i, double n, double k, double thickness_m, double wavelength_nm,
+                     double n_outside = 1.0);
 
 // Float version per wavelength (hot path): writes R and T at each of the path's wavelengths.
 void thin_slab(float cos_theta_i, const spectral::SampledSpectrum& n, const spectral::SampledSpectrum& k,

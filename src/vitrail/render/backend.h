@@ -71,7 +71,8 @@ public:
 
     // Camera samples [sample_begin, sample_begin + samples) of every pixel through `kernels`
     // (camera, and maps under photon mapping) into their film; progress from time to time.
-    virtual void camera_pass(const RecordKernels& kernels, int sample_begin, int samples, const PassProgress& progress) = 0;
+    virtual void camera_pass(const RecordKernels& kernels, int sample_begin, int samples,
+                             const PassProgress& progress) = 0;
     // Kernel and map counters of every camera pass so far (MPI: summed over the ranks).
     virtual void counters(KernelCounters& kernels, photon::MapCounters& maps) = 0;
 

@@ -29,8 +29,8 @@ bool poll_interrupt(Backend& backend, RenderStats& stats);
 // Camera rounds of round_samples(spp) samples over `backend` until spp samples per pixel are
 // done or an interruption stops them between rounds; returns the samples per pixel done.
 // Progress fractions are of the spp samples; rays_before is added to the rays reported.
-int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, ProgressReporter& progress, uint64_t rays_before,
-                  RenderStats& stats);
+int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, ProgressReporter& progress,
+                  uint64_t rays_before, RenderStats& stats);
 
 // The camera passes' kernel and map counters into stats (rays include photon_rays); the map
 // lookups into *lookups when given.

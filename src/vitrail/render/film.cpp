@@ -86,7 +86,8 @@ uint64_t Film::checksum() const {
     uint64_t h = 0;
     const size_t n = size_t(m_width) * m_height;
     for (size_t i = 0; i < 3 * n; ++i) h = h * 1099511628211ull + static_cast<uint64_t>(m_xyz[i].load());
-    for (size_t i = 0; m_spec && i < m_bins * n; ++i) h = h * 1099511628211ull + static_cast<uint64_t>(m_spec[i].load());
+    for (size_t i = 0; m_spec && i < m_bins * n; ++i)
+        h = h * 1099511628211ull + static_cast<uint64_t>(m_spec[i].load());
     return h;
 }
 

@@ -59,7 +59,7 @@ private:
     const spectral::Observer& m_observer;
     double m_quantum_xyz, m_inv_quantum_xyz;
     double m_quantum_spec, m_inv_quantum_spec;
-    double m_read_scale = 1.0;  // nominal / done samples (set_samples_done)
+    double m_read_scale = 1.0;                       // nominal / done samples (set_samples_done)
     std::unique_ptr<std::atomic<int64_t>[]> m_xyz;   // 3 per pixel
     std::unique_ptr<std::atomic<int64_t>[]> m_spec;  // bins per pixel
     std::atomic<bool> m_overflow{false};

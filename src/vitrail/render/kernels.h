@@ -24,7 +24,7 @@ namespace vitrail::render {
 struct KernelCounters {
     uint64_t camera_rays = 0;
     uint64_t continuation_rays = 0;
-    uint64_t shadow_rays = 0;   // shadow segments traced (a ray crossing glass counts again)
+    uint64_t shadow_rays = 0;  // shadow segments traced (a ray crossing glass counts again)
     uint64_t deposits = 0;
     uint64_t invalid_samples = 0;  // non-finite contributions dropped
     uint64_t rays() const { return camera_rays + continuation_rays + shadow_rays; }

@@ -22,37 +22,37 @@ enum class RayKind : uint8_t {
 };
 
 enum PathFlags : uint8_t {
-    kFlagSpecular = 1,     // the last scattering was specular (or the ray leaves the camera)
+    kFlagSpecular = 1,          // the last scattering was specular (or the ray leaves the camera)
     kFlagSecondaryDropped = 2,  // dispersion: only the hero wavelength is carried
-    kFlagCaustic = 4,      // reserved: light path specular so far
-    kFlagNoMis = 8,        // direct integrator: emitters found by this ray count fully
-    kFlagSkyShadow = 16,   // Shadow toward the sky: beta is f*Le*cos, divided at arrival by light_pdf,
-                           // the one-sample MIS pdf of dome and portal sampling (grows past each pane)
-    kFlagDiffuse = 32,     // Photon: a non-specular scattering happened (later photons are indirect)
+    kFlagCaustic = 4,           // reserved: light path specular so far
+    kFlagNoMis = 8,             // direct integrator: emitters found by this ray count fully
+    kFlagSkyShadow = 16,        // Shadow toward the sky: beta is f*Le*cos, divided at arrival by light_pdf,
+                                // the one-sample MIS pdf of dome and portal sampling (grows past each pane)
+    kFlagDiffuse = 32,          // Photon: a non-specular scattering happened (later photons are indirect)
 };
 
 struct PathState {
-    Vec3f org;            // never moved while the segment is traced (docs/ddm.md)
-    Vec3f dir;            // unit
-    float t_lo;           // current search interval [t_lo, t_hi)
+    Vec3f org;   // never moved while the segment is traced (docs/ddm.md)
+    Vec3f dir;   // unit
+    float t_lo;  // current search interval [t_lo, t_hi)
     float t_hi;
-    float beta[4];        // throughput (Camera) or contribution (Shadow) at the 4 wavelengths
-    uint32_t pixel;       // y * width + x (Photon: low half of photon_index())
-    uint32_t sample;      // sample index within the pixel (Photon: high half of photon_index())
-    uint32_t branch;      // path-branch id (0 for the camera path; Photon: required_first_prim())
-    uint32_t prev_prim;   // global id of the primitive the segment left (kInvalidId: camera)
-    float lambda_u;       // hero-wavelength sample in [0,1)
-    float bsdf_pdf;       // solid-angle pdf with which BSDF sampling makes this direction (MIS)
-    float light_pdf;      // Shadow: light_sample_pdf(); Camera: portal_pdf()
-    uint16_t medium;      // material id of the dielectric the ray travels inside (kNoMedium: none)
-    uint16_t sd;          // destination sub-domain
-    uint8_t depth;        // scattering vertices so far
-    uint8_t kind;         // RayKind
-    uint8_t flags;        // PathFlags
-    uint8_t hops;         // interface crossings in this segment
-    uint32_t pass;        // rendering pass (progressive methods)
-    float t_route;        // domain decomposition: the exact t at which the segment entered its sub-domain
-    float seg_dist;       // distance from the last scattering vertex, through pass-through sheets
+    float beta[4];       // throughput (Camera) or contribution (Shadow) at the 4 wavelengths
+    uint32_t pixel;      // y * width + x (Photon: low half of photon_index())
+    uint32_t sample;     // sample index within the pixel (Photon: high half of photon_index())
+    uint32_t branch;     // path-branch id (0 for the camera path; Photon: required_first_prim())
+    uint32_t prev_prim;  // global id of the primitive the segment left (kInvalidId: camera)
+    float lambda_u;      // hero-wavelength sample in [0,1)
+    float bsdf_pdf;      // solid-angle pdf with which BSDF sampling makes this direction (MIS)
+    float light_pdf;     // Shadow: light_sample_pdf(); Camera: portal_pdf()
+    uint16_t medium;     // material id of the dielectric the ray travels inside (kNoMedium: none)
+    uint16_t sd;         // destination sub-domain
+    uint8_t depth;       // scattering vertices so far
+    uint8_t kind;        // RayKind
+    uint8_t flags;       // PathFlags
+    uint8_t hops;        // interface crossings in this segment
+    uint32_t pass;       // rendering pass (progressive methods)
+    float t_route;       // domain decomposition: the exact t at which the segment entered its sub-domain
+    float seg_dist;      // distance from the last scattering vertex, through pass-through sheets
 
     geometry::Ray ray() const { return {org, dir, t_lo, t_hi}; }
 

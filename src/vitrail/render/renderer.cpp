@@ -54,8 +54,8 @@ void record_pass_counters(Backend& backend, RenderStats& stats, uint64_t photon_
     if (lookups) *lookups = mc.lookups;
 }
 
-int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, ProgressReporter& progress, uint64_t rays_before,
-                  RenderStats& stats) {
+int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, ProgressReporter& progress,
+                  uint64_t rays_before, RenderStats& stats) {
     const int round = round_samples(spp);
     int done = 0;
     uint64_t rays_done = rays_before;
@@ -76,7 +76,8 @@ int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, Progr
 namespace {
 
 // direct and path: camera rounds of the kernels of scene.settings.integrator.
-std::unique_ptr<Film> render_paths(const scene::Scene& scene, const RenderOptions& opt, RenderStats& stats, Backend& backend) {
+std::unique_ptr<Film> render_paths(const scene::Scene& scene, const RenderOptions& opt, RenderStats& stats,
+                                   Backend& backend) {
     const int spp = scene.settings.spp;
     auto film = make_film(scene, opt, scene.reference_luminance());
     const Kernels kernels(scene, *film);
@@ -98,8 +99,10 @@ std::unique_ptr<Film> render_paths(const scene::Scene& scene, const RenderOption
 
 }  // namespace
 
-std::unique_ptr<Film> render(const scene::Scene& scene, const RenderOptions& opt, RenderStats& stats, Backend& backend) {
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(std::max(1, backend.threads())));
+std::unique_ptr<Film> render(const scene::Scene& scene, const RenderOptions& opt, RenderStats& stats,
+                             Backend& backend) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                              static_cast<size_t>(std::max(1, backend.threads())));
     std::unique_ptr<Film> film;
     backend.guard([&] {
         switch (scene.settings.integrator) {

@@ -51,7 +51,8 @@ class Backend;
 // film.xyz(scene.settings.spp) is the mean image, also when the render was interrupted
 // (core::interrupt_requested(), polled between camera rounds and sppm passes: what is in
 // flight is finished, the film holds the rounds or passes completed).
-std::unique_ptr<Film> render(const scene::Scene& scene, const RenderOptions& options, RenderStats& stats, Backend& backend);
+std::unique_ptr<Film> render(const scene::Scene& scene, const RenderOptions& options, RenderStats& stats,
+                             Backend& backend);
 
 // render() over the whole scene (SceneBackend).
 std::unique_ptr<Film> render_image(const scene::Scene& scene, const RenderOptions& options, RenderStats& stats);

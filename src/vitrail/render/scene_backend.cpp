@@ -116,8 +116,8 @@ void SceneBackend::camera_pass(const RecordKernels& k, int sample_begin, int sam
                 const int x0 = (tile % tiles_x) * ts, y0 = (tile / tiles_x) * ts;
                 const int s0 = chunk * spp_chunk, s1 = std::min(s0 + spp_chunk, samples);
                 const uint64_t before = s.kernel_counters.rays() + s.map_counters.gather_rays;
-                run_tile(k, maps, x0, y0, std::min(x0 + ts, cam.width), std::min(y0 + ts, cam.height), sample_begin + s0,
-                         s1 - s0, s);
+                run_tile(k, maps, x0, y0, std::min(x0 + ts, cam.width), std::min(y0 + ts, cam.height),
+                         sample_begin + s0, s1 - s0, s);
                 rays += s.kernel_counters.rays() + s.map_counters.gather_rays - before;
                 const int d = ++done;
                 if (!progress) continue;
@@ -153,7 +153,8 @@ uint64_t SceneBackend::occupied_cells(bool caustic, float s) {
 
 void SceneBackend::build_maps(const photon::MapSettings& m) {
     m_global_map = photon::PhotonMap(std::move(m_global), m.global_radius);
-    m_caustic_map = photon::PhotonMap(m.caustic ? std::move(m_caustic) : std::vector<photon::Photon>{}, m.caustic_radius);
+    m_caustic_map =
+        photon::PhotonMap(m.caustic ? std::move(m_caustic) : std::vector<photon::Photon>{}, m.caustic_radius);
     m_global.clear();
     m_caustic.clear();
 }

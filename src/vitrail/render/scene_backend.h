@@ -19,7 +19,8 @@ public:
     // Reads options.threads, tile_size and the ray recorders (benchmarks).
     SceneBackend(const scene::Scene& scene, const RenderOptions& options);
 
-    void camera_pass(const RecordKernels& kernels, int sample_begin, int samples, const PassProgress& progress) override;
+    void camera_pass(const RecordKernels& kernels, int sample_begin, int samples,
+                     const PassProgress& progress) override;
     void counters(KernelCounters& kernels, photon::MapCounters& maps) override;
     PassPhotons trace_photons(const photon::PhotonKernels& kernels) override;
     uint64_t occupied_cells(bool caustic, float s) override;
@@ -38,8 +39,8 @@ public:
     };
 
 private:
-    void run_tile(const RecordKernels& kernels, const photon::MapSet& maps, int x0, int y0, int x1, int y1, int sample_begin,
-                  int samples, Scratch& s);
+    void run_tile(const RecordKernels& kernels, const photon::MapSet& maps, int x0, int y0, int x1, int y1,
+                  int sample_begin, int samples, Scratch& s);
     void trace_wavefront(const RecordKernels& kernels, const photon::MapSet& maps, Scratch& s);
     void trace_shadows(const Kernels& kernels, Scratch& s);
 

@@ -21,7 +21,7 @@ namespace vitrail::scene {
 using spectral::DenseSpectrum;
 
 struct SunLight {
-    Vec3f to_sun{0, 0, 1};  // unit vector from the scene toward the sun
+    Vec3f to_sun{0, 0, 1};           // unit vector from the scene toward the sun
     DenseSpectrum irradiance{0.0f};  // W m^-2 nm^-1, normal incidence
     float half_angle_rad = 0.0f;
     // Derived by prepare():
@@ -57,7 +57,7 @@ struct EmissiveTriangle {
 
 struct AreaLights {
     std::vector<EmissiveTriangle> triangles;
-    std::vector<float> cdf;   // by power (area x max emission), normalised, cdf.back() == 1
+    std::vector<float> cdf;       // by power (area x max emission), normalised, cdf.back() == 1
     std::vector<float> pick_pdf;  // probability of each triangle
     double total_power = 0;       // sum of area x peak radiance
     size_t pick(float u) const;

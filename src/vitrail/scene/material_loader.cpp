@@ -19,7 +19,6 @@ std::string lower(std::string s) {
     return s;
 }
 
-
 // {"texture": "stone.png" | "stone.exr", "scale": 1, "filter": .., "wrap": ..}
 std::shared_ptr<const SpectralTexture> parse_reflectance_texture(JsonObject& t, const std::string& base_dir) {
     const std::string file = t.string("texture");
@@ -99,8 +98,8 @@ const optics::ComplexIor& parse_optical_constants(JsonObject& m, const std::stri
         if (!near.empty())
             for (size_t i = 0; i < names.size(); ++i)
                 if (lowered[i] == near) hint = " (did you mean '" + names[i] + "'?)";
-        m.fail(key, fmt::format("unknown material '{}'{}; known: {}; or give a path to a .csv or .yml file", text,
-                                hint, known));
+        m.fail(key, fmt::format("unknown material '{}'{}; known: {}; or give a path to a .csv or .yml file", text, hint,
+                                known));
     }
 }
 

@@ -73,9 +73,7 @@ public:
             }
     }
     void box(Vec3f lo, Vec3f hi, uint32_t mat) {
-        auto p = [&](int i, int j, int k) {
-            return Vec3f{i ? hi.x : lo.x, j ? hi.y : lo.y, k ? hi.z : lo.z};
-        };
+        auto p = [&](int i, int j, int k) { return Vec3f{i ? hi.x : lo.x, j ? hi.y : lo.y, k ? hi.z : lo.z}; };
         quad(p(0, 0, 0), p(0, 1, 0), p(0, 1, 1), p(0, 0, 1), mat, {-1, 0, 0});
         quad(p(1, 0, 0), p(1, 1, 0), p(1, 1, 1), p(1, 0, 1), mat, {1, 0, 0});
         quad(p(0, 0, 0), p(1, 0, 0), p(1, 0, 1), p(0, 0, 1), mat, {0, -1, 0});
@@ -84,8 +82,7 @@ public:
         quad(p(0, 0, 1), p(1, 0, 1), p(1, 1, 1), p(0, 1, 1), mat, {0, 0, 1});
     }
     // Side of a vertical frustum (cylinder when r0 == r1) over angles [a0, a1].
-    void frustum(Vec3f base, float r0, float r1, float height, float a0, float a1, int around,
-                 int rows, uint32_t mat) {
+    void frustum(Vec3f base, float r0, float r1, float height, float a0, float a1, int around, int rows, uint32_t mat) {
         grid(
             rows, around,
             [&](int i, int j) {
@@ -94,7 +91,10 @@ public:
                 const float r = lerp(t, r0, r1);
                 return Vec3f{base.x + r * std::cos(a), base.y + r * std::sin(a), base.z + t * height};
             },
-            mat, [&](Vec3f p) { return Vec3f{p.x - base.x, p.y - base.y, 0.0f}; });
+            mat,
+            [&](Vec3f p) {
+                return Vec3f{p.x - base.x, p.y - base.y, 0.0f};
+            });
     }
     void finish() {
         for (auto& n : m_mesh.normals) {
@@ -179,8 +179,8 @@ struct Rect {
 struct Opening {
     std::vector<Vec2f> contour;  // convex, true size (faces B and the glass)
     Vec2f center;
-    float splay = 1.0f;  // scale of the contour about `center` on face A (splayed reveal)
-    float glass_depth = -1;  // < 0: open (arcade)
+    float splay = 1.0f;        // scale of the contour about `center` on face A (splayed reveal)
+    float glass_depth = -1;    // < 0: open (arcade)
     bool open_bottom = false;  // reaches the floor: no reveal along v = rect v0
     bool stained = false;
 };
@@ -231,8 +231,8 @@ std::vector<Vec2f> clip_band(const std::vector<Vec2f>& poly, float lo, float hi)
 // both with its reveal (splayed from face A to the glass plane, straight to face B) and its
 // glass. Faces are triangulated as a strip between the opening and the rectangle along rays
 // from the opening's centre, which is exact for a convex opening in a rectangle.
-void wall_panel(MeshBuilder& mb, const WallFrame& f, const Rect& ra, const Rect& rb, const Opening* op,
-                uint32_t stone, const GlassMaterials& gm) {
+void wall_panel(MeshBuilder& mb, const WallFrame& f, const Rect& ra, const Rect& rb, const Opening* op, uint32_t stone,
+                const GlassMaterials& gm) {
     const Vec3f na = f.normal, nb = -f.normal;
     if (!op) {
         mb.quad(f.at(ra.u0, ra.v0, 0), f.at(ra.u1, ra.v0, 0), f.at(ra.u1, ra.v1, 0), f.at(ra.u0, ra.v1, 0), stone, na);
@@ -305,7 +305,8 @@ void wall_panel(MeshBuilder& mb, const WallFrame& f, const Rect& ra, const Rect&
         const float hi = k == bands - 1 ? vhi + 1 : vlo + (vhi - vlo) * (k + 1) / bands;
         std::vector<Vec2f> poly;
         for (const Vec2f& q : bands == 1 ? hole : clip_band(hole, lo, hi))
-            if (poly.empty() || std::fabs(q.x - poly.back().x) + std::fabs(q.y - poly.back().y) > 1e-4f) poly.push_back(q);
+            if (poly.empty() || std::fabs(q.x - poly.back().x) + std::fabs(q.y - poly.back().y) > 1e-4f)
+                poly.push_back(q);
         while (poly.size() > 1 && std::fabs(poly[0].x - poly.back().x) + std::fabs(poly[0].y - poly.back().y) <= 1e-4f)
             poly.pop_back();
         if (poly.size() < 3) continue;
@@ -365,7 +366,9 @@ struct VaultBay {
     float xc() const { return 0.5f * (x0 + x1); }
     float yc() const { return 0.5f * (y0 + y1); }
     float h() const { return z_crown - z_spring; }
-    float diagonal(float w) const { return z_spring + arch_rise(w * std::hypot(ax(), ay()), std::hypot(ax(), ay()), h()); }
+    float diagonal(float w) const {
+        return z_spring + arch_rise(w * std::hypot(ax(), ay()), std::hypot(ax(), ay()), h());
+    }
     // end cell: toward x0/x1 (under a transverse arch); else a side cell (under a formeret).
     float cell_z(bool end_cell, float w, float t) const {
         const float d = diagonal(w);
@@ -438,8 +441,8 @@ Vec2f intrados(float a, float h, float rd) {
 // whose plan is the line centre + dir * x, x in [-a, a]. Its sides rise to meet the vault
 // surface vault_z(x, y); its soffit is the concentric arch (no fold at a pointed crown).
 template <typename VaultZ>
-void rib(MeshBuilder& mb, int samples, Vec2f centre, Vec2f dir, float a, float h, float z_s, VaultZ&& vault_z,
-         float rw, float rd, uint32_t mat) {
+void rib(MeshBuilder& mb, int samples, Vec2f centre, Vec2f dir, float a, float h, float z_s, VaultZ&& vault_z, float rw,
+         float rd, uint32_t mat) {
     const Vec3f lat{-dir.y, dir.x, 0};
     const Vec2f in = intrados(a, h, rd);
     std::vector<Vec3f> tl(samples + 1), tr(samples + 1), bl(samples + 1), br(samples + 1);
@@ -457,7 +460,8 @@ void rib(MeshBuilder& mb, int samples, Vec2f centre, Vec2f dir, float a, float h
     }
     const Vec3f below{centre.x, centre.y, z_s - h};
     auto strip = [&](const std::vector<Vec3f>& p, const std::vector<Vec3f>& q, auto facing) {
-        mb.grid(samples, 1, [&](int i, int j) { return j == 0 ? p[i] : q[i]; }, mat, facing);
+        mb.grid(
+            samples, 1, [&](int i, int j) { return j == 0 ? p[i] : q[i]; }, mat, facing);
     };
     strip(tl, bl, [&](Vec3f) { return lat; });
     strip(tr, br, [&](Vec3f) { return -lat; });
@@ -470,22 +474,22 @@ void rib(MeshBuilder& mb, int samples, Vec2f centre, Vec2f dir, float a, float h
 // Plan and section of the building (y: half-widths from the axis, z: heights).
 struct Layout {
     int bays, seg;
-    float L;  // bay length
-    float b;  // pier axes
-    float b_v;  // nave face of the side walls
-    float y_up;  // outer face of the side (upper) walls
-    float y_out;  // inner face of the aisle walls
+    float L;         // bay length
+    float b;         // pier axes
+    float b_v;       // nave face of the side walls
+    float y_up;      // outer face of the side (upper) walls
+    float y_out;     // inner face of the aisle walls
     float t_w, t_u;  // outer wall and upper wall thickness
     float r_pier;
     bool aisles;
-    float z_as;  // arcade and aisle vault springing
-    float z_ac;  // arcade crown
-    float z_cl0;  // top of the arcade storey (the wall panels split there)
+    float z_as;      // arcade and aisle vault springing
+    float z_ac;      // arcade crown
+    float z_cl0;     // top of the arcade storey (the wall panels split there)
     float z_aw_top;  // aisle wall head (eaves of the lean-to roof)
     float z_lt_top;  // lean-to roof against the upper wall
-    float z_vs;  // nave vault springing
-    float z_wt;  // upper wall head (eaves of the nave roof)
-    float H, H_a;  // nave and aisle vault crowns
+    float z_vs;      // nave vault springing
+    float z_wt;      // upper wall head (eaves of the nave roof)
+    float H, H_a;    // nave and aisle vault crowns
     float roof_overhang = 0.4f, tan_lean_to, tan_gable;
     std::vector<float> x;  // pier axes along the nave, bays + 1 values from 0
 };
@@ -533,7 +537,7 @@ GeneratedNave generate_nave(const NaveParams& p) {
     g.t_w = p.wall_thickness_m;
     g.t_u = p.aisles ? p.upper_wall_thickness_m : p.wall_thickness_m;
     g.b = 0.5f * p.span_m;
-    g.b_v = g.b - 0.5f * g.t_u;  // nave face of the side walls
+    g.b_v = g.b - 0.5f * g.t_u;   // nave face of the side walls
     g.y_up = g.b + 0.5f * g.t_u;  // outer face of the upper walls
     g.r_pier = 0.5f * p.pier_diameter_m;
     g.tan_lean_to = std::tan(degrees_to_radians(20.0f));
@@ -646,8 +650,8 @@ GeneratedNave generate_nave(const NaveParams& p) {
                 const float plinth = 0.35f, cap_h = 0.35f, bell = 0.6f;
                 mb.box({xi - r - 0.15f, y - r - 0.15f, 0}, {xi + r + 0.15f, y + r + 0.15f, plinth}, m_pier);
                 mb.frustum({xi, y, plinth}, r + 0.08f, r, 0.25f, 0, 2 * kPi, around, 1, m_pier);
-                mb.frustum({xi, y, plinth + 0.25f}, r, r, g.z_as - cap_h - bell - plinth - 0.25f, 0, 2 * kPi, around,
-                           4, m_pier);
+                mb.frustum({xi, y, plinth + 0.25f}, r, r, g.z_as - cap_h - bell - plinth - 0.25f, 0, 2 * kPi, around, 4,
+                           m_pier);
                 mb.frustum({xi, y, g.z_as - cap_h - bell}, r, r + 0.22f, bell, 0, 2 * kPi, around, 2, m_pier);
                 mb.box({xi - r - 0.3f, y - r - 0.3f, g.z_as - cap_h}, {xi + r + 0.3f, y + r + 0.3f, g.z_as}, m_pier);
                 // Responds on the aisle walls.
@@ -681,8 +685,7 @@ GeneratedNave generate_nave(const NaveParams& p) {
                 float splay = 1;
                 const Lancet l = fit_lancet(
                     xc, 0.17f * g.L, 0.5f * g.z_as, splay_per_m * depth, 0.2f,
-                    [&](float u) { return vb.z_spring + arch_rise(u - xc, vb.ax(), vb.h() - vb.dip); }, n_half,
-                    &splay);
+                    [&](float u) { return vb.z_spring + arch_rise(u - xc, vb.ax(), vb.h() - vb.dip); }, n_half, &splay);
                 const bool stained = p.stained_glass && side < 0 && i % 2 == 1;
                 Opening op{lancet_contour(l, n_half), {xc, 0.5f * (l.sill + l.apex())}, splay, depth, false, stained};
                 wall_panel(mb, wf, ra, rb, &op, m_wall, gm);
@@ -748,8 +751,8 @@ GeneratedNave generate_nave(const NaveParams& p) {
         }
         // Gable of the nave roof.
         const float xo = east ? L_total + t_w : -t_w;
-        mb.triangle(Vec3f{xo, -g.y_up, g.z_wt}, Vec3f{xo, g.y_up, g.z_wt},
-                    Vec3f{xo, 0, g.z_wt + g.y_up * g.tan_gable}, m_wall, -nrm);
+        mb.triangle(Vec3f{xo, -g.y_up, g.z_wt}, Vec3f{xo, g.y_up, g.z_wt}, Vec3f{xo, 0, g.z_wt + g.y_up * g.tan_gable},
+                    m_wall, -nrm);
     }
 
     // --- Roofs (one sheet per bay; the end bays overhang the gables).
@@ -759,8 +762,7 @@ GeneratedNave generate_nave(const NaveParams& p) {
         const float ye = g.y_up + g.roof_overhang, ze = g.z_wt - g.roof_overhang * g.tan_gable;
         const float zr = g.z_wt + g.y_up * g.tan_gable;
         for (float side : {-1.0f, 1.0f})
-            mb.quad({x0, side * ye, ze}, {x1, side * ye, ze}, {x1, 0, zr}, {x0, 0, zr}, m_wall,
-                    Vec3f{0, side, 1});
+            mb.quad({x0, side * ye, ze}, {x1, side * ye, ze}, {x1, 0, zr}, {x0, 0, zr}, m_wall, Vec3f{0, side, 1});
         if (p.aisles) {
             const float yo = g.y_out + t_w + g.roof_overhang;
             const float zo = g.z_aw_top - g.roof_overhang * g.tan_lean_to;

@@ -40,9 +40,9 @@ namespace vitrail::scene {
 struct NaveParams {
     int bays = 6;
     float bay_length_m = 6.5f;
-    float span_m = 11.0f;  // nave width between pier axes
+    float span_m = 11.0f;    // nave width between pier axes
     float height_m = 21.0f;  // vault crown
-    int segments = 12;  // curve tessellation
+    int segments = 12;       // curve tessellation
     bool aisles = true;
     float aisle_width_m = 5.0f;
     float aisle_height_m = 11.0f;
@@ -74,7 +74,7 @@ struct GeneratedNave {
     Vec3f camera_eye;
     Vec3f camera_look_at;
     float camera_fov_deg = 60.0f;  // vertical
-    Vec3f sun_direction;  // unit vector pointing toward the sun
+    Vec3f sun_direction;           // unit vector pointing toward the sun
     // World-space bounding parallelogram of each window's glass: origin (lower corner), edge
     // u (horizontal), edge v (vertical), unit outward normal (toward the sky).
     std::vector<std::array<Vec3f, 4>> window_quads;

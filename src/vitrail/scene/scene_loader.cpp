@@ -54,9 +54,15 @@ struct Affine {
 
 Affine y_up_to_z_up() {
     Affine a;  // (x, y, z) -> (x, -z, y)
-    a.m[0][0] = 1; a.m[0][1] = 0; a.m[0][2] = 0;
-    a.m[1][0] = 0; a.m[1][1] = 0; a.m[1][2] = -1;
-    a.m[2][0] = 0; a.m[2][1] = 1; a.m[2][2] = 0;
+    a.m[0][0] = 1;
+    a.m[0][1] = 0;
+    a.m[0][2] = 0;
+    a.m[1][0] = 0;
+    a.m[1][1] = 0;
+    a.m[1][2] = -1;
+    a.m[2][0] = 0;
+    a.m[2][1] = 1;
+    a.m[2][2] = 0;
     return a;
 }
 
@@ -64,8 +70,10 @@ Affine rotation(int axis, float deg) {
     const float r = degrees_to_radians(deg), c = std::cos(r), s = std::sin(r);
     Affine a;
     const int i = (axis + 1) % 3, j = (axis + 2) % 3;
-    a.m[i][i] = c; a.m[i][j] = -s;
-    a.m[j][i] = s; a.m[j][j] = c;
+    a.m[i][i] = c;
+    a.m[i][j] = -s;
+    a.m[j][i] = s;
+    a.m[j][j] = c;
     return a;
 }
 
@@ -83,10 +91,10 @@ Material default_material(const io::ImportedMaterial* im, const std::string& nam
     if (im && looks_like_glass(*im)) {
         const float* tf = im->transmission_rgb;
         const bool coloured = tf[0] + tf[1] + tf[2] > 0.3f && !(tf[0] == tf[1] && tf[1] == tf[2]);
-        mat.model = make_thin_glass(coloured ? color::rgb_reflectance(std::min(tf[0], 0.92f), std::min(tf[1], 0.92f),
-                                                                      std::min(tf[2], 0.92f))
-                                             : DenseSpectrum(0.85f),
-                                    DenseSpectrum(0.08f));
+        mat.model = make_thin_glass(
+            coloured ? color::rgb_reflectance(std::min(tf[0], 0.92f), std::min(tf[1], 0.92f), std::min(tf[2], 0.92f))
+                     : DenseSpectrum(0.85f),
+            DenseSpectrum(0.08f));
         return mat;
     }
     DenseSpectrum reflectance(0.5f);
@@ -169,8 +177,8 @@ private:
                                                g.material_names.size(), g.stale_hint));
         for (size_t i = 0; i < mats.size(); ++i) {
             if (mats[i].name != g.material_names[i])
-                root.fail("materials", fmt::format("material {} is '{}', the stand-in geometry was made with '{}'; {}", i,
-                                                   mats[i].name, g.material_names[i], g.stale_hint));
+                root.fail("materials", fmt::format("material {} is '{}', the stand-in geometry was made with '{}'; {}",
+                                                   i, mats[i].name, g.material_names[i], g.stale_hint));
             if (stand_in_flags(mats[i]) != g.material_flags[i])
                 root.fail("materials", fmt::format("material '{}' became or stopped being an emitter or pass-through "
                                                    "glass; {}",
@@ -178,7 +186,8 @@ private:
         }
         for (const auto& m : g.meshes)
             for (uint32_t mi : m.material)
-                if (mi >= mats.size()) input_error("{}: stand-in mesh material {} out of range; {}", m_file, mi, g.stale_hint);
+                if (mi >= mats.size())
+                    input_error("{}: stand-in mesh material {} out of range; {}", m_file, mi, g.stale_hint);
     }
 
     void read_camera(JsonObject c) {
@@ -209,7 +218,8 @@ private:
                 r.fail("wavelength_range_nm", "expected [min_nm, max_nm]");
             s.wavelengths.min_nm = (*wr)[0].get<float>();
             s.wavelengths.max_nm = (*wr)[1].get<float>();
-            if (!(s.wavelengths.min_nm >= 200 && s.wavelengths.max_nm <= 2500 && s.wavelengths.min_nm < s.wavelengths.max_nm))
+            if (!(s.wavelengths.min_nm >= 200 && s.wavelengths.max_nm <= 2500 &&
+                  s.wavelengths.min_nm < s.wavelengths.max_nm))
                 r.fail("wavelength_range_nm", "expected 200 <= min < max <= 2500 nm");
         }
         r.finish();
@@ -235,7 +245,8 @@ private:
         if (!o.has("latitude")) o.fail("", "missing required key 'latitude'");
         if (!o.has("longitude")) o.fail("", "missing required key 'longitude'");
         in.observer.altitude_m = o.number_in("altitude_m", 0, -500, 9000);
-        in.observer.pressure_hPa = o.number_in("pressure_hPa", sun::standard_pressure_hPa(in.observer.altitude_m), 0, 1100);
+        in.observer.pressure_hPa =
+            o.number_in("pressure_hPa", sun::standard_pressure_hPa(in.observer.altitude_m), 0, 1100);
         in.observer.temperature_C = o.number_in("temperature_C", 15, -90, 60);
         if (o.has("delta_t_s")) in.delta_t_s = o.number("delta_t_s");
         auto& a = in.atmosphere;
@@ -268,7 +279,8 @@ private:
             s.to_sun = l.vec3("direction");
             if (!(length(s.to_sun) > 0)) l.fail("direction", "must not be zero");
             s.irradiance = parse_spectrum(l, "irradiance", SpectrumUsage::Irradiance, m_base);
-            s.half_angle_rad = degrees_to_radians(static_cast<float>(l.number_in("angular_diameter_deg", 0.53, 0, 20))) * 0.5f;
+            s.half_angle_rad =
+                degrees_to_radians(static_cast<float>(l.number_in("angular_diameter_deg", 0.53, 0, 20))) * 0.5f;
             m_scene.suns.push_back(s);
         } else if (type == "environment") {
             m_scene.environment.set_constant(parse_spectrum(l, "radiance", SpectrumUsage::Emission, m_base));
@@ -297,7 +309,8 @@ public:
         std::vector<std::string> known;
         for (const auto& [k, v] : m_material_index) known.push_back(k);
         const std::string near = nearest_word(name, known);
-        o.fail(key, fmt::format("unknown material '{}'{}", name, near.empty() ? "" : " (did you mean '" + near + "'?)"));
+        o.fail(key,
+               fmt::format("unknown material '{}'{}", name, near.empty() ? "" : " (did you mean '" + near + "'?)"));
     }
 
     void read_mesh(JsonObject o, size_t entry) {
@@ -334,15 +347,19 @@ public:
 
         Affine xf;
         const std::string up = o.string("up", "z");
-        if (up == "y") xf = y_up_to_z_up();
-        else if (up != "z") o.fail("up", "expected \"z\" or \"y\"");
+        if (up == "y")
+            xf = y_up_to_z_up();
+        else if (up != "z")
+            o.fail("up", "expected \"z\" or \"y\"");
         if (o.has("transform")) {
             JsonObject t = o.object("transform");
             Affine local;
             if (const Json* s = t.find("scale")) {
                 Vec3f sc;
-                if (s->is_number()) sc = {s->get<float>(), s->get<float>(), s->get<float>()};
-                else sc = t.vec3("scale");
+                if (s->is_number())
+                    sc = {s->get<float>(), s->get<float>(), s->get<float>()};
+                else
+                    sc = t.vec3("scale");
                 if (!(sc.x != 0 && sc.y != 0 && sc.z != 0)) t.fail("scale", "must not be zero");
                 for (int i = 0; i < 3; ++i) local.m[i][i] = sc[i];
             }
@@ -477,13 +494,14 @@ Scene load_bare_model(const std::string& path, const BareModelOptions& options) 
     // A scene around the model: default materials from the file, an automatic camera and a sun.
     Json j;
     j["vitrail"] = 1;
-    j["camera"] = {{"eye", {1, 1, 1}}, {"look_at", {0, 0, 0}}, {"up", {0, 0, 1}}, {"fov_deg", 45},
-                   {"width", 960}, {"height", 640}};
+    j["camera"] = {{"eye", {1, 1, 1}}, {"look_at", {0, 0, 0}}, {"up", {0, 0, 1}},
+                   {"fov_deg", 45},    {"width", 960},         {"height", 640}};
     const std::string abs = fs::absolute(path).string();
     j["meshes"] = Json::array({{{"file", abs}, {"up", std::string(1, options.up_axis)}}});
     // A default sun and sky: a summer afternoon at Royaumont (any place and time can be given
     // with a scene file, or the time with --time).
-    j["sun"] = {{"latitude", 49.1686}, {"longitude", 2.3487}, {"altitude_m", 40}, {"time", "2025-06-21T16:00:00+02:00"}};
+    j["sun"] = {
+        {"latitude", 49.1686}, {"longitude", 2.3487}, {"altitude_m", 40}, {"time", "2025-06-21T16:00:00+02:00"}};
     Scene s = load_scene_json(j, path, fs::path(abs).parent_path().string(), {}, options.load);
     frame_bounds(s.camera, s.bounds);  // a stand-in load carries the full scene's bounds
     s.source = path;

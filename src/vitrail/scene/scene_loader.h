@@ -37,18 +37,18 @@ struct LoadRecord {
 // Geometry that replaces the mesh files of a scene (LoadOptions::stand_in).
 struct GeometryStandIn {
     std::vector<MeshFileMaterials> mesh_files;  // LoadRecord::mesh_files of the full load
-    std::vector<SceneMesh> meshes;  // added (in order) instead of the meshes of the files
-    Bounds3f bounds;                // the full scene's bounds and triangle count replace those
-    size_t triangles = 0;           // of `meshes` (after finalize(), as ddm::replicated_scene)
-    std::vector<uint32_t> full_prim;  // Scene::full_prim and Scene::non_specular_area_m2 of the
-    double non_specular_area_m2 = 0;  // replicated scene, set likewise
+    std::vector<SceneMesh> meshes;              // added (in order) instead of the meshes of the files
+    Bounds3f bounds;                            // the full scene's bounds and triangle count replace those
+    size_t triangles = 0;                       // of `meshes` (after finalize(), as ddm::replicated_scene)
+    std::vector<uint32_t> full_prim;            // Scene::full_prim and Scene::non_specular_area_m2 of the
+    double non_specular_area_m2 = 0;            // replicated scene, set likewise
     // The full scene's materials (names; flags 1 emissive, 2 passes shadow rays), which the
     // meshes' material indices refer to: a load whose materials differ is an InputError.
     std::vector<std::string> material_names;
     std::vector<uint8_t> material_flags;
     std::string stale_hint;  // ends those errors ("the scene changed since ...; make ... again")
-    Json description;  // LoadRecord::description (used by load_builtin_nave, which cannot
-                       // describe the nave without generating it)
+    Json description;        // LoadRecord::description (used by load_builtin_nave, which cannot
+                             // describe the nave without generating it)
 };
 
 // The flags GeometryStandIn::material_flags records of a material.

@@ -26,8 +26,8 @@ static spectral::PiecewiseLinearSpectrum named_or_file(const JsonObject& o, cons
     }
 }
 
-static spectral::DenseSpectrum parse_value(JsonObject& o, const std::string& key, const Json& j,
-                                           SpectrumUsage usage, const std::string& base_dir) {
+static spectral::DenseSpectrum parse_value(JsonObject& o, const std::string& key, const Json& j, SpectrumUsage usage,
+                                           const std::string& base_dir) {
     if (j.is_number()) {
         const double v = j.get<double>();
         if (!std::isfinite(v) || v < 0) o.fail(key, "a spectrum value must be finite and >= 0");
@@ -41,7 +41,8 @@ static spectral::DenseSpectrum parse_value(JsonObject& o, const std::string& key
             if (!j[i].is_number()) o.fail(key, "an RGB triple needs 3 numbers");
             rgb[i] = j[i].get<float>();
             if (!std::isfinite(rgb[i]) || rgb[i] < 0) o.fail(key, "RGB values must be finite and >= 0");
-            if (usage == SpectrumUsage::Reflectance && rgb[i] > 1) o.fail(key, "reflectance RGB values must be in [0, 1]");
+            if (usage == SpectrumUsage::Reflectance && rgb[i] > 1)
+                o.fail(key, "reflectance RGB values must be in [0, 1]");
         }
         if (usage == SpectrumUsage::Reflectance) return color::rgb_reflectance(rgb[0], rgb[1], rgb[2]);
         return color::rgb_illuminant(rgb[0], rgb[1], rgb[2]);

@@ -20,7 +20,7 @@ namespace vitrail::scene {
 namespace {
 constexpr int kN = spectral::kSpectrumSamples;
 constexpr int64_t kMaxTexels = int64_t(1) << 26;  // 64 Mtexel (12 bytes each once fitted)
-}
+}  // namespace
 
 SpectralTexture SpectralTexture::tabulated(int width, int height, float lambda0_nm, float step_nm, int bins,
                                            std::vector<float> values, TextureFilter filter, TextureWrap wrap,
@@ -112,8 +112,8 @@ SampledSpectrum SpectralTexture::lookup(Vec2f uv, const SampledWavelengths& w) c
     if (!m_sigmoids.empty()) {
         for (int k = 0; k < taps; ++k) {
             if (ws[k] == 0.0f) continue;
-            const auto& s = m_sigmoids[static_cast<size_t>(wrap_index(ys[k], m_height)) * m_width +
-                                       wrap_index(xs[k], m_width)];
+            const auto& s =
+                m_sigmoids[static_cast<size_t>(wrap_index(ys[k], m_height)) * m_width + wrap_index(xs[k], m_width)];
             for (int j = 0; j < kN; ++j) r[j] += ws[k] * s(w.lambda[j]);
         }
         return r;
@@ -128,8 +128,9 @@ SampledSpectrum SpectralTexture::lookup(Vec2f uv, const SampledWavelengths& w) c
     }
     for (int k = 0; k < taps; ++k) {
         if (ws[k] == 0.0f) continue;
-        const float* v = m_values.data() +
-                         (static_cast<size_t>(wrap_index(ys[k], m_height)) * m_width + wrap_index(xs[k], m_width)) * m_bins;
+        const float* v =
+            m_values.data() +
+            (static_cast<size_t>(wrap_index(ys[k], m_height)) * m_width + wrap_index(xs[k], m_width)) * m_bins;
         for (int j = 0; j < kN; ++j) {
             const float a = v[bi[j]], b = m_bins > 1 ? v[bi[j] + 1] : a;
             r[j] += ws[k] * (a + bf[j] * (b - a));
@@ -168,8 +169,7 @@ SpectralTexture load_rgb_texture(const std::string& path, float scale, TextureFi
     return SpectralTexture::sigmoid(w, h, std::move(coeffs), filter, wrap, path);
 }
 
-SpectralTexture load_spectral_texture(const std::string& path, float scale, TextureFilter filter,
-                                      TextureWrap wrap) {
+SpectralTexture load_spectral_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap) {
     check_regular_input(path, "spectral texture file");
     const io::SpectralExr exr = io::read_spectral_exr(path);
     const io::SpectralImage& im = exr.image;
@@ -195,15 +195,16 @@ SpectralTexture load_spectral_texture(const std::string& path, float scale, Text
                     const float t = std::clamp((lambda - l[k]) / (l[k + 1] - l[k]), 0.0f, 1.0f);
                     v = src[k] + t * (src[k + 1] - src[k]);
                 }
-                if (!std::isfinite(v) || v < 0) input_error("{}: texel ({}, {}) has a negative or non-finite value", path, x, y);
+                if (!std::isfinite(v) || v < 0)
+                    input_error("{}: texel ({}, {}) has a negative or non-finite value", path, x, y);
                 dst[b] = v * scale;
             }
         }
     return SpectralTexture::tabulated(im.width, im.height, lo, step, bins, std::move(values), filter, wrap, path);
 }
 
-SpectralTexture texture_from_points(const std::vector<MeasuredPoint>& points, PointInterpolation mode,
-                                    int resolution, float power, TextureWrap wrap, std::string source) {
+SpectralTexture texture_from_points(const std::vector<MeasuredPoint>& points, PointInterpolation mode, int resolution,
+                                    float power, TextureWrap wrap, std::string source) {
     if (points.empty()) input_error("{}: no measured points", source);
     constexpr float kLo = 300.0f, kStep = 5.0f;
     constexpr int kBins = 161;  // 300-1100 nm
@@ -245,7 +246,8 @@ SpectralTexture texture_from_points(const std::vector<MeasuredPoint>& points, Po
                 for (int b = 0; b < kBins; ++b) dst[b] += wi * pts[i * kBins + b];
             }
         }
-    const TextureFilter filter = mode == PointInterpolation::kNearest ? TextureFilter::kNearest : TextureFilter::kBilinear;
+    const TextureFilter filter =
+        mode == PointInterpolation::kNearest ? TextureFilter::kNearest : TextureFilter::kBilinear;
     return SpectralTexture::tabulated(res, res, kLo, kStep, kBins, std::move(values), filter, wrap, std::move(source));
 }
 

@@ -104,8 +104,7 @@ struct Reflectance {
 SpectralTexture load_rgb_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap);
 // A spectral EXR (io/spectral_exr.h layout) times `scale`, resampled onto a regular wavelength grid
 // (its smallest bin spacing, at least 1 nm).
-SpectralTexture load_spectral_texture(const std::string& path, float scale, TextureFilter filter,
-                                      TextureWrap wrap);
+SpectralTexture load_spectral_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap);
 
 // A spectrum measured at one point of a surface.
 struct MeasuredPoint {
@@ -118,7 +117,7 @@ enum class PointInterpolation : uint8_t {
 };
 // Interpolates the points over uv onto a resolution x resolution texel grid of spectra on
 // 300-1100 nm at 5 nm, once. Distances are measured in uv (wrapped if wrap == kRepeat).
-SpectralTexture texture_from_points(const std::vector<MeasuredPoint>& points, PointInterpolation mode,
-                                    int resolution, float power, TextureWrap wrap, std::string source);
+SpectralTexture texture_from_points(const std::vector<MeasuredPoint>& points, PointInterpolation mode, int resolution,
+                                    float power, TextureWrap wrap, std::string source);
 
 }  // namespace vitrail::scene

@@ -10,8 +10,8 @@ namespace vitrail::spectral {
 
 Observer::Observer(Kind kind, const std::string& file) : m_kind(kind), m_table(kCount) {
     const CsvTable t = read_csv_table(data_file(file).string());
-    if (t.header.size() != 4 || t.rows.size() != static_cast<size_t>(kCount) ||
-        t.rows.front()[0] != kFirstNm || t.rows.back()[0] != kLastNm)
+    if (t.header.size() != 4 || t.rows.size() != static_cast<size_t>(kCount) || t.rows.front()[0] != kFirstNm ||
+        t.rows.back()[0] != kLastNm)
         input_error("{}: expected 1 nm CMF rows 360-830 nm with columns wavelength,x,y,z", t.path);
     for (int i = 0; i < kCount; ++i) {
         for (int c = 0; c < 3; ++c) m_table[i][c] = static_cast<float>(t.rows[i][c + 1]);

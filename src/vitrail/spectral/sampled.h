@@ -28,24 +28,24 @@ struct SampledSpectrumN {
     float& operator[](int i) { return v[i]; }
     float operator[](int i) const { return v[i]; }
 
-#define VITRAIL_SPEC_OP(op)                                                              \
-    SampledSpectrumN operator op(const SampledSpectrumN& b) const {                      \
-        SampledSpectrumN r;                                                              \
-        for (int i = 0; i < N; ++i) r.v[i] = v[i] op b.v[i];                             \
-        return r;                                                                        \
-    }                                                                                    \
-    SampledSpectrumN& operator op##=(const SampledSpectrumN& b) {                        \
-        for (int i = 0; i < N; ++i) v[i] op## = b.v[i];                                  \
-        return *this;                                                                    \
-    }                                                                                    \
-    SampledSpectrumN operator op(float s) const {                                        \
-        SampledSpectrumN r;                                                              \
-        for (int i = 0; i < N; ++i) r.v[i] = v[i] op s;                                  \
-        return r;                                                                        \
-    }                                                                                    \
-    SampledSpectrumN& operator op##=(float s) {                                          \
-        for (int i = 0; i < N; ++i) v[i] op## = s;                                       \
-        return *this;                                                                    \
+#define VITRAIL_SPEC_OP(op)                                         \
+    SampledSpectrumN operator op(const SampledSpectrumN& b) const { \
+        SampledSpectrumN r;                                         \
+        for (int i = 0; i < N; ++i) r.v[i] = v[i] op b.v[i];        \
+        return r;                                                   \
+    }                                                               \
+    SampledSpectrumN& operator op##=(const SampledSpectrumN& b) {   \
+        for (int i = 0; i < N; ++i) v[i] op## = b.v[i];             \
+        return *this;                                               \
+    }                                                               \
+    SampledSpectrumN operator op(float s) const {                   \
+        SampledSpectrumN r;                                         \
+        for (int i = 0; i < N; ++i) r.v[i] = v[i] op s;             \
+        return r;                                                   \
+    }                                                               \
+    SampledSpectrumN& operator op##=(float s) {                     \
+        for (int i = 0; i < N; ++i) v[i] op## = s;                  \
+        return *this;                                               \
     }
     VITRAIL_SPEC_OP(+)
     VITRAIL_SPEC_OP(-)
@@ -81,7 +81,9 @@ struct SampledSpectrumN {
     }
 };
 template <int N>
-SampledSpectrumN<N> operator*(float s, const SampledSpectrumN<N>& a) { return a * s; }
+SampledSpectrumN<N> operator*(float s, const SampledSpectrumN<N>& a) {
+    return a * s;
+}
 template <int N>
 SampledSpectrumN<N> exp(const SampledSpectrumN<N>& a) {
     SampledSpectrumN<N> r;

@@ -120,8 +120,7 @@ CsvTable read_csv_table(const std::string& path, bool allow_negative) {
             input_error("{}:{}: expected {} columns, found {}", path, line_no, t.header.size(), cells.size());
         std::vector<double> row(cells.size());
         for (size_t i = 0; i < cells.size(); ++i) {
-            if (!parse_double(cells[i], row[i]))
-                input_error("{}:{}: '{}' is not a number", path, line_no, cells[i]);
+            if (!parse_double(cells[i], row[i])) input_error("{}:{}: '{}' is not a number", path, line_no, cells[i]);
             // Values are used as floats: finite as a double is not enough (1e39 is inf as a float).
             if (!std::isfinite(row[i]) || std::fabs(row[i]) > kFloatMax)
                 input_error("{}:{}: value '{}' is not a finite single-precision number", path, line_no, cells[i]);
@@ -133,8 +132,7 @@ CsvTable read_csv_table(const std::string& path, bool allow_negative) {
             input_error("{}:{}: wavelength {} nm is beyond {} nm (is the column in nm?)", path, line_no, cells[0],
                         kMaxWavelengthNm);
         if (!t.rows.empty()) {
-            if (row[0] == t.rows.back()[0] ||
-                static_cast<float>(row[0]) == static_cast<float>(t.rows.back()[0]))
+            if (row[0] == t.rows.back()[0] || static_cast<float>(row[0]) == static_cast<float>(t.rows.back()[0]))
                 input_error("{}:{}: duplicate wavelength {} nm", path, line_no, cells[0]);
             if (row[0] < t.rows.back()[0])
                 input_error("{}:{}: wavelengths not sorted ({} nm after {} nm)", path, line_no, cells[0],

@@ -82,8 +82,7 @@ private:
 // !allow_negative) negative values.
 inline constexpr double kMaxWavelengthNm = 1e6;  // 1 mm
 
-PiecewiseLinearSpectrum read_spectrum_csv(const std::string& path, int column = 1,
-                                          bool allow_negative = false);
+PiecewiseLinearSpectrum read_spectrum_csv(const std::string& path, int column = 1, bool allow_negative = false);
 
 // All columns of a CSV table with a header: names and rows of numbers, validated as above
 // (first column strictly increasing).
@@ -91,7 +90,7 @@ struct CsvTable {
     std::string path;
     std::vector<std::string> header;
     std::vector<std::vector<double>> rows;
-    PiecewiseLinearSpectrum column(int i) const;  // i >= 1
+    PiecewiseLinearSpectrum column(int i) const;      // i >= 1
     int column_index(const std::string& name) const;  // -1 if absent
 };
 CsvTable read_csv_table(const std::string& path, bool allow_negative = false);

@@ -14,9 +14,9 @@ namespace vitrail::sun {
 
 // Where the observer stands and the air around them (refraction only).
 struct Observer {
-    double latitude_deg = 0.0;    // north positive, [-90, 90]
-    double longitude_deg = 0.0;   // east positive, [-180, 180]
-    double altitude_m = 0.0;      // above the ellipsoid / sea level
+    double latitude_deg = 0.0;      // north positive, [-90, 90]
+    double longitude_deg = 0.0;     // east positive, [-180, 180]
+    double altitude_m = 0.0;        // above the ellipsoid / sea level
     double pressure_hPa = 1013.25;  // 0 disables refraction
     double temperature_C = 15.0;
 };
@@ -32,14 +32,14 @@ struct SpaIntermediates {
     double theta = 0, beta = 0;                          // geocentric longitude, latitude
     double x[5] = {};                                    // X0..X4
     double delta_psi = 0, delta_epsilon = 0, epsilon0_arcsec = 0, epsilon = 0;
-    double delta_tau = 0, lambda = 0;                    // aberration, apparent sun longitude
-    double nu0 = 0, nu = 0;                              // mean / apparent sidereal time at Greenwich
-    double alpha = 0, delta = 0;                         // geocentric right ascension, declination
-    double H = 0, xi = 0, delta_alpha = 0;               // hour angle, parallax
+    double delta_tau = 0, lambda = 0;                      // aberration, apparent sun longitude
+    double nu0 = 0, nu = 0;                                // mean / apparent sidereal time at Greenwich
+    double alpha = 0, delta = 0;                           // geocentric right ascension, declination
+    double H = 0, xi = 0, delta_alpha = 0;                 // hour angle, parallax
     double alpha_prime = 0, delta_prime = 0, H_prime = 0;  // topocentric
-    double e0 = 0, delta_e = 0, e = 0;                   // elevation without / refraction / with
-    double zenith = 0, gamma = 0, azimuth = 0;           // gamma: astronomers' azimuth (from south)
-    double M = 0, eot_min = 0;                           // sun mean longitude, equation of time
+    double e0 = 0, delta_e = 0, e = 0;                     // elevation without / refraction / with
+    double zenith = 0, gamma = 0, azimuth = 0;             // gamma: astronomers' azimuth (from south)
+    double M = 0, eot_min = 0;                             // sun mean longitude, equation of time
 };
 
 struct SolarPosition {

@@ -38,7 +38,7 @@ Transmittances transmittances(double lambda_nm, double air_mass, double ozone_ma
     t.water = std::exp(-0.2385 * awm / std::pow(1.0 + 20.07 * awm, 0.45));  // eq. 2-8
     t.ozone = std::exp(-k.ozone * atm.ozone_atm_cm * ozone_mass);           // eq. 2-9
     const double am = k.mixed * mp;
-    t.mixed = std::exp(-1.41 * am / std::pow(1.0 + 118.3 * am, 0.45));  // eq. 2-11, 118.3 as spectrl2_2.c
+    t.mixed = std::exp(-1.41 * am / std::pow(1.0 + 118.3 * am, 0.45));   // eq. 2-11, 118.3 as spectrl2_2.c
     t.aerosol_scattering = std::exp(-omega * tau_a * air_mass);          // eq. 3-9
     t.aerosol_absorption = std::exp(-(1.0 - omega) * tau_a * air_mass);  // eq. 3-10
     return t;
@@ -113,7 +113,8 @@ SpectralIrradiance spctral2(double apparent_zenith_deg, double earth_sun_distanc
     out.diffuse_horizontal.assign(n, 0.0);
     const double distance_factor = 1.0 / (earth_sun_distance_au * earth_sun_distance_au);  // eq. 2-2
     for (size_t i = 0; i < n; ++i)
-        out.extraterrestrial[i] = extraterrestrial_W_m2_nm(out.wavelength_nm[i], atm.extraterrestrial) * distance_factor;
+        out.extraterrestrial[i] =
+            extraterrestrial_W_m2_nm(out.wavelength_nm[i], atm.extraterrestrial) * distance_factor;
 
     out.sun_up = apparent_zenith_deg < 90.0;
     if (!out.sun_up) return out;
@@ -137,8 +138,8 @@ SpectralIrradiance spctral2(double apparent_zenith_deg, double earth_sun_distanc
                              detail::lerp_table(tab.wavelength_nm, tab.water_abs_per_cm, l),
                              detail::lerp_table(tab.wavelength_nm, tab.mixed_gas_abs, l)};
         const double tau_a = atm.aod500 * std::pow(l / 500.0, -atm.angstrom_alpha);  // eq. 2-7
-        const double omega =
-            atm.scattering_albedo_400nm * std::exp(-atm.wavelength_variation * std::pow(std::log(l / 400.0), 2));  // 3-16
+        const double omega = atm.scattering_albedo_400nm *
+                             std::exp(-atm.wavelength_variation * std::pow(std::log(l / 400.0), 2));  // 3-16
         const Transmittances t = transmittances(l, m, ozone_mass, pressure_hPa, atm, k, tau_a, omega);
         const Transmittances tp = transmittances(l, 1.8, ozone_mass, pressure_hPa, atm, k, tau_a, omega);
         const double h = out.extraterrestrial[i];
@@ -150,11 +151,11 @@ SpectralIrradiance spctral2(double apparent_zenith_deg, double earth_sun_distanc
         const double rs = tp.mixed * tp.water * tp.aerosol_absorption *
                           (0.5 * (1.0 - tp.rayleigh) + (1.0 - fsp) * tp.rayleigh * (1.0 - tp.aerosol_scattering));
         const double common = h * cos_z * t.ozone * t.mixed * t.water * t.aerosol_absorption;
-        const double ir = common * (1.0 - std::pow(t.rayleigh, 0.95)) * 0.5;                  // eq. 3-5
+        const double ir = common * (1.0 - std::pow(t.rayleigh, 0.95)) * 0.5;                       // eq. 3-5
         const double ia = common * std::pow(t.rayleigh, 1.5) * (1.0 - t.aerosol_scattering) * fs;  // eq. 3-6
         const double rg = atm.ground_albedo;
         const double ig = (id * cos_z + ir + ia) * rs * rg / (1.0 - rs * rg);  // eq. 3-7
-        out.diffuse_horizontal[i] = (ir + ia + ig) * cs;                      // eq. 3-1, single Cs
+        out.diffuse_horizontal[i] = (ir + ia + ig) * cs;                       // eq. 3-1, single Cs
     }
     return out;
 }

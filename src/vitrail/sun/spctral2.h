@@ -60,9 +60,9 @@ double standard_pressure_hPa(double altitude_m);
 
 struct SpectralIrradiance {
     std::vector<double> wavelength_nm;
-    std::vector<double> extraterrestrial;     // W m^-2 nm^-1 at the actual Earth-Sun distance
-    std::vector<double> direct_normal;        // W m^-2 nm^-1, normal to the beam
-    std::vector<double> diffuse_horizontal;   // W m^-2 nm^-1, on a horizontal plane
+    std::vector<double> extraterrestrial;                       // W m^-2 nm^-1 at the actual Earth-Sun distance
+    std::vector<double> direct_normal;                          // W m^-2 nm^-1, normal to the beam
+    std::vector<double> diffuse_horizontal;                     // W m^-2 nm^-1, on a horizontal plane
     double air_mass = std::numeric_limits<double>::infinity();  // relative (Kasten & Young)
     bool sun_up = false;
     spectral::PiecewiseLinearSpectrum direct_normal_spectrum() const;

@@ -17,11 +17,12 @@ SunState compute_sun(const SunInput& in) {
     s.air_mass = s.irradiance.air_mass;
 
     // The renderer's copies at 1 nm over 300-2500 nm (the dense grid's useful span).
-    const SpectralIrradiance dense = spctral2(s.position.zenith_deg, r, p, in.atmosphere, SpectralGrid{300.0, 2500.0, 1.0});
+    const SpectralIrradiance dense =
+        spctral2(s.position.zenith_deg, r, p, in.atmosphere, SpectralGrid{300.0, 2500.0, 1.0});
     s.direct_normal = dense.direct_normal_spectrum();
     const float lo = s.direct_normal.min_nm(), hi = s.direct_normal.max_nm();
-    s.direct_normal_dense = spectral::DenseSpectrum::from_function(
-        [&](float l) { return (l < lo || l > hi) ? 0.0f : s.direct_normal(l); });
+    s.direct_normal_dense =
+        spectral::DenseSpectrum::from_function([&](float l) { return (l < lo || l > hi) ? 0.0f : s.direct_normal(l); });
     s.sky = SkyModel(s.position.direction_enu, dense.diffuse_horizontal_spectrum());
     return s;
 }

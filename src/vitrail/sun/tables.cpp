@@ -72,17 +72,23 @@ const EarthTerms& earth_terms() {
             const std::string& s = t.rows[i][cs];
             const PeriodicTerm term{t.number(i, ca), t.number(i, cb), t.number(i, cc)};
             const int k = s.size() == 2 ? s[1] - '0' : -1;
-            if (s.size() == 2 && s[0] == 'L' && k >= 0 && k < 6) e.l[k].push_back(term);
-            else if (s.size() == 2 && s[0] == 'B' && k >= 0 && k < 2) e.b[k].push_back(term);
-            else if (s.size() == 2 && s[0] == 'R' && k >= 0 && k < 5) e.r[k].push_back(term);
-            else input_error("{}:{}: unknown series '{}'", t.path, t.line[i], s);
+            if (s.size() == 2 && s[0] == 'L' && k >= 0 && k < 6)
+                e.l[k].push_back(term);
+            else if (s.size() == 2 && s[0] == 'B' && k >= 0 && k < 2)
+                e.b[k].push_back(term);
+            else if (s.size() == 2 && s[0] == 'R' && k >= 0 && k < 5)
+                e.r[k].push_back(term);
+            else
+                input_error("{}:{}: unknown series '{}'", t.path, t.line[i], s);
         }
         // Row counts of Reda & Andreas (2008) Table A4.2: catches a truncated copy.
         const size_t expect_l[6] = {64, 34, 20, 7, 3, 1}, expect_r[5] = {40, 10, 6, 2, 1};
         for (int k = 0; k < 6; ++k)
-            if (e.l[k].size() != expect_l[k]) input_error("{}: series L{} has {} rows, expected {}", t.path, k, e.l[k].size(), expect_l[k]);
+            if (e.l[k].size() != expect_l[k])
+                input_error("{}: series L{} has {} rows, expected {}", t.path, k, e.l[k].size(), expect_l[k]);
         for (int k = 0; k < 5; ++k)
-            if (e.r[k].size() != expect_r[k]) input_error("{}: series R{} has {} rows, expected {}", t.path, k, e.r[k].size(), expect_r[k]);
+            if (e.r[k].size() != expect_r[k])
+                input_error("{}: series R{} has {} rows, expected {}", t.path, k, e.r[k].size(), expect_r[k]);
         if (e.b[0].size() != 5 || e.b[1].size() != 2) input_error("{}: series B0/B1 must have 5/2 rows", t.path);
         return e;
     }();

@@ -11,7 +11,7 @@ struct TextTable {
     std::string path;
     std::vector<std::string> header;
     std::vector<std::vector<std::string>> rows;
-    std::vector<int> line;  // 1-based line number of each row
+    std::vector<int> line;                      // 1-based line number of each row
     int column(const std::string& name) const;  // throws if absent
     double number(size_t row, int col) const;
 };

@@ -116,8 +116,8 @@ CivilTime parse_iso8601(const std::string& text, Calendar calendar) {
     const bool greg = uses_gregorian(t.year, t.month, t.day, calendar);
     const int dim = days_in_month(t.year, t.month, greg);
     if (t.day < 1 || t.day > dim)
-        c.fail(fmt::format("day {} out of range 1-{} for {:04d}-{:02d} in the {} calendar", t.day, dim, t.year,
-                           t.month, greg ? "Gregorian" : "Julian"));
+        c.fail(fmt::format("day {} out of range 1-{} for {:04d}-{:02d} in the {} calendar", t.day, dim, t.year, t.month,
+                           greg ? "Gregorian" : "Julian"));
     if (t.hour > 23) c.fail(fmt::format("hour {} out of range 0-23", t.hour));
     if (t.minute > 59) c.fail(fmt::format("minute {} out of range 0-59", t.minute));
     if (t.second >= 61.0) c.fail("second out of range 0-60");
@@ -144,7 +144,7 @@ std::string to_string(const CivilTime& t) {
     const int off = std::abs(t.utc_offset_min);
     const std::string year = t.year < 0 ? fmt::format("-{:04d}", -t.year) : fmt::format("{:04d}", t.year);
     const std::string sec = t.second == std::floor(t.second) ? fmt::format("{:02d}", static_cast<int>(t.second))
-                                                              : fmt::format("{:06.3f}", t.second);
+                                                             : fmt::format("{:06.3f}", t.second);
     return fmt::format("{}-{:02d}-{:02d}T{:02d}:{:02d}:{}{}{:02d}:{:02d}", year, t.month, t.day, t.hour, t.minute, sec,
                        t.utc_offset_min < 0 ? '-' : '+', off / 60, off % 60);
 }

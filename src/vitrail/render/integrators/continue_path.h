@@ -14,10 +14,10 @@ namespace vitrail::render {
 
 // The shading frame at a surface hit, on the side the ray arrives from (surfaces are two-sided).
 struct ShadingFrame {
-    bool front;       // the ray arrives on the side of the geometric normal
-    Vec3f ng, ns;     // geometric and shading normals flipped to that side
-    Frame frame;      // around ns
-    Vec3f wo;         // toward the ray's origin, local
+    bool front;    // the ray arrives on the side of the geometric normal
+    Vec3f ng, ns;  // geometric and shading normals flipped to that side
+    Frame frame;   // around ns
+    Vec3f wo;      // toward the ray's origin, local
 
     ShadingFrame(const scene::SurfacePoint& sp, Vec3f ray_dir)
         : front(dot(-ray_dir, sp.ng) > 0),
@@ -29,8 +29,8 @@ struct ShadingFrame {
 
 // A path continued by a BSDF sample.
 struct Continuation {
-    Vec3f wi;               // world direction
-    bool transmit = false;  // it leaves on the far side of the surface
+    Vec3f wi;                              // world direction
+    bool transmit = false;                 // it leaves on the far side of the surface
     spectral::SampledSpectrum beta{0.0f};  // throughput (power, weight) after the vertex
 };
 

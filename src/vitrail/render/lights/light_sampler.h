@@ -29,8 +29,14 @@ using spectral::SampledWavelengths;
 // Random dimensions of the light strategies within a scattering vertex's block (the integrators
 // use the others: render/integrators/surface_vertex.h).
 enum LightDim : uint32_t {
-    kDimAreaPick = 0, kDimAreaU1 = 1, kDimAreaU2 = 2, kDimEnvU1 = 3, kDimEnvU2 = 4,
-    kDimEnvCell = 9, kDimEnvChoice = 10, kDimSunBase = 16  // two per sun
+    kDimAreaPick = 0,
+    kDimAreaU1 = 1,
+    kDimAreaU2 = 2,
+    kDimEnvU1 = 3,
+    kDimEnvU2 = 4,
+    kDimEnvCell = 9,
+    kDimEnvChoice = 10,
+    kDimSunBase = 16  // two per sun
 };
 
 // The random numbers of one scattering vertex: u(d) for dimension d of its block.
@@ -45,12 +51,12 @@ struct VertexRandom {
 // sky's radiance and pdf are not cheap); the shadow ray runs over [0, t_max).
 struct LightSample {
     enum class Source : uint8_t { Sun, Area, Sky };
-    Vec3f wi;                   // unit, toward the light
-    float divisor = 1.0f;       // area light: its pdf; 1 when it cancels (sun) or is applied at arrival (sky)
-    float pdf = 0.0f;           // solid-angle pdf of wi for MIS (0: a delta light, no MIS); sky: set by evaluate()
+    Vec3f wi;              // unit, toward the light
+    float divisor = 1.0f;  // area light: its pdf; 1 when it cancels (sun) or is applied at arrival (sky)
+    float pdf = 0.0f;      // solid-angle pdf of wi for MIS (0: a delta light, no MIS); sky: set by evaluate()
     float t_max = kInfinity;
     Source source = Source::Sun;
-    uint32_t index = 0;         // sun: its index; area light: the emitter's material
+    uint32_t index = 0;                                 // sun: its index; area light: the emitter's material
     bool sky() const { return source == Source::Sky; }  // pdf is the dome part only: the shadow ray completes it
 };
 

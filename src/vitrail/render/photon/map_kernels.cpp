@@ -31,12 +31,13 @@ PathState MapKernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const
 }
 
 bool MapKernels::reads_maps(const PathState& ps, const scene::Material& mat) const {
-    return ps.kind == static_cast<uint8_t>(RayKind::Camera) && !mat.is_specular() && ps.depth + 1 <= m_scene.settings.max_depth;
+    return ps.kind == static_cast<uint8_t>(RayKind::Camera) && !mat.is_specular() &&
+           ps.depth + 1 <= m_scene.settings.max_depth;
 }
 
-SampledSpectrum MapKernels::estimate(const PhotonMap& map, float radius, uint8_t mask, int group, const scene::SurfacePoint& sp,
-                                     const scene::Material& mat, Vec3f wo_world, const SampledWavelengths& w,
-                                     MapCounters& c) const {
+SampledSpectrum MapKernels::estimate(const PhotonMap& map, float radius, uint8_t mask, int group,
+                                     const scene::SurfacePoint& sp, const scene::Material& mat, Vec3f wo_world,
+                                     const SampledWavelengths& w, MapCounters& c) const {
     SampledSpectrum L(0.0f);
     if (map.empty()) return L;
     const bool front = dot(wo_world, sp.ng) > 0;
@@ -64,7 +65,8 @@ SampledSpectrum MapKernels::estimate(const PhotonMap& map, float radius, uint8_t
     return L;
 }
 
-void MapKernels::deposit(const PathState& ps, const SampledSpectrum& L, const SampledWavelengths& w, MapCounters& c) const {
+void MapKernels::deposit(const PathState& ps, const SampledSpectrum& L, const SampledWavelengths& w,
+                         MapCounters& c) const {
     if (!L.is_finite()) {
         ++c.invalid_samples;
         return;
@@ -135,8 +137,8 @@ void MapKernels::gather_step(const PathState& ps, const scene::SurfacePoint* sp,
     if (!my.is_specular()) {
         if (maps.global)
             deposit(ps,
-                    weight * estimate(*maps.global, m_set.global_radius, m_set.global_mask, camera_group(ps.pixel, ps.sample),
-                                      *sp, my, -ps.dir, w, c),
+                    weight * estimate(*maps.global, m_set.global_radius, m_set.global_mask,
+                                      camera_group(ps.pixel, ps.sample), *sp, my, -ps.dir, w, c),
                     w, c);
         return;
     }

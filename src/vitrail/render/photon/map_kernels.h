@@ -34,7 +34,7 @@ struct MapSettings {
     uint8_t global_mask = 0;  // photon flags the global estimate counts
     int fg_rays = 0;          // > 0: the global map is read through final gathering
     float caustic_radius = 0;
-    bool caustic = false;     // a caustic map is read
+    bool caustic = false;  // a caustic map is read
     // The largest distance from a query point at which a photon can count (the ghost halo).
     float halo_m() const { return std::max(global_radius, caustic ? caustic_radius : 0.0f); }
 };
@@ -65,8 +65,8 @@ public:
     bool reads_maps(const PathState& ps, const scene::Material& mat) const;
     // At a camera path's first non-specular vertex: the caustic estimate and the global one
     // (deposited), or final-gathering records appended to `gather`.
-    void at_vertex(const PathState& ps, const scene::SurfacePoint& sp, const MapSet& maps, std::vector<PathState>& gather,
-                   MapCounters& c) const;
+    void at_vertex(const PathState& ps, const scene::SurfacePoint& sp, const MapSet& maps,
+                   std::vector<PathState>& gather, MapCounters& c) const;
     // A gathering segment's closest hit (nullptr: none): the global estimate at a non-specular
     // surface, or the next segment after a specular bounce appended to `next`.
     void gather_step(const PathState& ps, const scene::SurfacePoint* sp, float t_hit, const MapSet& maps,

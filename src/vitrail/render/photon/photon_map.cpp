@@ -39,7 +39,9 @@ uint32_t encode_direction(Vec3f d) {
         u = pu;
         v = pv;
     }
-    auto q = [](float x) { return static_cast<uint32_t>(std::lround((std::clamp(x, -1.0f, 1.0f) * 0.5f + 0.5f) * 65535.0f)); };
+    auto q = [](float x) {
+        return static_cast<uint32_t>(std::lround((std::clamp(x, -1.0f, 1.0f) * 0.5f + 0.5f) * 65535.0f));
+    };
     return q(u) | (q(v) << 16);
 }
 
@@ -58,7 +60,9 @@ Vec3f decode_direction(uint32_t oct) {
 
 void append_cell_keys(std::span<const Photon> v, float s, std::vector<uint64_t>& keys) {
     const float inv = 1.0f / s;
-    auto q = [&](float x) { return static_cast<uint64_t>(std::clamp(std::floor(x * inv) + 1048576.0f, 0.0f, 2097151.0f)); };
+    auto q = [&](float x) {
+        return static_cast<uint64_t>(std::clamp(std::floor(x * inv) + 1048576.0f, 0.0f, 2097151.0f));
+    };
     for (const Photon& ph : v) keys.push_back((q(ph.p[0]) << 42) | (q(ph.p[1]) << 21) | q(ph.p[2]));
 }
 
@@ -83,8 +87,8 @@ PhotonMap::PhotonMap(std::vector<Photon> photons, float cell_size_m)
     : m_photons(std::move(photons)), m_cell(cell_size_m), m_inv_cell(1.0f / cell_size_m) {
     if (m_photons.empty()) return;
     auto key_of = [&](const Photon& ph) {
-        return cell_key(cell_coord(ph.p[0], m_inv_cell), cell_coord(ph.p[1], m_inv_cell), cell_coord(ph.p[2], m_inv_cell),
-                        ph.group);
+        return cell_key(cell_coord(ph.p[0], m_inv_cell), cell_coord(ph.p[1], m_inv_cell),
+                        cell_coord(ph.p[2], m_inv_cell), ph.group);
     };
     // Sort by (cell, photon key): the layout depends only on the set of photons.
     struct Entry {
@@ -92,7 +96,8 @@ PhotonMap::PhotonMap(std::vector<Photon> photons, float cell_size_m)
         uint32_t index;
     };
     std::vector<Entry> order(m_photons.size());
-    for (size_t i = 0; i < m_photons.size(); ++i) order[i] = {key_of(m_photons[i]), m_photons[i].key, static_cast<uint32_t>(i)};
+    for (size_t i = 0; i < m_photons.size(); ++i)
+        order[i] = {key_of(m_photons[i]), m_photons[i].key, static_cast<uint32_t>(i)};
     tbb::parallel_sort(order.begin(), order.end(), [](const Entry& a, const Entry& b) {
         return a.cell != b.cell ? a.cell < b.cell : a.key < b.key;
     });
@@ -125,7 +130,9 @@ const PhotonMap::Cell* PhotonMap::find(uint64_t key) const {
     }
 }
 
-size_t PhotonMap::memory_bytes() const { return m_photons.capacity() * sizeof(Photon) + m_table.capacity() * sizeof(Cell); }
+size_t PhotonMap::memory_bytes() const {
+    return m_photons.capacity() * sizeof(Photon) + m_table.capacity() * sizeof(Cell);
+}
 
 void PhotonMap::query(const PhotonQuery& q, std::vector<const Photon*>& out, float& radius2_out) const {
     out.clear();
@@ -151,7 +158,7 @@ void PhotonMap::query(const PhotonQuery& q, std::vector<const Photon*>& out, flo
                 }
             }
     if (q.knn > 0 && cand.size() > static_cast<size_t>(q.knn)) {
-        // k nearest; equal distances break by photon key (ddm.md §6.4).
+        // k nearest; equal distances break by photon key (docs/ddm.md "Why the image is bit-identical").
         auto less = [](const auto& a, const auto& b) {
             if (a.first != b.first) return a.first < b.first;
             return a.second->key < b.second->key;

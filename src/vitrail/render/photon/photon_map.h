@@ -1,7 +1,7 @@
 #pragma once
 // Photon records and photon maps stored by spatial region (a hash grid of cubic cells).
 //
-// A Photon is a plain 48-byte record (ddm.md §5 "photons stored in maps"): position, incoming
+// A Photon is a plain 48-byte record (docs/architecture.md "Why path states"): position, incoming
 // direction, power at the 4 hero wavelengths of its wavelength group, and a unique key
 // (pass, photon index, bounce). Nothing in it points anywhere, so a sub-domain can be given
 // exactly its own photons plus a halo of ghosts (PhotonMap::region).
@@ -9,7 +9,7 @@
 // The map sorts the photons by (wavelength group, cell, key) and indexes every non-empty cell
 // in an open-addressing hash table; a query visits the cells overlapping its sphere. Results
 // never depend on the order the photons were traced in: ties in k-nearest searches break by
-// photon key and the selected photons are summed in key order (ddm.md §6.4).
+// photon key and the selected photons are summed in key order (docs/ddm.md "Why the image is bit-identical").
 #include <cstdint>
 #include <span>
 #include <type_traits>
@@ -25,20 +25,20 @@ namespace vitrail::render::photon {
 inline constexpr int kWavelengthGroups = 16;
 
 enum PhotonFlags : uint8_t {
-    kPhotonDirect = 1,    // light -> (thin-glass pass-through)* -> here: ray tracing computes this
-    kPhotonCaustic = 2,   // light -> specular+ -> here
-    kPhotonIndirect = 4,  // at least one diffuse bounce before
-    kPhotonGhost = 8,     // a halo copy owned by another region
+    kPhotonDirect = 1,     // light -> (thin-glass pass-through)* -> here: ray tracing computes this
+    kPhotonCaustic = 2,    // light -> specular+ -> here
+    kPhotonIndirect = 4,   // at least one diffuse bounce before
+    kPhotonGhost = 8,      // a halo copy owned by another region
     kPhotonHeroOnly = 16,  // a dispersive refraction left only the hero wavelength (power[0])
 };
 
 struct Photon {
-    float p[3];        // position, m
-    float power[4];    // W per nm at the group's 4 wavelengths (already divided by photons emitted)
-    uint64_t key;      // (pass << 44) | (photon index << 5) | bounce: unique, orders sums
-    uint32_t wi_oct;   // unit direction toward where the photon came from, octahedral 2 x 16 bit
-    uint8_t group;     // wavelength group
-    uint8_t flags;     // PhotonFlags
+    float p[3];       // position, m
+    float power[4];   // W per nm at the group's 4 wavelengths (already divided by photons emitted)
+    uint64_t key;     // (pass << 44) | (photon index << 5) | bounce: unique, orders sums
+    uint32_t wi_oct;  // unit direction toward where the photon came from, octahedral 2 x 16 bit
+    uint8_t group;    // wavelength group
+    uint8_t flags;    // PhotonFlags
     uint16_t reserved;
 
     Vec3f position() const { return {p[0], p[1], p[2]}; }
@@ -62,8 +62,8 @@ float filter_weight(Filter f, float d2, float r2);
 
 struct PhotonQuery {
     Vec3f p;
-    float radius_m;      // fixed radius, or the hard cap of a k-nearest search
-    int knn = 0;         // 0: every photon within radius_m
+    float radius_m;  // fixed radius, or the hard cap of a k-nearest search
+    int knn = 0;     // 0: every photon within radius_m
     uint8_t group = 0;
     uint8_t flag_mask = 0xff;  // only photons with (flags & mask) != 0
 };
@@ -86,7 +86,7 @@ public:
 
     // The photons of region `box` (flags unchanged) plus ghost copies (kPhotonGhost) of those
     // within halo_m outside it: what one sub-domain needs for queries inside `box` with radii
-    // up to halo_m (ddm.md §7.6).
+    // up to halo_m (docs/ddm.md "Photon mapping").
     PhotonMap region(const Bounds3f& box, float halo_m) const;
 
 private:

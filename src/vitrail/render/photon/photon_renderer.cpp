@@ -43,8 +43,8 @@ float auto_radius(const scene::Scene& scene, Backend& backend, bool caustic, uin
     const float diag = std::max(length(scene.bounds.diagonal()), 1e-3f);
     const double per_group = std::max<double>(1.0, double(stored) / kWavelengthGroups);
     auto radius_for = [&](double a) {
-        return std::clamp(static_cast<float>(std::sqrt(kTargetPhotonsPerEstimate * a / (kPiD * per_group))), 1e-4f * diag,
-                          0.05f * diag);
+        return std::clamp(static_cast<float>(std::sqrt(kTargetPhotonsPerEstimate * a / (kPiD * per_group))),
+                          1e-4f * diag, 0.05f * diag);
     };
     const double area = scene.non_specular_area_m2;
     const float r0 = radius_for(area);
@@ -55,7 +55,8 @@ float auto_radius(const scene::Scene& scene, Backend& backend, bool caustic, uin
 
 }  // namespace
 
-std::unique_ptr<Film> render_photon(const scene::Scene& scene, const RenderOptions& opt, RenderStats& stats, Backend& backend) {
+std::unique_ptr<Film> render_photon(const scene::Scene& scene, const RenderOptions& opt, RenderStats& stats,
+                                    Backend& backend) {
     check_photon_settings(scene);
     const auto& ps = scene.settings.photon;
     const int spp = scene.settings.spp;
@@ -126,7 +127,8 @@ std::unique_ptr<Film> render_photon(const scene::Scene& scene, const RenderOptio
     return film;
 }
 
-std::unique_ptr<Film> render_sppm(const scene::Scene& scene, const RenderOptions& opt, RenderStats& stats, Backend& backend) {
+std::unique_ptr<Film> render_sppm(const scene::Scene& scene, const RenderOptions& opt, RenderStats& stats,
+                                  Backend& backend) {
     check_photon_settings(scene);
     const auto& ps = scene.settings.photon;
     const auto& cam = scene.camera;
@@ -201,7 +203,8 @@ std::unique_ptr<Film> render_sppm(const scene::Scene& scene, const RenderOptions
             acc->set_samples_done(spp, spp);
         }
         bool stop = ps.time_limit_s > 0 && elapsed >= ps.time_limit_s;
-        if (ps.noise_target > 0 && pass >= kMinNoisePasses && std::isfinite(noise) && noise <= ps.noise_target) stop = true;
+        if (ps.noise_target > 0 && pass >= kMinNoisePasses && std::isfinite(noise) && noise <= ps.noise_target)
+            stop = true;
         if (pass < max_passes && (poll_interrupt(backend, stats) || backend.agree(stop))) break;
     }
 

@@ -82,7 +82,8 @@ PhotonEmitter::PhotonEmitter(const scene::Scene& scene) : m_scene(scene) {
         const auto& m = scene.meshes[mi];
         for (uint32_t t = 0; t < m.triangle_count(); ++t) {
             if (!scene.materials[m.material[t]].passes_shadow_rays()) continue;
-            const Vec3f a = m.vertex(m.indices[3 * t]), bb = m.vertex(m.indices[3 * t + 1]), c = m.vertex(m.indices[3 * t + 2]);
+            const Vec3f a = m.vertex(m.indices[3 * t]), bb = m.vertex(m.indices[3 * t + 1]),
+                        c = m.vertex(m.indices[3 * t + 2]);
             const Vec3f n = cross(bb - a, c - a);
             const float len = length(n);
             if (!(len > 0)) continue;
@@ -156,7 +157,9 @@ std::vector<uint64_t> PhotonEmitter::shares(uint64_t total) const {
         used += count[i];
         rem[i] = {exact - std::floor(exact), i};
     }
-    std::sort(rem.begin(), rem.end(), [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second < b.second; });
+    std::sort(rem.begin(), rem.end(), [](const auto& a, const auto& b) {
+        return a.first != b.first ? a.first > b.first : a.second < b.second;
+    });
     for (size_t k = 0; used < total; k = (k + 1) % n, ++used) ++count[rem[k].second];
     while (used > total) {  // only when forcing ones overshot: take from the largest
         const size_t big = static_cast<size_t>(std::max_element(count.begin(), count.end()) - count.begin());
@@ -169,7 +172,9 @@ std::vector<uint64_t> PhotonEmitter::shares(uint64_t total) const {
 
 uint64_t PhotonEmitter::group_count(uint64_t begin, uint64_t end, int group) {
     // #{i in [begin, end): i mod G == group}
-    auto upto = [&](uint64_t x) { return x / kWavelengthGroups + (static_cast<uint64_t>(group) < x % kWavelengthGroups ? 1 : 0); };
+    auto upto = [&](uint64_t x) {
+        return x / kWavelengthGroups + (static_cast<uint64_t>(group) < x % kWavelengthGroups ? 1 : 0);
+    };
     return upto(end) - upto(begin);
 }
 
@@ -184,7 +189,8 @@ EmittedPhoton PhotonEmitter::emit(uint32_t pass, uint64_t index, const std::vect
     const auto& settings = m_scene.settings;
     const uint64_t stream = photon_stream(settings.seed, pass, index);
     auto u = [&](uint32_t d) { return sample_1d(stream, d); };
-    e.wavelengths = SampledWavelengths::sample_uniform(group_lambda_u(settings.seed, pass, e.group), settings.wavelengths);
+    e.wavelengths =
+        SampledWavelengths::sample_uniform(group_lambda_u(settings.seed, pass, e.group), settings.wavelengths);
     const float inv_n = 1.0f / static_cast<float>(n);
 
     switch (src.kind) {
@@ -336,8 +342,8 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
     const uint32_t base = vertex_dim(depth);
     auto u = [&](uint32_t d) { return sample_1d(stream, base + d); };
     const ShadingFrame v(*sp, ps.dir);
-    const optics::BsdfSample bs =
-        mat.sample(v.wo, u(kDimLobe), {u(kDimBsdf1), u(kDimBsdf2)}, w, sp->uv, v.front, optics::TransportMode::kImportance);
+    const optics::BsdfSample bs = mat.sample(v.wo, u(kDimLobe), {u(kDimBsdf1), u(kDimBsdf2)}, w, sp->uv, v.front,
+                                             optics::TransportMode::kImportance);
     Continuation cont;
     if (!continue_path(v, bs, beta, cont)) return;
     SampledSpectrum& nbeta = cont.beta;
@@ -354,7 +360,8 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
         n.medium = (v.front && mat.has_interior()) ? static_cast<uint16_t>(sp->material) : kNoMedium;
     // Keep the photon's power about constant: survive with the throughput ratio.
     if (static_cast<int>(depth) + 1 >= settings.rr_start_depth &&
-        !survives_roulette(nbeta, std::min(1.0f, nbeta.max_value() / std::max(beta.max_value(), 1e-30f)), u(kDimRoulette)))
+        !survives_roulette(nbeta, std::min(1.0f, nbeta.max_value() / std::max(beta.max_value(), 1e-30f)),
+                           u(kDimRoulette)))
         return;
     if (!nbeta.is_finite() || nbeta.is_black()) return;
     start_segment(n, *sp, v, cont, depth + 1);
@@ -362,7 +369,8 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
     next.push_back(n);
 }
 
-PhotonTraceResult trace_photons(const scene::Scene& scene, const PhotonEmitter& emitter, const PhotonTraceOptions& opt) {
+PhotonTraceResult trace_photons(const scene::Scene& scene, const PhotonEmitter& emitter,
+                                const PhotonTraceOptions& opt) {
     return trace_photons(scene, PhotonKernels(scene, emitter, opt));
 }
 

@@ -70,9 +70,9 @@ private:
     enum class Kind { Sun, Area, Environment };
     struct Source {
         Kind kind = Kind::Sun;
-        int index = 0;        // sun index
-        double power = 0;     // W (integrated over the wavelength range): for the photon shares
-        double weight_sum = 0;  // sun: W = Σ A_T |n_T·ω_sun|
+        int index = 0;           // sun index
+        double power = 0;        // W (integrated over the wavelength range): for the photon shares
+        double weight_sum = 0;   // sun: W = Σ A_T |n_T·ω_sun|
         std::vector<float> cdf;  // sun: over m_glass by projected area
     };
     struct GlassTriangle {
@@ -94,9 +94,9 @@ private:
 struct PhotonTraceOptions {
     uint32_t pass = 0;
     uint64_t photons = 0;
-    int max_depth = 8;           // scattering vertices per photon path
+    int max_depth = 8;                                        // scattering vertices per photon path
     uint8_t global_flags = kPhotonCaustic | kPhotonIndirect;  // which photons go to `global`
-    bool caustic_map = false;    // also store caustic photons in `caustic`
+    bool caustic_map = false;                                 // also store caustic photons in `caustic`
 };
 
 // The photons a pass stores, by map.
@@ -147,9 +147,9 @@ private:
 
 struct PhotonTraceResult {
     std::vector<Photon> global, caustic;
-    uint64_t shot = 0;       // photons emitted (the normalisation)
-    uint64_t rejected = 0;   // aimed at a pane but met another surface first
-    uint64_t escaped = 0;    // left the scene without a hit
+    uint64_t shot = 0;      // photons emitted (the normalisation)
+    uint64_t rejected = 0;  // aimed at a pane but met another surface first
+    uint64_t escaped = 0;   // left the scene without a hit
     uint64_t rays = 0;
     double trace_s = 0;
 };
@@ -157,6 +157,7 @@ struct PhotonTraceResult {
 // Traces photons [0, options.photons) of one pass through the whole scene with PhotonKernels
 // (oneTBB; the result does not depend on the thread count: the maps sort what is stored).
 PhotonTraceResult trace_photons(const scene::Scene& scene, const PhotonKernels& kernels);
-PhotonTraceResult trace_photons(const scene::Scene& scene, const PhotonEmitter& emitter, const PhotonTraceOptions& options);
+PhotonTraceResult trace_photons(const scene::Scene& scene, const PhotonEmitter& emitter,
+                                const PhotonTraceOptions& options);
 
 }  // namespace vitrail::render::photon

@@ -43,7 +43,8 @@ private:
 namespace materials {
 MaterialModelPtr parse_conductor(JsonObject& m, const ParseContext& c) {
     const bool named = m.has("material"), explicit_nk = m.has("eta") || m.has("k");
-    if (named == explicit_nk) m.fail(named ? "eta" : "material", "a conductor needs either \"material\" or \"eta\" and \"k\"");
+    if (named == explicit_nk)
+        m.fail(named ? "eta" : "material", "a conductor needs either \"material\" or \"eta\" and \"k\"");
     const optics::ComplexIor* ior = nullptr;
     std::shared_ptr<const optics::ComplexIor> owned;
     if (named) {

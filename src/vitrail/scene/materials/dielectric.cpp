@@ -55,7 +55,9 @@ public:
     }
 
 private:
-    optics::DielectricBsdf bsdf(TransportMode mode) const { return optics::DielectricBsdf(m_ior, m_distrib, 1.0f, mode); }
+    optics::DielectricBsdf bsdf(TransportMode mode) const {
+        return optics::DielectricBsdf(m_ior, m_distrib, 1.0f, mode);
+    }
     const optics::ComplexIor* m_ior;
     std::shared_ptr<const optics::ComplexIor> m_owned;
     optics::TrowbridgeReitz m_distrib;

@@ -17,7 +17,8 @@ public:
 
     const char* type_name() const override { return "diffuse"; }
     bool is_specular() const override { return false; }
-    SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool, TransportMode) const override {
+    SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool,
+                         TransportMode) const override {
         return bsdf(w, uv).eval(wo, wi, w);
     }
     float pdf(Vec3f wo, Vec3f wi, const SampledWavelengths&, Vec2f, bool) const override {

@@ -40,7 +40,8 @@ public:
 
     const char* type_name() const override { return "rough_diffuse"; }
     bool is_specular() const override { return false; }
-    SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool, TransportMode) const override {
+    SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool,
+                         TransportMode) const override {
         if (wo.z <= 0 || wi.z <= 0) return SampledSpectrum(0.0f);
         return m_reflectance.sample(w, uv) * (kInvPi * shape(wo, wi));
     }

@@ -102,7 +102,6 @@ float extinction_from_internal(double tau, double lambda_nm, double thickness_m)
     return static_cast<float>(-std::log(tau) * lambda_nm * 1e-9 / (4 * kPi * thickness_m));
 }
 
-
 // "transmittance_map": {"points": [...], "interpolation": ..} or {"exr": "map.exr"}: the measured
 // normal transmittance over the surface (a texture of spectra in [0, 1]).
 SpectralTexture parse_transmittance_map(JsonObject& o, const std::string& base_dir) {
@@ -126,7 +125,8 @@ SpectralTexture parse_transmittance_map(JsonObject& o, const std::string& base_d
         return tex;
     }
     const Json& pts = o.required("points");
-    if (!pts.is_array() || pts.empty()) o.fail("points", "expected a non-empty array of {\"uv\": [u, v], \"spectrum\": ...}");
+    if (!pts.is_array() || pts.empty())
+        o.fail("points", "expected a non-empty array of {\"uv\": [u, v], \"spectrum\": ...}");
     std::vector<MeasuredPoint> points;
     for (size_t i = 0; i < pts.size(); ++i) {
         JsonObject p(pts[i], o.file(), fmt::format("{}/points/{}", o.pointer(), i));
@@ -142,9 +142,12 @@ SpectralTexture parse_transmittance_map(JsonObject& o, const std::string& base_d
     }
     const std::string interp = o.string("interpolation", "idw");
     PointInterpolation mode;
-    if (interp == "idw") mode = PointInterpolation::kInverseDistance;
-    else if (interp == "nearest") mode = PointInterpolation::kNearest;
-    else o.fail("interpolation", fmt::format("unknown interpolation '{}' (nearest, idw)", interp));
+    if (interp == "idw")
+        mode = PointInterpolation::kInverseDistance;
+    else if (interp == "nearest")
+        mode = PointInterpolation::kNearest;
+    else
+        o.fail("interpolation", fmt::format("unknown interpolation '{}' (nearest, idw)", interp));
     const float power = static_cast<float>(o.number_in("power", 2.0, 0.1, 16.0));
     const int res = static_cast<int>(o.integer_in("resolution", 64, 1, 1024));
     const TextureWrap wrap = parse_wrap(o, TextureWrap::kClamp);
@@ -157,7 +160,8 @@ MaterialModelPtr parse(JsonObject& m, const std::string& base_dir) {
     if (!physical) {
         // Legacy: fixed spectra, the same at every angle.
         DenseSpectrum transmittance(0.9f), reflectance(0.08f);
-        if (m.has("transmittance")) transmittance = parse_spectrum(m, "transmittance", SpectrumUsage::Reflectance, base_dir);
+        if (m.has("transmittance"))
+            transmittance = parse_spectrum(m, "transmittance", SpectrumUsage::Reflectance, base_dir);
         if (m.has("reflectance")) reflectance = parse_spectrum(m, "reflectance", SpectrumUsage::Reflectance, base_dir);
         // R + T <= 1 is checked over 400-700 nm for measured spectra; elsewhere T is clamped to 1 - R.
         // RGB triples are clamped without complaint: their smooth spectra approach 1 at the ends.
@@ -171,10 +175,11 @@ MaterialModelPtr parse(JsonObject& m, const std::string& base_dir) {
         return make_thin_glass(DenseSpectrum::from_function([&](float l) { return std::min(t(l), 1.0f - r(l)); }), r);
     }
     if (m.has("reflectance"))
-        m.fail("reflectance", "a physical thin glass (material / thickness_mm / transmittance_map) takes its "
-                              "reflectance from the slab model; remove \"reflectance\"");
-    const optics::ComplexIor& base =
-        m.has("material") ? parse_optical_constants(m, "material", base_dir) : optics::named_material("glass/soda-lime");
+        m.fail("reflectance",
+               "a physical thin glass (material / thickness_mm / transmittance_map) takes its "
+               "reflectance from the slab model; remove \"reflectance\"");
+    const optics::ComplexIor& base = m.has("material") ? parse_optical_constants(m, "material", base_dir)
+                                                       : optics::named_material("glass/soda-lime");
     const float thickness_m = static_cast<float>(m.number_in("thickness_mm", 3.0, 1e-3, 1000.0) * 1e-3);
     const spectral::DenseSpectrum& n_dense = base.n_spectrum().dense();
     const double d = thickness_m;
@@ -189,14 +194,14 @@ MaterialModelPtr parse(JsonObject& m, const std::string& base_dir) {
         for (int l = 400; l <= 700 && !from_rgb; l += 5) {
             const double tmax = lossless_transmittance(n_dense(float(l)));
             if (tm(float(l)) > tmax + 0.01)
-                m.fail("transmittance",
-                       fmt::format("transmittance {:.4f} at {} nm exceeds {:.4f}, the most a lossless pane of n = {:.4f} "
-                                   "transmits (R + T would exceed 1)",
-                                   tm(float(l)), l, tmax, n_dense(float(l))));
+                m.fail(
+                    "transmittance",
+                    fmt::format("transmittance {:.4f} at {} nm exceeds {:.4f}, the most a lossless pane of n = {:.4f} "
+                                "transmits (R + T would exceed 1)",
+                                tm(float(l)), l, tmax, n_dense(float(l))));
         }
-        const DenseSpectrum kd = DenseSpectrum::from_function([&](float l) {
-            return extinction_from_internal(internal_from_measured(tm(l), n_dense(l)), l, d);
-        });
+        const DenseSpectrum kd = DenseSpectrum::from_function(
+            [&](float l) { return extinction_from_internal(internal_from_measured(tm(l), n_dense(l)), l, d); });
         k = optics::IorSpectrum(kd, base.n_spectrum().min_nm(), base.n_spectrum().max_nm(),
                                 base.name() + " with measured transmittance");
     }
