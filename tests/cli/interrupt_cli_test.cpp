@@ -143,9 +143,10 @@ TEST(InterruptCli, SigintToMpirunEndsTheJobAndLeavesNothingInTmpdir) {
     EXPECT_EQ(s.folders_after, 0) << "temporary folders left behind\n" << s.err;
 }
 
-// A batch system's cancel (e.g. scancel) signals every rank itself: the ranks leave the round,
-// agree on the stop in the round's exchange, finalise MPI together and exit 143; rank 0 says
-// so once.
+// A batch system's cancel (e.g. scancel) signals every rank itself: the ranks finish the camera
+// round in flight (an eighth of the samples: a small render, so that a round is short also under
+// the sanitizers), agree on the stop (rank 0's decision), finalise MPI together and exit 143;
+// rank 0 says so once.
 TEST(InterruptCli, SigtermToEveryRankStopsTheJobTogether) {
     if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
     const std::string d = tmp("part8");
@@ -155,8 +156,8 @@ TEST(InterruptCli, SigtermToEveryRankStopsTheJobTogether) {
     fs::create_directories(t);
     const std::string script = fmt::format(
         "export TMPDIR='{}' OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; "
-        "timeout 60 mpirun --allow-run-as-root --oversubscribe --bind-to none -np 2 '{}' render {} --width 200 "
-        "--height 150 --spp 256 --threads 1 --memory-budget {} -o '{}' >/dev/null 2>'{}' & MP=$!; sleep 4; "
+        "timeout 120 mpirun --allow-run-as-root --oversubscribe --bind-to none -np 2 '{}' render {} --width 120 "
+        "--height 90 --spp 64 --threads 1 --memory-budget {} -o '{}' >/dev/null 2>'{}' & MP=$!; sleep 4; "
         "K=$(pgrep -P $MP | while read p; do pgrep -P $p; echo $p; done | xargs -r ps -o pid=,comm= -p | "
         "awk '$2==\"vitrail\"{{print $1}}'); [ -n \"$K\" ] && kill -TERM $K; wait $MP; echo $? >'{}'",
         t, test::vitrail_exe(), d, budget, tmp("ranks.exr"), log, rc);
