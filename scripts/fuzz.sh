@@ -15,10 +15,9 @@ seconds=${FUZZ_SECONDS:-30}
 # a .glb's chunk lengths are checked against the file size before Assimp sees it).
 ci_targets=(time spectrum_csv ior_yaml scene_json partition mesh_obj mesh_ply mesh_gltf mesh_glb mesh_stl)
 # Targets run with VITRAIL_FUZZ_LENIENT=1 (fuzz/common.h: exceptions other than InputError and
-# broken checks tolerated, crashes and sanitizer reports still fail) while a known finding of
-# issue 17 is open: ior_yaml (a formula whose n overflows somewhere in its range, e.g. formula 5
-# with an exponent of 144, is accepted: infinite n). FUZZ_LENIENT_TARGETS overrides the list.
-lenient_targets=(${FUZZ_LENIENT_TARGETS-ior_yaml})
+# broken checks tolerated, crashes and sanitizer reports still fail): none by default, every known
+# finding of issue 17 is fixed; FUZZ_LENIENT_TARGETS="t1 t2" sets the list.
+lenient_targets=(${FUZZ_LENIENT_TARGETS-})
 
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${ci_targets[@]}")

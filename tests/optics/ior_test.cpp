@@ -84,6 +84,15 @@ TEST(Ior, SellmeierAndCauchyHelpers) {
     EXPECT_THROW(cauchy({-1.0}, 300.0f, 800.0f), InputError);
 }
 
+TEST(Ior, AFormulaThatOverflowsAFloatInItsRangeIsAnInputError) {
+    // Formula 5 (Cauchy) n = C1 + C2 lambda^C3 with C3 = 144 over [0.4679, 2.0587] um: 4e43 at
+    // the long end, finite as a double, infinite as the float the spectrum keeps (a fuzz finding).
+    EXPECT_THROW(load_text("f5_overflow.yml", formula_yaml(5, "6.7867E-5 3.0182943E-2 144", "0.4679 2.0587")),
+                 InputError);
+    // The same formula over a range where it stays finite loads.
+    EXPECT_NO_THROW(load_text("f5_finite.yml", formula_yaml(5, "6.7867E-5 3.0182943E-2 144", "0.4679 1.5")));
+}
+
 TEST(Ior, TabulatedNkIsInterpolatedLinearly) {
     // Johnson & Christy gold rows 548.6 nm (0.43, 2.455) and 582.1 nm (0.29, 2.863):
     // at 550 nm t = 1.4 / 33.5, n = 0.424149, k = 2.472051.

@@ -58,13 +58,14 @@ std::string ComplexIor::to_string() const {
 namespace {
 
 // Samples f(lambda_um) on the dense grid, holding the end values outside [min_nm, max_nm].
-// Returns the first wavelength (nm) where f is not a positive finite number, or 0.
+// Returns the first wavelength (nm) where f is not a positive number finite as a float (the
+// type the spectrum keeps), or 0.
 template <typename F>
 DenseSpectrum dense_from_formula(F&& f, float min_nm, float max_nm, float* bad_nm) {
     *bad_nm = 0.0f;
     auto check = [&](double lambda_nm) {
         const double v = f(lambda_nm * 1e-3);
-        if (!(v > 0.0) || !std::isfinite(v)) {
+        if (!(v > 0.0) || !std::isfinite(static_cast<float>(v))) {
             if (*bad_nm == 0.0f) *bad_nm = static_cast<float>(lambda_nm);
             return 1.0;
         }
