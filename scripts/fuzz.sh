@@ -29,8 +29,8 @@ source tests/sanitizers/env.sh
 failed=()
 total=0
 for t in "${targets[@]}"; do
-  work="$build_dir/fuzz/work/$t" findings="$build_dir/fuzz/findings/$t" log="$build_dir/fuzz/logs/$t.log"
-  mkdir -p "$work" "$findings" "$(dirname "$log")"
+  grown="$build_dir/fuzz/corpus_grown/$t" findings="$build_dir/fuzz/findings/$t" log="$build_dir/fuzz/logs/$t.log"
+  mkdir -p "$grown" "$findings" "$(dirname "$log")"
   args=(-max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1
         -artifact_prefix="$findings/")
   [ -f "fuzz/dict/$t.dict" ] && args+=(-dict="fuzz/dict/$t.dict")
@@ -41,7 +41,7 @@ for t in "${targets[@]}"; do
   lenient=0
   for l in "${lenient_targets[@]}"; do [ "$l" = "$t" ] && lenient=1; done
   rc=0
-  VITRAIL_FUZZ_LENIENT=$lenient "$build_dir/fuzz/fuzz_$t" "${args[@]}" "$work" "fuzz/corpus/$t" \
+  VITRAIL_FUZZ_LENIENT=$lenient "$build_dir/fuzz/fuzz_$t" "${args[@]}" "$grown" "fuzz/corpus/$t" \
     </dev/null >"$log" 2>&1 || rc=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   runs=${runs:-0}
