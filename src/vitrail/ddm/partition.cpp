@@ -1,3 +1,7 @@
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
 #include "vitrail/ddm/partition.h"
 
 #include <algorithm>
@@ -55,11 +59,34 @@ uint64_t hash_vec(uint64_t h, const std::vector<T>& v) {
 
 nlohmann::json box_json(const Bounds3f& b) { return {{b.lo.x, b.lo.y, b.lo.z}, {b.hi.x, b.hi.y, b.hi.z}}; }
 
+// A number of partition.json read into the type it is used as: a value of another kind or out
+// of the type's range is an error (nlohmann's get<> would convert it unchecked).
+template <typename T>
+T json_number(const nlohmann::json& v) {
+    if constexpr (std::is_floating_point_v<T>) {
+        if (!v.is_number() || !std::isfinite(static_cast<float>(v.get<double>())))
+            throw std::out_of_range("a number finite as a float was expected");
+        return static_cast<T>(v.get<double>());
+    } else {
+        if (!v.is_number_integer()) throw std::out_of_range("an integer was expected");
+        if (v.is_number_unsigned()) {
+            const uint64_t u = v.get<uint64_t>();
+            if (u > static_cast<uint64_t>(std::numeric_limits<T>::max())) throw std::out_of_range("integer too large");
+            return static_cast<T>(u);
+        }
+        const int64_t x = v.get<int64_t>();
+        if (x < static_cast<int64_t>(std::numeric_limits<T>::min()) ||
+            (x > 0 && static_cast<uint64_t>(x) > static_cast<uint64_t>(std::numeric_limits<T>::max())))
+            throw std::out_of_range("integer out of range");
+        return static_cast<T>(x);
+    }
+}
+
 Bounds3f box_from(const nlohmann::json& j) {
     Bounds3f b;
     for (int a = 0; a < 3; ++a) {
-        b.lo[a] = j.at(0).at(a).get<float>();
-        b.hi[a] = j.at(1).at(a).get<float>();
+        b.lo[a] = json_number<float>(j.at(0).at(a));
+        b.hi[a] = json_number<float>(j.at(1).at(a));
     }
     return b;
 }
@@ -483,34 +510,36 @@ Directory read_directory(const fs::path& dir) {
     try {
         const nlohmann::json j = nlohmann::json::parse(text);
         if (j.value("format", "") != "vitrail-partition") bad_file(file, "not a vitrail partition directory");
-        if (j.at("version").get<uint32_t>() != kVersion) bad_file(file, "unsupported partition version");
-        d.domains = j.at("domains").get<int>();
-        d.scene_hash = j.at("scene_hash").get<uint64_t>();
-        d.scene_triangles = j.at("scene_triangles").get<uint64_t>();
+        if (json_number<uint32_t>(j.at("version")) != kVersion) bad_file(file, "unsupported partition version");
+        d.domains = json_number<int>(j.at("domains"));
+        d.scene_hash = json_number<uint64_t>(j.at("scene_hash"));
+        d.scene_triangles = json_number<uint64_t>(j.at("scene_triangles"));
         d.root = box_from(j.at("root"));
-        d.eps_assign = j.at("eps_assign").get<float>();
+        d.eps_assign = json_number<float>(j.at("eps_assign"));
         for (const auto& n : j.at("nodes"))
-            d.nodes.push_back(
-                {n.at(0).get<int>(), n.at(1).get<float>(), n.at(2).get<int>(), n.at(3).get<int>(), n.at(4).get<int>()});
+            d.nodes.push_back({json_number<int>(n.at(0)), json_number<float>(n.at(1)), json_number<int>(n.at(2)),
+                               json_number<int>(n.at(3)), json_number<int>(n.at(4))});
         for (const auto& s : j.at("sub_models")) {
             SubModelInfo info;
             info.file = s.at("file").get<std::string>();
             info.box = box_from(s.at("box"));
-            info.triangles = s.at("triangles").get<uint64_t>();
-            info.duplicated = s.at("duplicated").get<uint64_t>();
-            info.vertices = s.at("vertices").get<uint64_t>();
-            info.file_bytes = s.at("file_bytes").get<int64_t>();
-            info.resident_bytes = s.at("resident_bytes").get<int64_t>();
+            info.triangles = json_number<uint64_t>(s.at("triangles"));
+            info.duplicated = json_number<uint64_t>(s.at("duplicated"));
+            info.vertices = json_number<uint64_t>(s.at("vertices"));
+            info.file_bytes = json_number<int64_t>(s.at("file_bytes"));
+            info.resident_bytes = json_number<int64_t>(s.at("resident_bytes"));
             d.sub_models.push_back(info);
         }
         d.source = j.value("source", nlohmann::json::object());
         if (const auto r = j.find("replicated"); r != j.end()) {
             d.replicated_file = r->at("file").get<std::string>();
-            d.replicated_file_bytes = r->at("file_bytes").get<int64_t>();
+            d.replicated_file_bytes = json_number<int64_t>(r->at("file_bytes"));
             if (d.replicated_file.empty() || fs::path(d.replicated_file).has_parent_path())
                 bad_file(file, "replicated: expected a file name in the partition folder");
         }
     } catch (const nlohmann::json::exception& e) {
+        bad_file(file, fmt::format("malformed partition directory: {}", e.what()));
+    } catch (const std::out_of_range& e) {  // json_number
         bad_file(file, fmt::format("malformed partition directory: {}", e.what()));
     }
     // Structure: every node index in range, leaves exactly 0..K-1.
