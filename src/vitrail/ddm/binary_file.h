@@ -79,6 +79,12 @@ inline uint32_t mesh_array_flags(bool normals, bool uvs) { return (normals ? 1u 
 // Reads them back (indices checked against the vertex count).
 template <typename Mesh>
 void take_mesh_arrays(PayloadReader& r, Mesh& m, uint32_t vertices, uint32_t triangles, uint32_t flags) {
+    // The sizes come from the file: they are checked against what the payload holds before
+    // anything is allocated (a corrupt count must not ask for gigabytes).
+    const size_t need = (3 * size_t(vertices) + 1) * sizeof(float) +
+                        ((flags & 1u) ? size_t(vertices) * sizeof(m.normals[0]) : 0) +
+                        ((flags & 2u) ? size_t(vertices) * sizeof(m.uvs[0]) : 0) + 4 * size_t(triangles) * sizeof(uint32_t);
+    if (need > r.remaining()) r.fail("mesh arrays larger than the payload");
     m.positions.resize(3 * size_t(vertices) + 1);
     r.take(m.positions.data(), m.positions.size() * sizeof(float));
     if (flags & 1u) {

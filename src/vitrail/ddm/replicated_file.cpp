@@ -177,6 +177,7 @@ ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
                 MeshHeader mh{};
                 r.take(&mh, sizeof mh);
                 scene::SceneMesh sm;
+                if (mh.name_bytes > r.remaining()) r.fail("mesh name size");
                 sm.name.resize(mh.name_bytes);
                 r.take(sm.name.data(), sm.name.size());
                 take_mesh_arrays(r, sm, mh.vertex_count, mh.triangle_count, mh.flags);
