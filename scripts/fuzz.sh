@@ -5,11 +5,23 @@
 # sanitizer report, leak, time-out (-timeout), memory blow-up (-rss_limit_mb) or broken check
 # fails the run. Findings: <build>/fuzz/findings/<target>/, logs: <build>/fuzz/logs/<target>.log.
 #   scripts/fuzz.sh [target...]        default: the targets of the CI list below
-# FUZZ_SECONDS (default 30 per target), ASAN_BUILD_DIR (default build-asan), JOBS (default 2).
+# ASAN_BUILD_DIR (default build-asan).
+# Two modes:
+#  - the CI run (default): each target replays a fixed mutation sequence, libFuzzer's -seed=1
+#    and a fixed number of runs per target (ci_runs below, about 30 s each on a 2-core machine),
+#    from the seeds only (the grown corpus is not read). The same commit explores the same
+#    inputs on every machine, so CI fails on a change, not on the luck of a random seed; the
+#    sequence was run clean before each commit that changes a reader.
+#  - an exploratory run: FUZZ_SECONDS=N runs each target N seconds from a random seed and the
+#    grown corpus (README "Fuzzing and sanitizers"); its findings are fixed and their inputs
+#    added to fuzz/corpus/<target>/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${ASAN_BUILD_DIR:-build-asan}
-seconds=${FUZZ_SECONDS:-30}
+seconds=${FUZZ_SECONDS:-}
+declare -A ci_runs=([time]=1000000 [spectrum_csv]=300000 [ior_yaml]=80000 [scene_json]=100000
+                    [partition]=60000 [mesh_obj]=400 [mesh_ply]=250000 [mesh_gltf]=2000 [mesh_glb]=100000
+                    [mesh_stl]=100000)
 
 # The CI list: every target (mesh_ply reads through vitrail's strict PLY reader, io/ply_reader.h;
 # a .glb's chunk lengths are checked against the file size before Assimp sees it).
@@ -31,8 +43,15 @@ total=0
 for t in "${targets[@]}"; do
   grown="$build_dir/fuzz/corpus_grown/$t" findings="$build_dir/fuzz/findings/$t" log="$build_dir/fuzz/logs/$t.log"
   mkdir -p "$grown" "$findings" "$(dirname "$log")"
-  args=(-max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1
-        -artifact_prefix="$findings/")
+  args=(-timeout=25 -rss_limit_mb=2048 -malloc_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$findings/")
+  corpora=("$grown" "fuzz/corpus/$t")
+  if [ -n "$seconds" ]; then
+    args+=(-max_total_time="$seconds")
+  else
+    # Fixed sequence; the time bound only guards against a machine far slower than this kind.
+    args+=(-seed=1 -runs="${ci_runs[$t]:-10000}" -max_total_time=300)
+    rm -rf "$grown" && mkdir -p "$grown"
+  fi
   [ -f "fuzz/dict/$t.dict" ] && args+=(-dict="fuzz/dict/$t.dict")
   # Assimp leaks inside its readers on most inputs (tests/sanitizers/lsan.supp): a leak check
   # after every such input would cost more than the input. LeakSanitizer still checks the
@@ -41,7 +60,7 @@ for t in "${targets[@]}"; do
   lenient=0
   for l in "${lenient_targets[@]}"; do [ "$l" = "$t" ] && lenient=1; done
   rc=0
-  VITRAIL_FUZZ_LENIENT=$lenient "$build_dir/fuzz/fuzz_$t" "${args[@]}" "$grown" "fuzz/corpus/$t" \
+  VITRAIL_FUZZ_LENIENT=$lenient "$build_dir/fuzz/fuzz_$t" "${args[@]}" "${corpora[@]}" \
     </dev/null >"$log" 2>&1 || rc=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   runs=${runs:-0}
@@ -51,7 +70,7 @@ for t in "${targets[@]}"; do
     echo "fuzz: $t: FINDING (exit $rc) after $runs runs; input in $findings/, log $log:"
     grep -E "ERROR|SUMMARY|check failed|not an InputError|#[0-9]+ 0x|==[0-9]+==" "$log" | head -40 || true
   else
-    echo "fuzz: $t: $runs runs in ${seconds} s, no finding$([ $lenient = 1 ] && echo ' (lenient)')"
+    echo "fuzz: $t: $runs runs${seconds:+ in $seconds s}, no finding$([ $lenient = 1 ] && echo ' (lenient)')"
   fi
 done
 echo "fuzz: $total runs in total over ${#targets[@]} targets"

@@ -5,12 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "support/paths.h"
 #include "ddm/ddm_helpers.h"
 #include "support/scenes.h"
 #include "vitrail/core/error.h"
+#include "vitrail/ddm/binary_file.h"
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/ddm/partition.h"
 #include "vitrail/ddm/route.h"
@@ -215,6 +218,30 @@ TEST(DdmPartition, FilesRoundTripAndBadFilesAreClearErrors) {
         FAIL() << "no error";
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("another"), std::string::npos) << e.what();
+    }
+    // A vertex count of four billion in a well-formed file (checksum mended): refused from the
+    // payload's size, before anything is allocated (a fuzz finding: it asked for 48 GB).
+    {
+        const fs::path f0 = dir / d.sub_models[0].file;
+        std::string bytes;
+        {
+            std::ifstream in(f0, std::ios::binary);
+            bytes.assign(std::istreambuf_iterator<char>(in), {});
+        }
+        ddm::BinaryHeader h{};
+        ASSERT_GT(bytes.size(), sizeof h + 8);
+        const uint32_t huge = 0xFFFFFFF0u;
+        std::memcpy(bytes.data() + sizeof h + 4, &huge, 4);  // MeshHeader::vertex_count
+        std::memcpy(&h, bytes.data(), sizeof h);
+        h.payload_hash = ddm::payload_hash(bytes.data() + sizeof h, bytes.size() - sizeof h);
+        std::memcpy(bytes.data(), &h, sizeof h);
+        std::ofstream(f0, std::ios::binary) << bytes;
+        try {
+            ddm::read_sub_model(dir, d, 0);
+            FAIL() << "no error";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("larger than the payload"), std::string::npos) << e.what();
+        }
     }
     // Not a sub-model at all.
     { std::ofstream(dir / d.sub_models[0].file) << "hello"; }
