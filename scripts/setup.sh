@@ -18,6 +18,9 @@ packages=(
   libembree-dev libtbb-dev libopenexr-dev libassimp-dev nlohmann-json3-dev libyaml-cpp-dev
   libcli11-dev libfmt-dev libpng-dev libstb-dev libnanoflann-dev
   libopenmpi-dev openmpi-bin libgtest-dev libgmock-dev libbenchmark-dev
+  # optional at run time: the video of a --time-range sequence (io/video.h); installed so that
+  # its test runs
+  ffmpeg
   # scripts/sanitize.sh, fuzz.sh, tsan.sh (README "Fuzzing and sanitizers"): clang, its
   # sanitizer run-times and libFuzzer
   clang libclang-rt-14-dev libfuzzer-14-dev

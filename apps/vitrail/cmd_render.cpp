@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "output.h"
 #include "scene_arg.h"
+#include "sequence.h"
 #include "vitrail/core/error.h"
 #include "vitrail/core/log.h"
 #include "vitrail/render/renderer.h"
@@ -35,6 +36,7 @@ struct RenderArgs {
     std::string time;                     // --time ISO8601
     std::vector<std::string> time_range;  // --time-range START END STEP
     OutputArgs out;
+    SequenceArgs sequence;
     PhotonArgs photon;
     DomainArgs ddm;
 };
@@ -76,11 +78,6 @@ double parse_duration_s(const std::string& text) {
 }
 
 // nave.png, frame 7 -> nave_0007.png
-std::string frame_path(const std::string& output, size_t frame) {
-    const std::filesystem::path p(output);
-    return (p.parent_path() / fmt::format("{}_{:04}{}", p.stem().string(), frame, p.extension().string())).string();
-}
-
 // After a render stopped by signal N: one line saying what was written, and 128 + N.
 int interrupted_exit(const render::RenderStats& stats, const std::string& path, scene::IntegratorKind integrator) {
     const char* unit = integrator == scene::IntegratorKind::Sppm ? "passes" : "samples";
@@ -99,6 +96,7 @@ int run_render(const RenderArgs& a) {
     check_output_path(a.output, "-o");
     if (!a.stats_file.empty()) check_output_path(a.stats_file, "--stats");
     validate_output_args(a.out, kind);
+    validate_sequence_args(a.sequence, a.out, a.output, !a.time_range.empty());
     if (a.up_axis != "y" && a.up_axis != "z") input_error("--up: expected y or z, got '{}'", a.up_axis);
 
     SceneArgOptions so;
@@ -178,18 +176,14 @@ int run_render(const RenderArgs& a) {
         ro.on_progress = [](const render::Progress& p) { print_progress(p); };
     }
     if (frame_jds.size() > 1) {
-        for (size_t f = 0; f < frame_jds.size(); ++f) {
-            const std::string iso = sun::format_iso8601(frame_jds[f], utc_offset, calendar);
-            scene.set_sun_time(sun::parse_iso8601(iso, calendar));
-            render::RenderStats fs;
-            auto film = render_with_domains(scene, ro, a.ddm, fs);
-            const std::string out = frame_path(a.output, f);
-            if (film) {
-                write_outputs(out, kind, *film, scene, a.out);
-                log::note(fmt::format("frame {} of {}: {} -> {}", f + 1, frame_jds.size(), iso, out));
-            }
-            if (fs.interrupted) return interrupted_exit(fs, film ? out : std::string(), st.integrator);
-        }
+        std::vector<SequenceFrame> frames;
+        for (double jd : frame_jds) frames.push_back({sun::format_iso8601(jd, utc_offset, calendar)});
+        const RenderFrame render_frame = [&](size_t f, render::RenderStats& fs) {
+            scene.set_sun_time(sun::parse_iso8601(frames[f].iso_time, calendar));
+            return render_with_domains(scene, ro, a.ddm, fs);
+        };
+        const SequenceResult r = render_sequence(frames, render_frame, scene, a.output, kind, a.out, a.sequence);
+        if (r.interrupted) return interrupted_exit(r.stats, r.last_written, st.integrator);
         return 0;
     }
     if (frame_jds.size() == 1)
@@ -271,6 +265,7 @@ void add_render_command(CLI::App& app) {
     add_photon_options(*cmd, a->photon);
     add_domain_options(*cmd, a->ddm);
     add_output_options(*cmd, a->out);
+    add_sequence_options(*cmd, a->sequence);
     cmd->callback([a] {
         // An interrupted render ends the process with 128 + signal once its image is written
         // (main returns 0 after a command's callback).

@@ -20,7 +20,8 @@ namespace vitrail::app {
 
 void add_output_options(CLI::App& cmd, OutputArgs& a) {
     cmd.add_option("--exposure", a.exposure,
-                   "PNG exposure: EV100, or auto (key 0.18); default: the scene's, else auto");
+                   "PNG exposure: EV100, auto (key 0.18), or auto-per-frame (--time-range); default: the "
+                   "scene's, else auto (one for a whole --time-range sequence)");
     cmd.add_option("--tonemap", a.tonemap, "PNG tone mapping: none (clip), reinhard, aces")->capture_default_str();
     cmd.add_option("--colorspace", a.colorspace, "Output RGB: srgb, display-p3, rec2020, acescg")
         ->capture_default_str();
@@ -68,7 +69,8 @@ static void check_parent(const std::string& path, const char* option) { check_ou
 
 static color::DevelopChoice develop_choice(const OutputArgs& a) {
     color::DevelopChoice c;
-    c.exposure = a.exposure;
+    // "auto-per-frame" (a --time-range sequence, apps/vitrail/sequence.h) is auto for each image.
+    c.exposure = a.exposure == "auto-per-frame" ? "auto" : a.exposure;
     c.tonemap = a.tonemap;
     c.colorspace = a.colorspace;
     c.adaptation = a.adaptation;
@@ -120,15 +122,44 @@ static color::DevelopSettings develop_settings(const OutputArgs& a, const scene:
     return color::develop_settings(develop_choice(a), dominant ? &*dominant : nullptr, scene.settings.exposure_ev);
 }
 
+ImageF develop_display(const ImageF& xyz, const scene::Scene& scene, const OutputArgs& a, std::optional<double> ev100,
+                      double* used_ev100) {
+    color::DevelopSettings d = develop_settings(a, scene);
+    if (ev100) d.exposure_ev100 = ev100;
+    return color::develop(xyz, d, used_ev100);
+}
+
+std::optional<double> fixed_exposure_ev100(const scene::Scene& scene, const OutputArgs& a) {
+    return develop_settings(a, scene).exposure_ev100;
+}
+
+void write_luminance_outputs(const ImageF& xyz, const OutputArgs& a) {
+    if (a.luminance_map.empty() && a.falsecolor.empty()) return;
+    const ImageF lum = color::luminance_of(xyz);
+    if (!a.luminance_map.empty()) io::write_exr(a.luminance_map, lum, {"Y"});
+    if (!a.falsecolor.empty()) {
+        double lo, hi;
+        if (!a.falsecolor_range.empty()) {
+            parse_range(a.falsecolor_range, lo, hi);
+        } else {
+            std::tie(lo, hi) = color::falsecolor_auto_range(lum);
+        }
+        io::write_png8(a.falsecolor, color::falsecolor(lum, static_cast<float>(lo), static_cast<float>(hi)));
+    }
+}
+
+void check_finite(const ImageF& xyz) {
+    for (float v : xyz.data)
+        if (!std::isfinite(v)) throw std::logic_error("non-finite value in the film");
+}
+
 void write_outputs(const std::string& path, OutputKind kind, const render::Film& film, const scene::Scene& scene,
                    const OutputArgs& a) {
     const int spp = scene.settings.spp;
     const ImageF xyz = film.xyz(spp);
-    for (float v : xyz.data)
-        if (!std::isfinite(v)) throw std::logic_error("non-finite value in the film");
-    const color::DevelopSettings d = develop_settings(a, scene);
+    check_finite(xyz);
     if (kind == OutputKind::Exr) {
-        const ImageF rgb = color::to_linear_rgb(xyz, d);
+        const ImageF rgb = color::to_linear_rgb(xyz, develop_settings(a, scene));
         if (a.spectral) {
             io::SpectralImage si(film.width(), film.height(), film.bin_centers_nm());
             si.data = film.spectral(spp).data;
@@ -138,23 +169,10 @@ void write_outputs(const std::string& path, OutputKind kind, const render::Film&
         }
     } else {
         double ev = 0;
-        const ImageF display = color::develop(xyz, d, &ev);
-        io::write_png8(path, display);
+        io::write_png8(path, develop_display(xyz, scene, a, std::nullopt, &ev));
         log::note(fmt::format("exposure EV100 {:.2f}", ev));
     }
-    if (!a.luminance_map.empty() || !a.falsecolor.empty()) {
-        const ImageF lum = color::luminance_of(xyz);
-        if (!a.luminance_map.empty()) io::write_exr(a.luminance_map, lum, {"Y"});
-        if (!a.falsecolor.empty()) {
-            double lo, hi;
-            if (!a.falsecolor_range.empty()) {
-                parse_range(a.falsecolor_range, lo, hi);
-            } else {
-                std::tie(lo, hi) = color::falsecolor_auto_range(lum);
-            }
-            io::write_png8(a.falsecolor, color::falsecolor(lum, static_cast<float>(lo), static_cast<float>(hi)));
-        }
-    }
+    write_luminance_outputs(xyz, a);
 }
 
 }  // namespace vitrail::app

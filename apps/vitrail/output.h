@@ -1,6 +1,7 @@
 #pragma once
 // From the film to files: the colour options of `vitrail render` (docs/color.md) and the
 // writers they drive. Everything is validated before the render starts.
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -14,7 +15,7 @@ namespace vitrail::app {
 enum class OutputKind { Png, Exr };
 
 struct OutputArgs {
-    std::string exposure;          // EV100, or "auto" (key 0.18); empty: the scene's, else auto
+    std::string exposure;          // EV100, "auto" (key 0.18), "auto-per-frame"; empty: the scene's, else auto
     std::string tonemap = "aces";  // none | reinhard | aces (PNG only)
     std::string colorspace = "srgb";
     std::string adaptation = "bradford";
@@ -38,5 +39,15 @@ int spectral_bins_for(const OutputArgs& args, OutputKind kind);
 spectral::Observer::Kind observer_kind(const OutputArgs& args, const scene::Scene& scene);
 void write_outputs(const std::string& path, OutputKind kind, const render::Film& film, const scene::Scene& scene,
                    const OutputArgs& args);
+
+// The pieces of write_outputs, for an image sequence that develops its frames together:
+// the PNG development of an absolute XYZ image (`ev100` fixes the exposure; nullopt: the
+// args', else the scene's, else auto), the exposure fixed by the args or the scene (nullopt:
+// auto), the --luminance-map and --falsecolor files, and the film's finite check.
+ImageF develop_display(const ImageF& xyz, const scene::Scene& scene, const OutputArgs& args,
+                       std::optional<double> ev100 = std::nullopt, double* used_ev100 = nullptr);
+std::optional<double> fixed_exposure_ev100(const scene::Scene& scene, const OutputArgs& args);
+void write_luminance_outputs(const ImageF& xyz, const OutputArgs& args);
+void check_finite(const ImageF& xyz);
 
 }  // namespace vitrail::app
