@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "vitrail/core/error.h"
+#include "virtuelium_scene.h"
 #include "vitrail/scene/scene_loader.h"
 
 namespace vitrail::app {
@@ -15,6 +16,7 @@ scene::Scene load_scene_arg(const std::string& arg, const SceneArgOptions& optio
         if (std::filesystem::is_regular_file(json, ec)) return scene::load_scene_file(json.string(), options.load);
         input_error("{}: a folder, but not a scene (no nave.json or partition directory file)", arg);
     }
+    if (io::virtuelium::is_virtuelium_scene(arg)) return load_virtuelium_scene(arg, options.load);
     if (scene::is_model_file(arg)) {
         scene::BareModelOptions bm;
         bm.up_axis = options.up_axis;

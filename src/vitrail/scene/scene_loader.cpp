@@ -222,7 +222,20 @@ private:
                   s.wavelengths.min_nm < s.wavelengths.max_nm))
                 r.fail("wavelength_range_nm", "expected 200 <= min < max <= 2500 nm");
         }
+        if (r.has("photon")) read_photon(r.object("photon"));
         r.finish();
+    }
+
+    // "render": {"photon": {...}}: the photon-mapping settings (the `vitrail render` photon
+    // options; written by the Virtuelium importer, docs/virtuelium.md).
+    void read_photon(JsonObject p) {
+        PhotonSettings& s = m_scene.settings.photon;
+        s.photons = static_cast<uint64_t>(p.integer_in("photons", static_cast<int64_t>(s.photons), 1, 100000000000));
+        s.gather_radius_m = static_cast<float>(p.number_in("gather_radius_m", s.gather_radius_m, 0, 1e6));
+        s.caustic_radius_m = static_cast<float>(p.number_in("caustic_radius_m", s.caustic_radius_m, 0, 1e6));
+        s.knn = static_cast<int>(p.integer_in("knn", s.knn, 0, 10000));
+        s.final_gather_rays = static_cast<int>(p.integer_in("final_gather_rays", s.final_gather_rays, 0, 4096));
+        p.finish();
     }
 
     // "sun": the sun of a date, hour and place, through a clear atmosphere (docs/sun.md).

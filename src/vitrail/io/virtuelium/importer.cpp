@@ -1,0 +1,1100 @@
+#include "vitrail/io/virtuelium/importer.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
+#include "vitrail/core/math.h"
+#include "vitrail/io/virtuelium/spectral_table.h"
+#include "vitrail/io/virtuelium/xml.h"
+
+namespace vitrail::io::virtuelium {
+namespace {
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using geometry::TriangleMesh;
+
+constexpr double kPiD = 3.14159265358979323846;
+
+// A Virtuelium <medium>: the optical constants of a bulk material, resampled onto the bands.
+struct Medium {
+    std::string name, file;
+    int line = 0;
+    bool builtin = false;  // the implicit `default` (n = 1)
+    bool diffuse = false, transmittance = false, indices = false, pigments = false;
+    bool opaque = false, dispersion = false;
+    std::vector<double> reflectance, n, k;  // k: the extinction coefficient (n kappa)
+    std::string indices_file;
+};
+
+// An emitter whose side is decided once the scene's extent is known.
+struct PendingQuad {
+    Vec3f o, u, v, normal;
+    std::string material;
+    std::string where;
+};
+
+std::string sanitize(const std::string& s) {
+    std::string r;
+    for (unsigned char c : s) r += std::isalnum(c) ? static_cast<char>(c) : '_';
+    if (r.empty()) r = "unnamed";
+    return r;
+}
+
+std::string fmt_num(double v) { return fmt::format("{:.9g}", v); }
+
+// The sRGB (D65) XYZ -> linear RGB matrix (IEC 61966-2-1), as Virtuelium's profile files give it.
+constexpr double kSrgbFromXyz[9] = {3.2404542, -1.5371385, -0.4985314, -0.9692660, 1.8760108,
+                                    0.0415560, 0.0556434,  -0.2040259, 1.0572252};
+
+Vec3f to_vec(double x, double y, double z) {
+    return {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)};
+}
+
+class Importer;
+template <class H>
+struct TypeEntry {
+    const char* type;
+    H handler;            // nullptr: a Virtuelium feature vitrail does not have yet
+    const char* missing;  // what the "not supported yet" line calls it
+};
+
+class Importer {
+public:
+    Importer(const std::string& path, const ImportOptions& options) : m_path(path), m_options(options) {}
+
+    ImportedScene run() {
+        const std::string abs = fs::absolute(m_path).lexically_normal().string();
+        m_scene_dir = fs::path(abs).parent_path();
+        XmlElement root = read_xml_file(m_path);
+        if (root.name != "scenery") fail(m_path, root, "a Virtuelium scene's root element is <scenery>");
+        const std::string* version = root.find("version");
+        if (!version || *version != "2")
+            fail(m_path, root,
+                 fmt::format("<scenery version=\"{}\">: only version 2 is read (as by Virtuelium)",
+                             version ? *version : ""));
+        const std::string* bands = root.find("spectrum");
+        if (!bands || bands->empty()) fail(m_path, root, "<scenery> needs spectrum=\"<wavelength list file>\"");
+        m_bands = read_band_list(resolve(*bands, m_path, root, "spectrum"));
+        if (!(m_bands.front() >= 200 && m_bands.back() <= 2500))
+            fail(m_path, root,
+                 fmt::format("the band list spans {}-{} nm; vitrail renders 200-2500 nm", m_bands.front(),
+                             m_bands.back()));
+        if (root.has("bias")) number(m_path, root, "bias", 0.01);  // vitrail offsets its rays itself
+        unread_note(m_path, root);
+
+        // The last <renderer> wins; its scale applies to the whole scene.
+        const XmlElement* renderer = nullptr;
+        for (const auto& c : root.children)
+            if (c.name == "renderer") renderer = &c;
+        if (renderer) m_scale = number(m_path, *renderer, "scale", 1.0);
+        if (!(m_scale > 0)) fail(m_path, *renderer, "scale must be > 0");
+
+        m_media["default"] = default_medium();
+        for (const auto& c : root.children) scenery_child(c);
+        if (!renderer) {
+            m_render = {{"integrator", "path"}};
+            note(fmt::format("{}: no <renderer>: vitrail's path tracer is used", m_path));
+        } else {
+            renderer_element(*renderer);
+        }
+        if (!m_have_camera) input_error("{}: the scene has no <camera>", m_path);
+        return finish_scene();
+    }
+
+private:
+    // --- errors and attributes ------------------------------------------------------------
+    [[noreturn]] void fail(const std::string& file, const XmlElement& e, const std::string& what) const {
+        input_error("{}:{}: <{}>: {}", file, e.line, e.name, what);
+    }
+    [[noreturn]] void not_yet(const std::string& file, const XmlElement& e, const std::string& what) const {
+        input_error("not supported yet: {} at {}:{}", what, file, e.line);
+    }
+    void note(const std::string& s) { m_out.notes.push_back(s); }
+    // Attributes nobody read: Virtuelium ignores unknown attributes; say which were ignored.
+    void unread_note(const std::string& file, const XmlElement& e) {
+        const auto u = e.unread();
+        if (u.empty()) return;
+        std::string list;
+        for (const auto& a : u) list += (list.empty() ? "" : ", ") + a;
+        note(fmt::format("{}:{}: <{}>: ignored attributes (Virtuelium does not read them here either): {}", file,
+                         e.line, e.name, list));
+    }
+    double number(const std::string& file, const XmlElement& e, const std::string& key, double fallback) {
+        const std::string* s = e.find(key);
+        if (!s) return fallback;
+        return parse_number(*s, file, e, key);
+    }
+    Vec3f vec(const std::string& file, const XmlElement& e, const std::string& prefix, Vec3f fallback,
+              const char* sx = "x", const char* sy = "y", const char* sz = "z") {
+        return to_vec(number(file, e, prefix + sx, fallback.x), number(file, e, prefix + sy, fallback.y),
+                      number(file, e, prefix + sz, fallback.z));
+    }
+    // Virtuelium's booleans: true, TRUE, True or 1; any other non-empty value is false.
+    bool boolean(const XmlElement& e, const std::string& key, bool fallback) {
+        const std::string* s = e.find(key);
+        if (!s || s->empty()) return fallback;
+        return *s == "true" || *s == "TRUE" || *s == "True" || *s == "1";
+    }
+    std::string text(const XmlElement& e, const std::string& key) {
+        const std::string* s = e.find(key);
+        return s ? *s : std::string();
+    }
+
+    // Paths as Virtuelium resolves them: relative to the working directory; then (vitrail)
+    // the given roots, the scene file's folder and its parents. `\` is a separator too.
+    std::string resolve(std::string p, const std::string& file, const XmlElement& e, const std::string& key) {
+        std::replace(p.begin(), p.end(), '\\', '/');
+        if (p.empty()) fail(file, e, fmt::format("attribute '{}' names no file", key));
+        std::error_code ec;
+        const fs::path rel(p);
+        std::vector<fs::path> tried;
+        if (rel.is_absolute()) {
+            tried.push_back(rel);
+        } else {
+            tried.push_back(fs::current_path(ec) / rel);
+            for (const auto& r : m_options.roots) tried.push_back(fs::path(r) / rel);
+            for (fs::path d = m_scene_dir; !d.empty(); d = d.parent_path()) {
+                tried.push_back(d / rel);
+                if (d == d.parent_path()) break;
+            }
+        }
+        for (const auto& t : tried)
+            if (fs::is_regular_file(t, ec)) return t.lexically_normal().string();
+        fail(file, e,
+             fmt::format("{}=\"{}\": file not found (tried the working directory, the scene's folder and "
+                         "its parents)",
+                         key, p));
+    }
+
+    template <class H>
+    const TypeEntry<H>& lookup(const std::vector<TypeEntry<H>>& table, const std::string& file, const XmlElement& e,
+                               const std::string& kind) {
+        const std::string type = text(e, "type");
+        for (const auto& t : table)
+            if (type == t.type) {
+                if (!t.handler) not_yet(file, e, fmt::format("<{} type=\"{}\"> ({})", e.name, type, t.missing));
+                return t;
+            }
+        std::string known;
+        for (const auto& t : table) known += (known.empty() ? "" : ", ") + std::string(t.type);
+        fail(file, e, fmt::format("unknown {} type '{}' (Virtuelium knows {})", kind, type, known));
+    }
+
+    // --- scenery ----------------------------------------------------------------------------
+    void scenery_child(const XmlElement& c) {
+        using H = void (Importer::*)(const XmlElement&);
+        static const std::vector<std::pair<const char*, H>> table = {
+            {"camera", &Importer::camera_element},   {"renderer", nullptr},
+            {"medium", &Importer::medium_element},   {"surface", &Importer::surface_element},
+            {"source", &Importer::source_element},   {"texture", &Importer::texture_element},
+            {"include", &Importer::include_element},
+        };
+        for (const auto& [name, h] : table)
+            if (c.name == name) {
+                if (h) (this->*h)(c);
+                return;
+            }
+        fail(m_path, c, "not an element of <scenery> (camera, renderer, medium, texture, source, surface, include)");
+    }
+
+    void texture_element(const XmlElement& e) {
+        not_yet(m_path, e, "<texture> (textured and mapped materials, sphere-map environments)");
+    }
+    void include_element(const XmlElement& e) {
+        not_yet(m_path, e, fmt::format("<include format=\"{}\"> (Phanie lighting files)", text(e, "format")));
+    }
+
+    // --- renderer ---------------------------------------------------------------------------
+    void renderer_element(const XmlElement& e) {
+        const std::string type = text(e, "type");
+        number(m_path, e, "scale", 1.0);
+        const int max_depth = static_cast<int>(number(m_path, e, "maxdepth", 10));
+        if (max_depth < 1 || max_depth > 1000) fail(m_path, e, "maxdepth must be in [1, 1000]");
+        for (const auto& c : e.children) {
+            if (c.name == "environment")
+                not_yet(m_path, c, fmt::format("<environment type=\"{}\"> (environment lights)", text(c, "type")));
+            fail(m_path, c, "not an element of <renderer> (environment)");
+        }
+        m_render = Json::object();
+        m_render["max_depth"] = max_depth;
+        m_render["spp"] = 1;  // Virtuelium traces one primary ray per pixel
+        if (type == "PhotonMapping") {
+            const double global = number(m_path, e, "nbglobalphotons", 1000);
+            const double caustic = number(m_path, e, "nbcausticphotons", 0);
+            const double radius = number(m_path, e, "globalphotonradius", 1.0);
+            const double cradius = number(m_path, e, "causticphotonradius", 1.0);
+            const double k = number(m_path, e, "nbglobalsamples", 30);
+            number(m_path, e, "nbcausticsamples", 0);
+            const double gather = number(m_path, e, "nbsamples", 0);
+            number(m_path, e, "estimationdistance", 0.2);
+            if (!(global >= 1 && global <= 1e10)) fail(m_path, e, "nbglobalphotons must be in [1, 1e10]");
+            if (!(caustic >= 0)) fail(m_path, e, "nbcausticphotons must be >= 0");
+            if (!(radius > 0) || !(cradius > 0)) fail(m_path, e, "photon radii must be > 0");
+            if (!(k >= 1 && k <= 10000)) fail(m_path, e, "nbglobalsamples must be in [1, 10000]");
+            if (gather > 4096) fail(m_path, e, "nbsamples must be at most 4096");
+            m_render["integrator"] = "photon";
+            m_render["photon"] = {{"photons", static_cast<int64_t>(global)},
+                                  {"knn", static_cast<int>(k)},
+                                  {"gather_radius_m", radius * m_scale},
+                                  {"caustic_radius_m", cradius * m_scale},
+                                  {"final_gather_rays", gather > 0 ? static_cast<int>(gather) : 0}};
+            note(
+                fmt::format("{}:{}: <renderer type=\"PhotonMapping\">: vitrail's photon map holds the global and "
+                            "caustic photons together ({} caustic photons not emitted separately); "
+                            "estimationdistance and nbcausticsamples have no equivalent",
+                            m_path, e.line, static_cast<int64_t>(caustic)));
+        } else if (type == "SimpleRenderer") {
+            const double ambient = number(m_path, e, "ambientpower", -1);
+            if (e.has("ambientillum") || ambient > 0)
+                not_yet(m_path, e,
+                        "the ambient term of <renderer type=\"SimpleRenderer\"> (ambientpower, ambientillum)");
+            m_render["integrator"] = "direct";
+        } else if (type == "Test") {
+            not_yet(m_path, e, "<renderer type=\"Test\"> (Virtuelium's debugging renderer)");
+        } else {
+            fail(m_path, e, fmt::format("unknown renderer type '{}' (PhotonMapping, SimpleRenderer, Test)", type));
+        }
+        unread_note(m_path, e);
+    }
+
+    // --- camera -----------------------------------------------------------------------------
+    void camera_element(const XmlElement& e) {
+        if (m_have_camera) {
+            note(fmt::format("{}:{}: a second <camera>: Virtuelium renders only the first", m_path, e.line));
+            return;
+        }
+        m_have_camera = true;
+        const double w = number(m_path, e, "resx", 100), h = number(m_path, e, "resy", 100);
+        if (!(w >= 1 && w <= 16384 && h >= 1 && h <= 16384)) fail(m_path, e, "resx and resy must be in [1, 16384]");
+        text(e, "name");
+        if (e.has("filename"))
+            note(fmt::format("{}:{}: <camera filename=\"{}\">: vitrail writes the image given with -o", m_path, e.line,
+                             text(e, "filename")));
+        const XmlElement *geo = nullptr, *ch = nullptr;
+        for (const auto& c : e.children) {
+            if (c.name == "geometry" && !geo)
+                geo = &c;
+            else if (c.name == "colorhandler" && !ch)
+                ch = &c;
+            else
+                fail(m_path, c, "a <camera> has exactly two children, <geometry> and <colorhandler>");
+        }
+        if (!geo || !ch) fail(m_path, e, "a <camera> needs a <geometry> and a <colorhandler>");
+        m_camera = {{"width", static_cast<int>(w)}, {"height", static_cast<int>(h)}};
+        using H = void (Importer::*)(const XmlElement&);
+        static const std::vector<TypeEntry<H>> cameras = {
+            {"Perspective", &Importer::perspective, ""},
+            {"Orthoscopic", nullptr, "orthographic cameras"},
+            {"FishEye", nullptr, "fisheye cameras"},
+            {"Polar", nullptr, "latitude-longitude panoramas"},
+        };
+        (this->*lookup(cameras, m_path, *geo, "camera").handler)(*geo);
+        static const std::vector<TypeEntry<H>> handlers = {
+            {"CIE", &Importer::cie_handler, ""},
+            {"Spectrum", nullptr, "spectral .mhdri output"},
+            {"RGB", nullptr, "the old RGB colour handler"},
+            {"SimpleRGB", nullptr, "the SimpleRGB colour handler"},
+            {"Polarisation", nullptr, "polarisation carried along rays"},
+            {"LinearPolarizer", nullptr, "polarisation carried along rays"},
+            {"Spectrophotometer", nullptr, "the spectrophotometer output"},
+        };
+        (this->*lookup(handlers, m_path, *ch, "colour handler").handler)(*ch);
+        unread_note(m_path, e);
+    }
+
+    void perspective(const XmlElement& g) {
+        const double fov = number(m_path, g, "fov", 45);
+        if (!(fov > 0 && fov < 179)) fail(m_path, g, "fov must be in (0, 179) degrees");
+        const Vec3f o = vec(m_path, g, "origin", {0, 0, 0}), at = vec(m_path, g, "lookat", {1, 0, 0}),
+                    up = vec(m_path, g, "up", {0, 0, 1});
+        if (!(length(at - o) > 0)) fail(m_path, g, "origin and lookat are the same point");
+        if (!(length(cross(normalize(at - o), up)) > 1e-6f)) fail(m_path, g, "up is parallel to the view direction");
+        const float s = static_cast<float>(m_scale);
+        m_camera["eye"] = {o.x * s, o.y * s, o.z * s};
+        m_camera["look_at"] = {at.x * s, at.y * s, at.z * s};
+        m_camera["up"] = {up.x, up.y, up.z};
+        m_camera["fov_deg"] = fov;
+        unread_note(m_path, g);
+    }
+
+    void cie_handler(const XmlElement& c) {
+        const std::string obs = text(c, "refObserver");
+        if (obs == "CIE_1931")
+            m_observer = 2;
+        else if (obs == "CIE_1964")
+            m_observer = 10;
+        else
+            fail(m_path, c, fmt::format("refObserver=\"{}\": expected CIE_1931 or CIE_1964", obs));
+        if (!c.has("rgbProfile")) fail(m_path, c, "a CIE colour handler needs rgbProfile=\"<matrix file>\"");
+        const std::string profile = resolve(text(c, "rgbProfile"), m_path, c, "rgbProfile");
+        if (!is_srgb_profile(profile, c))
+            not_yet(m_path, c,
+                    fmt::format("rgbProfile \"{}\" (vitrail writes sRGB; other profiles)", text(c, "rgbProfile")));
+        // The white adapted from, and to.
+        std::string from = "D65";
+        if (c.has("illumX") || c.has("illumY") || c.has("illumZ") || c.has("illum"))
+            not_yet(m_path, c, "a source white given as XYZ or as a file (illumX/Y/Z, illum)");
+        if (c.has("refIllum")) from = text(c, "refIllum");
+        const bool out = c.has("refIllumOut");
+        if (c.has("illumOutX") || c.has("illumOutY") || c.has("illumOutZ") || c.has("illumOut"))
+            not_yet(m_path, c, "a destination white given as XYZ or as a file (illumOutX/Y/Z, illumOut)");
+        std::string method = c.has("method") ? text(c, "method") : "CIECAT02";
+        static const std::vector<std::pair<std::string, std::string>> methods = {
+            {"Bradford", "bradford"}, {"VonKries", "vonkries"}, {"CIECAT02", "cat02"}, {"Scale", ""}};
+        std::string vmethod;
+        bool known = false;
+        for (const auto& [v, o] : methods)
+            if (method == v) known = true, vmethod = o;
+        if (!known)
+            fail(m_path, c, fmt::format("method=\"{}\": expected Scale, Bradford, VonKries or CIECAT02", method));
+        auto& ro = m_out.render_options;
+        ro = {"--tonemap", "none"};
+        if (!out) {
+            ro.insert(ro.end(), {"--white-balance", "none"});  // Virtuelium adapts only to a given destination
+        } else {
+            if (text(c, "refIllumOut") != "D65")
+                not_yet(m_path, c,
+                        fmt::format("refIllumOut=\"{}\" (vitrail adapts to the output space's white, D65)",
+                                    text(c, "refIllumOut")));
+            if (vmethod.empty()) not_yet(m_path, c, "method=\"Scale\" (XYZ scaling adaptation)");
+            ro.insert(ro.end(), {"--white-balance", from, "--adaptation", vmethod});
+        }
+        unread_note(m_path, c);
+    }
+
+    bool is_srgb_profile(const std::string& file, const XmlElement& c) {
+        std::istringstream in(read_text_input(file, "RGB profile"));
+        std::vector<double> m;
+        std::string line;
+        while (std::getline(in, line)) {
+            if (!line.empty() && line[0] == '#') continue;  // '#' only at the start of a line
+            std::istringstream ls(line);
+            std::string tok;
+            while (ls >> tok) {
+                char* end = nullptr;
+                const double v = std::strtod(tok.c_str(), &end);
+                if (*end != '\0' || !std::isfinite(v))
+                    fail(m_path, c, fmt::format("{}: '{}' is not a number", file, tok));
+                m.push_back(v);
+            }
+        }
+        if (m.size() != 9)
+            fail(m_path, c, fmt::format("{}: an RGB profile has 9 numbers, this one {}", file, m.size()));
+        for (int i = 0; i < 9; ++i)
+            if (std::abs(m[i] - kSrgbFromXyz[i]) > 2e-3) return false;
+        return true;
+    }
+
+    // --- media ------------------------------------------------------------------------------
+    Medium default_medium() {
+        Medium d;
+        d.name = "default";
+        d.builtin = true;
+        d.indices = true;
+        d.n.assign(m_bands.size(), 1.0);
+        d.k.assign(m_bands.size(), 0.0);
+        return d;
+    }
+
+    void medium_element(const XmlElement& e) {
+        Medium m;
+        m.name = text(e, "name");
+        m.file = m_path;
+        m.line = e.line;
+        if (!e.children.empty()) fail(m_path, e.children[0], "a <medium> has no children");
+        if (e.has("spectrum")) {
+            const std::string f = resolve(text(e, "spectrum"), m_path, e, "spectrum");
+            m.reflectance = resampled_field(read_spectral_table(f), "value", m_bands, true);
+            for (size_t i = 0; i < m_bands.size(); ++i)
+                if (!(m.reflectance[i] >= 0 && m.reflectance[i] <= 1))
+                    fail(m_path, e,
+                         fmt::format("{}: reflectance {} at {} nm is outside [0, 1]", f, m.reflectance[i], m_bands[i]));
+            m.diffuse = m.opaque = true;
+        }
+        if (e.has("transmittance")) {
+            resolve(text(e, "transmittance"), m_path, e, "transmittance");
+            m.transmittance = true;
+        }
+        if (e.has("pigments")) {
+            resolve(text(e, "pigments"), m_path, e, "pigments");
+            m.pigments = true;
+        }
+        if (e.has("indices")) {
+            m.indices_file = resolve(text(e, "indices"), m_path, e, "indices");
+            read_indices(m, e);
+            m.indices = true;
+        }
+        if (e.has("opaque")) m.opaque = boolean(e, "opaque", false) || m.diffuse;
+        m.dispersion = boolean(e, "dispersion", false);
+        boolean(e, "photondispersion", false);  // vitrail's photons disperse as its camera paths do
+        if (!m.diffuse && !m.transmittance && !m.pigments && !m.indices)
+            fail(m_path, e, "a <medium> needs spectrum, transmittance, indices or pigments");
+        unread_note(m_path, e);
+        m_media[m.name] = std::move(m);
+    }
+
+    // n and kappa (or k) from an index file: k = n kappa where kappa is given and not 0, else
+    // the file's k (docs/virtuelium.md, "Units and the mapping rules").
+    void read_indices(Medium& m, const XmlElement& e) {
+        const SpectralTable t = read_spectral_table(m.indices_file);
+        m.n = resampled_field(t, "n", m_bands, true);
+        const std::vector<double> kappa = resampled_field(t, "kappa", m_bands, false);
+        const std::vector<double> k = resampled_field(t, "k", m_bands, false);
+        m.k.resize(m_bands.size());
+        for (size_t i = 0; i < m_bands.size(); ++i) {
+            if (!(m.n[i] > 0))
+                fail(m_path, e, fmt::format("{}: n = {} at {} nm must be > 0", m.indices_file, m.n[i], m_bands[i]));
+            m.k[i] = kappa[i] != 0 ? m.n[i] * kappa[i] : k[i];
+            if (!(m.k[i] >= 0))
+                fail(m_path, e, fmt::format("{}: negative absorption at {} nm", m.indices_file, m_bands[i]));
+        }
+    }
+
+    const Medium& medium_ref(const XmlElement& e, const std::string& key) {
+        const std::string name = text(e, key);
+        auto it = m_media.find(name);
+        if (it == m_media.end()) fail(m_path, e, fmt::format("medium '{}' is not declared (before this line)", name));
+        return it->second;
+    }
+
+    // --- surfaces ---------------------------------------------------------------------------
+    void surface_element(const XmlElement& e) {
+        const std::string name = text(e, "name");
+        if (e.children.empty() || e.children[0].name != "geometry")
+            fail(m_path, e, "a <surface>'s first child is its <geometry>");
+        TriangleMesh mesh = geometry_element(e.children[0]);
+        std::string pattern;
+        std::vector<const XmlElement*> rest;
+        for (size_t i = 1; i < e.children.size(); ++i) {
+            const auto& c = e.children[i];
+            if (c.name != "medium" && c.name != "material")
+                fail(m_path, c, "after <geometry>, a <surface> holds <medium> and <material> elements");
+            pattern += pattern.empty() ? c.name : "," + c.name;
+            rest.push_back(&c);
+        }
+        const Medium* outside = &m_media.at("default");
+        const Medium* inside = outside;
+        const XmlElement* material = nullptr;
+        auto med = [&](const XmlElement* x) {
+            const Medium* m = &medium_ref(*x, "name");
+            unread_note(m_path, *x);
+            return m;
+        };
+        if (pattern == "medium") {
+            inside = med(rest[0]);
+        } else if (pattern == "material") {
+            material = rest[0];
+        } else if (pattern == "medium,medium") {
+            outside = med(rest[0]);
+            inside = med(rest[1]);
+        } else if (pattern == "material,medium") {
+            material = rest[0];
+            inside = med(rest[1]);
+        } else if (pattern == "medium,material") {
+            outside = med(rest[0]);
+            material = rest[1];
+        } else if (pattern == "medium,material,medium") {
+            outside = med(rest[0]);
+            material = rest[1];
+            inside = med(rest[2]);
+        } else {
+            fail(m_path, e,
+                 fmt::format("children <geometry>{}: expected medium, material, medium+medium, material+medium, "
+                             "medium+material or medium+material+medium after the geometry",
+                             pattern.empty() ? "" : ", " + pattern));
+        }
+        const std::string mat = material_for(*outside, *inside, material, e);
+        unread_note(m_path, e);
+        if (mesh.indices.empty()) {
+            note(fmt::format("{}:{}: <surface name=\"{}\"> has no geometry", m_path, e.line, name));
+            return;
+        }
+        add_mesh(std::move(mesh), mat, name);
+    }
+
+    // The vitrail material of the interface (outside, [material], inside); table-driven by the
+    // material type.
+    std::string material_for(const Medium& out, const Medium& in, const XmlElement* material, const XmlElement& at) {
+        using H = std::string (Importer::*)(const Medium&, const Medium&, const XmlElement*, const XmlElement&);
+        static const std::vector<TypeEntry<H>> materials = {
+            {"Layered", &Importer::layered, ""},
+            {"MetalB", &Importer::metal_beckmann, ""},
+            {"MetalW", nullptr, "anisotropic Ward metals"},
+            {"Alloy", nullptr, "alloys of two metals"},
+            {"Blended", nullptr, "blended materials"},
+            {"Mapped", nullptr, "texture-mapped material weights"},
+            {"Concentration", nullptr, "concentration maps"},
+            {"Textured", nullptr, "textured materials"},
+            {"Depolarized", nullptr, "depolarised materials (polarisation)"},
+        };
+        if (!material) return layered(out, in, nullptr, at);
+        if (material->has("name") && !material->has("type")) not_yet(m_path, *material, "material instances by name");
+        return (this->*lookup(materials, m_path, *material, "material").handler)(out, in, material, at);
+    }
+
+    // The outside medium's real index (a transparent, non-absorbing medium), per band.
+    std::vector<double> outside_index(const Medium& out, const XmlElement& at) {
+        if (!out.indices || out.opaque || out.diffuse || out.pigments || out.transmittance)
+            not_yet(m_path, at, fmt::format("a surface whose outside medium '{}' is not a clear dielectric", out.name));
+        for (double k : out.k)
+            if (k != 0) not_yet(m_path, at, fmt::format("an absorbing outside medium '{}'", out.name));
+        return out.n;
+    }
+
+    std::string layered(const Medium& out, const Medium& in, const XmlElement* m, const XmlElement& at) {
+        double roughness = 0;
+        if (m) {
+            roughness = number(m_path, *m, "roughness", 0.0);
+            if (m->has("name")) text(*m, "name");
+            for (const auto& c : m->children) {
+                if (c.name == "layer") not_yet(m_path, c, "<layer> stacks (thin films, layered interfaces)");
+                fail(m_path, c, "not an element of <material type=\"Layered\"> (layer)");
+            }
+            unread_note(m_path, *m);
+        }
+        if (!(roughness >= 0)) fail(m_path, m ? *m : at, "roughness must be >= 0");
+        const std::vector<double> n_out = outside_index(out, at);
+        const XmlElement& where = m ? *m : at;
+        if (in.pigments) not_yet(m_path, at, fmt::format("Kubelka-Munk pigment media ('{}')", in.name));
+        if (in.transmittance) not_yet(m_path, at, fmt::format("diffuse transmittance (medium '{}')", in.name));
+        if (in.diffuse && in.indices)
+            not_yet(m_path, at, fmt::format("varnished diffuse media ('{}': spectrum + indices)", in.name));
+        if (in.diffuse) {
+            Json j;
+            const std::string csv = write_csv(in.name + "_reflectance", {"value"}, {in.reflectance});
+            if (roughness > 1e-4) {
+                const double sigma_deg = roughness * 180.0 / kPiD;  // Oren-Nayar sigma, radians -> degrees
+                if (sigma_deg > 90) fail(m_path, where, "an Oren-Nayar roughness above pi/2 radians");
+                j = {{"type", "rough_diffuse"}, {"reflectance", csv}, {"sigma_deg", sigma_deg}};
+            } else {
+                j = {{"type", "diffuse"}, {"reflectance", csv}};
+            }
+            return add_material(in.name + (roughness > 1e-4 ? "_rough" : ""), j);
+        }
+        if (in.builtin && out.builtin) fail(m_path, at, "both sides are the default medium: the surface is invisible");
+        if (!in.indices) fail(m_path, at, "the inside medium has no optical constants");
+        if (in.opaque) return conductor(out, in, n_out, roughness, where);
+        // A dielectric interface: the relative index (n + ik) / n_out.
+        std::vector<double> n(m_bands.size()), k(m_bands.size());
+        size_t strongest = 0;
+        for (size_t i = 0; i < m_bands.size(); ++i)
+            if (std::abs(in.n[i]) > std::abs(in.n[strongest])) strongest = i;
+        for (size_t i = 0; i < m_bands.size(); ++i) {
+            // Without `dispersion`, Virtuelium refracts with the band of largest |n|.
+            n[i] = (in.dispersion ? in.n[i] : in.n[strongest]) / n_out[i];
+            k[i] = in.k[i] / n_out[i];
+        }
+        const double r = beckmann_to_vitrail(roughness, where);
+        const std::string csv = write_csv(in.name + "_nk" + (in.dispersion ? "" : "_nodispersion"), {"n", "k"}, {n, k});
+        Json j = {{"type", "dielectric"}, {"material", csv}};
+        if (r > 0) j["roughness"] = r;
+        return add_material(in.name + "_over_" + out.name + (r > 0 ? fmt::format("_r{:.4g}", r) : ""), j);
+    }
+
+    // Beckmann RMS slope m -> vitrail's roughness (GGX alpha = roughness^2, alpha taken as m).
+    double beckmann_to_vitrail(double m, const XmlElement& e) {
+        if (!(m >= 0 && m <= 1)) fail(m_path, e, fmt::format("roughness {} (a Beckmann slope) must be in [0, 1]", m));
+        return std::sqrt(m);
+    }
+
+    std::string conductor(const Medium& out, const Medium& in, const std::vector<double>& n_out, double roughness,
+                          const XmlElement& where) {
+        std::vector<double> n(m_bands.size()), k(m_bands.size());
+        for (size_t i = 0; i < m_bands.size(); ++i) {
+            n[i] = in.n[i] / n_out[i];
+            k[i] = in.k[i] / n_out[i];
+        }
+        const double r = beckmann_to_vitrail(roughness, where);
+        const std::string csv = write_csv(in.name + "_nk", {"n", "k"}, {n, k});
+        Json j = {{"type", "conductor"}, {"material", csv}};
+        if (r > 0) j["roughness"] = r;
+        return add_material(in.name + "_metal_over_" + out.name + (r > 0 ? fmt::format("_r{:.4g}", r) : ""), j);
+    }
+
+    std::string metal_beckmann(const Medium& out, const Medium&, const XmlElement* m, const XmlElement& at) {
+        const double roughness = number(m_path, *m, "roughness", 0.0);
+        if (m->has("name")) text(*m, "name");
+        if (m->children.size() != 1) fail(m_path, *m, "a MetalB material has one child naming its metal medium");
+        const Medium& metal = medium_ref(m->children[0], "name");
+        unread_note(m_path, m->children[0]);
+        unread_note(m_path, *m);
+        if (!metal.indices) fail(m_path, m->children[0], fmt::format("medium '{}' has no indices", metal.name));
+        return conductor(out, metal, outside_index(out, at), roughness, *m);
+    }
+
+    std::string add_material(const std::string& base, const Json& j) {
+        for (auto it = m_materials.begin(); it != m_materials.end(); ++it)
+            if (it.value() == j) return it.key();
+        std::string name = sanitize(base);
+        for (int i = 2; m_materials.contains(name); ++i) name = sanitize(base) + fmt::format("_{}", i);
+        m_materials[name] = j;
+        return name;
+    }
+
+    // A CSV of the columns at the bands; returns its file name (relative to the scene JSON).
+    std::string write_csv(const std::string& base, const std::vector<std::string>& cols,
+                          const std::vector<std::vector<double>>& values) {
+        std::string t = "wavelength_nm";
+        for (const auto& c : cols) {
+            t += ',';
+            t += c;
+        }
+        t += "\n";
+        for (size_t i = 0; i < m_bands.size(); ++i) {
+            t += fmt_num(m_bands[i]);
+            for (const auto& v : values) {
+                t += ',';
+                t += fmt_num(v[i]);
+            }
+            t += "\n";
+        }
+        for (const auto& f : m_out.files)
+            if (f.text == t) return f.name;
+        std::string name = "spectra/" + sanitize(base) + ".csv";
+        for (int i = 2;; ++i) {
+            bool taken = false;
+            for (const auto& f : m_out.files) taken |= f.name == name;
+            if (!taken) break;
+            name = "spectra/" + sanitize(base) + fmt::format("_{}", i) + ".csv";
+        }
+        m_out.files.push_back({name, t});
+        return name;
+    }
+
+    // --- geometry (in scene units; scaled to metres when the scene is written) ---------------
+    TriangleMesh geometry_element(const XmlElement& g) {
+        // A name already in the library makes an instance of it (whatever the other attributes).
+        const std::string name = text(g, "name");
+        if (!name.empty()) {
+            if (auto it = m_library.find(name); it != m_library.end()) {
+                note(fmt::format("{}:{}: <geometry name=\"{}\">: an instance of the geometry of that name", m_path,
+                                 g.line, name));
+                return it->second;
+            }
+        }
+        using H = TriangleMesh (Importer::*)(const XmlElement&);
+        static const std::vector<TypeEntry<H>> types = {
+            {"Sphere", &Importer::sphere, ""},
+            {"Plane", &Importer::plane, ""},
+            {"Triangle", &Importer::triangle, ""},
+            {"OBJ", &Importer::obj, ""},
+            {"Null", &Importer::null_geometry, ""},
+            {"Translate", &Importer::transformed, ""},
+            {"Rotate", &Importer::transformed, ""},
+            {"Scale", &Importer::transformed, ""},
+            {"Mesh3", nullptr, "Virtuelium's Mesh3 mesh format"},
+            {"NormalMap", nullptr, "normal maps"},
+        };
+        TriangleMesh mesh = (this->*lookup(types, m_path, g, "geometry").handler)(g);
+        unread_note(m_path, g);
+        if (!name.empty()) m_library[name] = mesh;
+        return mesh;
+    }
+
+    void no_children(const XmlElement& g) {
+        if (!g.children.empty())
+            fail(m_path, g.children[0], fmt::format("a <geometry type=\"{}\"> has no children", text(g, "type")));
+    }
+    void backface(const XmlElement& g) {
+        if (boolean(g, "backface", false)) not_yet(m_path, g, "backface=\"true\" (back-face handling of Virtuelium)");
+    }
+
+    TriangleMesh null_geometry(const XmlElement& g) {
+        no_children(g);
+        return {};
+    }
+
+    TriangleMesh sphere(const XmlElement& g) {
+        no_children(g);
+        backface(g);
+        const double r = number(m_path, g, "radius", 0);
+        if (!(r > 0)) fail(m_path, g, "radius must be > 0");
+        return sphere_mesh(vec(m_path, g, "center", {0, 0, 0}), static_cast<float>(r));
+    }
+
+    // A UV sphere: 64 segments, 32 rings, exact normals.
+    static TriangleMesh sphere_mesh(Vec3f c, float r) {
+        TriangleMesh m;
+        const int seg = 64, rings = 32;
+        for (int i = 0; i <= rings; ++i) {
+            const double th = kPiD * i / rings;
+            for (int j = 0; j <= seg; ++j) {
+                const double ph = 2 * kPiD * j / seg;
+                const Vec3f d = to_vec(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+                m.positions.push_back(c + d * r);
+                m.normals.push_back(d);
+                m.uvs.push_back({static_cast<float>(j) / seg, 1.0f - static_cast<float>(i) / rings});
+            }
+        }
+        auto id = [&](int i, int j) { return static_cast<uint32_t>(i * (seg + 1) + j); };
+        for (int i = 0; i < rings; ++i)
+            for (int j = 0; j < seg; ++j) {
+                if (i > 0) m.indices.insert(m.indices.end(), {id(i, j), id(i + 1, j), id(i, j + 1)});
+                if (i < rings - 1) m.indices.insert(m.indices.end(), {id(i, j + 1), id(i + 1, j), id(i + 1, j + 1)});
+            }
+        return m;
+    }
+
+    static TriangleMesh quad(Vec3f o, Vec3f u, Vec3f v, Vec3f n) {
+        TriangleMesh m;
+        m.positions = {o, o + u, o + u + v, o + v};
+        const Vec3f nn = normalize(n);
+        m.normals = {nn, nn, nn, nn};
+        m.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+        m.indices = {0, 1, 2, 0, 2, 3};
+        return m;
+    }
+
+    TriangleMesh plane(const XmlElement& g) {
+        no_children(g);
+        backface(g);
+        const Vec3f o = vec(m_path, g, "origin", {0, 0, 0}), n = vec(m_path, g, "normal", {0, 0, 0}),
+                    u = vec(m_path, g, "u", {0, 0, 0}), v = vec(m_path, g, "v", {0, 0, 0});
+        if (!boolean(g, "finite", false)) not_yet(m_path, g, "infinite planes (finite=\"false\")");
+        if (!(length(cross(u, v)) > 0)) fail(m_path, g, "u and v span no area");
+        if (!(length(n) > 0)) fail(m_path, g, "the normal is zero");
+        return quad(o, u, v, n);
+    }
+
+    TriangleMesh triangle(const XmlElement& g) {
+        no_children(g);
+        backface(g);
+        TriangleMesh m;
+        for (int i = 1; i <= 3; ++i) {
+            const std::string s = std::to_string(i);
+            m.positions.push_back(vec(m_path, g, "vertex" + s, {0, 0, 0}));
+            const Vec3f n = vec(m_path, g, "normal" + s, {0, 0, 0});
+            if (!(length(n) > 0)) fail(m_path, g, fmt::format("normal{} is zero (Virtuelium needs vertex normals)", s));
+            m.normals.push_back(normalize(n));
+            m.uvs.push_back({static_cast<float>(number(m_path, g, "texture" + s + "u", 0)),
+                             static_cast<float>(number(m_path, g, "texture" + s + "v", 0))});
+        }
+        m.indices = {0, 1, 2};
+        return m;
+    }
+
+    TriangleMesh obj(const XmlElement& g) {
+        no_children(g);
+        backface(g);
+        return read_obj(resolve(text(g, "file"), m_path, g, "file"));
+    }
+
+    // Virtuelium's OBJ subset: v, vn, vt; triangles v/vt/vn or v//vn (normals mandatory,
+    // 1-based positive indices); o, g, s, usemtl and mtllib ignored.
+    TriangleMesh read_obj(const std::string& path) {
+        std::istringstream in(read_text_input(path, "OBJ file"));
+        std::vector<Vec3f> v, vn;
+        std::vector<Vec2f> vt;
+        TriangleMesh m;
+        std::string line;
+        int ln = 0;
+        auto bad = [&](const std::string& what) { input_error("{}:{}: {}", path, ln, what); };
+        auto nums = [&](std::istringstream& ls, int count) {
+            std::vector<float> r;
+            std::string tok;
+            while (ls >> tok) {
+                char* end = nullptr;
+                const double x = std::strtod(tok.c_str(), &end);
+                if (*end != '\0' || !std::isfinite(x)) bad(fmt::format("'{}' is not a finite number", tok));
+                r.push_back(static_cast<float>(x));
+            }
+            if (static_cast<int>(r.size()) < count) bad(fmt::format("expected {} numbers", count));
+            return r;
+        };
+        while (std::getline(in, line)) {
+            ++ln;
+            if (!line.empty() && line.back() == '\r') line.pop_back();
+            std::istringstream ls(line);
+            std::string key;
+            if (!(ls >> key) || key[0] == '#') continue;
+            if (key == "v") {
+                auto r = nums(ls, 3);
+                v.push_back({r[0], r[1], r[2]});
+            } else if (key == "vn") {
+                auto r = nums(ls, 3);
+                vn.push_back({r[0], r[1], r[2]});
+            } else if (key == "vt") {
+                auto r = nums(ls, 2);
+                vt.push_back({r[0], r[1]});
+            } else if (key == "f") {
+                std::vector<std::string> corners;
+                std::string tok;
+                while (ls >> tok) corners.push_back(tok);
+                if (corners.size() != 3)
+                    bad(fmt::format("a face with {} corners: Virtuelium reads triangles only", corners.size()));
+                for (const auto& c : corners) {
+                    const size_t s1 = c.find('/'), s2 = s1 == std::string::npos ? s1 : c.find('/', s1 + 1);
+                    if (s2 == std::string::npos)
+                        bad(fmt::format("face corner '{}' has no normal (v/vt/vn or v//vn)", c));
+                    auto index = [&](const std::string& t, size_t n, const char* what) -> size_t {
+                        char* end = nullptr;
+                        const long x = std::strtol(t.c_str(), &end, 10);
+                        if (t.empty() || *end != '\0' || x < 1 || static_cast<size_t>(x) > n)
+                            bad(fmt::format("{} index '{}' out of range (1..{})", what, t, n));
+                        return static_cast<size_t>(x - 1);
+                    };
+                    const size_t pi = index(c.substr(0, s1), v.size(), "vertex");
+                    const std::string ts = c.substr(s1 + 1, s2 - s1 - 1);
+                    const size_t ni = index(c.substr(s2 + 1), vn.size(), "normal");
+                    m.positions.push_back(v[pi]);
+                    m.normals.push_back(vn[ni]);
+                    m.uvs.push_back(ts.empty() ? Vec2f{0, 0} : vt[index(ts, vt.size(), "texture")]);
+                    m.indices.push_back(static_cast<uint32_t>(m.indices.size()));
+                }
+            } else if (key != "o" && key != "g" && key != "s" && key != "usemtl" && key != "mtllib") {
+                bad(fmt::format("'{}' lines are not part of Virtuelium's OBJ subset", key));
+            }
+        }
+        if (m.indices.empty()) input_error("{}: no faces", path);
+        for (auto& n : m.normals) {
+            if (!(length(n) > 0)) input_error("{}: a zero normal", path);
+            n = normalize(n);
+        }
+        return m;
+    }
+
+    TriangleMesh transformed(const XmlElement& g) {
+        const std::string type = text(g, "type");
+        if (g.children.size() != 1 || g.children[0].name != "geometry")
+            fail(m_path, g, fmt::format("a <geometry type=\"{}\"> wraps exactly one <geometry>", type));
+        // Row-major 3x3 linear part and a translation.
+        double a[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, t[3] = {0, 0, 0};
+        if (type == "Translate") {
+            const Vec3f d = vec(m_path, g, "", {0, 0, 0});
+            t[0] = d.x, t[1] = d.y, t[2] = d.z;
+        } else if (type == "Scale") {
+            const Vec3f s = vec(m_path, g, "", {1, 1, 1});
+            if (!(s.x != 0 && s.y != 0 && s.z != 0)) fail(m_path, g, "a scale factor is zero");
+            a[0] = s.x, a[4] = s.y, a[8] = s.z;
+        } else {
+            const std::string axis = text(g, "axis");
+            const int ax = axis == "x" ? 0 : axis == "y" ? 1 : 2;  // Virtuelium: anything else is z
+            const double r = number(m_path, g, "angle", 0) * kPiD / 180, c = std::cos(r), s = std::sin(r);
+            const int i = (ax + 1) % 3, j = (ax + 2) % 3;
+            a[i * 3 + i] = c, a[i * 3 + j] = -s, a[j * 3 + i] = s, a[j * 3 + j] = c;
+        }
+        TriangleMesh m = geometry_element(g.children[0]);
+        for (auto& p : m.positions)
+            p = to_vec(a[0] * p.x + a[1] * p.y + a[2] * p.z + t[0], a[3] * p.x + a[4] * p.y + a[5] * p.z + t[1],
+                       a[6] * p.x + a[7] * p.y + a[8] * p.z + t[2]);
+        // Normals by the cofactor matrix (the inverse transpose up to the determinant's factor).
+        const double cof[9] = {a[4] * a[8] - a[5] * a[7], a[5] * a[6] - a[3] * a[8], a[3] * a[7] - a[4] * a[6],
+                               a[2] * a[7] - a[1] * a[8], a[0] * a[8] - a[2] * a[6], a[1] * a[6] - a[0] * a[7],
+                               a[1] * a[5] - a[2] * a[4], a[2] * a[3] - a[0] * a[5], a[0] * a[4] - a[1] * a[3]};
+        for (auto& n : m.normals)
+            n = normalize(to_vec(cof[0] * n.x + cof[1] * n.y + cof[2] * n.z, cof[3] * n.x + cof[4] * n.y + cof[5] * n.z,
+                                 cof[6] * n.x + cof[7] * n.y + cof[8] * n.z));
+        return m;
+    }
+
+    // --- sources ----------------------------------------------------------------------------
+    void source_element(const XmlElement& e) {
+        text(e, "name");
+        const XmlElement *geo = nullptr, *emitter = nullptr;
+        for (const auto& c : e.children) {
+            if (c.name == "geometry" && !geo)
+                geo = &c;
+            else if (c.name == "source" && !emitter)
+                emitter = &c;
+            else
+                fail(m_path, c, "a <source> has exactly two children, <geometry> and <source type=...>");
+        }
+        if (!geo || !emitter) fail(m_path, e, "a <source> needs a <geometry> and an inner <source type=...>");
+        const TriangleMesh shape = geometry_element(*geo);
+        if (!shape.indices.empty())
+            note(
+                fmt::format("{}:{}: the source's visible <geometry> is not imported: in vitrail the emitter itself "
+                            "is what the camera sees",
+                            m_path, geo->line));
+        using H = void (Importer::*)(const XmlElement&);
+        static const std::vector<TypeEntry<H>> types = {
+            {"Plane", &Importer::plane_source, ""},
+            {"Point", &Importer::point_source, ""},
+            {"Directionnal", nullptr, "parallel beams through a rectangle"},
+            {"Surface", nullptr, "one-sided Lambertian point emitters"},
+        };
+        (this->*lookup(types, m_path, *emitter, "source").handler)(*emitter);
+        unread_note(m_path, *emitter);
+        unread_note(m_path, e);
+    }
+
+    // S at the bands, normalised to sum 1 over the band list (Virtuelium's normalizePower).
+    std::vector<double> normalised_spectrum(const XmlElement& s) {
+        if (!s.has("spectrum")) fail(m_path, s, "a source needs spectrum=\"<illuminant file>\"");
+        const std::string f = resolve(text(s, "spectrum"), m_path, s, "spectrum");
+        std::vector<double> v = resampled_field(read_spectral_table(f), "value", m_bands, true);
+        double sum = 0;
+        for (double x : v) {
+            if (!(x >= 0)) fail(m_path, s, fmt::format("{}: negative spectral power", f));
+            sum += x;
+        }
+        if (!(sum > 0)) fail(m_path, s, fmt::format("{}: no power at the scene's bands", f));
+        for (double& x : v) x /= sum;
+        return v;
+    }
+
+    double power(const XmlElement& s) {
+        const double p = number(m_path, s, "power", 0);
+        if (!(p >= 0)) fail(m_path, s, "power must be >= 0");
+        return p;
+    }
+
+    std::string emitter_material(const std::string& base, const std::vector<double>& radiance) {
+        const std::string csv = write_csv(base + "_radiance", {"value"}, {radiance});
+        return add_material(base, {{"type", "diffuse"}, {"reflectance", 0}, {"emission", csv}});
+    }
+
+    void plane_source(const XmlElement& s) {
+        no_children(s);
+        const double p = power(s);
+        const Vec3f o = vec(m_path, s, "o", {0, 0, 0}), u = vec(m_path, s, "u", {0, 0, 0}),
+                    v = vec(m_path, s, "v", {0, 0, 0}), n = vec(m_path, s, "normal", {0, 0, 0});
+        const double samples = number(m_path, s, "samples", 10);
+        if (!(samples >= 1)) fail(m_path, s, "samples must be >= 1");
+        auto norm = [&](const char* c) {  // in double precision, as Virtuelium computes |u| |v|
+            const double x = number(m_path, s, std::string(c) + "x", 0), y = number(m_path, s, std::string(c) + "y", 0),
+                         z = number(m_path, s, std::string(c) + "z", 0);
+            return std::sqrt(x * x + y * y + z * z);
+        };
+        const double area = norm("u") * norm("v");
+        if (!(area > 0) || !(length(cross(u, v)) > 0)) fail(m_path, s, "u and v span no area");
+        if (!(length(n) > 0)) fail(m_path, s, "the normal is zero");
+        const std::string mat = emitter_material(fmt::format("plane_source_{}", s.line),
+                                                 plane_source_radiance(p, area, normalised_spectrum(s)));
+        m_pending.push_back({o, u, v, n, mat, fmt::format("{}:{}", m_path, s.line)});
+    }
+
+    void point_source(const XmlElement& s) {
+        no_children(s);
+        const double p = power(s);
+        const Vec3f o = vec(m_path, s, "origin", {0, 0, 0});
+        const double r = number(m_path, s, "radius", 0.1);
+        if (!(r > 0)) fail(m_path, s, "radius must be > 0");
+        // A Lambertian sphere of radiance L has the intensity L pi r^2 in every direction; with
+        // the mesh's area A, L = P s_i / (pi A) gives the point source's P s_i / (4 pi).
+        TriangleMesh m = sphere_mesh(o, static_cast<float>(r));
+        const double area = mesh_area(m);
+        const std::string mat = emitter_material(fmt::format("point_source_{}", s.line),
+                                                 plane_source_radiance(p, area, normalised_spectrum(s)));
+        note(fmt::format("{}:{}: <source type=\"Point\">: an emitting sphere of radius {} with the point's intensity",
+                         m_path, s.line, r));
+        add_mesh(std::move(m), mat, fmt::format("point_source_{}", s.line));
+    }
+
+    static double mesh_area(const TriangleMesh& m) {
+        double a = 0;
+        for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+            const Vec3f p0 = m.positions[m.indices[t]], p1 = m.positions[m.indices[t + 1]],
+                        p2 = m.positions[m.indices[t + 2]];
+            a += 0.5 * length(cross(p1 - p0, p2 - p0));
+        }
+        return a;
+    }
+
+    // --- output -----------------------------------------------------------------------------
+    void add_mesh(TriangleMesh m, const std::string& material, const std::string& name) {
+        m_meshes.push_back({std::move(m), material, name});
+    }
+
+    ImportedScene finish_scene() {
+        // Plane sources: the emitting side is the side of u x v the given normal leans to.
+        Bounds3f b;
+        for (const auto& s : m_meshes) b.extend(s.mesh.bounds());
+        for (const auto& q : m_pending) {
+            const Vec3f w = normalize(cross(q.u, q.v));
+            const float c = dot(normalize(q.normal), w);
+            Vec3f side = c >= 0 ? w : -w;
+            if (std::abs(c) < 1e-3f) {
+                const Vec3f centre = q.o + (q.u + q.v) * 0.5f;
+                side = b.empty() || dot(b.center() - centre, w) >= 0 ? w : -w;
+                note(
+                    fmt::format("{}: plane source: the normal lies in the rectangle's plane; vitrail emits about the "
+                                "rectangle's normal ({:.3g}, {:.3g}, {:.3g}), toward the scene",
+                                q.where, side.x, side.y, side.z));
+            } else if (std::abs(c) < 0.9998f) {
+                note(
+                    fmt::format("{}: plane source: vitrail emits about the rectangle's normal, {:.1f} degrees from "
+                                "the given one",
+                                q.where, std::acos(std::abs(c)) * 180 / kPiD));
+            }
+            add_mesh(quad(q.o, q.u, q.v, side), q.material, "plane_source");
+        }
+        Json meshes = Json::array();
+        const float s = static_cast<float>(m_scale);
+        for (size_t i = 0; i < m_meshes.size(); ++i) {
+            auto& [mesh, material, name] = m_meshes[i];
+            for (auto& p : mesh.positions) p = p * s;
+            // Virtuelium's outside is the side the vertex normals point to; vitrail's the side of
+            // the winding: turn each triangle to agree with its normals.
+            for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+                uint32_t* f = &mesh.indices[t];
+                const Vec3f ng =
+                    cross(mesh.positions[f[1]] - mesh.positions[f[0]], mesh.positions[f[2]] - mesh.positions[f[0]]);
+                if (dot(ng, mesh.normals[f[0]] + mesh.normals[f[1]] + mesh.normals[f[2]]) < 0) std::swap(f[1], f[2]);
+            }
+            mesh.material.assign(mesh.indices.size() / 3, 0);
+            mesh.material_names = {"surface"};
+            mesh.name = name;
+            const std::string file = fmt::format("meshes/{:03}_{}.obj", i, sanitize(name));
+            meshes.push_back({{"file", file}, {"material", material}, {"up", "z"}});
+            m_out.meshes[file] = std::move(mesh);
+        }
+        if (meshes.empty()) input_error("{}: the scene has no surfaces or sources vitrail can import", m_path);
+        m_render["wavelength_range_nm"] = {m_bands.front(), m_bands.back()};
+        m_render["observer"] = m_observer;
+        Json& j = m_out.scene;
+        j["vitrail"] = 1;
+        j["camera"] = m_camera;
+        j["render"] = m_render;
+        j["materials"] = m_materials;
+        j["meshes"] = meshes;
+        return std::move(m_out);
+    }
+
+    struct PendingMesh {
+        TriangleMesh mesh;
+        std::string material, name;
+    };
+
+    std::string m_path;
+    const ImportOptions& m_options;
+    fs::path m_scene_dir;
+    std::vector<double> m_bands;
+    double m_scale = 1.0;
+    bool m_have_camera = false;
+    int m_observer = 2;
+    Json m_camera, m_render, m_materials = Json::object();
+    std::map<std::string, Medium> m_media;
+    std::map<std::string, TriangleMesh> m_library;
+    std::vector<PendingQuad> m_pending;
+    std::vector<PendingMesh> m_meshes;
+    ImportedScene m_out;
+};
+
+}  // namespace
+
+std::vector<double> plane_source_radiance(double power, double area, const std::vector<double>& s) {
+    std::vector<double> r(s.size());
+    for (size_t i = 0; i < s.size(); ++i) r[i] = power * s[i] / (kPiD * area);
+    return r;
+}
+
+bool is_virtuelium_scene(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    return ext == ".xml";
+}
+
+ImportedScene import_scene(const std::string& path, const ImportOptions& options) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) input_error("{}: scene file not found", path);
+    return Importer(path, options).run();
+}
+
+}  // namespace vitrail::io::virtuelium

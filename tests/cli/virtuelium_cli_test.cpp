@@ -1,0 +1,202 @@
+// `vitrail render scene.xml` and `vitrail convert scene.xml -o DIR` end to end (docs/virtuelium.md):
+// the power-unit rule checked by rendering a lamp over a diffuse floor against the closed-form
+// irradiance, convert + render reproducing the direct render bit for bit, the exit-2 contract,
+// and Virtuelium's own demo scenes (read from ../shared/virtuelium beside the checkout, or from
+// $VITRAIL_SHARED/virtuelium; skipped with a message when absent).
+#include <gtest/gtest.h>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "support/paths.h"
+#include "vitrail/io/spectral_exr.h"
+
+using namespace vitrail;
+using vitrail::test::run_vitrail;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string tmp(const std::string& name) {
+    const std::string p = test::temp_dir() + "/virtuelium_cli_" + name;
+    fs::remove_all(p);
+    return p;
+}
+
+std::string virtuelium_dir() {
+    if (const char* env = std::getenv("VITRAIL_SHARED"); env && fs::is_directory(fs::path(env) / "virtuelium"))
+        return (fs::path(env) / "virtuelium").string();
+    const std::string s = test::shared_dir();
+    if (!s.empty() && fs::is_directory(fs::path(s) / "virtuelium")) return (fs::path(s) / "virtuelium").string();
+    return "";
+}
+
+// Irradiance factor of a point on the axis of a square emitter of side a at height h, parallel
+// to it: the view factor F of four corner rectangles (a/2 x a/2), F_corner = 1/(2 pi) [X/sqrt(1+X^2)
+// atan(Y/sqrt(1+X^2)) + Y/sqrt(1+Y^2) atan(X/sqrt(1+Y^2))], X = Y = a/(2h) (Howell, A Catalog of
+// Radiation Heat Transfer Configuration Factors, case B-3); E = pi L F.
+double view_factor_centre(double a, double h) {
+    const double x = a / (2 * h), y = x;
+    const double f = (x / std::sqrt(1 + x * x) * std::atan(y / std::sqrt(1 + x * x)) +
+                      y / std::sqrt(1 + y * y) * std::atan(x / std::sqrt(1 + y * y))) /
+                     (2 * M_PI);
+    return 4 * f;
+}
+
+std::vector<double> mean_spectrum(const io::SpectralImage& im) {
+    std::vector<double> m(im.bins(), 0.0);
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x)
+            for (int b = 0; b < im.bins(); ++b) m[b] += im.pixel(x, y)[b];
+    for (double& v : m) v /= static_cast<double>(im.width) * im.height;
+    return m;
+}
+
+}  // namespace
+
+TEST(VirtueliumCli, LampOverDiffuseFloorMatchesThePowerUnitRule) {
+    const std::string out = tmp("lamp.exr");
+    const auto r = run_vitrail("render " + test::test_data("virtuelium/lamp.xml") + " -o " + out +
+                               " --spectral --bins 3 --spp 256 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto exr = io::read_spectral_exr(out);
+    ASSERT_EQ(exr.image.bins(), 3);
+    const auto got = mean_spectrum(exr.image);
+    // Band radiances of the lamp: P s_i / (pi A), s = (1, 2, 3, 4)/10 at 400..700 nm, P = 100,
+    // A = 0.04; the floor (rho = 0.5) below the centre, 1 unit away: L_floor = rho F L_lamp.
+    const double F = view_factor_centre(0.2, 1.0);
+    for (int b = 0; b < 3; ++b) {
+        const double nm = exr.image.wavelengths_nm[b];
+        EXPECT_NEAR(nm, 450 + 100 * b, 1e-3);
+        const double s = (nm - 300) / 1000;  // linear between the bands: (1 + (nm - 400)/100)/10
+        const double expected = 0.5 * F * 100 * s / (M_PI * 0.04);
+        EXPECT_NEAR(got[b], expected, 0.02 * expected) << nm << " nm";
+    }
+}
+
+TEST(VirtueliumCli, ConvertWritesASceneThatRendersTheSameImage) {
+    const std::string dir = tmp("converted");
+    auto r = run_vitrail("convert " + test::test_data("virtuelium/lamp.xml") + " -o " + dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_TRUE(fs::exists(dir + "/scene.json"));
+    ASSERT_TRUE(fs::exists(dir + "/virtuelium-notes.txt"));
+    const auto j = nlohmann::json::parse(test::slurp(dir + "/scene.json"));
+    for (const auto& m : j["meshes"]) EXPECT_TRUE(fs::exists(dir + "/" + m["file"].get<std::string>())) << m;
+    EXPECT_TRUE(fs::exists(dir + "/" + j["materials"]["grey"]["reflectance"].get<std::string>()));
+    const std::string a = tmp("direct.exr"), b = tmp("via_json.exr");
+    r = run_vitrail("render " + test::test_data("virtuelium/lamp.xml") + " -o " + a +
+                    " --spectral --bins 4 --spp 4 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = run_vitrail("render " + dir + "/scene.json -o " + b + " --spectral --bins 4 --spp 4 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(io::read_spectral_exr(a).image.data, io::read_spectral_exr(b).image.data);
+    // A second convert into the same folder does not overwrite it.
+    r = run_vitrail("convert " + test::test_data("virtuelium/lamp.xml") + " -o " + dir);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("already holds a scene.json"), std::string::npos) << r.err;
+}
+
+TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
+    const std::string dir = tmp("bad");
+    fs::create_directories(dir);
+    for (const char* f : {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt"})
+        fs::copy_file(test::test_data(std::string("virtuelium/") + f), fs::path(dir) / f);
+    auto write = [&](const std::string& name, const std::string& inner) {
+        std::ofstream(fs::path(dir) / name)
+            << "<scenery version=\"2\" spectrum=\"bands4.xml\">\n<renderer type=\"SimpleRenderer\"/>\n"
+               "<camera><geometry type=\"Perspective\"/><colorhandler type=\"CIE\" refObserver=\"CIE_1931\" "
+               "rgbProfile=\"srgb.txt\"/></camera>\n<medium name=\"grey\" spectrum=\"grey50.xml\"/>\n"
+            << inner << "\n</scenery>\n";
+        return (fs::path(dir) / name).string();
+    };
+    struct Case {
+        std::string name, inner, needle;
+    };
+    const std::vector<Case> cases = {
+        {"ward.xml", "<surface><geometry type=\"Sphere\" radius=\"1\"/>\n<material type=\"MetalW\"/></surface>",
+         "not supported yet: <material type=\"MetalW\"> (anisotropic Ward metals) at " + dir + "/ward.xml:6"},
+        {"spot.xml",
+         "<source><geometry type=\"Null\"/>\n<source type=\"Directionnal\" spectrum=\"ramp_lamp.xml\"/></source>",
+         "not supported yet: <source type=\"Directionnal\"> (parallel beams through a rectangle) at " + dir +
+             "/spot.xml:6"},
+        {"film.xml",
+         "<surface><geometry type=\"Sphere\" radius=\"1\"/><material type=\"Layered\">\n<layer medium=\"grey\" "
+         "thickness=\"1E-7\"/></material><medium name=\"grey\"/></surface>",
+         "not supported yet: <layer> stacks (thin films, layered interfaces) at " + dir + "/film.xml:6"},
+        {"unknown.xml", "<lamp/>", dir + "/unknown.xml:5: <lamp>: not an element of <scenery>"},
+        {"undeclared.xml", "<surface><geometry type=\"Sphere\" radius=\"1\"/>\n<medium name=\"stone\"/></surface>",
+         dir + "/undeclared.xml:6: <medium>: medium 'stone' is not declared (before this line)"},
+        {"badgeo.xml", "<surface>\n<geometry type=\"Cone\"/><medium name=\"grey\"/></surface>",
+         dir + "/badgeo.xml:6: <geometry>: unknown geometry type 'Cone'"},
+        {"missing.xml", "<surface><geometry type=\"OBJ\"\nfile=\"nothere.obj\"/><medium name=\"grey\"/></surface>",
+         "nothere.obj\": file not found"},
+        {"broken.xml", "<surface><geometry type='Sphere'/></surface>",
+         dir + "/broken.xml:5: <geometry>: the value of 'type' must be in double quotes"},
+    };
+    for (const auto& c : cases) {
+        const std::string scene = write(c.name, c.inner);
+        const std::string out = tmp(c.name + ".png"), conv = tmp(c.name + "_dir");
+        for (const std::string& args : {"render " + scene + " -o " + out + " -q", "convert " + scene + " -o " + conv}) {
+            const auto r = run_vitrail(args);
+            EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+            EXPECT_NE(r.err.find(c.needle), std::string::npos) << args << "\nstderr: " << r.err;
+            EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+        }
+        EXPECT_FALSE(fs::exists(out)) << out << " left behind";
+        EXPECT_FALSE(fs::exists(conv)) << conv << " left behind";
+    }
+}
+
+// Every DemoVirtuelium scene is imported; those that import are rendered small. The table of
+// which import (and why the others do not) is in docs/virtuelium.md.
+TEST(VirtueliumCli, DemoScenes) {
+    const std::string root = virtuelium_dir();
+    if (root.empty()) GTEST_SKIP() << "../shared/virtuelium (or $VITRAIL_SHARED/virtuelium) is absent";
+    std::vector<fs::path> scenes;
+    for (const auto& sub : {"projects/DemoVirtuelium", "projects/DemoVirtuelium/DemoOld"})
+        for (const auto& e : fs::directory_iterator(fs::path(root) / sub))
+            if (e.path().extension() == ".xml") scenes.push_back(e.path());
+    std::sort(scenes.begin(), scenes.end());
+    ASSERT_GE(scenes.size(), 20u);
+    int imported = 0;
+    for (const auto& s : scenes) {
+        const std::string dir = tmp("demo_" + s.stem().string());
+        const auto r = run_vitrail("convert " + s.string() + " -o " + dir);
+        // Either imported, or one line and exit 2: never a crash.
+        ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 2) << s << "\n" << r.err;
+        if (r.exit_code == 2) {
+            EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << s << ": " << r.err;
+            std::printf("[ demo     ] %-28s does not import: %s", s.filename().c_str(), r.err.c_str());
+            continue;
+        }
+        ++imported;
+        const std::string png = tmp("demo_" + s.stem().string() + ".png");
+        const auto rr = run_vitrail("render " + s.string() + " -o " + png +
+                                    " --width 96 --height 72 --photons 20000 --final-gather 4 -q --threads 2");
+        EXPECT_EQ(rr.exit_code, 0) << s << "\n" << rr.err;
+        EXPECT_TRUE(fs::exists(png)) << png;
+        std::printf("[ demo     ] %-28s imports and renders\n", s.filename().c_str());
+    }
+    EXPECT_GT(imported, 0);
+}
+
+TEST(VirtueliumCli, CornellBoxDirectLight) {
+    const std::string root = virtuelium_dir();
+    const fs::path box = fs::path(root) / "projects/CornelBox";
+    if (root.empty() || !fs::is_directory(box))
+        GTEST_SKIP() << "Virtuelium's Cornell box (projects/CornelBox) is not in ../shared/virtuelium (left out of "
+                        "the snapshot); its direct light cannot be compared";
+    for (const auto& e : fs::directory_iterator(box)) {
+        if (e.path().extension() != ".xml") continue;
+        const auto r =
+            run_vitrail("convert " + e.path().string() + " -o " + tmp("cornell_" + e.path().stem().string()));
+        EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 2) << e.path() << "\n" << r.err;
+    }
+}

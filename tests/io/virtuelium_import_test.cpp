@@ -1,0 +1,446 @@
+// The Virtuelium importer (io/virtuelium/, docs/virtuelium.md): the XML subset, the resampling
+// rule, the unit rules and the mapping of every element, on small scenes written for these tests
+// (tests/data/virtuelium/) or inline.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "support/paths.h"
+#include "vitrail/core/error.h"
+#include "vitrail/io/virtuelium/importer.h"
+#include "vitrail/io/virtuelium/spectral_table.h"
+#include "vitrail/io/virtuelium/xml.h"
+
+using namespace vitrail;
+using namespace vitrail::io::virtuelium;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Writes a scene next to the test data (so its relative paths resolve by the file's folder).
+std::string scene_file(const std::string& name, const std::string& body) {
+    const fs::path dir = fs::path(test::temp_dir()) / "virtuelium";
+    fs::create_directories(dir);
+    for (const char* f : {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt", "tri.obj", "gold_k.xml",
+                          "gold_kappa.xml", "glass.xml"})
+        fs::copy_file(test::test_data(std::string("virtuelium/") + f), dir / f, fs::copy_options::overwrite_existing);
+    const fs::path p = dir / name;
+    std::ofstream(p) << body;
+    return p.string();
+}
+
+const char* kCamera = R"(
+  <camera resx="16" resy="12">
+    <geometry type="Perspective" fov="30" originx="3" originy="0" originz="1" lookatx="0" lookaty="0" lookatz="0"
+              upx="0" upy="0" upz="1"/>
+    <colorhandler type="CIE" refObserver="CIE_1964" rgbProfile="srgb.txt"/>
+  </camera>)";
+
+const char* kLamp = R"(
+  <source name="lamp"><geometry type="Null"/>
+    <source type="Plane" spectrum="ramp_lamp.xml" power="100" ox="-0.1" oy="-0.1" oz="2" ux="0.2" vy="0.2" normalz="-1"/>
+  </source>)";
+
+std::string scene(const std::string& inner, const std::string& renderer = R"(<renderer type="SimpleRenderer"/>)") {
+    return std::string(R"(<scenery version="2" spectrum="bands4.xml">)") + renderer + kCamera + inner + kLamp +
+           "\n</scenery>\n";
+}
+
+std::string error_of(const std::string& path) {
+    try {
+        import_scene(path);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+const TextFile& file_named(const ImportedScene& s, const std::string& name) {
+    for (const auto& f : s.files)
+        if (f.name == name) return f;
+    throw std::runtime_error("no file " + name);
+}
+
+}  // namespace
+
+// --- the XML subset ----------------------------------------------------------------------------
+
+TEST(VirtueliumXml, ElementsAttributesAndSkippedParts) {
+    const auto root = parse_xml(
+        "<?xml version=\"1.0\"?>\n<!DOCTYPE x>\n<!-- a <comment> -->\n<a k=\"1\" K=\"2\">text<b/>\n<c "
+        "q=\"&amp;\"></c></a>",
+        "t.xml");
+    EXPECT_EQ(root.name, "a");
+    EXPECT_EQ(root.line, 4);
+    ASSERT_EQ(root.children.size(), 2u);
+    EXPECT_EQ(root.children[1].line, 5);
+    EXPECT_EQ(*root.find("k"), "1");
+    EXPECT_EQ(*root.find("K"), "2");  // case-sensitive
+    EXPECT_EQ(root.find("missing"), nullptr);
+    EXPECT_EQ(*root.children[1].find("q"), "&amp;");  // entities are not decoded
+    EXPECT_EQ(root.children[0].unread().size(), 0u);
+}
+
+TEST(VirtueliumXml, AttributesWithoutSpaceBetweenThemAreRead) {
+    // Ambient.xml of the demos has type="Layered"roughness="0.0".
+    const auto e = parse_xml("<m type=\"Layered\"roughness=\"0.0\"/>", "t.xml");
+    EXPECT_EQ(*e.find("roughness"), "0.0");
+}
+
+TEST(VirtueliumXml, ErrorsNameTheFileAndLine) {
+    auto msg = [](const std::string& text) {
+        try {
+            parse_xml(text, "s.xml");
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_EQ(msg("<a>\n<b>\n</a>"), "s.xml:3: </a> closes <b> opened at line 2");
+    EXPECT_EQ(msg("<a>\n<b x='1'/></a>"), "s.xml:2: <b>: the value of 'x' must be in double quotes");
+    EXPECT_EQ(msg("<a>\n\n<b_c/></a>"), "s.xml:3: expected an attribute name in <b> (letters and digits), found '_'");
+    EXPECT_EQ(msg("<a x=\"1\" x=\"2\"/>"), "s.xml:1: <a>: attribute 'x' given twice");
+    EXPECT_EQ(msg("<a>\n<!-- open"), "s.xml:2: unterminated comment");
+    EXPECT_EQ(msg("<a>\n<b/>"), "s.xml:1: <a> is never closed");
+    EXPECT_EQ(msg("<a/><b/>"), "s.xml:1: content after the root element");
+    EXPECT_EQ(msg(""), "s.xml:1: no root element");
+    EXPECT_EQ(msg(std::string(300, '<')), "s.xml:1: expected an element name (letters and digits), found '<'");
+    std::string deep;
+    for (int i = 0; i < 300; ++i) deep += "<a>";
+    EXPECT_EQ(msg(deep), "s.xml:1: elements nested more than 256 deep");
+}
+
+// --- resampling (format notes section 8) ---------------------------------------------------------
+
+TEST(VirtueliumResample, HandComputedCaseWithTheLastIntervalQuirk) {
+    // Entries at 400, 500, 600 nm with values 10, 20, 60; bands 350 ... 650.
+    const std::vector<double> wl{400, 500, 600}, v{10, 20, 60};
+    const std::vector<double> bands{350, 400, 450, 500, 525, 550, 600, 650};
+    const auto r = resample_virtuelium(wl, v, bands);
+    EXPECT_DOUBLE_EQ(r[0], 10);  // below the table: the first value
+    EXPECT_DOUBLE_EQ(r[1], 10);  // on the first entry
+    EXPECT_DOUBLE_EQ(r[2], 15);  // interpolated between 400 and 500
+    EXPECT_DOUBLE_EQ(r[3], 20);  // on an entry
+    EXPECT_DOUBLE_EQ(r[4], 60);  // the quirk: between the last two entries, the last value (not 30)
+    EXPECT_DOUBLE_EQ(r[5], 60);  // (not 40)
+    EXPECT_DOUBLE_EQ(r[6], 60);
+    EXPECT_DOUBLE_EQ(r[7], 60);  // above the table: the last value
+    // A single-entry table is constant.
+    EXPECT_DOUBLE_EQ(resample_virtuelium({500}, {7}, {400, 600})[1], 7);
+}
+
+TEST(VirtueliumResample, BandListAndTablesAreChecked) {
+    EXPECT_EQ(read_band_list(test::test_data("virtuelium/bands4.xml")), (std::vector<double>{400, 500, 600, 700}));
+    const std::string bad = scene_file(
+        "unsorted.xml", "<wavelengths>\n<entry wavelength=\"500\"/>\n<entry wavelength=\"400\"/>\n</wavelengths>");
+    try {
+        read_band_list(bad);
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("unsorted.xml:3: wavelength 400 nm does not follow 500 nm"),
+                  std::string::npos)
+            << e.what();
+    }
+    const std::string root =
+        scene_file("notbands.xml", "<illuminant><entry wavelength=\"500\"/><entry wavelength=\"600\"/></illuminant>");
+    EXPECT_THROW(read_band_list(root), InputError);
+    const std::string nan = scene_file("nan.xml", "<x>\n<entry wavelength=\"500\" value=\"abc\"/></x>");
+    try {
+        table_field(read_spectral_table(nan), "value", true);
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("nan.xml:2: <entry> attribute 'value': 'abc' is not a finite number"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
+// --- units ---------------------------------------------------------------------------------------
+
+TEST(VirtueliumUnits, PlaneSourceRadianceIsPowerTimesNormalisedSpectrumOverPiA) {
+    const auto r = plane_source_radiance(100, 0.04, {0.1, 0.2, 0.3, 0.4});
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(r[i], 100 * 0.1 * (i + 1) / (M_PI * 0.04), 1e-9);
+}
+
+TEST(VirtueliumImport, LampSceneMapsToAnEmitterOfTheFormulaRadiance) {
+    const auto s = import_scene(test::test_data("virtuelium/lamp.xml"));
+    const auto& j = s.scene;
+    EXPECT_EQ(j["render"]["integrator"], "direct");
+    EXPECT_EQ(j["render"]["spp"], 1);
+    EXPECT_EQ(j["render"]["wavelength_range_nm"], nlohmann::json({400.0, 700.0}));
+    EXPECT_EQ(j["render"]["observer"], 2);
+    // The emitter: P s_i / (pi A) with s = (1, 2, 3, 4) / 10, P = 100, A = 0.04.
+    const std::string csv = j["materials"]["plane_source_19"]["emission"];
+    const std::string text = file_named(s, csv).text;
+    EXPECT_EQ(text, fmt::format("wavelength_nm,value\n400,{:.9g}\n500,{:.9g}\n600,{:.9g}\n700,{:.9g}\n",
+                                100 * 0.1 / (M_PI * 0.04), 100 * 0.2 / (M_PI * 0.04), 100 * 0.3 / (M_PI * 0.04),
+                                100 * 0.4 / (M_PI * 0.04)));
+    EXPECT_EQ(j["materials"]["grey"],
+              nlohmann::json({{"type", "diffuse"}, {"reflectance", "spectra/grey_reflectance.csv"}}));
+    // The emitting quad faces down (its winding gives -z).
+    bool found = false;
+    for (const auto& [name, mesh] : s.meshes) {
+        if (mesh.name != "plane_source") continue;
+        found = true;
+        const auto& p = mesh.positions;
+        const auto& f = mesh.indices;
+        const Vec3f n = cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
+        EXPECT_LT(n.z, 0);
+    }
+    EXPECT_TRUE(found);
+}
+
+TEST(VirtueliumImport, ScaleConvertsSceneUnitsToMetres) {
+    const auto s =
+        import_scene(scene_file("scale.xml", scene(R"(
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface name="ball"><geometry type="Sphere" radius="0.5" centerx="0" centery="0" centerz="1"/><medium name="grey"/></surface>)",
+                                                   R"(<renderer type="SimpleRenderer" scale="0.1" maxdepth="3"/>)")));
+    EXPECT_EQ(s.scene["camera"]["eye"], nlohmann::json({3 * 0.1f, 0.0f, 1 * 0.1f}));
+    EXPECT_EQ(s.scene["camera"]["fov_deg"], 30.0);
+    EXPECT_EQ(s.scene["camera"]["width"], 16);
+    EXPECT_EQ(s.scene["render"]["max_depth"], 3);
+    for (const auto& [name, mesh] : s.meshes) {
+        if (mesh.name != "ball") continue;
+        const Bounds3f b = mesh.bounds();
+        EXPECT_NEAR(b.hi.z, 0.15f, 1e-6f);
+        EXPECT_NEAR(b.lo.z, 0.05f, 1e-6f);
+    }
+}
+
+TEST(VirtueliumImport, PhotonMappingSettings) {
+    const auto s = import_scene(scene_file("pm.xml", scene(R"(
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>)",
+                                                           R"(<renderer type="PhotonMapping" scale="2" maxdepth="4"
+      nbglobalphotons="20000" globalphotonradius="0.3" nbglobalsamples="50" nbcausticphotons="100"
+      causticphotonradius="0.5" nbcausticsamples="20" nbsamples="12" estimationdistance="0.4"/>)")));
+    const auto& r = s.scene["render"];
+    EXPECT_EQ(r["integrator"], "photon");
+    EXPECT_EQ(r["photon"]["photons"], 20000);
+    EXPECT_EQ(r["photon"]["knn"], 50);
+    EXPECT_DOUBLE_EQ(r["photon"]["gather_radius_m"].get<double>(), 0.6);
+    EXPECT_DOUBLE_EQ(r["photon"]["caustic_radius_m"].get<double>(), 1.0);
+    EXPECT_EQ(r["photon"]["final_gather_rays"], 12);
+}
+
+TEST(VirtueliumImport, IndicesKappaTimesNElseK) {
+    const auto s = import_scene(scene_file("metals.xml", scene(R"(
+  <medium name="a" indices="gold_kappa.xml" opaque="1"/>
+  <medium name="b" indices="gold_k.xml" opaque="true"/>
+  <surface><geometry type="Sphere" radius="0.5"/><medium name="a"/></surface>
+  <surface><geometry type="Sphere" radius="0.5" centerx="2"/><material type="Layered" roughness="0.25"/><medium name="b"/></surface>)")));
+    // kappa: k = n kappa, resampled: at 500 nm n = 1.5 (the quirk: last interval), kappa = 20.
+    const auto& ma = s.scene["materials"]["a_metal_over_default"];
+    EXPECT_EQ(ma["type"], "conductor");
+    EXPECT_EQ(file_named(s, ma["material"]).text, "wavelength_nm,n,k\n400,1.5,1.8\n500,0.2,4\n600,0.2,4\n700,0.2,4\n");
+    // k given directly; roughness 0.25 (Beckmann m) -> vitrail roughness sqrt(m) = 0.5.
+    const auto& mb = s.scene["materials"]["b_metal_over_default_r0_5"];
+    EXPECT_EQ(mb["roughness"], 0.5);
+    EXPECT_EQ(file_named(s, mb["material"]).text, "wavelength_nm,n,k\n400,1.5,1.8\n500,0.2,4\n600,0.2,4\n700,0.2,4\n");
+}
+
+TEST(VirtueliumImport, DielectricDispersionAndRelativeIndex) {
+    const auto s = import_scene(scene_file("glass_scene.xml", scene(R"(
+  <medium name="default" indices="glass.xml"/>
+  <medium name="g" indices="glass.xml" dispersion="1"/>
+  <medium name="h" indices="glass.xml"/>
+  <surface><geometry type="Sphere" radius="0.5"/><medium name="g"/></surface>
+  <surface><geometry type="Sphere" radius="0.5" centerx="2"/><medium name="default"/><medium name="h"/></surface>)")));
+    const auto& m = s.scene["materials"];
+    // Outside "default" redefined as the same glass: the relative index is 1 where it disperses.
+    EXPECT_EQ(file_named(s, m["g_over_default"]["material"]).text,
+              "wavelength_nm,n,k\n400,1,0\n500,1,0\n600,1,0\n700,1,0\n");
+    // Without dispersion, n of the band with the largest |n| (1.53 at 400 nm), relative to the outside
+    // (1.53, then 1.50 by the last-interval quirk).
+    EXPECT_EQ(file_named(s, m["h_over_default"]["material"]).text,
+              "wavelength_nm,n,k\n400,1,0\n500,1.02,0\n600,1.02,0\n700,1.02,0\n");
+    EXPECT_EQ(m["h_over_default"]["type"], "dielectric");
+}
+
+namespace {
+const geometry::TriangleMesh& mesh_named(const ImportedScene& s, const std::string& name) {
+    for (const auto& [file, m] : s.meshes)
+        if (m.name == name) return m;
+    throw std::runtime_error("no mesh " + name);
+}
+Vec3f winding_normal(const geometry::TriangleMesh& m, size_t t) {
+    const auto& p = m.positions;
+    const uint32_t* f = &m.indices[3 * t];
+    return cross(p[f[1]] - p[f[0]], p[f[2]] - p[f[0]]);
+}
+}  // namespace
+
+TEST(VirtueliumImport, GeometryElements) {
+    const auto s = import_scene(scene_file("geo.xml", scene(R"(
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface name="tri"><geometry type="Triangle" vertex1x="0" vertex2x="1" vertex3y="1"
+      normal1z="-1" normal2z="-1" normal3z="-1" texture2u="1" texture3v="1"/><medium name="grey"/></surface>
+  <surface name="obj"><geometry type="OBJ" file="tri.obj"/><medium name="grey"/></surface>
+  <surface name="moved"><geometry type="Translate" x="1" y="2" z="3"><geometry type="Rotate" axis="z" angle="90">
+      <geometry type="Scale" x="2" y="1" z="1"><geometry name="tpl" type="OBJ" file="tri.obj"/></geometry>
+    </geometry></geometry><medium name="grey"/></surface>
+  <surface name="again"><geometry name="tpl"/><medium name="grey"/></surface>
+  <surface name="quad"><geometry type="Plane" finite="true" originz="1" ux="2" vy="3" normalz="-1"/><medium name="grey"/></surface>
+  <surface name="nothing"><geometry type="Null"/><medium name="grey"/></surface>)")));
+    // Triangle: its normals face -z, so it is wound to -z.
+    const auto& tri = mesh_named(s, "tri");
+    EXPECT_LT(winding_normal(tri, 0).z, 0);
+    EXPECT_EQ(tri.uvs[1].x, 1.0f);
+    // OBJ: the second face was wound against its normal (+z): both now face +z.
+    const auto& obj = mesh_named(s, "obj");
+    ASSERT_EQ(obj.triangle_count(), 2u);
+    EXPECT_GT(winding_normal(obj, 0).z, 0);
+    EXPECT_GT(winding_normal(obj, 1).z, 0);
+    // Scale x2, then rotate 90 degrees about z ((x, y) -> (-y, x)), then translate (1, 2, 3):
+    // vertex (1, 0, 0) -> (2, 0, 0) -> (0, 2, 0) -> (1, 4, 3).
+    const auto& moved = mesh_named(s, "moved");
+    EXPECT_NEAR(moved.positions[1].x, 1, 1e-6);
+    EXPECT_NEAR(moved.positions[1].y, 4, 1e-6);
+    EXPECT_NEAR(moved.positions[1].z, 3, 1e-6);
+    // The named geometry is reused: the instance is the OBJ as read.
+    const auto& again = mesh_named(s, "again");
+    EXPECT_EQ(again.positions[1].x, 1.0f);
+    EXPECT_EQ(again.positions[1].y, 0.0f);
+    const auto& quad = mesh_named(s, "quad");
+    EXPECT_EQ(quad.triangle_count(), 2u);
+    EXPECT_LT(winding_normal(quad, 0).z, 0);
+    EXPECT_EQ(quad.bounds().hi.x, 2.0f);
+    EXPECT_EQ(quad.bounds().hi.y, 3.0f);
+    EXPECT_THROW(mesh_named(s, "nothing"), std::runtime_error);  // a Null geometry adds nothing
+    bool noted = false;
+    for (const auto& n : s.notes) noted |= n.find("has no geometry") != std::string::npos;
+    EXPECT_TRUE(noted);
+}
+
+TEST(VirtueliumImport, SphereIsTessellatedWithExactNormals) {
+    const auto s = import_scene(scene_file("sphere.xml", scene(R"(
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface name="ball"><geometry type="Sphere" radius="2" centerx="1"/>
+    <material type="Layered" roughness="0.2"/><medium name="grey"/></surface>)")));
+    const auto& m = mesh_named(s, "ball");
+    for (size_t i = 0; i < m.positions.size(); ++i) {
+        EXPECT_NEAR(length(m.positions[i] - Vec3f{1, 0, 0}), 2, 1e-5);
+        EXPECT_NEAR(dot(m.normals[i], (m.positions[i] - Vec3f{1, 0, 0}) * 0.5f), 1, 1e-5);
+    }
+    for (size_t t = 0; t < m.triangle_count(); ++t) {  // wound outward
+        const Vec3f c =
+            (m.positions[m.indices[3 * t]] + m.positions[m.indices[3 * t + 1]] + m.positions[m.indices[3 * t + 2]]) *
+            (1.0f / 3);
+        EXPECT_GT(dot(winding_normal(m, t), c - Vec3f{1, 0, 0}), 0);
+    }
+    // Layered roughness 0.2 over a diffuse medium: Oren-Nayar with sigma = 0.2 rad.
+    const auto& mat = s.scene["materials"]["grey_rough"];
+    EXPECT_EQ(mat["type"], "rough_diffuse");
+    EXPECT_NEAR(mat["sigma_deg"].get<double>(), 0.2 * 180 / M_PI, 1e-9);
+}
+
+TEST(VirtueliumImport, PointSourceIsASphereOfThePointsIntensity) {
+    const auto s = import_scene(scene_file("point.xml", scene(R"(
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>
+  <source name="bulb"><geometry type="Sphere" radius="0.1" centerz="3"/>
+    <source type="Point" spectrum="ramp_lamp.xml" power="40" originz="3" radius="0.1"/></source>)")));
+    std::string name;
+    for (const auto& [file, mesh] : s.meshes)
+        if (mesh.name.rfind("point_source_", 0) == 0) name = mesh.name;
+    ASSERT_FALSE(name.empty());
+    const auto& m = mesh_named(s, name);
+    double area = 0;
+    for (size_t t = 0; t < m.triangle_count(); ++t) area += 0.5 * length(winding_normal(m, t));
+    // L = P s_i / (pi A_mesh): intensity L A_mesh / 4 = P s_i / (4 pi).
+    const auto& text = file_named(s, s.scene["materials"][name]["emission"]).text;
+    double l400 = 0;
+    ASSERT_EQ(std::sscanf(text.c_str(), "wavelength_nm,value\n400,%lf", &l400), 1);
+    EXPECT_NEAR(l400 * area / 4, 40 * 0.1 / (4 * M_PI), 1e-6);
+    EXPECT_NEAR(area, 4 * M_PI * 0.01, 0.01 * 4 * M_PI * 0.01);  // the tessellation is close to the sphere
+}
+
+TEST(VirtueliumImport, MetalBAndColourHandlerOptions) {
+    const std::string body =
+        std::string(R"(<scenery version="2" spectrum="bands4.xml"><renderer type="SimpleRenderer" ignoredattr="1"/>
+  <camera><geometry type="Perspective"/>
+    <colorhandler type="CIE" refObserver="CIE_1931" rgbProfile="srgb.txt" refIllum="A" refIllumOut="D65" method="Bradford"/></camera>
+  <medium name="gold" indices="gold_kappa.xml" opaque="1"/>
+  <surface><geometry type="Sphere" radius="1"/><material type="MetalB" roughness="0.04"><metal name="gold"/></material></surface>)") +
+        kLamp + "</scenery>";
+    const auto s = import_scene(scene_file("metalb.xml", body));
+    const auto& m = s.scene["materials"]["gold_metal_over_default_r0_2"];
+    EXPECT_EQ(m["type"], "conductor");
+    EXPECT_DOUBLE_EQ(m["roughness"].get<double>(), 0.2);
+    EXPECT_EQ(s.render_options,
+              (std::vector<std::string>{"--tonemap", "none", "--white-balance", "A", "--adaptation", "bradford"}));
+    // Defaults of the camera: 100 x 100, fov 45, looking along +x from the origin.
+    EXPECT_EQ(s.scene["camera"]["width"], 100);
+    EXPECT_EQ(s.scene["camera"]["fov_deg"], 45.0);
+    EXPECT_EQ(s.scene["camera"]["look_at"], nlohmann::json({1.0f, 0.0f, 0.0f}));
+    bool noted = false;
+    for (const auto& n : s.notes)
+        noted |= n.find("ignored attributes") != std::string::npos && n.find("ignoredattr") != std::string::npos;
+    EXPECT_TRUE(noted);
+}
+
+TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
+    struct Case {
+        std::string inner, needle;
+    };
+    const std::vector<Case> cases = {
+        {R"(<medium name="v" spectrum="grey50.xml" indices="glass.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="v"/></surface>)",
+         "not supported yet: varnished diffuse media"},
+        {R"(<medium name="p" pigments="grey50.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="p"/></surface>)",
+         "not supported yet: Kubelka-Munk pigment media"},
+        {R"(<medium name="t" transmittance="grey50.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="t"/></surface>)",
+         "not supported yet: diffuse transmittance"},
+        {R"(<surface><geometry type="Sphere" radius="1"/><material type="Alloy"/></surface>)",
+         "<material type=\"Alloy\"> (alloys"},
+        {R"(<surface><geometry type="NormalMap"/><material type="Layered"/></surface>)",
+         "<geometry type=\"NormalMap\"> (normal maps)"},
+        {R"(<surface><geometry type="Plane" ux="1" vy="1" normalz="1"/><material type="Layered"/></surface>)",
+         "infinite planes"},
+        {R"(<surface><geometry type="Sphere" radius="1" backface="1"/><material type="Layered"/></surface>)",
+         "backface"},
+        {R"(<texture name="t"/>)", "not supported yet: <texture>"},
+        {R"(<include format="phanie" filename="x"/>)", "not supported yet: <include format=\"phanie\">"},
+        {R"(<source><geometry type="Null"/><source type="Surface" spectrum="ramp_lamp.xml"/></source>)",
+         "<source type=\"Surface\">"},
+    };
+    for (const auto& c : cases) {
+        const std::string msg = error_of(scene_file("nyi.xml", scene(c.inner)));
+        EXPECT_NE(msg.find(c.needle), std::string::npos) << c.inner << "\n" << msg;
+        EXPECT_NE(msg.find("nyi.xml:"), std::string::npos) << msg;
+    }
+    const std::string ortho =
+        std::string(R"(<scenery version="2" spectrum="bands4.xml"><camera><geometry type="Orthoscopic"/>
+      <colorhandler type="CIE" refObserver="CIE_1931" rgbProfile="srgb.txt"/></camera></scenery>)");
+    EXPECT_NE(error_of(scene_file("ortho.xml", ortho))
+                  .find("not supported yet: <geometry type=\"Orthoscopic\"> (orthographic cameras) at"),
+              std::string::npos);
+    const std::string env = std::string(
+        R"(<scenery version="2" spectrum="bands4.xml"><renderer type="PhotonMapping"><environment type="Spectral"/></renderer></scenery>)");
+    EXPECT_NE(error_of(scene_file("env.xml", env)).find("not supported yet: <environment type=\"Spectral\">"),
+              std::string::npos);
+    EXPECT_NE(error_of(scene_file("v1.xml", "<scenery version=\"1\"/>")).find("only version 2"), std::string::npos);
+    EXPECT_NE(
+        error_of(scene_file(
+                     "amb.xml",
+                     scene("", R"(<renderer type="SimpleRenderer" ambientpower="0.1" ambientillum="ramp_lamp.xml"/>)")))
+            .find("ambient term"),
+        std::string::npos);
+}
+
+TEST(VirtueliumImport, PathsTryTheWorkingDirectoryThenTheFileAndItsParents) {
+    // The scene sits in a sub-folder and names its data relative to the folder above (as the
+    // shipped projects name data/... relative to the Virtuelium root), with a backslash.
+    const std::string top = scene_file("unused.xml", "<x/>");
+    const fs::path sub = fs::path(top).parent_path() / "projects" / "demo";
+    fs::create_directories(sub);
+    const std::string body =
+        std::string(R"(<scenery version="2" spectrum="bands4.xml"><renderer type="SimpleRenderer"/>)") + kCamera +
+        R"(<medium name="grey" spectrum="grey50.xml"/><surface><geometry type="OBJ" file="projects\..\tri.obj"/><medium name="grey"/></surface>)" +
+        kLamp + "</scenery>";
+    std::ofstream(sub / "nested.xml") << body;
+    const auto s = import_scene((sub / "nested.xml").string());
+    EXPECT_EQ(s.meshes.size(), 2u);
+}
