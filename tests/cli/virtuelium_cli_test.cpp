@@ -78,6 +78,8 @@ TEST(VirtueliumCli, LampOverDiffuseFloorMatchesThePowerUnitRule) {
         const double s = (nm - 300) / 1000;  // linear between the bands: (1 + (nm - 400)/100)/10
         const double expected = 0.5 * F * 100 * s / (M_PI * 0.04);
         EXPECT_NEAR(got[b], expected, 0.02 * expected) << nm << " nm";
+        std::printf("[ lamp     ] %.0f nm: floor radiance %.6g, formula %.6g (%+.2f %%)\n", nm, got[b], expected,
+                    100 * (got[b] / expected - 1));
     }
 }
 

@@ -1016,7 +1016,7 @@ private:
                 note(
                     fmt::format("{}: plane source: the normal lies in the rectangle's plane; vitrail emits about the "
                                 "rectangle's normal ({:.3g}, {:.3g}, {:.3g}), toward the scene",
-                                q.where, side.x, side.y, side.z));
+                                q.where, side.x + 0.0f, side.y + 0.0f, side.z + 0.0f));
             } else if (std::abs(c) < 0.9998f) {
                 note(
                     fmt::format("{}: plane source: vitrail emits about the rectangle's normal, {:.1f} degrees from "
