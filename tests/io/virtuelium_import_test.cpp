@@ -21,7 +21,9 @@ namespace {
 
 // Writes a scene next to the test data (so its relative paths resolve by the file's folder).
 std::string scene_file(const std::string& name, const std::string& body) {
-    const fs::path dir = fs::path(test::temp_dir()) / "virtuelium";
+    // One folder per test: ctest runs the tests of this file in parallel processes.
+    const fs::path dir = fs::path(test::temp_dir()) / "virtuelium" /
+                         ::testing::UnitTest::GetInstance()->current_test_info()->name();
     fs::create_directories(dir);
     for (const char* f : {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt", "tri.obj", "gold_k.xml",
                           "gold_kappa.xml", "glass.xml"})
