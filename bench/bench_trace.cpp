@@ -1,20 +1,28 @@
-// The renderer's ray rate against bare Embree on the same rays, and thread scaling.
+// The renderer's ray rate against bare Embree on the renderer's own rays, per ray type, in one run.
 //
-// Renders a scene with the path integrator while recording every ray it traces, then replays
-// the closest-hit rays through rtcIntersect1 and the shadow rays through rtcOccluded1 on a bare
-// Embree scene built from the same triangles (same build quality and flags), with the same
-// thread count. Reports Mrays/s of both and their ratio, measured in one run, plus the render's
-// 1-thread vs 2-thread speed-up and peak memory per million triangles.
+// For each scene (the Sibenik frame of ../shared/scenes/sibenik/vitrail_sibenik.json and a
+// generated nave of >= 1 M triangles): renders it once with the path integrator on 1 thread
+// while recording every ray (CPU seconds of the whole render: shading, film, everything),
+// then replays the recorded rays, one ray type at a time, on 1 thread:
+//  - bare Embree, default flags (build quality medium, no scene flags), the original triangles:
+//    rtcIntersect1 for camera and continuation rays, rtcOccluded1 for shadow rays;
+//  - bare Embree with the renderer's flags (build quality high, RTC_SCENE_FLAG_ROBUST);
+//  - vitrail's geometry::Accel (enlarged copies + the watertight filters; a shadow ray is
+//    Accel::shadow through the panes when the scene has glass, else Accel::occluded).
+// Figures are rays per CPU-second (getrusage). "vitrail / bare" is the time the bare default
+// Embree takes for the render's whole ray mix over the render's CPU time: 100 % would be a
+// renderer whose shading, sampling and film cost nothing.
 //
-//   bench_trace [--bays N] [--sibenik] [--width W --height H --spp S]
+//   bench_trace [--bays N] [--spp S] [--width W --height H] [--no-nave] [--no-sibenik]
+//               [--sibenik FILE.json] [--sibenik-spp S]
 #include <embree3/rtcore.h>
-#include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
+#include <sys/resource.h>
 
 #include <cstdio>
-#include <cstring>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "vitrail/render/renderer.h"
 #include "vitrail/scene/scene_loader.h"
@@ -23,14 +31,26 @@ using namespace vitrail;
 
 namespace {
 
+double thread_cpu_s() {
+    rusage ru{};
+    getrusage(RUSAGE_THREAD, &ru);
+    return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+double process_cpu_s() {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 struct BareEmbree {
     RTCDevice device;
     RTCScene scene;
-    explicit BareEmbree(const scene::Scene& s) {
+    // high: build quality high (spatial splits); robust: RTC_SCENE_FLAG_ROBUST.
+    BareEmbree(const scene::Scene& s, bool high, bool robust) {
         device = rtcNewDevice("verbose=0");
         scene = rtcNewScene(device);
-        rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
-        rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+        if (high) rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+        if (robust) rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
         for (const auto& m : s.meshes) {
             RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
             rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, m.positions.data(), 0, 12,
@@ -55,102 +75,159 @@ struct BareEmbree {
         rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     }
-    // Seconds to trace all rays (closest hit) and shadow rays (occlusion or closest hit when the
-    // scene has glass, as the renderer does) with `threads` threads.
-    double replay(const std::vector<geometry::Ray>& rays, const std::vector<geometry::Ray>& shadows,
-                  bool shadow_closest, int threads, uint64_t* checksum) {
-        tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
-        std::atomic<uint64_t> sum{0};
-        const double t0 = render::now_s();
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 4096), [&](const auto& r) {
-            RTCIntersectContext ctx;
-            rtcInitIntersectContext(&ctx);
-            uint64_t local = 0;
-            for (size_t i = r.begin(); i < r.end(); ++i) {
-                RTCRayHit rh;
-                fill(rays[i], rh);
+    // CPU seconds of the rays, closest hit or occlusion; *sum: a checksum the compiler keeps.
+    double replay(const std::vector<geometry::Ray>& rays, bool occlusion, uint64_t* sum) const {
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        uint64_t local = 0;
+        const double t0 = thread_cpu_s();
+        for (const auto& r : rays) {
+            RTCRayHit rh;
+            fill(r, rh);
+            if (occlusion) {
+                rtcOccluded1(scene, &ctx, &rh.ray);
+                local += rh.ray.tfar < 0;
+            } else {
                 rtcIntersect1(scene, &ctx, &rh);
                 local += rh.hit.primID;
             }
-            sum += local;
-        });
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, shadows.size(), 4096), [&](const auto& r) {
-            RTCIntersectContext ctx;
-            rtcInitIntersectContext(&ctx);
-            uint64_t local = 0;
-            for (size_t i = r.begin(); i < r.end(); ++i) {
-                RTCRayHit rh;
-                fill(shadows[i], rh);
-                if (shadow_closest) {
-                    rtcIntersect1(scene, &ctx, &rh);
-                    local += rh.hit.primID;
-                } else {
-                    rtcOccluded1(scene, &ctx, &rh.ray);
-                    local += rh.ray.tfar < 0;
-                }
-            }
-            sum += local;
-        });
-        *checksum = sum;
-        return render::now_s() - t0;
+        }
+        *sum += local;
+        return thread_cpu_s() - t0;
     }
 };
 
-void run(const std::string& name, scene::Scene& s, int w, int h, int spp) {
-    s.camera.width = w;
-    s.camera.height = h;
-    s.camera.prepare();
-    s.settings.spp = spp;
-    s.settings.integrator = scene::IntegratorKind::Path;
-    std::printf("\n== %s: %zu triangles, %d x %d, %d spp, path\n", name.c_str(), s.stats.triangles, w, h, spp);
-    std::printf("scene memory %.1f MiB (%.1f MiB per million triangles, mesh arrays + Embree BVH)\n",
-                s.memory_bytes() / 1048576.0, s.memory_bytes() / 1048576.0 / (s.stats.triangles / 1e6));
-
-    double render_s[3] = {0, 0, 0};
-    uint64_t rays = 0;
-    for (int threads : {1, 2}) {
-        render::RenderOptions o;
-        o.threads = threads;
-        render::RenderStats st;
-        render::render_image(s, o, st);
-        render_s[threads] = st.phase_s["trace"];
-        rays = st.rays;
-        std::printf("render, %d thread(s): %.3f s, %.2f Mrays/s (camera %lu, continuation %lu, shadow %lu)\n", threads,
-                    st.phase_s["trace"], st.mrays_per_s, (unsigned long)st.camera_rays,
-                    (unsigned long)st.continuation_rays, (unsigned long)st.shadow_rays);
+// The same rays through the renderer's Accel, as the renderer queries it.
+double replay_accel(const scene::Scene& s, const std::vector<geometry::Ray>& rays, bool shadow, uint64_t* sum) {
+    const auto& accel = s.accel();
+    std::vector<uint8_t> panes;
+    bool pass_through = false;
+    for (const auto& m : s.materials) {
+        panes.push_back(m.passes_shadow_rays() ? 1 : 0);
+        pass_through |= m.passes_shadow_rays();
     }
-    std::printf("thread scaling: 2 threads = %.2fx one thread\n", render_s[1] / render_s[2]);
-
-    std::vector<geometry::Ray> rec, rec_shadow;
-    {
-        render::RenderOptions o;
-        o.threads = 1;
-        o.record_rays = &rec;
-        o.record_shadow_rays = &rec_shadow;
-        render::RenderStats st;
-        render::render_image(s, o, st);
+    uint64_t local = 0;
+    const double t0 = thread_cpu_s();
+    if (!shadow) {
+        std::vector<geometry::Hit> hits(rays.size());
+        constexpr size_t kBatch = 4096;  // the renderer's wavefronts are batches of this order
+        for (size_t b = 0; b < rays.size(); b += kBatch) {
+            const size_t n = std::min(kBatch, rays.size() - b);
+            accel.intersect(std::span(rays).subspan(b, n), std::span(hits).subspan(b, n));
+        }
+        for (const auto& h : hits) local += h.prim;
+    } else if (pass_through) {
+        geometry::ShadowHits h;
+        for (const auto& r : rays) {
+            accel.shadow(r, r.t_lo, kInfinity, panes.data(), h);
+            local += h.blocked + h.count;
+        }
+    } else {
+        for (const auto& r : rays) local += accel.occluded(r);
     }
+    *sum += local;
+    return thread_cpu_s() - t0;
+}
+
+// The shadow rays as the renderer traced them before they were occlusion queries: a closest
+// hit, and again from just past each pane (for comparison; 0 when the scene has no glass).
+double replay_chain(const scene::Scene& s, const std::vector<geometry::Ray>& rays, uint64_t* sum) {
     bool pass_through = false;
     for (const auto& m : s.materials) pass_through |= m.passes_shadow_rays();
-    BareEmbree bare(s);
-    for (int threads : {1, 2}) {
-        uint64_t c = 0;
-        const double t = bare.replay(rec, rec_shadow, pass_through, threads, &c);
-        const double bare_rate = (rec.size() + rec_shadow.size()) / t / 1e6;
-        const double vitrail_rate = rays / render_s[threads] / 1e6;
-        std::printf(
-            "bare Embree, %d thread(s): %zu rays + %zu shadow rays in %.3f s = %.2f Mrays/s; "
-            "vitrail/bare = %.0f%%\n",
-            threads, rec.size(), rec_shadow.size(), t, bare_rate, 100 * vitrail_rate / bare_rate);
+    if (!pass_through) return 0;
+    const auto& accel = s.accel();
+    uint64_t local = 0;
+    const double t0 = thread_cpu_s();
+    for (geometry::Ray r : rays)
+        for (;;) {
+            const geometry::Hit h = accel.intersect(r);
+            ++local;
+            if (!h.valid() || !s.materials[s.meshes[h.mesh].material[h.prim]].passes_shadow_rays()) break;
+            r.t_lo = h.t * (1.0f + 0x1p-16f) + 1e-7f;
+            if (r.t_lo >= r.t_hi) break;
+        }
+    *sum += local;
+    return thread_cpu_s() - t0;
+}
+
+void run(const std::string& name, scene::Scene& s, int w, int h, int spp) {
+    if (w > 0 && h > 0) {
+        s.camera.width = w;
+        s.camera.height = h;
+        s.camera.prepare();
     }
-    std::printf("peak RSS %.1f MiB\n", render::peak_rss_mib());
+    s.settings.spp = spp;
+    s.settings.integrator = scene::IntegratorKind::Path;
+    std::printf("\n== %s: %zu triangles, %d x %d, %d spp, path, max depth %d, 1 thread\n", name.c_str(),
+                s.stats.triangles, s.camera.width, s.camera.height, spp, s.settings.max_depth);
+
+    std::vector<geometry::Ray> rec, shadow;
+    render::RenderOptions o;
+    o.threads = 1;
+    o.record_rays = &rec;
+    o.record_shadow_rays = &shadow;
+    render::RenderStats st;
+    const double c0 = process_cpu_s();
+    render::render_image(s, o, st);
+    const double render_cpu = process_cpu_s() - c0;
+    // Camera rays start at the eye; continuations at a surface point.
+    std::vector<geometry::Ray> camera, cont;
+    for (const auto& r : rec)
+        (r.org.x == s.camera.eye.x && r.org.y == s.camera.eye.y && r.org.z == s.camera.eye.z ? camera : cont)
+            .push_back(r);
+    rec.clear();
+    rec.shrink_to_fit();
+    const size_t total = camera.size() + cont.size() + shadow.size();
+    std::printf("render: %.3f CPU s (recording rays included), %zu rays = %.3f Mrays per CPU s\n", render_cpu, total,
+                total / render_cpu / 1e6);
+    std::printf("  rays: camera %zu, continuation %zu, shadow %zu\n", camera.size(), cont.size(), shadow.size());
+
+    const BareEmbree bare(s, false, false), bare_high(s, true, false), bare_flags(s, true, true);
+    uint64_t sum = 0;
+    struct Row {
+        const char* what;
+        const std::vector<geometry::Ray>* rays;
+        bool shadow;
+        double bare, high, flags, accel, chain;
+    } rows[3] = {{"camera", &camera, false, 0, 0, 0, 0, 0},
+                 {"continuation", &cont, false, 0, 0, 0, 0, 0},
+                 {"shadow", &shadow, true, 0, 0, 0, 0, 0}};
+    // Interleaved: bare, renderer's flags, Accel, for each type in turn.
+    for (auto& r : rows) {
+        r.bare = bare.replay(*r.rays, r.shadow, &sum);
+        r.high = bare_high.replay(*r.rays, r.shadow, &sum);
+        r.flags = bare_flags.replay(*r.rays, r.shadow, &sum);
+        r.accel = replay_accel(s, *r.rays, r.shadow, &sum);
+        if (r.shadow) r.chain = replay_chain(s, *r.rays, &sum);
+    }
+    double t_bare = 0, t_high = 0, t_flags = 0, t_accel = 0;
+    std::printf("  %-13s %10s %13s %13s %13s %13s\n", "Mrays/CPU s", "rays", "bare default", "bare high", "high+ROBUST",
+                "vitrail Accel");
+    for (const auto& r : rows) {
+        const double n = double(r.rays->size()) / 1e6;
+        std::printf("  %-13s %10zu %13.2f %13.2f %13.2f %13.2f", r.what, r.rays->size(), n / r.bare, n / r.high,
+                    n / r.flags, n / r.accel);
+        if (r.chain > 0) std::printf("   (as closest-hit chains: %.2f)", n / r.chain);
+        std::printf("\n");
+        t_bare += r.bare, t_high += r.high, t_flags += r.flags, t_accel += r.accel;
+    }
+    const double n = total / 1e6;
+    std::printf("  %-13s %10zu %13.2f %13.2f %13.2f %13.2f   full render %.2f\n", "mix", total, n / t_bare, n / t_high,
+                n / t_flags, n / t_accel, n / render_cpu);
+    std::printf(
+        "  vitrail / bare Embree (default flags) = %.0f %%; against the bare default: high quality %.2fx, "
+        "+ROBUST %.2fx, vitrail Accel (+ enlarged copies, filters, panes) %.2fx; shading and the rest "
+        "%.2f CPU s of %.2f   [checksum %llu]\n",
+        100 * t_bare / render_cpu, t_high / t_bare, t_flags / t_bare, t_accel / t_bare, render_cpu - t_accel,
+        render_cpu, (unsigned long long)(sum & 0xff));
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-    int bays = 100, w = 160, h = 90, spp = 4;
-    bool sibenik = true;
+    int bays = 100, w = 160, h = 90, spp = 4, sib_spp = 4;
+    bool nave = true, sibenik = true;
+    std::string sib = std::string(VITRAIL_SHARED_DIR) + "/scenes/sibenik/vitrail_sibenik.json";
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto next = [&] { return i + 1 < argc ? std::atoi(argv[++i]) : 0; };
@@ -162,26 +239,28 @@ int main(int argc, char** argv) {
             h = next();
         else if (a == "--spp")
             spp = next();
+        else if (a == "--sibenik-spp")
+            sib_spp = next();
+        else if (a == "--sibenik" && i + 1 < argc)
+            sib = argv[++i];
+        else if (a == "--no-nave")
+            nave = false;
         else if (a == "--no-sibenik")
             sibenik = false;
+        else {
+            std::fprintf(stderr, "bench_trace: unknown option %s\n", a.c_str());
+            return 2;
+        }
     }
-    {
-        auto s = scene::load_builtin_nave(6);
-        run("built-in nave (6 bays)", s, w, h, spp);
+    if (sibenik && std::filesystem::exists(sib)) {
+        auto s = scene::load_scene_file(sib);
+        run("Sibenik (../shared/scenes/sibenik/vitrail_sibenik.json)", s, 0, 0, sib_spp);
+    } else if (sibenik) {
+        std::printf("\n(Sibenik skipped: %s not found)\n", sib.c_str());
     }
-    {
+    if (nave) {
         auto s = scene::load_builtin_nave(bays);
         run("generated nave (" + std::to_string(bays) + " bays)", s, w, h, spp);
-    }
-    const std::string sib = std::string(VITRAIL_SHARED_DIR) + "/scenes/sibenik/sibenik.obj";
-    if (sibenik && std::filesystem::exists(sib)) {
-        auto s = scene::load_bare_model(sib, {'y'});
-        s.camera.eye = {-17.5f, 0.0f, -13.6f};
-        s.camera.look_at = {15.0f, 0.0f, -11.5f};
-        s.camera.fov_deg = 60;
-        run("Sibenik cathedral (../shared/scenes)", s, w, h, spp);
-    } else {
-        std::printf("\n(Sibenik skipped: %s not found)\n", sib.c_str());
     }
     return 0;
 }

@@ -79,7 +79,7 @@ struct Local {
     std::vector<render::photon::PhotonStore> store;  // photons stored, per sub-domain where they landed
     render::photon::PhotonCounters pc;
     render::photon::MapCounters mc;
-    std::vector<PathState> cur, next_local, cam, sh, shadows, next, again;
+    std::vector<PathState> cur, next_local, cam, sh, shadows, next;
     std::vector<geometry::Ray> rays;
     std::vector<geometry::Hit> hits;
     std::vector<float> t_exit;

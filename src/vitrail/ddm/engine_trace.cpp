@@ -11,8 +11,7 @@ void Run::retire_escaped(PathState& ps, Local& local) {
         closest_hit(ps, nullptr, 0.0f, -1, local);
         return;
     }
-    local.again.clear();
-    m_kernels.camera->shadow_step(ps, nullptr, 0.0f, local.again, local.kc);
+    m_kernels.camera->shadow_arrive(ps, local.kc);
     ++local.retired;
 }
 
@@ -147,27 +146,30 @@ void Run::trace_chunk(int sd, const SubModel& model, Local& local) {
                 closest_hit(local.cam[i], &sp, t, sd, local);
             });
         }
-        // Shadow segments: occlusion in the sub-domain's interval, or closest hit when
-        // some surface lets shadow rays through (thin glass).
+        // Shadow segments: one occlusion query over the ray up to the sub-domain's end, through
+        // the thin panes it crosses inside the sub-domain's interval (Kernels::cross_panes,
+        // from the ray's pane cursor on: the panes of earlier sub-domains are not counted again).
         if (!local.sh.empty()) {
             const size_t n = local.sh.size();
             batch_queries(local.sh, local);
-            if (!m_pass_through) {
-                for (size_t i = 0; i < n; ++i) {
-                    if (accel.occluded(local.rays[i]))
-                        ++local.retired;  // blocked
-                    else
-                        onward(local.sh[i], local.t_exit[i], sd, local);
+            geometry::ShadowHits hits;
+            for (size_t i = 0; i < n; ++i) {
+                PathState& ps = local.sh[i];
+                bool blocked = false;
+                if (!m_pass_through) {
+                    blocked = accel.occluded(local.rays[i]);
+                } else {
+                    const auto surface_of = [&](const geometry::Hit& h) { return model.surface(h); };
+                    do {  // again only past ShadowHits::kMaxPanes panes
+                        accel.shadow(local.rays[i], ps.pane_cursor(), local.t_exit[i],
+                                     m_kernels.camera->pane_materials(), hits);
+                        blocked = hits.blocked || !m_kernels.camera->cross_panes(ps, hits, surface_of);
+                    } while (!blocked && hits.more);
                 }
-            } else {
-                accepted_hits(local.sh, sd, model, local, [&](size_t i, const scene::SurfacePoint& sp, float t) {
-                    local.again.clear();
-                    m_kernels.camera->shadow_step(local.sh[i], &sp, t, local.again, local.kc);
+                if (blocked)
                     ++local.retired;
-                    local.kc.shadow_rays += local.again.size();
-                    local.created += local.again.size();
-                    for (const auto& c : local.again) start(c, sd, local);
-                });
+                else
+                    onward(ps, local.t_exit[i], sd, local);
             }
         }
         std::swap(local.cur, local.next_local);

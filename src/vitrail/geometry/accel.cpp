@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -21,16 +22,23 @@ struct MeshData {
     const uint32_t* indices;
     const uint32_t* global_prim;
     uint32_t prim_offset;
+    const uint32_t* material;                           // per triangle (null: no panes)
     const std::vector<std::unique_ptr<MeshData>>* all;  // every mesh of the Accel, by geometry id
     std::vector<float> enlarged;   // Embree's copy: each triangle's own 3 vertices, pushed outwards
     std::vector<uint32_t> serial;  // 0, 1, 2, ...: Embree's index buffer of the copy
+    // The original vertices again, 9 floats per triangle: the filters read one triangle's 36
+    // contiguous bytes instead of its 3 indices and 3 scattered vertices (the cache misses
+    // that were most of their cost).
+    std::vector<float> own;
     uint32_t global(uint32_t prim) const { return global_prim ? global_prim[prim] : prim_offset + prim; }
-    void load(uint32_t prim, float (&p)[3][3]) const {
+    // From the caller's arrays (at build).
+    void load_source(uint32_t prim, float (&p)[3][3]) const {
         for (int k = 0; k < 3; ++k) {
             const float* q = positions + 3 * size_t(indices[3 * size_t(prim) + k]);
             p[k][0] = q[0], p[k][1] = q[1], p[k][2] = q[2];
         }
     }
+    void load(uint32_t prim, float (&p)[3][3]) const { std::memcpy(p, &own[9 * size_t(prim)], sizeof(p)); }
 };
 
 struct Accel::Impl {
@@ -108,13 +116,45 @@ struct Best {
     Hit hit;
 };
 
+// A shadow query's pane window, its pane materials and what it found (Accel::shadow).
+struct ShadowState {
+    float pane_lo, pane_hi;
+    const uint8_t* pane_material;
+    ShadowHits* out;
+};
+
 // Every query passes this context (Embree hands it to the filters): per ray (by RTCRay::id)
-// its frame, computed once per query, and the hit kept so far.
+// its frame, computed once per query, and the hit kept so far; for a shadow query (shadow
+// set, one ray) the panes it crosses.
 struct FrameContext {
     RTCIntersectContext ctx;  // first: Embree passes &ctx to the filters
     const RayFrame* frames;
     Best* best;
+    ShadowState* shadow = nullptr;
 };
+
+// Adds a pane to a shadow query's sorted list, once: the traversal may report a triangle
+// more than once (a triangle referenced by several leaves) and meets the panes in no
+// particular order, so the list keeps the first kMaxPanes by (t, global id).
+inline void add_pane(ShadowHits& out, const PaneHit& p) {
+    const auto before = [](const PaneHit& a, const PaneHit& b) {
+        return a.hit.t < b.hit.t || (a.hit.t == b.hit.t && a.global < b.global);
+    };
+    int i = out.count;
+    while (i > 0 && before(p, out.panes[i - 1])) --i;
+    if (i > 0 && out.panes[i - 1].hit.t == p.hit.t && out.panes[i - 1].global == p.global) return;  // again
+    if (i == ShadowHits::kMaxPanes) {
+        out.more = true;
+        return;
+    }
+    if (out.count == ShadowHits::kMaxPanes) {
+        out.more = true;
+        --out.count;
+    }
+    for (int k = out.count; k > i; --k) out.panes[k] = out.panes[k - 1];
+    out.panes[i] = p;
+    ++out.count;
+}
 
 // Margin of Embree's interval over ours: Embree computes t on the enlarged copy, a few
 // roundings away from the test's t; it must not cull a candidate the test would accept.
@@ -148,7 +188,8 @@ void filter_intersect(const RTCFilterFunctionNArguments* args) {
     }
 }
 
-// The same test: occluded(r) == intersect(r).valid().
+// The same test: occluded(r) == intersect(r).valid(). A shadow query (fc->shadow) lets the
+// ray go on through a pane (valid = 0) and notes it; any other triangle stops it.
 void filter_occluded(const RTCFilterFunctionNArguments* args) {
     auto* fc = reinterpret_cast<const FrameContext*>(args->context);
     const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
@@ -157,10 +198,20 @@ void filter_occluded(const RTCFilterFunctionNArguments* args) {
         if (args->valid[i] == 0) continue;
         const unsigned id = RTCRayN_id(args->ray, N, i);
         const Best& b = fc->best[id];
+        const uint32_t prim = RTCHitN_primID(args->hit, N, i);
         float p[3][3];
-        m->load(RTCHitN_primID(args->hit, N, i), p);
+        m->load(prim, p);
         TriHit h;
-        if (!watertight(fc->frames[id], p, b.t_lo, b.t_hi, h)) args->valid[i] = 0;
+        if (!watertight(fc->frames[id], p, b.t_lo, b.t_hi, h)) {
+            args->valid[i] = 0;
+            continue;
+        }
+        const ShadowState* sh = fc->shadow;
+        if (!sh || !m->material || !sh->pane_material[m->material[prim]]) continue;  // blocks
+        // A pane: the ray goes on.
+        args->valid[i] = 0;
+        if (h.t >= sh->pane_lo && h.t < sh->pane_hi)
+            add_pane(*sh->out, {{h.t, RTCHitN_geomID(args->hit, N, i), prim, h.u, h.v}, m->global(prim)});
     }
 }
 
@@ -230,19 +281,22 @@ Accel::~Accel() {
 }
 
 uint32_t Accel::add_mesh(const AccelMeshView& mesh) {
-    m_impl->meshes.push_back(std::make_unique<MeshData>(
-        MeshData{mesh.positions, mesh.indices, mesh.global_prim, mesh.prim_offset, &m_impl->meshes, {}, {}}));
+    m_impl->meshes.push_back(std::make_unique<MeshData>(MeshData{
+        mesh.positions, mesh.indices, mesh.global_prim, mesh.prim_offset, mesh.material, &m_impl->meshes, {}, {}}));
     MeshData& md = *m_impl->meshes.back();
     const size_t n = mesh.triangle_count;
     md.enlarged.resize(9 * n + 1);  // + 1: Embree reads vertices with 16-byte loads
     md.serial.resize(3 * n);
+    md.own.resize(9 * n);
     for (size_t t = 0; t < n; ++t) {
         float p[3][3];
-        md.load(static_cast<uint32_t>(t), p);
+        md.load_source(static_cast<uint32_t>(t), p);
+        std::memcpy(&md.own[9 * t], p, sizeof(p));
         enlarge(p, &md.enlarged[9 * t]);
     }
     for (size_t i = 0; i < 3 * n; ++i) md.serial[i] = static_cast<uint32_t>(i);
-    m_impl->bytes += static_cast<int64_t>(md.enlarged.size() * sizeof(float) + md.serial.size() * sizeof(uint32_t));
+    m_impl->bytes += static_cast<int64_t>((md.enlarged.size() + md.own.size()) * sizeof(float) +
+                                          md.serial.size() * sizeof(uint32_t));
     RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, md.enlarged.data(), 0,
                                3 * sizeof(float), 3 * n);
@@ -298,6 +352,20 @@ bool Accel::occluded(const Ray& ray) const {
     to_embree(ray, rh);
     rtcOccluded1(m_impl->scene, &fc.ctx, &rh.ray);
     return rh.ray.tfar < 0.0f;  // Embree sets tfar = -inf on occlusion
+}
+
+void Accel::shadow(const Ray& ray, float pane_lo, float pane_hi, const uint8_t* pane_material, ShadowHits& out) const {
+    out.blocked = out.more = false;
+    out.count = 0;
+    const RayFrame frame = frame_of(ray);
+    Best best{ray.t_lo, ray.t_hi, {}};
+    ShadowState st{pane_lo, pane_hi, pane_material, &out};
+    FrameContext fc{{}, &frame, &best, &st};
+    rtcInitIntersectContext(&fc.ctx);
+    RTCRayHit rh;
+    to_embree(ray, rh);
+    rtcOccluded1(m_impl->scene, &fc.ctx, &rh.ray);
+    out.blocked = rh.ray.tfar < 0.0f;
 }
 
 void Accel::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {

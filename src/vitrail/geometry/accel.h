@@ -10,7 +10,8 @@
 // [t_lo, t_hi]. Of the triangles a ray meets at the same smallest t (coplanar, overlapping
 // faces: a block standing on a floor; a ray through a shared edge), the one with the lowest
 // global primitive id wins, whatever order the traversal meets them in. The copies cost
-// 48 bytes per triangle (counted in memory_bytes()).
+// 84 bytes per triangle (the enlarged one Embree builds on, 48, and the original vertices
+// per triangle the filters read, 36; counted in memory_bytes()).
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -31,6 +32,27 @@ struct AccelMeshView {
     // Global primitive ids: global_prim[i] when given, otherwise prim_offset + i.
     const uint32_t* global_prim = nullptr;
     uint32_t prim_offset = 0;
+    // Per-triangle material index, read by shadow() against its table of pane materials
+    // (null: no triangle of this mesh is a pane).
+    const uint32_t* material = nullptr;
+};
+
+// A thin pane a shadow ray crosses (Accel::shadow): its hit, and its global primitive id.
+struct PaneHit {
+    Hit hit;
+    uint32_t global = kInvalidId;
+};
+
+// What one shadow query found. The panes are those with t in [pane_lo, pane_hi) (each
+// triangle once), the first kMaxPanes of them in (t, global id) order: an order of the ray,
+// whatever order the traversal met them in, so what is computed from them in this order does
+// not depend on the BVH (docs/architecture.md, "Shadow rays").
+struct ShadowHits {
+    static constexpr int kMaxPanes = 8;
+    bool blocked = false;  // a triangle that is not a pane lies on the ray (t in [t_lo, t_hi])
+    bool more = false;     // more panes than kMaxPanes: query again from past the last one
+    int count = 0;
+    PaneHit panes[kMaxPanes];
 };
 
 // Embree's build quality: High (spatial splits: the best BVH, the slowest build) for what is
@@ -51,6 +73,11 @@ public:
 
     Hit intersect(const Ray& ray) const;
     bool occluded(const Ray& ray) const;
+    // A shadow ray through thin panes as one occlusion query (rtcOccluded1): any triangle on
+    // [t_lo, t_hi] whose material m has pane_material[m] == 0 blocks it; the panes (material
+    // flagged) do not, and those with t in [pane_lo, pane_hi) are collected in `out`.
+    // pane_material is indexed by the meshes' material indices (AccelMeshView::material).
+    void shadow(const Ray& ray, float pane_lo, float pane_hi, const uint8_t* pane_material, ShadowHits& out) const;
     // Batch forms: hits[i] for rays[i]; uses Embree's stream API (rtcIntersect1M).
     void intersect(std::span<const Ray> rays, std::span<Hit> hits) const;
 
@@ -80,6 +107,8 @@ std::unique_ptr<Accel> build_accel(const Meshes& meshes, BuildQuality quality = 
             v.global_prim = m.global_prim.data();
         else
             v.prim_offset = m.prim_offset;
+        if constexpr (requires { m.material; })
+            if (m.material.size() == m.triangle_count()) v.material = m.material.data();
         accel->add_mesh(v);
     }
     accel->commit();

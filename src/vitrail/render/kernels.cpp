@@ -12,7 +12,11 @@ Kernels::Kernels(const scene::Scene& scene, Film& film)
 
 Kernels::Kernels(const scene::Scene& scene, Film& film, bool direct)
     : m_scene(scene), m_film(film), m_direct(direct), m_lights(scene) {
-    for (const auto& m : scene.materials) m_pass_through |= m.passes_shadow_rays();
+    for (const auto& m : scene.materials) {
+        m_pass_through |= m.passes_shadow_rays();
+        m_pane_material.push_back(m.passes_shadow_rays() ? 1 : 0);
+    }
+    if (m_pane_material.empty()) m_pane_material.push_back(0);
 }
 
 PathState Kernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
@@ -77,33 +81,22 @@ void Kernels::shadow_arrive(const PathState& ps, KernelCounters& c) const {
     deposit(ps, ps.throughput() * wgt, c);
 }
 
-void Kernels::shadow_step(PathState ps, const scene::SurfacePoint* hit_sp, float t_hit, std::vector<PathState>& again,
-                          KernelCounters& c) const {
-    if (!hit_sp) {
-        shadow_arrive(ps, c);
-        return;
-    }
-    const scene::SurfacePoint& sp = *hit_sp;
+bool Kernels::cross_pane(PathState& ps, const scene::SurfacePoint& sp, float t_hit) const {
     const scene::Material& mat = m_scene.materials[sp.material];
-    if (!mat.passes_shadow_rays()) return;  // blocked
     const spectral::SampledWavelengths w = ps.wavelengths(m_scene.settings.wavelengths);
     const float cos_t = std::fabs(dot(ps.dir, sp.ng));
     const spectral::SampledSpectrum beta = ps.throughput() * mat.shadow_transmittance(cos_t, w, sp.uv);
-    if (beta.is_black()) return;
+    if (beta.is_black()) return false;
     ps.set_throughput(beta);
     // The BSDF strategy would have had to choose transmission here too.
     ps.bsdf_pdf *= mat.pass_through_probability(cos_t, w, sp.uv);
     // Toward the sky through a pane: portal sampling could have chosen this direction here.
     if ((ps.flags & kFlagSkyShadow) && cos_t > 0 && m_lights.has_portals())
         ps.set_light_sample_pdf(ps.light_sample_pdf() + m_lights.portal_pdf(t_hit, cos_t));
-    // The origin stays; only the interval moves past the sheet (docs/ddm.md).
-    ps.t_lo = t_past(t_hit);
+    // The ray stays whole (origin and interval, docs/ddm.md); the cursor moves past the sheet.
+    ps.set_pane_cursor(t_past(t_hit));
     ps.prev_prim = sp.global_prim;
-    if (ps.t_lo >= ps.t_hi) {
-        shadow_arrive(ps, c);
-        return;
-    }
-    again.push_back(ps);
+    return true;
 }
 
 }  // namespace vitrail::render

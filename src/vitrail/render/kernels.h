@@ -9,7 +9,7 @@
 // (render/integrators/, render/lights/light_sampler.h): `path`, a unidirectional path tracer
 // with next-event estimation of every light, multiple importance sampling and Russian
 // roulette; `direct`, the paper's local illumination, with specular chains followed up to
-// max_depth. Shadow rays are the same for both (shadow_step).
+// max_depth. Shadow rays are the same for both (cross_panes, shadow_arrive).
 #include <cstdint>
 #include <vector>
 
@@ -65,11 +65,28 @@ public:
     // sub-domain's sub-model), so the kernels never touch the acceleration structure.
     void shade(const PathState& ps, const scene::SurfacePoint* sp, float t_hit, std::vector<PathState>& shadows,
                std::vector<PathState>& next, KernelCounters& c) const;
-    // sp: the closest hit in [t_lo, t_hi) (nullptr when none). Deposits the contribution when
-    // the ray arrives, pushes it to `again` with t_lo moved past a pass-through surface, or
-    // drops it when blocked.
-    void shadow_step(PathState ps, const scene::SurfacePoint* sp, float t_hit, std::vector<PathState>& again,
-                     KernelCounters& c) const;
+    // A shadow ray is one occlusion query (geometry::Accel::shadow) over [t_lo, t_hi]: any
+    // surface that does not let shadow rays through blocks it; the thin panes it crosses come
+    // back in (t, global id) order and are applied here in that order, from the ray's pane
+    // cursor on (a pane closer to the last one than t_past counts once, as a closest-hit chain
+    // would count it), so the product of transmittances and the portal pdf sum do not depend on
+    // the BVH or on the sub-domains (docs/architecture.md, "Shadow rays"). surface_of(hit)
+    // gives the SurfacePoint of a pane's hit. False when nothing is left to carry.
+    template <class SurfaceOf>
+    bool cross_panes(PathState& ps, const geometry::ShadowHits& h, SurfaceOf&& surface_of) const {
+        for (int i = 0; i < h.count; ++i) {
+            const geometry::PaneHit& p = h.panes[i];
+            if (p.hit.t < ps.pane_cursor()) continue;
+            if (!cross_pane(ps, surface_of(p.hit), p.hit.t)) return false;
+        }
+        return true;
+    }
+    // One pane at distance t_hit: its transmittance into the contribution, the pass-through
+    // probability into the BSDF pdf, the portal pdf into a sky sample's pdf; the pane cursor
+    // moved past it. False when nothing is left to carry.
+    bool cross_pane(PathState& ps, const scene::SurfacePoint& sp, float t_hit) const;
+    // Per material index: 1 for a pane (a material that passes shadow rays); Accel::shadow's table.
+    const uint8_t* pane_materials() const { return m_pane_material.data(); }
     // For scenes without pass-through surfaces: the shadow ray is either blocked or arrives.
     void shadow_arrive(const PathState& ps, KernelCounters& c) const;
 
@@ -82,6 +99,7 @@ private:
     Film& m_film;
     bool m_direct;
     bool m_pass_through = false;
+    std::vector<uint8_t> m_pane_material;
     lights::LightSampler m_lights;
 };
 

@@ -60,6 +60,10 @@ struct PathState {
     // (kFlagSkyShadow) the one-sample MIS pdf of dome and portal sampling, grown past each pane.
     float light_sample_pdf() const { return light_pdf; }
     void set_light_sample_pdf(float pdf) { light_pdf = pdf; }
+    // Shadow: panes at t below it have been crossed (Kernels::cross_panes); starts at t_lo
+    // (kept in seg_dist, which a shadow record does not use otherwise).
+    float pane_cursor() const { return seg_dist; }
+    void set_pane_cursor(float t) { seg_dist = t; }
     // Camera: the pdf with which portal sampling of the sky makes this direction, summed over
     // the sheets passed straight through since the last scattering vertex.
     float portal_pdf() const { return light_pdf; }

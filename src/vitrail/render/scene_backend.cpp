@@ -47,37 +47,34 @@ void SceneBackend::trace_wavefront(const RecordKernels& k, const photon::MapSet&
     }
 }
 
-// Traces shadow rays until each has arrived (deposited), been blocked, or passed every thin
-// sheet on its way.
+// Traces the wavefront's shadow rays: each is one occlusion query through the thin panes on
+// its way (Kernels::cross_panes); it arrives (deposits) or is blocked.
 void SceneBackend::trace_shadows(const Kernels& k, Scratch& s) {
     const auto& accel = m_scene.accel();
     KernelCounters& c = s.kernel_counters;
-    while (!s.shadows.empty()) {
-        c.shadow_rays += s.shadows.size();
-        s.shadows_again.clear();
-        if (!k.scene_has_pass_through()) {
-            for (const auto& ps : s.shadows)
-                if (!accel.occluded(ps.ray())) k.shadow_arrive(ps, c);
-        } else {
-            s.rays.resize(s.shadows.size());
-            s.hits.resize(s.shadows.size());
-            for (size_t i = 0; i < s.shadows.size(); ++i) s.rays[i] = s.shadows[i].ray();
-            accel.intersect(s.rays, s.hits);
-            for (size_t i = 0; i < s.shadows.size(); ++i) {
-                const geometry::Hit& h = s.hits[i];
-                if (!h.valid()) {
-                    k.shadow_step(s.shadows[i], nullptr, 0.0f, s.shadows_again, c);
-                    continue;
-                }
-                const scene::SurfacePoint sp = m_scene.surface(s.rays[i], h);
-                k.shadow_step(s.shadows[i], &sp, h.t, s.shadows_again, c);
+    c.shadow_rays += s.shadows.size();
+    if (m_opt.record_shadow_rays) {
+        std::lock_guard<std::mutex> lock(g_record_mutex);
+        for (const auto& ps : s.shadows) m_opt.record_shadow_rays->push_back(ps.ray());
+    }
+    if (!k.scene_has_pass_through()) {
+        for (const auto& ps : s.shadows)
+            if (!accel.occluded(ps.ray())) k.shadow_arrive(ps, c);
+        return;
+    }
+    geometry::ShadowHits hits;
+    for (PathState& ps : s.shadows) {
+        const geometry::Ray ray = ps.ray();
+        const auto surface_of = [&](const geometry::Hit& h) { return m_scene.surface(ray, h); };
+        bool arrives = true;
+        do {  // again only when the ray crosses more than ShadowHits::kMaxPanes panes
+            accel.shadow(ray, ps.pane_cursor(), kInfinity, k.pane_materials(), hits);
+            if (hits.blocked || !k.cross_panes(ps, hits, surface_of)) {
+                arrives = false;
+                break;
             }
-        }
-        if (m_opt.record_shadow_rays) {
-            std::lock_guard<std::mutex> lock(g_record_mutex);
-            for (const auto& ps : s.shadows) m_opt.record_shadow_rays->push_back(ps.ray());
-        }
-        std::swap(s.shadows, s.shadows_again);
+        } while (hits.more);
+        if (arrives) k.shadow_arrive(ps, c);
     }
 }
 

@@ -30,7 +30,7 @@ public:
 
     // One thread's scratch: the records of the wavefront, its rays and hits, its counters.
     struct Scratch {
-        std::vector<PathState> paths, next, shadows, shadows_again;
+        std::vector<PathState> paths, next, shadows;
         std::vector<geometry::Ray> rays;
         std::vector<geometry::Hit> hits;
         KernelCounters kernel_counters;

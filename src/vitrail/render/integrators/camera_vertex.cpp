@@ -32,6 +32,7 @@ void CameraVertex::push_shadow(const lights::LightSample& ls, const SampledSpect
     s.dir = ls.wi;
     s.t_lo = 0.0f;
     s.t_hi = ls.t_max;
+    s.set_pane_cursor(s.t_lo);
     s.set_throughput(contrib);
     s.kind = static_cast<uint8_t>(RayKind::Shadow);
     s.set_light_sample_pdf(ls.pdf);

@@ -81,7 +81,7 @@ public:
     bool sample_area(Vec3f p, const VertexRandom& u, LightSample& out) const;
     bool sample_sky(Vec3f p, const VertexRandom& u, LightSample& out) const;
     // What a sample carries — a sun's irradiance E (E/Ω over a pdf 1/Ω), else radiance — and,
-    // for the sky, its pdf (the dome part: the shadow ray adds the portals', Kernels::shadow_step).
+    // for the sky, its pdf (the dome part: the shadow ray adds the portals', Kernels::cross_pane).
     SampledSpectrum evaluate(LightSample& s, const SampledWavelengths& w) const;
 
     // What a ray escaping the scene along dir receives: the environment and the sun disks it
