@@ -78,6 +78,10 @@ std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, con
             input_error("--domains {}: the partition {} has {} sub-domains", a.domains, scene.source, dir.domains);
         src.directory = &dir;
         src.folder = scene.source;
+        // The scene is the folder's replicated part (load_render_scene): its figures of the
+        // full scene, read again with the directory.
+        const ddm::ReplicatedFigures figures = ddm::read_replicated_file(scene.source, dir).figures;
+        return ddm::render_domains(scene, figures, src, ro, o, stats);  // nullptr on MPI ranks other than 0
     } else {
         part = ddm::partition_scene(scene, a.domains);
         src.directory = &part.directory;

@@ -14,6 +14,7 @@
 #include "vitrail/ddm/ddm_renderer.h"
 #include "vitrail/ddm/partition.h"
 #include "vitrail/ddm/replicated_file.h"
+#include "vitrail/render/photon/photon_tracer.h"
 #include "vitrail/render/renderer.h"
 
 namespace vitrail {
@@ -71,7 +72,7 @@ fs::path write_room_partition(const std::string& name, int K) {
 
 // The replicated scene of a room partition, loaded with no mesh given (an empty mesh map: a
 // read of the geometry would fail).
-scene::Scene load_room_replicated(const fs::path& dir, bool lamp_emits = true) {
+ddm::ReplicatedScene load_room_replicated(const fs::path& dir, bool lamp_emits = true) {
     const ddm::Directory d = ddm::read_directory(dir);
     return ddm::load_replicated_scene(dir, d, [&](const scene::LoadOptions& lo) {
         return scene::load_scene_json(room_json(lamp_emits), "room", ".", {}, lo);
@@ -94,8 +95,9 @@ TEST(DdmReplicatedFile, LoadedWithoutGeometryEqualsReplicatedSceneAndRendersTheS
     EXPECT_EQ(static_cast<int64_t>(fs::file_size(dir / d.replicated_file)), d.replicated_file_bytes);
 
     scene::Scene full = scene::load_scene_json(room_json(), "room", ".", room_meshes());
-    const scene::Scene mem = ddm::replicated_scene(scene::load_scene_json(room_json(), "room", ".", room_meshes()));
-    scene::Scene rep = load_room_replicated(dir);
+    const ddm::ReplicatedScene mem =
+        ddm::replicated_scene(scene::load_scene_json(room_json(), "room", ".", room_meshes()));
+    ddm::ReplicatedScene rep = load_room_replicated(dir);
     EXPECT_EQ(rep.source, dir.string());
     // Geometry: the emitter and portal triangles only, bit for bit, in the same meshes.
     ASSERT_EQ(rep.meshes.size(), mem.meshes.size());
@@ -117,8 +119,8 @@ TEST(DdmReplicatedFile, LoadedWithoutGeometryEqualsReplicatedSceneAndRendersTheS
     EXPECT_EQ(rep.full_prim, mem.full_prim);
     ASSERT_EQ(rep.full_prim.size(), 4u);
     EXPECT_NE(rep.full_prim[0], 0u);  // the pane is not the full scene's first triangle
-    EXPECT_EQ(rep.non_specular_area_m2, full.non_specular_area_m2);
-    EXPECT_GT(full.non_specular_area_m2, 5.0);  // the room's six walls, less the opening
+    EXPECT_EQ(rep.non_specular_area_m2, render::photon::non_specular_area_m2(full));
+    EXPECT_GT(rep.non_specular_area_m2, 5.0);  // the room's six walls, less the opening
     // Lights sampled exactly as in the full scene.
     EXPECT_EQ(rep.area_lights.cdf, full.area_lights.cdf);
     EXPECT_EQ(rep.area_lights.pick_pdf, full.area_lights.pick_pdf);
@@ -148,7 +150,7 @@ TEST(DdmReplicatedFile, LoadedWithoutGeometryEqualsReplicatedSceneAndRendersTheS
     EXPECT_EQ(ddm::render_domains(mem, src, ro, o, s2)->checksum(), ref);
 
     // sppm: photons aimed at the pane (its full-scene id), the automatic radius from the area.
-    for (scene::Scene* s : {&full, &rep}) {
+    for (scene::Scene* s : {&full, static_cast<scene::Scene*>(&rep)}) {
         s->settings.integrator = scene::IntegratorKind::Sppm;
         s->settings.photon.photons = 5000;
         s->settings.photon.passes = 2;

@@ -59,12 +59,24 @@ struct DdmCounters {
     std::vector<uint64_t> handover_matrix;  // [from * K + to], filled when K <= 64
 };
 
-// render::render over a DomainBackend (ddm/domain_backend.h) of `source`: `scene` (its
-// replicated part is enough: camera, settings, materials, lights) over the sub-models, every
-// integrator. Errors (InputError) before rendering when the budget is smaller than the largest
-// sub-model. Under mpirun every rank calls it; ranks other than 0 get nullptr.
+// render::render over a DomainBackend (ddm/domain_backend.h) of `source`: `scene`, the full
+// scene, over the sub-models, every integrator. Errors (InputError) before rendering when the
+// budget is smaller than the largest sub-model. Under mpirun every rank calls it; ranks other
+// than 0 get nullptr.
 std::unique_ptr<render::Film> render_domains(const scene::Scene& scene, SubModelSource source,
                                              const render::RenderOptions& render_options, const DdmOptions& options,
                                              render::RenderStats& stats, DdmCounters* counters_out = nullptr);
+// The same with the replicated part of the full scene instead (camera, settings, materials,
+// lights: every process holds no more), and its figures of the full scene.
+std::unique_ptr<render::Film> render_domains(const scene::Scene& part, const ReplicatedFigures& figures,
+                                             SubModelSource source, const render::RenderOptions& render_options,
+                                             const DdmOptions& options, render::RenderStats& stats,
+                                             DdmCounters* counters_out = nullptr);
+inline std::unique_ptr<render::Film> render_domains(const ReplicatedScene& part, SubModelSource source,
+                                                    const render::RenderOptions& render_options,
+                                                    const DdmOptions& options, render::RenderStats& stats,
+                                                    DdmCounters* counters_out = nullptr) {
+    return render_domains(part, part, std::move(source), render_options, options, stats, counters_out);
+}
 
 }  // namespace vitrail::ddm

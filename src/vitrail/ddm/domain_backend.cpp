@@ -5,6 +5,7 @@
 
 #include "vitrail/ddm/engine.h"
 #include "vitrail/ddm/session.h"
+#include "vitrail/render/photon/photon_tracer.h"
 
 namespace vitrail::ddm {
 namespace detail {
@@ -98,8 +99,20 @@ using render::photon::PhotonMap;
 
 DomainBackend::DomainBackend(const scene::Scene& scene, SubModelSource src, const render::RenderOptions& ro,
                              const DdmOptions& opt)
-    : m_scene(scene), m_opt(opt) {
+    : DomainBackend(scene, nullptr, src, ro, opt) {}
+
+DomainBackend::DomainBackend(const scene::Scene& part, const ReplicatedFigures& figures, SubModelSource src,
+                             const render::RenderOptions& ro, const DdmOptions& opt)
+    : DomainBackend(part, &figures, src, ro, opt) {}
+
+DomainBackend::DomainBackend(const scene::Scene& scene, const ReplicatedFigures* figures, const SubModelSource& src,
+                             const render::RenderOptions& ro, const DdmOptions& opt)
+    : m_scene(scene), m_figures(figures), m_opt(opt) {
     if (!src.directory) throw std::logic_error("DomainBackend: no directory");
+    uint64_t triangles = 0;
+    for (const auto& m : scene.meshes) triangles += m.triangle_count();
+    if (!figures && triangles != src.directory->scene_triangles)
+        throw std::logic_error("DomainBackend: the scene holds part of the partition's triangles, without its figures");
     m_comm = detail::make_comm();
     // Loading may fail on some ranks only (a sub-model file one rank owns): every rank learns it.
     m_comm->agree_on_errors([&] {
@@ -126,6 +139,15 @@ void DomainBackend::run(Run& r, DdmCounters* also) {
     detail::accumulate(m_totals, r.counters());
     if (also) detail::accumulate(*also, r.counters());
     m_live += r.live();
+}
+
+double DomainBackend::non_specular_area_m2() const {
+    return m_figures ? m_figures->non_specular_area_m2 : render::photon::non_specular_area_m2(m_scene);
+}
+
+std::span<const uint32_t> DomainBackend::traced_prims() const {
+    if (m_figures) return m_figures->full_prim;
+    return {};  // the full scene's ids are those of the sub-models
 }
 
 render::PassPhotons DomainBackend::trace_photons(const render::photon::PhotonKernels& kernels) {
@@ -278,14 +300,31 @@ void DomainBackend::finish_stats(render::RenderStats& stats) {
     m_comm->job_stats(stats, m_totals, render::now_s() - m_t0, dir.domains);
 }
 
-std::unique_ptr<render::Film> render_domains(const scene::Scene& scene, SubModelSource src,
-                                             const render::RenderOptions& ro, const DdmOptions& opt,
-                                             render::RenderStats& stats, DdmCounters* counters_out) {
-    DomainBackend backend(scene, src, ro, opt);
+namespace {
+
+std::unique_ptr<render::Film> render_over(const scene::Scene& scene, DomainBackend& backend,
+                                          const render::RenderOptions& ro, render::RenderStats& stats,
+                                          DdmCounters* counters_out) {
     auto film = render::render(scene, ro, stats, backend);
     if (counters_out) *counters_out = backend.totals();
     if (!backend.writes_image()) return nullptr;
     return film;
+}
+
+}  // namespace
+
+std::unique_ptr<render::Film> render_domains(const scene::Scene& scene, SubModelSource src,
+                                             const render::RenderOptions& ro, const DdmOptions& opt,
+                                             render::RenderStats& stats, DdmCounters* counters_out) {
+    DomainBackend backend(scene, src, ro, opt);
+    return render_over(scene, backend, ro, stats, counters_out);
+}
+
+std::unique_ptr<render::Film> render_domains(const scene::Scene& part, const ReplicatedFigures& figures,
+                                             SubModelSource src, const render::RenderOptions& ro, const DdmOptions& opt,
+                                             render::RenderStats& stats, DdmCounters* counters_out) {
+    DomainBackend backend(part, figures, src, ro, opt);
+    return render_over(part, backend, ro, stats, counters_out);
 }
 
 }  // namespace vitrail::ddm

@@ -13,8 +13,11 @@
 //    query at any point of the box finds exactly the photons the whole-scene map would, and
 //    sums them in the same (key) order.
 // Every figure the driver reads (photons stored, occupied cells, counters, films) is an exact
-// integer summed over ranks: the image is bit-identical to one domain.
+// integer summed over ranks: the image is bit-identical to one domain. The driver's scene is the
+// full scene or its replicated part (partition.h ReplicatedScene); the photon figures of the full
+// scene (non_specular_area_m2, traced_prims) come from the one or the part's ReplicatedFigures.
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "vitrail/ddm/ddm_renderer.h"
@@ -34,8 +37,17 @@ public:
     // The sub-models of `source` (source.directory must be set); render_options.threads is read.
     // Under mpirun this joins the job (MPI is initialised here and finalised by the destructor).
     // Errors (InputError) when the budget is smaller than the largest sub-model.
+    // `scene` is the full scene whose partition source is (std::logic_error if it holds fewer
+    // triangles: a replicated part needs its figures, below).
     DomainBackend(const scene::Scene& scene, SubModelSource source, const render::RenderOptions& render_options,
                   const DdmOptions& options);
+    // `part`, the replicated part of the full scene, with its figures of the full scene (kept
+    // by reference: they outlive the backend).
+    DomainBackend(const scene::Scene& part, const ReplicatedFigures& figures, SubModelSource source,
+                  const render::RenderOptions& render_options, const DdmOptions& options);
+    DomainBackend(const ReplicatedScene& part, SubModelSource source, const render::RenderOptions& render_options,
+                  const DdmOptions& options)
+        : DomainBackend(part, part, std::move(source), render_options, options) {}
     ~DomainBackend() override;
     DomainBackend(const DomainBackend&) = delete;
     DomainBackend& operator=(const DomainBackend&) = delete;
@@ -43,6 +55,8 @@ public:
     void camera_pass(const render::RecordKernels& kernels, int sample_begin, int samples,
                      const render::PassProgress& progress) override;
     void counters(render::KernelCounters& kernels, render::photon::MapCounters& maps) override;
+    double non_specular_area_m2() const override;
+    std::span<const uint32_t> traced_prims() const override;
     render::PassPhotons trace_photons(const render::photon::PhotonKernels& kernels) override;
     uint64_t occupied_cells(bool caustic, float s) override;
     void build_maps(const render::photon::MapSettings& map) override;
@@ -60,9 +74,12 @@ public:
     const DdmCounters& totals() const { return m_totals; }
 
 private:
+    DomainBackend(const scene::Scene& scene, const ReplicatedFigures* figures, const SubModelSource& source,
+                  const render::RenderOptions& render_options, const DdmOptions& options);
     void run(detail::Run& run, DdmCounters* also);
 
     const scene::Scene& m_scene;
+    const ReplicatedFigures* m_figures = nullptr;  // null: m_scene is the full scene
     const DdmOptions m_opt;
     std::unique_ptr<detail::Comm> m_comm;
     std::unique_ptr<detail::Session> m_session;

@@ -21,6 +21,7 @@
 #include "vitrail/core/rng.h"
 #include "vitrail/ddm/binary_file.h"
 #include "vitrail/ddm/replicated_file.h"
+#include "vitrail/render/photon/photon_tracer.h"
 
 namespace vitrail::ddm {
 namespace fs = std::filesystem;
@@ -582,7 +583,9 @@ Directory read_directory(const fs::path& dir) {
     return d;
 }
 
-scene::Scene replicated_scene(scene::Scene&& full) {
+ReplicatedScene replicated_scene(scene::Scene&& full) {
+    ReplicatedFigures figures;
+    figures.non_specular_area_m2 = render::photon::non_specular_area_m2(full);
     scene::Scene s;
     s.source = full.source;
     s.camera = full.camera;
@@ -616,7 +619,7 @@ scene::Scene replicated_scene(scene::Scene&& full) {
                 e.indices.push_back(remap[v]);
             }
             e.material.push_back(m.material[t]);
-            s.full_prim.push_back(offset + t);
+            figures.full_prim.push_back(offset + t);
         }
         s.add_mesh(std::move(e));
     }
@@ -627,9 +630,8 @@ scene::Scene replicated_scene(scene::Scene&& full) {
     s.sun_state = full.sun_state;
     s.stats.triangles = full.stats.triangles;
     s.bounds = full.bounds;
-    s.non_specular_area_m2 = full.non_specular_area_m2;
     full.meshes.clear();
-    return s;
+    return ReplicatedScene(std::move(s), std::move(figures));
 }
 
 std::string describe_partition(const fs::path& dir) {

@@ -92,13 +92,41 @@ private:
     std::unique_ptr<geometry::Accel> m_accel;
 };
 
+// What the replicated part keeps of the full scene for photon mapping, which its own triangles
+// (the emitters and portals) cannot tell: DomainBackend's render::Backend::non_specular_area_m2
+// and traced_prims (docs/ddm.md "Photon mapping").
+struct ReplicatedFigures {
+    std::vector<uint32_t> full_prim;  // full_prim[g]: the full scene's global id of the part's primitive g
+    double non_specular_area_m2 = 0;  // of the full scene (render::photon::non_specular_area_m2)
+};
+
+// The replicated part of a scene, as every process of a decomposed render holds it
+// (replicated_scene, load_replicated_scene): a scene with the full scene's camera, settings,
+// materials and lights but only the triangles the light tables refer to, and its figures of the
+// full scene. render_domains and DomainBackend take it whole; a scene::Scene sliced out of it
+// has lost the figures.
+struct ReplicatedScene : scene::Scene, ReplicatedFigures {
+    ReplicatedScene() = default;
+    ReplicatedScene(scene::Scene&& part, ReplicatedFigures figures)
+        : scene::Scene(std::move(part)), ReplicatedFigures(std::move(figures)) {}
+};
+
 // What every process needs of the full scene besides its description, stored at partition
 // time so that the replicated part is loaded without the full geometry (replicated_file.h):
-// replicated_scene's triangles (emitters and portals, compacted) and the figures it keeps of
-// the full scene (bounds, triangle count), what the materials took from the mesh files, and
-// the full scene's materials to check a reload against (scene::GeometryStandIn).
+// the record of the full load (the description, what the materials took from the mesh files),
+// replicated_scene's triangles (emitters and portals, compacted) with the figures it keeps of
+// the full scene, and the full scene's materials to check a reload against.
 struct ReplicatedPart {
-    scene::GeometryStandIn geometry;
+    scene::LoadRecord record;
+    std::vector<scene::SceneMesh> meshes;  // added (in order) when the part is loaded again
+    Bounds3f bounds;                       // the full scene's bounds and triangle count, which
+    size_t triangles = 0;                  // replace those of `meshes` (as in replicated_scene)
+    ReplicatedFigures figures;
+    // The full scene's materials (names; flags 1 emissive, 2 passes shadow rays), which the
+    // meshes' material indices refer to: a load whose materials differ is an InputError.
+    std::vector<std::string> material_names;
+    std::vector<uint8_t> material_flags;
+    std::string stale_hint;  // ends those errors ("the scene changed since ...; make ... again")
 };
 
 // A partition in memory: the directory plus every sub-model (BVHs built), and the replicated
@@ -140,8 +168,9 @@ int64_t write_sub_model(const SubModel& m, const Directory& d, const std::filesy
 
 // The replicated part of a scene: camera, settings, materials, lights and only the triangles
 // the light tables refer to (emitters and pass-through portals, compacted, in the same order,
-// so light and portal sampling are unchanged); no other geometry.
-scene::Scene replicated_scene(scene::Scene&& full);
+// so light and portal sampling are unchanged); no other geometry. Its bounds and
+// stats.triangles are the full scene's.
+ReplicatedScene replicated_scene(scene::Scene&& full);
 
 // `vitrail info DIR`: a text summary (sub-models, bytes, duplicated triangles) and its JSON form.
 std::string describe_partition(const std::filesystem::path& dir);

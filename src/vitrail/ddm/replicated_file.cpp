@@ -15,7 +15,7 @@ namespace {
 constexpr BinaryKind kReplicatedKind{"VTRLREP1", 1, "replicated-part"};
 constexpr uint32_t kInfoSection = 1;
 constexpr uint32_t kMeshSection = 2;
-constexpr uint32_t kFullPrimSection = 3;  // Scene::full_prim (uint32 per triangle)
+constexpr uint32_t kFullPrimSection = 3;  // ReplicatedFigures::full_prim (uint32 per triangle)
 
 struct SectionHeader {
     uint32_t kind, reserved;
@@ -35,11 +35,16 @@ void put_section(std::string& payload, uint32_t kind, const std::string& bytes) 
 
 nlohmann::json rgb(const float* c) { return {c[0], c[1], c[2]}; }
 
-nlohmann::json info_json(const scene::GeometryStandIn& g) {
+// The flags ReplicatedPart::material_flags records of a material.
+uint8_t material_flags(const scene::Material& m) {
+    return static_cast<uint8_t>((m.emissive ? 1 : 0) | (m.passes_shadow_rays() ? 2 : 0));
+}
+
+nlohmann::json info_json(const ReplicatedPart& g) {
     nlohmann::json j;
     j["bounds"] = {{g.bounds.lo.x, g.bounds.lo.y, g.bounds.lo.z}, {g.bounds.hi.x, g.bounds.hi.y, g.bounds.hi.z}};
     j["triangles"] = g.triangles;
-    j["non_specular_area_m2"] = g.non_specular_area_m2;
+    j["non_specular_area_m2"] = g.figures.non_specular_area_m2;
     nlohmann::json mats = nlohmann::json::array();
     for (size_t i = 0; i < g.material_names.size(); ++i)
         mats.push_back({{"name", g.material_names[i]},
@@ -47,7 +52,7 @@ nlohmann::json info_json(const scene::GeometryStandIn& g) {
                         {"passes_shadow_rays", (g.material_flags[i] & 2) != 0}});
     j["materials"] = mats;
     nlohmann::json files = nlohmann::json::array();
-    for (const auto& mf : g.mesh_files) {
+    for (const auto& mf : g.record.mesh_files) {
         nlohmann::json imported = nlohmann::json::array();
         for (const auto& im : mf.imported)
             imported.push_back({{"name", im.name},
@@ -59,18 +64,18 @@ nlohmann::json info_json(const scene::GeometryStandIn& g) {
         files.push_back({{"names", mf.names}, {"used", mf.used}, {"imported", imported}});
     }
     j["mesh_files"] = files;
-    j["description"] = g.description;
+    j["description"] = g.record.description;
     return j;
 }
 
-void read_info(const nlohmann::json& j, scene::GeometryStandIn& g) {
+void read_info(const nlohmann::json& j, ReplicatedPart& g) {
     const auto& b = j.at("bounds");
     for (int a = 0; a < 3; ++a) {
         g.bounds.lo[a] = b.at(0).at(a).get<float>();
         g.bounds.hi[a] = b.at(1).at(a).get<float>();
     }
     g.triangles = j.at("triangles").get<size_t>();
-    g.non_specular_area_m2 = j.at("non_specular_area_m2").get<double>();
+    g.figures.non_specular_area_m2 = j.at("non_specular_area_m2").get<double>();
     for (const auto& m : j.at("materials")) {
         g.material_names.push_back(m.at("name").get<std::string>());
         g.material_flags.push_back(static_cast<uint8_t>((m.at("emissive").get<bool>() ? 1 : 0) |
@@ -92,35 +97,58 @@ void read_info(const nlohmann::json& j, scene::GeometryStandIn& g) {
             m.diffuse_texture = im.at("diffuse_texture").get<std::string>();
             mf.imported.push_back(std::move(m));
         }
-        g.mesh_files.push_back(std::move(mf));
+        g.record.mesh_files.push_back(std::move(mf));
     }
-    g.description = j.at("description");
+    g.record.description = j.at("description");
 }
 
 [[noreturn]] void bad_file(const fs::path& file, const std::string& why) { input_error("{}: {}", file.string(), why); }
 
+// scene::Reload::attach_geometry of the replicated part: its meshes' material indices refer to
+// the full scene's materials, which the description must still give (the same names and light
+// roles, in the same order; else it changed since the partition). `s.source` is the loader's
+// file label.
+void attach_part(scene::Scene& s, ReplicatedPart& part) {
+    const auto& mats = s.materials;
+    const std::string& hint = part.stale_hint;
+    if (part.material_flags.size() != part.material_names.size())
+        input_error("{}: malformed replicated material list; {}", s.source, hint);
+    if (mats.size() != part.material_names.size())
+        input_error("{}: /materials: {} materials, the partition was made with {}; {}", s.source, mats.size(),
+                    part.material_names.size(), hint);
+    for (size_t i = 0; i < mats.size(); ++i) {
+        if (mats[i].name != part.material_names[i])
+            input_error("{}: /materials: material {} is '{}', the partition was made with '{}'; {}", s.source, i,
+                        mats[i].name, part.material_names[i], hint);
+        if (material_flags(mats[i]) != part.material_flags[i])
+            input_error("{}: /materials: material '{}' became or stopped being an emitter or pass-through glass; {}",
+                        s.source, mats[i].name, hint);
+    }
+    for (auto& m : part.meshes) s.add_mesh(std::move(m));
+    // The full scene's figures, as replicated_scene keeps them.
+    s.bounds = part.bounds;
+    s.stats.triangles = part.triangles;
+}
+
 }  // namespace
 
 ReplicatedPart make_replicated_part(scene::Scene&& full, scene::LoadRecord record) {
-    const scene::Scene rep = replicated_scene(std::move(full));
+    ReplicatedScene rep = replicated_scene(std::move(full));
     ReplicatedPart part;
-    scene::GeometryStandIn& g = part.geometry;
-    g.mesh_files = std::move(record.mesh_files);
-    g.description = std::move(record.description);
-    g.meshes = rep.meshes;  // copies: `rep`'s acceleration structure refers to its arrays
-    g.bounds = rep.bounds;
-    g.triangles = rep.stats.triangles;
-    g.full_prim = rep.full_prim;
-    g.non_specular_area_m2 = rep.non_specular_area_m2;
+    part.record = std::move(record);
+    part.meshes = rep.meshes;  // copies: `rep`'s acceleration structure refers to its arrays
+    part.bounds = rep.bounds;
+    part.triangles = rep.stats.triangles;
+    part.figures = std::move(static_cast<ReplicatedFigures&>(rep));
     for (const auto& m : rep.materials) {
-        g.material_names.push_back(m.name);
-        g.material_flags.push_back(scene::stand_in_flags(m));
+        part.material_names.push_back(m.name);
+        part.material_flags.push_back(material_flags(m));
     }
     return part;
 }
 
 int64_t write_replicated_file(const ReplicatedPart& part, const Directory& d, const fs::path& file) {
-    const scene::GeometryStandIn& g = part.geometry;
+    const ReplicatedPart& g = part;
     std::string meshes;
     const auto count = static_cast<uint32_t>(g.meshes.size());
     put_raw(meshes, &count, 1);
@@ -132,7 +160,7 @@ int64_t write_replicated_file(const ReplicatedPart& part, const Directory& d, co
         put_mesh_arrays(meshes, m);
     }
     std::string prims;
-    put_raw(prims, g.full_prim.data(), g.full_prim.size());
+    put_raw(prims, g.figures.full_prim.data(), g.figures.full_prim.size());
     std::string payload;
     put_section(payload, kInfoSection, info_json(g).dump());
     put_section(payload, kMeshSection, meshes);
@@ -152,7 +180,7 @@ ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
     const std::string payload = read_binary_file(file, kReplicatedKind, d, &h);
 
     ReplicatedPart part;
-    scene::GeometryStandIn& g = part.geometry;
+    ReplicatedPart& g = part;
     bool have_info = false, have_meshes = false, have_prims = false;
     PayloadReader r(payload, file, kReplicatedKind);
     for (uint32_t i = 0; i < h.word0; ++i) {  // sections
@@ -187,8 +215,8 @@ ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
             have_meshes = true;
         } else if (sh.kind == kFullPrimSection) {
             if (sh.bytes % 4 != 0) r.fail("primitive ids");
-            g.full_prim.resize(sh.bytes / 4);
-            r.take(g.full_prim.data(), sh.bytes);
+            g.figures.full_prim.resize(sh.bytes / 4);
+            r.take(g.figures.full_prim.data(), sh.bytes);
             have_prims = true;
         } else {
             r.seek(end);  // a section of a later writer this reader does not need
@@ -199,7 +227,8 @@ ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
         bad_file(file, "corrupt replicated-part file (a section is missing)");
     size_t tris = 0;
     for (const auto& m : g.meshes) tris += m.triangle_count();
-    if (g.full_prim.size() != tris) bad_file(file, "corrupt replicated-part file (one primitive id per triangle)");
+    if (g.figures.full_prim.size() != tris)
+        bad_file(file, "corrupt replicated-part file (one primitive id per triangle)");
     for (const auto& m : g.meshes)
         for (uint32_t mi : m.material)
             if (mi >= g.material_names.size()) bad_file(file, "corrupt replicated-part file (material out of range)");
@@ -208,14 +237,18 @@ ReplicatedPart read_replicated_file(const fs::path& dir, const Directory& d) {
     return part;
 }
 
-scene::Scene load_replicated_scene(const fs::path& dir, const Directory& d,
-                                   const std::function<scene::Scene(const scene::LoadOptions&)>& load_source) {
+ReplicatedScene load_replicated_scene(const fs::path& dir, const Directory& d,
+                                      const std::function<scene::Scene(const scene::LoadOptions&)>& load_source) {
     ReplicatedPart part = read_replicated_file(dir, d);
+    scene::Reload reload;
+    reload.record = &part.record;
+    reload.stale_hint = part.stale_hint;
+    reload.attach_geometry = [&part](scene::Scene& s) { attach_part(s, part); };
     scene::LoadOptions options;
-    options.stand_in = &part.geometry;
+    options.reload = &reload;
     scene::Scene s = load_source(options);
     s.source = dir.string();
-    return s;
+    return ReplicatedScene(std::move(s), std::move(part.figures));
 }
 
 }  // namespace vitrail::ddm

@@ -2,21 +2,24 @@
 // The replicated part of a partitioned scene on disk (DIR/replicated.vsm), so that every
 // process of `vitrail render DIR` gets it without ever holding the full geometry (issue #5):
 // written at partition time from replicated_scene(full) and the loader's record of the full
-// load, read at render time and handed to the scene loader as a stand-in for the mesh files
-// while the description (camera, settings, materials, sun) is read from the source as usual.
+// load, read at render time: the scene loader loads the source again without its geometry
+// (scene::LoadOptions::reload, from the recorded load) and the replicated meshes are attached
+// in place of the mesh files, while the description (camera, settings, materials, sun) is read
+// from the source as usual.
 //
 // Format (version 1, little-endian, no padding): a 64-byte header (magic "VTRLREP1", version,
 // section count, the directory's scene hash and K, payload size, payload hash), then sections,
 // each a 16-byte header (kind, 0, byte count) and its bytes:
-//   kind 1, info (JSON text): "bounds", "triangles" (the full scene's), "materials" (name and
-//            emissive / passes_shadow_rays of each of the full scene's materials), "mesh_files"
-//            (scene::LoadRecord::mesh_files), "description" (scene::LoadRecord::description);
+//   kind 1, info (JSON text): "bounds", "triangles", "non_specular_area_m2" (the full
+//            scene's), "materials" (name and emissive / passes_shadow_rays of each of the full
+//            scene's materials), "mesh_files" (scene::LoadRecord::mesh_files), "description"
+//            (scene::LoadRecord::description);
 //   kind 2, meshes: a u32 count, then per mesh a header (vertex count, triangle count, flags
 //            1 normals 2 uvs, name bytes), the name, positions (3 per vertex + 1 of padding),
-//            normals, uvs, indices, per-triangle material.
-// Readers skip sections (and info keys) they do not know: new figures (e.g. a table mapping
-// the replicated primitives back to the full scene's) are added as new keys or section kinds;
-// a change an older reader must not ignore bumps the version.
+//            normals, uvs, indices, per-triangle material;
+//   kind 3, primitive ids: ReplicatedFigures::full_prim, a u32 per triangle of the meshes.
+// Readers skip sections (and info keys) they do not know: new figures are added as new keys or
+// section kinds; a change an older reader must not ignore bumps the version.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -41,9 +44,10 @@ ReplicatedPart read_replicated_file(const std::filesystem::path& dir, const Dire
 
 // The replicated scene of the partition in `dir`, the same as replicated_scene(full) but
 // without loading the full geometry: reads the replicated file and calls load_source with
-// options whose stand_in replaces the mesh files (load_source loads the scene of
-// d.source with them). InputError if the source's materials differ from the partition's.
-scene::Scene load_replicated_scene(const std::filesystem::path& dir, const Directory& d,
-                                   const std::function<scene::Scene(const scene::LoadOptions&)>& load_source);
+// options that load the scene again without its geometry (scene::LoadOptions::reload: the
+// replicated meshes are attached instead; load_source loads the scene of d.source with them).
+// InputError if the source's materials differ from the partition's.
+ReplicatedScene load_replicated_scene(const std::filesystem::path& dir, const Directory& d,
+                                      const std::function<scene::Scene(const scene::LoadOptions&)>& load_source);
 
 }  // namespace vitrail::ddm

@@ -9,6 +9,7 @@
 // integer film sums), so both give the same image bit for bit (docs/architecture.md).
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include "vitrail/render/film.h"
@@ -75,6 +76,15 @@ public:
                              const PassProgress& progress) = 0;
     // Kernel and map counters of every camera pass so far (MPI: summed over the ranks).
     virtual void counters(KernelCounters& kernels, photon::MapCounters& maps) = 0;
+
+    // Photon mapping's figures of the whole scene, which the driver's scene may hold only part of
+    // (ddm::DomainBackend, docs/ddm.md "Photon mapping"): the total area of the non-specular
+    // triangles, m^2 (the automatic gather radius) ...
+    virtual double non_specular_area_m2() const = 0;
+    // ... and traced_prims()[g], the global id the traced geometry reports for primitive g of the
+    // driver's scene (empty: g itself), for photons aimed at a pane or leaving an emitter
+    // (photon::PhotonEmitter).
+    virtual std::span<const uint32_t> traced_prims() const { return {}; }
 
     // Photon mapping: traces one pass's photons and keeps what they store (replacing the last).
     virtual PassPhotons trace_photons(const photon::PhotonKernels& kernels) = 0;

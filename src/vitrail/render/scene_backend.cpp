@@ -128,6 +128,8 @@ void SceneBackend::camera_pass(const RecordKernels& k, int sample_begin, int sam
         tbb::simple_partitioner());
 }
 
+double SceneBackend::non_specular_area_m2() const { return photon::non_specular_area_m2(m_scene); }
+
 void SceneBackend::counters(KernelCounters& k, photon::MapCounters& m) {
     k = {};
     m = {};

@@ -22,6 +22,8 @@ public:
     void camera_pass(const RecordKernels& kernels, int sample_begin, int samples,
                      const PassProgress& progress) override;
     void counters(KernelCounters& kernels, photon::MapCounters& maps) override;
+    // The whole scene's (photon::non_specular_area_m2); its primitive ids are the traced ones.
+    double non_specular_area_m2() const override;
     PassPhotons trace_photons(const photon::PhotonKernels& kernels) override;
     uint64_t occupied_cells(bool caustic, float s) override;
     void build_maps(const photon::MapSettings& map) override;

@@ -42,10 +42,6 @@ void Scene::add_mesh(SceneMesh mesh) {
 
 void Scene::finalize() {
     m_accel = geometry::build_accel(meshes);
-    non_specular_area_m2 = 0;
-    for (uint32_t mi = 0; mi < meshes.size(); ++mi)
-        for (uint32_t t = 0; t < meshes[mi].triangle_count(); ++t)
-            if (!materials[meshes[mi].material[t]].is_specular()) non_specular_area_m2 += triangle_area(mi, t);
 
     // Emissive triangles, picked in proportion to area x peak radiance.
     area_lights = {};

@@ -75,8 +75,9 @@ struct SurfacePoint {
 };
 
 // The surface at barycentrics (u, v) of the triangle (i0, i1, i2) of a vertex array: the one
-// computation every holder of geometry uses (the whole scene, a sub-domain's sub-model), so that
-// sub-domains reproduce the whole scene's shading bit for bit. normals and uvs may be null.
+// computation every holder of geometry uses (the whole scene, or a copy of some of its
+// triangles held elsewhere), so that each reproduces the whole scene's shading bit for bit.
+// normals and uvs may be null.
 // material and global_prim are left for the caller.
 SurfacePoint interpolate_surface(const float* positions, const Vec3f* normals, const Vec2f* uvs, uint32_t i0,
                                  uint32_t i1, uint32_t i2, float u, float v);
@@ -111,12 +112,6 @@ public:
     sun::SunState sun_state;  // of the last set_sun_time()
     Bounds3f bounds;
     SceneStats stats;
-    // A replicated scene (ddm::replicated_scene) holds only some triangles of the full scene:
-    // full_prim[g] is the full scene's global id of its global primitive g (empty: identity).
-    std::vector<uint32_t> full_prim;
-    // Total area of the non-specular triangles of the full scene, m^2 (where photons are
-    // stored; photon mapping's automatic radius). A replicated scene carries the full scene's.
-    double non_specular_area_m2 = 0;
 
     // Adds a mesh (materials already resolved to indices into `materials`).
     void add_mesh(SceneMesh mesh);
@@ -138,8 +133,6 @@ public:
     // sun's beam at that hour, else the brightest emitter, else the environment (a sky: its
     // diffuse spectrum), tabulated 360-830 nm; nullopt when the scene has no light.
     std::optional<spectral::PiecewiseLinearSpectrum> dominant_illuminant() const;
-    // The full scene's global id of global primitive g (see full_prim).
-    uint32_t full_scene_prim(uint32_t g) const { return full_prim.empty() || g >= full_prim.size() ? g : full_prim[g]; }
     int64_t memory_bytes() const;
 
 private:

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <filesystem>
 #include <set>
+#include <stdexcept>
 
 #include "vitrail/color/rgb_to_spectrum.h"
 #include "vitrail/core/error.h"
@@ -126,16 +127,15 @@ public:
         if (const Json* ms = root.find("materials")) read_materials_object(*ms, "/materials");
         const Json& meshes = root.required("meshes");
         if (!meshes.is_array() || meshes.empty()) root.fail("meshes", "expected a non-empty array of meshes");
-        GeometryStandIn* stand_in = m_options.stand_in;
-        if (stand_in && stand_in->mesh_files.size() != meshes.size())
-            root.fail("meshes", fmt::format("{} entries, but the stand-in geometry was made from {}; {}", meshes.size(),
-                                            stand_in->mesh_files.size(), stand_in->stale_hint));
+        const Reload* reload = m_options.reload;
+        if (reload && (!reload->record || !reload->attach_geometry))
+            throw std::logic_error("scene loader: a reload needs a record and attach_geometry");
+        if (reload && reload->record->mesh_files.size() != meshes.size())
+            root.fail("meshes", fmt::format("{} entries, but the recorded load had {}; {}", meshes.size(),
+                                            reload->record->mesh_files.size(), reload->stale_hint));
         for (size_t i = 0; i < meshes.size(); ++i)
             read_mesh(JsonObject(meshes[i], m_file, fmt::format("/meshes/{}", i)), i);
-        if (stand_in) {
-            check_stand_in_materials(root, *stand_in);
-            for (auto& m : stand_in->meshes) m_scene.add_mesh(std::move(m));
-        }
+        if (reload) reload->attach_geometry(m_scene);
         if (const Json* lights = root.find("lights")) {
             if (!lights->is_array()) root.fail("lights", "expected an array");
             for (size_t i = 0; i < lights->size(); ++i)
@@ -155,41 +155,10 @@ public:
             if (!any_emitter) log::warning(fmt::format("{}: the scene has no light; the image will be black", m_file));
         }
         m_scene.finalize();
-        if (stand_in) {
-            // The full scene's figures, as ddm::replicated_scene keeps them.
-            m_scene.bounds = stand_in->bounds;
-            m_scene.stats.triangles = stand_in->triangles;
-            m_scene.full_prim = stand_in->full_prim;
-            m_scene.non_specular_area_m2 = stand_in->non_specular_area_m2;
-        }
         return std::move(m_scene);
     }
 
 private:
-    // The stand-in meshes' material indices refer to the full scene's materials: the same names
-    // and the same light roles, in the same order (else the description changed since).
-    void check_stand_in_materials(const JsonObject& root, const GeometryStandIn& g) {
-        const auto& mats = m_scene.materials;
-        if (g.material_flags.size() != g.material_names.size())
-            input_error("{}: malformed stand-in material list; {}", m_file, g.stale_hint);
-        if (mats.size() != g.material_names.size())
-            root.fail("materials", fmt::format("{} materials, the stand-in geometry was made with {}; {}", mats.size(),
-                                               g.material_names.size(), g.stale_hint));
-        for (size_t i = 0; i < mats.size(); ++i) {
-            if (mats[i].name != g.material_names[i])
-                root.fail("materials", fmt::format("material {} is '{}', the stand-in geometry was made with '{}'; {}",
-                                                   i, mats[i].name, g.material_names[i], g.stale_hint));
-            if (stand_in_flags(mats[i]) != g.material_flags[i])
-                root.fail("materials", fmt::format("material '{}' became or stopped being an emitter or pass-through "
-                                                   "glass; {}",
-                                                   mats[i].name, g.stale_hint));
-        }
-        for (const auto& m : g.meshes)
-            for (uint32_t mi : m.material)
-                if (mi >= mats.size())
-                    input_error("{}: stand-in mesh material {} out of range; {}", m_file, mi, g.stale_hint);
-    }
-
     void read_camera(JsonObject c) {
         Camera& cam = m_scene.camera;
         cam.eye = c.vec3("eye");
@@ -318,8 +287,8 @@ public:
         geometry::TriangleMesh mesh;
         // What the binding of materials below takes from the mesh file.
         MeshFileMaterials mf;
-        if (m_options.stand_in) {
-            mf = m_options.stand_in->mesh_files[entry];
+        if (m_options.reload) {
+            mf = m_options.reload->record->mesh_files[entry];
             if (mf.used.size() != mf.names.size()) o.fail("file", "malformed material record of the mesh");
         } else {
             size_t degenerate = 0;
@@ -406,7 +375,7 @@ public:
         }
         o.finish();
         if (m_options.record) m_options.record->mesh_files.push_back(std::move(mf));
-        if (m_options.stand_in) return;  // the stand-in meshes are added after the entries
+        if (m_options.reload) return;  // Reload::attach_geometry adds the meshes after the entries
 
         SceneMesh sm;
         sm.name = file;
@@ -447,10 +416,6 @@ private:
 };
 
 }  // namespace
-
-uint8_t stand_in_flags(const Material& m) {
-    return static_cast<uint8_t>((m.emissive ? 1 : 0) | (m.passes_shadow_rays() ? 2 : 0));
-}
 
 Scene load_scene_json(const Json& json, const std::string& file_label, const std::string& base_dir,
                       const MeshMap& in_memory, const LoadOptions& options) {
@@ -503,16 +468,16 @@ Scene load_bare_model(const std::string& path, const BareModelOptions& options) 
     j["sun"] = {
         {"latitude", 49.1686}, {"longitude", 2.3487}, {"altitude_m", 40}, {"time", "2025-06-21T16:00:00+02:00"}};
     Scene s = load_scene_json(j, path, fs::path(abs).parent_path().string(), {}, options.load);
-    frame_bounds(s.camera, s.bounds);  // a stand-in load carries the full scene's bounds
+    frame_bounds(s.camera, s.bounds);  // a reload's attach_geometry may set the bounds
     s.source = path;
     return s;
 }
 
 Scene load_builtin_nave(int bays, const LoadOptions& options) {
-    if (options.stand_in) {
-        if (!options.stand_in->description.is_object())
-            input_error("built-in nave: no description stands in for the generated one");
-        Scene s = load_scene_json(options.stand_in->description, "built-in nave", ".", {}, options);
+    if (options.reload && options.reload->record) {
+        if (!options.reload->record->description.is_object())
+            input_error("built-in nave: no recorded description to load instead of generating the nave");
+        Scene s = load_scene_json(options.reload->record->description, "built-in nave", ".", {}, options);
         s.source = "built-in nave";
         return s;
     }

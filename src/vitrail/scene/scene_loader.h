@@ -2,9 +2,10 @@
 // Building a Scene: from scene JSON v1 (docs/scene-format.md), from a bare model file (an
 // automatic camera, default materials and a default sun), or from JSON plus meshes already in
 // memory (the built-in nave). Every problem with the input is an InputError naming the file and
-// the field. A scene can also be loaded again without its geometry (LoadOptions::stand_in): the
-// replicated part of a partitioned scene (ddm/replicated_file.h) never holds the full geometry.
+// the field. A scene can also be loaded again from the record of an earlier load without reading
+// or generating its geometry, the caller adding the meshes (LoadOptions::reload).
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -34,33 +35,24 @@ struct LoadRecord {
     std::vector<MeshFileMaterials> mesh_files;  // one per "meshes" entry, in order
 };
 
-// Geometry that replaces the mesh files of a scene (LoadOptions::stand_in).
-struct GeometryStandIn {
-    std::vector<MeshFileMaterials> mesh_files;  // LoadRecord::mesh_files of the full load
-    std::vector<SceneMesh> meshes;              // added (in order) instead of the meshes of the files
-    Bounds3f bounds;                            // the full scene's bounds and triangle count replace those
-    size_t triangles = 0;                       // of `meshes` (after finalize(), as ddm::replicated_scene)
-    std::vector<uint32_t> full_prim;            // Scene::full_prim and Scene::non_specular_area_m2 of the
-    double non_specular_area_m2 = 0;            // replicated scene, set likewise
-    // The full scene's materials (names; flags 1 emissive, 2 passes shadow rays), which the
-    // meshes' material indices refer to: a load whose materials differ is an InputError.
-    std::vector<std::string> material_names;
-    std::vector<uint8_t> material_flags;
-    std::string stale_hint;  // ends those errors ("the scene changed since ...; make ... again")
-    Json description;        // LoadRecord::description (used by load_builtin_nave, which cannot
-                             // describe the nave without generating it)
+// Loading a scene again from the record of an earlier load, without its geometry
+// (LoadOptions::reload): no mesh file is read or generated, and the caller adds the meshes.
+struct Reload {
+    // The earlier load's record: each "meshes" entry binds the materials recorded for it (an entry
+    // count that differs is an InputError); the built-in nave's description is the recorded one.
+    const LoadRecord* record = nullptr;
+    // Called once, after the "meshes" entries (every material is then bound) and before the
+    // lights and Scene::finalize(): adds the meshes (Scene::add_mesh), and may set the figures of
+    // the geometry they represent (bounds, stats) or reject the scene (InputError).
+    std::function<void(Scene&)> attach_geometry;
+    std::string stale_hint;  // ends the loader's errors when the description no longer fits the record
 };
-
-// The flags GeometryStandIn::material_flags records of a material.
-uint8_t stand_in_flags(const Material& m);
 
 struct LoadOptions {
     // Out, when not null: filled by the load.
     LoadRecord* record = nullptr;
-    // When not null: the mesh files are neither read nor generated; the materials they bring
-    // come from stand_in->mesh_files (an entry count that differs is an InputError), the meshes
-    // from stand_in->meshes (moved out). Everything else is read from the description as usual.
-    GeometryStandIn* stand_in = nullptr;
+    // When not null: load again without geometry (see Reload).
+    const Reload* reload = nullptr;
 };
 
 Scene load_scene_file(const std::string& path, const LoadOptions& options = {});
@@ -77,7 +69,7 @@ Scene load_bare_model(const std::string& path, const BareModelOptions& options =
 bool is_model_file(const std::string& path);
 
 // The built-in scene: the procedural nave with default parameters.
-// With options.stand_in, the nave is not generated: its description is stand_in->description.
+// With options.reload, the nave is not generated: its description is the recorded one.
 Scene load_builtin_nave(int bays = 6, const LoadOptions& options = {});
 
 // Places a camera outside `b` looking at its centre from the south-west, above, so that the

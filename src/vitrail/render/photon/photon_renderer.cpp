@@ -46,7 +46,7 @@ float auto_radius(const scene::Scene& scene, Backend& backend, bool caustic, uin
         return std::clamp(static_cast<float>(std::sqrt(kTargetPhotonsPerEstimate * a / (kPiD * per_group))),
                           1e-4f * diag, 0.05f * diag);
     };
-    const double area = scene.non_specular_area_m2;
+    const double area = backend.non_specular_area_m2();
     const float r0 = radius_for(area);
     if (stored == 0) return r0;
     const float s = r0 / 8;
@@ -63,7 +63,7 @@ std::unique_ptr<Film> render_photon(const scene::Scene& scene, const RenderOptio
     ProgressReporter progress(opt, backend);
     auto film = make_film(scene, opt, scene.reference_luminance());
     const Kernels kernels(scene, *film, /*direct=*/true);
-    const PhotonEmitter emitter(scene);
+    const PhotonEmitter emitter(scene, backend.traced_prims());
 
     const bool fg = ps.final_gather_rays > 0;
     PhotonTraceOptions to;
@@ -136,7 +136,7 @@ std::unique_ptr<Film> render_sppm(const scene::Scene& scene, const RenderOptions
     ProgressReporter progress(opt, backend);
     const bool writes = backend.writes_image();
     const double ref = scene.reference_luminance();
-    const PhotonEmitter emitter(scene);
+    const PhotonEmitter emitter(scene, backend.traced_prims());
     // Stopping rules: any that is set; none set: --spp passes.
     const bool rule_set = ps.passes > 0 || ps.time_limit_s > 0 || ps.noise_target > 0;
     const int max_passes = ps.passes > 0 ? ps.passes : (rule_set ? 1000000 : std::max(1, spp));

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "vitrail/core/rng.h"
 #include "vitrail/render/integrators/continue_path.h"
@@ -49,6 +50,12 @@ double integrate(const spectral::DenseSpectrum& s, const spectral::WavelengthRan
     return sum * r.width() / 64;
 }
 
+size_t count_triangles(const scene::Scene& scene) {
+    size_t n = 0;
+    for (const auto& m : scene.meshes) n += m.triangle_count();
+    return n;
+}
+
 size_t pick_cdf(const std::vector<float>& cdf, float u) {
     const auto it = std::upper_bound(cdf.begin(), cdf.end(), u);
     return std::min<size_t>(static_cast<size_t>(it - cdf.begin()), cdf.size() - 1);
@@ -69,7 +76,18 @@ float group_lambda_u(uint64_t seed, uint32_t pass, int group) {
     return std::min(u + 0.25f * static_cast<float>(quarter), 0x1.fffffep-1f);
 }
 
-PhotonEmitter::PhotonEmitter(const scene::Scene& scene) : m_scene(scene) {
+double non_specular_area_m2(const scene::Scene& scene) {
+    double area = 0;
+    for (uint32_t mi = 0; mi < scene.meshes.size(); ++mi)
+        for (uint32_t t = 0; t < scene.meshes[mi].triangle_count(); ++t)
+            if (!scene.materials[scene.meshes[mi].material[t]].is_specular()) area += scene.triangle_area(mi, t);
+    return area;
+}
+
+PhotonEmitter::PhotonEmitter(const scene::Scene& scene, std::span<const uint32_t> traced_prims)
+    : m_scene(scene), m_traced_prim(traced_prims) {
+    if (!traced_prims.empty() && traced_prims.size() != count_triangles(scene))
+        throw std::logic_error("PhotonEmitter: one traced primitive id per triangle of the scene");
     const auto& range = scene.settings.wavelengths;
     Bounds3f b = scene.bounds;
     if (b.empty()) b.extend(Vec3f{0, 0, 0});
@@ -87,7 +105,7 @@ PhotonEmitter::PhotonEmitter(const scene::Scene& scene) : m_scene(scene) {
             const Vec3f n = cross(bb - a, c - a);
             const float len = length(n);
             if (!(len > 0)) continue;
-            m_glass.push_back({mi, t, scene.full_scene_prim(m.prim_offset + t), 0.5f * len, n / len});
+            m_glass.push_back({mi, t, traced_prim(m.prim_offset + t), 0.5f * len, n / len});
         }
     }
     double acc = 0;
@@ -234,7 +252,7 @@ EmittedPhoton PhotonEmitter::emit(uint32_t pass, uint64_t index, const std::vect
             if (!(pick > 0)) return e;
             e.ray = {offset_ray_origin(q, nl), d, 0.0f, kInfinity};
             e.power = mat.emission.sample(e.wavelengths) * (kPi * tri.area * sides / pick * inv_n);
-            e.source_prim = m_scene.full_scene_prim(m_scene.meshes[tri.mesh].prim_offset + tri.prim);
+            e.source_prim = traced_prim(m_scene.meshes[tri.mesh].prim_offset + tri.prim);
             break;
         }
         case Kind::Environment: {

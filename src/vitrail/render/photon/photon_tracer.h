@@ -23,6 +23,7 @@
 // Randomness: photon i of pass p draws from KeyedRng stream (seed ^ salt(p), i): the photons of
 // a pass are the same whatever the thread count or the split of indices among workers.
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "vitrail/geometry/ray.h"
@@ -51,9 +52,16 @@ struct EmittedPhoton {
     int group = 0;
 };
 
+// Total area of the scene's non-specular triangles, m^2: where photons are stored (the
+// automatic gather radius; render::Backend::non_specular_area_m2).
+double non_specular_area_m2(const scene::Scene& scene);
+
 class PhotonEmitter {
 public:
-    explicit PhotonEmitter(const scene::Scene& scene);
+    // traced_prims[g]: the global id the traced geometry reports for primitive g of `scene`
+    // (empty: g itself; render::Backend::traced_prims), the id a photon aimed at a pane requires
+    // of its first hit and the one an emitter's photon never hits again.
+    explicit PhotonEmitter(const scene::Scene& scene, std::span<const uint32_t> traced_prims = {});
 
     // First photon index of each source (and the total at the end) for `total` photons.
     std::vector<uint64_t> shares(uint64_t total) const;
@@ -81,8 +89,10 @@ private:
         Vec3f normal;
     };
     static uint64_t group_count(uint64_t begin, uint64_t end, int group);
+    uint32_t traced_prim(uint32_t g) const { return m_traced_prim.empty() ? g : m_traced_prim[g]; }
 
     const scene::Scene& m_scene;
+    std::span<const uint32_t> m_traced_prim;
     std::vector<Source> m_sources;
     std::vector<GlassTriangle> m_glass;
     std::vector<float> m_glass_area_cdf;
