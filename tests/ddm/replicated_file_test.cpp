@@ -6,16 +6,19 @@
 
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 
 #include "support/paths.h"
 #include "support/scenes.h"
 #include "vitrail/core/error.h"
 #include "ddm/ddm_helpers.h"
 #include "vitrail/ddm/ddm_renderer.h"
+#include "vitrail/ddm/domain_backend.h"
 #include "vitrail/ddm/partition.h"
 #include "vitrail/ddm/replicated_file.h"
 #include "vitrail/render/photon/photon_tracer.h"
 #include "vitrail/render/renderer.h"
+#include "vitrail/render/scene_backend.h"
 
 namespace vitrail {
 namespace {
@@ -160,6 +163,40 @@ TEST(DdmReplicatedFile, LoadedWithoutGeometryEqualsReplicatedSceneAndRendersTheS
     EXPECT_EQ(ddm::render_domains(rep, src, ro, o, s4)->checksum(), ref_sppm);
     EXPECT_EQ(s4.extra["photons_rejected"], s3.extra["photons_rejected"]);
     EXPECT_EQ(s4.extra["initial_radius_m"], s3.extra["initial_radius_m"]);
+}
+
+TEST(DdmReplicatedFile, BackendsGivePhotonMappingTheFullScenesFiguresAndASlicedPartIsALogicError) {
+    const fs::path dir = write_room_partition("rep_figures", 2);
+    const ddm::Directory d = ddm::read_directory(dir);
+    ddm::SubModelSource src;
+    src.directory = &d;
+    src.folder = dir;
+    render::RenderOptions ro;
+    ro.threads = 1;
+    const scene::Scene full = scene::load_scene_json(room_json(), "room", ".", room_meshes());
+    const render::SceneBackend whole(full, ro);
+    EXPECT_TRUE(whole.traced_prims().empty());  // the whole scene's ids are the traced ones
+    EXPECT_GT(whole.non_specular_area_m2(), 5.0);
+
+    // The replicated part: its area is the full scene's, its ids the full scene's ids of its
+    // four triangles (the pane and the lamp).
+    const ddm::ReplicatedScene rep = load_room_replicated(dir);
+    const ddm::DomainBackend part(rep, src, ro, ddm::DdmOptions{});
+    EXPECT_EQ(part.non_specular_area_m2(), whole.non_specular_area_m2());
+    const auto ids = part.traced_prims();
+    EXPECT_EQ(std::vector<uint32_t>(ids.begin(), ids.end()), rep.full_prim);
+    EXPECT_EQ(ids.size(), 4u);
+
+    // The full scene over the same partition: its own figures.
+    const ddm::DomainBackend over_full(full, src, ro, ddm::DdmOptions{});
+    EXPECT_EQ(over_full.non_specular_area_m2(), whole.non_specular_area_m2());
+    EXPECT_TRUE(over_full.traced_prims().empty());
+
+    // A replicated part sliced to a scene::Scene has lost its figures: refused, not rendered
+    // with the wrong primitive ids.
+    const scene::Scene sliced = load_room_replicated(dir);
+    render::RenderStats st;
+    EXPECT_THROW(ddm::render_domains(sliced, src, ro, ddm::DdmOptions{}, st), std::logic_error);
 }
 
 TEST(DdmReplicatedFile, MaterialsFromTheMeshFileAndTheFramedCameraWithoutTheFile) {
