@@ -6,15 +6,19 @@
 
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 
 #include "support/paths.h"
 #include "support/scenes.h"
 #include "vitrail/core/error.h"
 #include "ddm/ddm_helpers.h"
 #include "vitrail/ddm/ddm_renderer.h"
+#include "vitrail/ddm/domain_backend.h"
 #include "vitrail/ddm/partition.h"
 #include "vitrail/ddm/replicated_file.h"
+#include "vitrail/render/photon/photon_tracer.h"
 #include "vitrail/render/renderer.h"
+#include "vitrail/render/scene_backend.h"
 
 namespace vitrail {
 namespace {
@@ -71,7 +75,7 @@ fs::path write_room_partition(const std::string& name, int K) {
 
 // The replicated scene of a room partition, loaded with no mesh given (an empty mesh map: a
 // read of the geometry would fail).
-scene::Scene load_room_replicated(const fs::path& dir, bool lamp_emits = true) {
+ddm::ReplicatedScene load_room_replicated(const fs::path& dir, bool lamp_emits = true) {
     const ddm::Directory d = ddm::read_directory(dir);
     return ddm::load_replicated_scene(dir, d, [&](const scene::LoadOptions& lo) {
         return scene::load_scene_json(room_json(lamp_emits), "room", ".", {}, lo);
@@ -94,8 +98,9 @@ TEST(DdmReplicatedFile, LoadedWithoutGeometryEqualsReplicatedSceneAndRendersTheS
     EXPECT_EQ(static_cast<int64_t>(fs::file_size(dir / d.replicated_file)), d.replicated_file_bytes);
 
     scene::Scene full = scene::load_scene_json(room_json(), "room", ".", room_meshes());
-    const scene::Scene mem = ddm::replicated_scene(scene::load_scene_json(room_json(), "room", ".", room_meshes()));
-    scene::Scene rep = load_room_replicated(dir);
+    const ddm::ReplicatedScene mem =
+        ddm::replicated_scene(scene::load_scene_json(room_json(), "room", ".", room_meshes()));
+    ddm::ReplicatedScene rep = load_room_replicated(dir);
     EXPECT_EQ(rep.source, dir.string());
     // Geometry: the emitter and portal triangles only, bit for bit, in the same meshes.
     ASSERT_EQ(rep.meshes.size(), mem.meshes.size());
@@ -117,8 +122,8 @@ TEST(DdmReplicatedFile, LoadedWithoutGeometryEqualsReplicatedSceneAndRendersTheS
     EXPECT_EQ(rep.full_prim, mem.full_prim);
     ASSERT_EQ(rep.full_prim.size(), 4u);
     EXPECT_NE(rep.full_prim[0], 0u);  // the pane is not the full scene's first triangle
-    EXPECT_EQ(rep.non_specular_area_m2, full.non_specular_area_m2);
-    EXPECT_GT(full.non_specular_area_m2, 5.0);  // the room's six walls, less the opening
+    EXPECT_EQ(rep.non_specular_area_m2, render::photon::non_specular_area_m2(full));
+    EXPECT_GT(rep.non_specular_area_m2, 5.0);  // the room's six walls, less the opening
     // Lights sampled exactly as in the full scene.
     EXPECT_EQ(rep.area_lights.cdf, full.area_lights.cdf);
     EXPECT_EQ(rep.area_lights.pick_pdf, full.area_lights.pick_pdf);
@@ -148,7 +153,7 @@ TEST(DdmReplicatedFile, LoadedWithoutGeometryEqualsReplicatedSceneAndRendersTheS
     EXPECT_EQ(ddm::render_domains(mem, src, ro, o, s2)->checksum(), ref);
 
     // sppm: photons aimed at the pane (its full-scene id), the automatic radius from the area.
-    for (scene::Scene* s : {&full, &rep}) {
+    for (scene::Scene* s : {&full, static_cast<scene::Scene*>(&rep)}) {
         s->settings.integrator = scene::IntegratorKind::Sppm;
         s->settings.photon.photons = 5000;
         s->settings.photon.passes = 2;
@@ -158,6 +163,40 @@ TEST(DdmReplicatedFile, LoadedWithoutGeometryEqualsReplicatedSceneAndRendersTheS
     EXPECT_EQ(ddm::render_domains(rep, src, ro, o, s4)->checksum(), ref_sppm);
     EXPECT_EQ(s4.extra["photons_rejected"], s3.extra["photons_rejected"]);
     EXPECT_EQ(s4.extra["initial_radius_m"], s3.extra["initial_radius_m"]);
+}
+
+TEST(DdmReplicatedFile, BackendsGivePhotonMappingTheFullScenesFiguresAndASlicedPartIsALogicError) {
+    const fs::path dir = write_room_partition("rep_figures", 2);
+    const ddm::Directory d = ddm::read_directory(dir);
+    ddm::SubModelSource src;
+    src.directory = &d;
+    src.folder = dir;
+    render::RenderOptions ro;
+    ro.threads = 1;
+    const scene::Scene full = scene::load_scene_json(room_json(), "room", ".", room_meshes());
+    const render::SceneBackend whole(full, ro);
+    EXPECT_TRUE(whole.traced_prims().empty());  // the whole scene's ids are the traced ones
+    EXPECT_GT(whole.non_specular_area_m2(), 5.0);
+
+    // The replicated part: its area is the full scene's, its ids the full scene's ids of its
+    // four triangles (the pane and the lamp).
+    const ddm::ReplicatedScene rep = load_room_replicated(dir);
+    const ddm::DomainBackend part(rep, src, ro, ddm::DdmOptions{});
+    EXPECT_EQ(part.non_specular_area_m2(), whole.non_specular_area_m2());
+    const auto ids = part.traced_prims();
+    EXPECT_EQ(std::vector<uint32_t>(ids.begin(), ids.end()), rep.full_prim);
+    EXPECT_EQ(ids.size(), 4u);
+
+    // The full scene over the same partition: its own figures.
+    const ddm::DomainBackend over_full(full, src, ro, ddm::DdmOptions{});
+    EXPECT_EQ(over_full.non_specular_area_m2(), whole.non_specular_area_m2());
+    EXPECT_TRUE(over_full.traced_prims().empty());
+
+    // A replicated part sliced to a scene::Scene has lost its figures: refused, not rendered
+    // with the wrong primitive ids.
+    const scene::Scene sliced = load_room_replicated(dir);
+    render::RenderStats st;
+    EXPECT_THROW(ddm::render_domains(sliced, src, ro, ddm::DdmOptions{}, st), std::logic_error);
 }
 
 TEST(DdmReplicatedFile, MaterialsFromTheMeshFileAndTheFramedCameraWithoutTheFile) {
