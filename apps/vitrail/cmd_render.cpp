@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "cli_util.h"
+#include "render_checkpoint.h"
 #include "render_options.h"
 #include "commands.h"
 #include "output.h"
@@ -37,6 +38,7 @@ struct RenderArgs {
     OutputArgs out;
     PhotonArgs photon;
     DomainArgs ddm;
+    CheckpointArgs checkpoint;  // --checkpoint, --checkpoint-every, --resume (render_checkpoint.h)
 };
 
 void check_output_path(const std::string& path, const char* option) {
@@ -82,9 +84,16 @@ std::string frame_path(const std::string& output, size_t frame) {
 }
 
 // After a render stopped by signal N: one line saying what was written, and 128 + N.
-int interrupted_exit(const render::RenderStats& stats, const std::string& path, scene::IntegratorKind integrator) {
+int interrupted_exit(const render::RenderStats& stats, const std::string& path, scene::IntegratorKind integrator,
+                     const std::string& checkpoint = {}) {
     const char* unit = integrator == scene::IntegratorKind::Sppm ? "passes" : "samples";
-    if (!path.empty())
+    if (!path.empty() && !checkpoint.empty())
+        std::fprintf(stderr,
+                     "vitrail: interrupted by signal %d: wrote the image of %d of %d %s to %s and a checkpoint to %s "
+                     "(vitrail render --resume %s goes on)\n",
+                     stats.signal, stats.samples_done, stats.samples_planned, unit, path.c_str(), checkpoint.c_str(),
+                     checkpoint.c_str());
+    else if (!path.empty())
         std::fprintf(stderr, "vitrail: interrupted by signal %d: wrote the image of %d of %d %s to %s\n", stats.signal,
                      stats.samples_done, stats.samples_planned, unit, path.c_str());
     return 128 + stats.signal;
@@ -100,6 +109,7 @@ int run_render(const RenderArgs& a) {
     if (!a.stats_file.empty()) check_output_path(a.stats_file, "--stats");
     validate_output_args(a.out, kind);
     if (a.up_axis != "y" && a.up_axis != "z") input_error("--up: expected y or z, got '{}'", a.up_axis);
+    const double checkpoint_every_s = check_checkpoint_args(a.checkpoint, a.output, !a.time_range.empty());
 
     SceneArgOptions so;
     so.up_axis = a.up_axis[0];
@@ -205,6 +215,8 @@ int run_render(const RenderArgs& a) {
             write_outputs(path, kind, f, scene, a.out);
         };
     }
+    auto checkpoint_written = std::make_shared<std::string>();
+    setup_checkpoints(ro, a.checkpoint, checkpoint_every_s, a.scene, scene, a.output, checkpoint_written);
     render::RenderStats stats;
     stats.phase_s["load"] = t_loaded - t_start;
     auto film = render_with_domains(scene, ro, a.ddm, stats);
@@ -229,7 +241,8 @@ int run_render(const RenderArgs& a) {
         j["triangles"] = scene.stats.triangles;
         write_json_file(a.stats_file, j);
     }
-    if (stats.interrupted) return interrupted_exit(stats, a.output, st.integrator);
+    if (stats.interrupted) return interrupted_exit(stats, a.output, st.integrator, *checkpoint_written);
+    remove_checkpoint(a.checkpoint);  // the render is complete
     log::note(fmt::format("wrote {} ({} x {}, {} spp, {}, {:.1f} s, {:.2f} Mrays/s)", a.output, cam.width, cam.height,
                           st.spp, scene::to_string(st.integrator), stats.wall_s, stats.mrays_per_s));
     return 0;
@@ -271,7 +284,14 @@ void add_render_command(CLI::App& app) {
     add_photon_options(*cmd, a->photon);
     add_domain_options(*cmd, a->ddm);
     add_output_options(*cmd, a->out);
-    cmd->callback([a] {
+    add_checkpoint_options(*cmd, a->checkpoint);
+    cmd->callback([a, cmd] {
+        // --resume FILE: the checkpoint's command line is parsed again and comes back here.
+        if (!a->checkpoint.resume.empty()) return resume_render(*cmd, a->checkpoint.resume, a->threads, a->quiet);
+        if (const ResumeContext* r = active_resume()) {
+            if (r->threads > 0) a->threads = r->threads;
+            a->quiet = a->quiet || r->quiet;
+        }
         // An interrupted render ends the process with 128 + signal once its image is written
         // (main returns 0 after a command's callback).
         if (const int code = run_render(*a); code != 0) {

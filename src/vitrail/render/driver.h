@@ -4,6 +4,7 @@
 #include <functional>
 
 #include "vitrail/render/backend.h"
+#include "vitrail/render/checkpoint.h"
 #include "vitrail/render/renderer.h"
 
 namespace vitrail::render {
@@ -31,6 +32,33 @@ bool poll_interrupt(Backend& backend, RenderStats& stats);
 // Progress fractions are of the spp samples; rays_before is added to the rays reported.
 int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, ProgressReporter& progress,
                   uint64_t rays_before, RenderStats& stats);
+
+// Checkpoints at round boundaries (RenderOptions::on_checkpoint, render/checkpoint.h).
+class CheckpointClock {
+public:
+    CheckpointClock(const RenderOptions& options, Backend& backend);
+    bool enabled() const { return static_cast<bool>(m_write); }
+    // Whether one is due now (a collective call under MPI: rank 0's clock decides for all).
+    bool due();
+    // Hands `state` to on_checkpoint on the process that writes the image; restarts the clock.
+    void write(const CheckpointState& state);
+
+private:
+    std::function<void(const CheckpointState&)> m_write;
+    Backend& m_backend;
+    double m_every_s = 0, m_last = 0;
+};
+
+// The camera rounds of direct, path and photon with checkpoints: from the checkpoint's samples
+// (options.resume: its film sums are added on the process that writes the image, so the final
+// share_film sums them once) to spp, a checkpoint when due and when interrupted. `film` is
+// shared (share_film) on return; returns the samples per pixel done.
+int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& options, Backend& backend,
+                               const RecordKernels& kernels, Film& film, ProgressReporter& progress,
+                               uint64_t rays_before, RenderStats& stats);
+
+// Checks that a checkpoint's state fits this render (integrator, size, spectral bins, spp).
+void check_resume_state(const CheckpointState& state, const scene::Scene& scene, const Film& film);
 
 // The camera passes' kernel and map counters into stats (rays include photon_rays); the map
 // lookups into *lookups when given.

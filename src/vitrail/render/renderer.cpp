@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <csignal>
 
+#include "vitrail/core/error.h"
 #include "vitrail/core/interrupt.h"
 #include "vitrail/render/backend.h"
 #include "vitrail/render/driver.h"
@@ -22,6 +23,11 @@ std::unique_ptr<Film> make_film(const scene::Scene& scene, const RenderOptions& 
 // About 8 rounds, each of 4 to 64 samples per pixel (a tile's wavefront of at least 4 samples
 // per pixel keeps the batches as large as one pass over all samples gave for small spp).
 int round_samples(int spp) { return std::min(std::max(spp, 1), std::clamp((spp + 7) / 8, 4, 64)); }
+
+int round_samples(int spp, int64_t pixels) {
+    const int64_t budget = std::max<int64_t>(1, kRoundSampleBudget / std::max<int64_t>(pixels, 1));
+    return static_cast<int>(std::min<int64_t>(round_samples(spp), budget));
+}
 
 ProgressReporter::ProgressReporter(const RenderOptions& opt, const Backend& backend)
     : m_on_progress(backend.writes_image() ? opt.on_progress : nullptr), m_t0(now_s()) {}
@@ -54,10 +60,14 @@ void record_pass_counters(Backend& backend, RenderStats& stats, uint64_t photon_
     if (lookups) *lookups = mc.lookups;
 }
 
-int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, ProgressReporter& progress,
-                  uint64_t rays_before, RenderStats& stats) {
-    const int round = round_samples(spp);
-    int done = 0;
+namespace {
+
+// Camera rounds from `start` samples per pixel; after_round(done) after each round that is
+// not the last and did not stop the render.
+int camera_rounds_from(Backend& backend, const RecordKernels& kernels, int spp, int round, int start,
+                       ProgressReporter& progress, uint64_t rays_before, RenderStats& stats,
+                       const std::function<void(int)>& after_round) {
+    int done = start;
     uint64_t rays_done = rays_before;
     while (done < spp) {
         const int n = std::min(round, spp - done);
@@ -69,8 +79,79 @@ int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, Progr
         done += n;
         rays_done += pass_rays;
         if (done < spp && poll_interrupt(backend, stats)) break;
+        if (done < spp && after_round) after_round(done);
     }
     return done;
+}
+
+CheckpointState film_state(const scene::Scene& scene, const Film& film, int done) {
+    CheckpointState s;
+    s.integrator = scene::to_string(scene.settings.integrator);
+    s.width = film.width();
+    s.height = film.height();
+    s.spectral_bins = film.spectral_bins();
+    s.spp = scene.settings.spp;
+    s.samples_done = done;
+    s.film = film.raw_accumulators();
+    return s;
+}
+
+}  // namespace
+
+CheckpointClock::CheckpointClock(const RenderOptions& opt, Backend& backend)
+    : m_write(opt.on_checkpoint), m_backend(backend), m_every_s(opt.checkpoint_every_s), m_last(now_s()) {}
+
+bool CheckpointClock::due() {
+    if (!m_write) return false;
+    return m_backend.agree(now_s() - m_last >= m_every_s);
+}
+
+void CheckpointClock::write(const CheckpointState& state) {
+    if (m_write && m_backend.writes_image()) m_write(state);
+    m_last = now_s();
+}
+
+void check_resume_state(const CheckpointState& s, const scene::Scene& scene, const Film& film) {
+    const std::string integrator = scene::to_string(scene.settings.integrator);
+    if (s.integrator != integrator || s.width != film.width() || s.height != film.height() ||
+        s.spectral_bins != film.spectral_bins() || s.spp != scene.settings.spp ||
+        s.film.size() != film.raw_accumulators().size())
+        input_error("checkpoint: it is of a {} render of {} x {} pixels, {} spectral bins, {} spp; this render is {}, "
+                    "{} x {}, {} bins, {} spp",
+                    s.integrator, s.width, s.height, s.spectral_bins, s.spp, integrator, film.width(), film.height(),
+                    film.spectral_bins(), scene.settings.spp);
+}
+
+int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& opt, Backend& backend,
+                               const RecordKernels& kernels, Film& film, ProgressReporter& progress,
+                               uint64_t rays_before, RenderStats& stats) {
+    const int spp = scene.settings.spp;
+    int start = 0;
+    if (opt.resume) {
+        check_resume_state(*opt.resume, scene, film);
+        start = std::min(opt.resume->samples_done, spp);
+        if (backend.writes_image()) film.add_raw_accumulators(opt.resume->film);
+    }
+    CheckpointClock clock(opt, backend);
+    const int round = opt.round_samples > 0 ? opt.round_samples
+                                            : round_samples(spp, int64_t(film.width()) * film.height());
+    const int done = camera_rounds_from(backend, kernels, spp, round, start, progress, rays_before, stats, [&](int d) {
+        if (!clock.due()) return;
+        // The sum over every process, into a copy: the film itself is shared once, at the end.
+        Film copy(film.width(), film.height(), 1.0, spectral::Observer::get(opt.observer), film.range(),
+                  film.spectral_bins());
+        copy.add_raw_accumulators(film.raw_accumulators());
+        backend.share_film(copy);
+        clock.write(film_state(scene, copy, d));
+    });
+    backend.share_film(film);
+    if (stats.interrupted && clock.enabled()) clock.write(film_state(scene, film, done));
+    return done;
+}
+
+int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, ProgressReporter& progress,
+                  uint64_t rays_before, RenderStats& stats) {
+    return camera_rounds_from(backend, kernels, spp, round_samples(spp), 0, progress, rays_before, stats, {});
 }
 
 namespace {
@@ -83,8 +164,7 @@ std::unique_ptr<Film> render_paths(const scene::Scene& scene, const RenderOption
     const Kernels kernels(scene, *film);
     ProgressReporter progress(opt, backend);
     const double t0 = now_s();
-    const int done = camera_rounds(backend, RecordKernels{&kernels}, spp, progress, 0, stats);
-    backend.share_film(*film);
+    const int done = camera_rounds_checkpointed(scene, opt, backend, RecordKernels{&kernels}, *film, progress, 0, stats);
     film->set_samples_done(done, spp);
     const double trace_s = now_s() - t0;
     record_pass_counters(backend, stats, 0, nullptr);

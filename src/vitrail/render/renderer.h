@@ -28,6 +28,8 @@ struct Progress {
     double noise = 0;
 };
 
+struct CheckpointState;
+
 struct RenderOptions {
     int threads = 0;  // 0: all hardware threads
     int tile_size = 16;
@@ -42,6 +44,17 @@ struct RenderOptions {
     // them through bare Embree).
     std::vector<geometry::Ray>* record_rays = nullptr;
     std::vector<geometry::Ray>* record_shadow_rays = nullptr;
+    // Samples per pixel of a camera round (0: round_samples(spp, pixels)); the image does not
+    // depend on it (a test option, `vitrail render --round-samples`).
+    int round_samples = 0;
+    // Checkpoints (render/checkpoint.h, docs/architecture.md "Checkpoints"): when on_checkpoint
+    // is set, the driver hands it its state at a round boundary (camera round, sppm pass) once
+    // checkpoint_every_s have passed since the last (0: at every round; MPI: rank 0's clock, an
+    // agreement), and when interrupted; on the process that writes the image only.
+    double checkpoint_every_s = 600;
+    std::function<void(const CheckpointState&)> on_checkpoint;
+    // The state to continue from (a checkpoint of the same scene and options), or nullptr.
+    const CheckpointState* resume = nullptr;
 };
 
 class Backend;
@@ -64,5 +77,9 @@ std::unique_ptr<Film> make_film(const scene::Scene& scene, const RenderOptions& 
 // Samples per pixel of one camera round: the driver polls for interruption between rounds, and
 // the image does not depend on how the samples are grouped.
 int round_samples(int spp);
+// The same bounded by the image's size: at most kRoundSampleBudget samples in all per round (a
+// round of a large image stays short: interruption and checkpoints happen between rounds).
+inline constexpr int64_t kRoundSampleBudget = int64_t(1) << 21;
+int round_samples(int spp, int64_t pixels);
 
 }  // namespace vitrail::render

@@ -94,8 +94,10 @@ std::unique_ptr<Film> render_photon(const scene::Scene& scene, const RenderOptio
 
     const MapKernels mk(scene, kernels, *film, ms);
     const double tc = now_s();
-    const int done = camera_rounds(backend, RecordKernels{&kernels, &mk}, spp, progress, tr.rays, stats);
-    backend.share_film(*film);
+    // Resumed from a checkpoint: the photons and maps above are traced again from the seed (the
+    // same bit for bit), the camera rounds go on from the checkpoint's samples.
+    const int done = camera_rounds_checkpointed(scene, opt, backend, RecordKernels{&kernels, &mk}, *film, progress,
+                                                tr.rays, stats);
     film->set_samples_done(done, spp);
     const double camera_s = now_s() - tc;
     uint64_t lookups = 0;
@@ -151,6 +153,44 @@ std::unique_ptr<Film> render_sppm(const scene::Scene& scene, const RenderOptions
     uint64_t shot = 0, stored = 0, photon_rays = 0, map_bytes_max = 0;
     int pass = 0;
     float radius = 0;
+    // Resumed from a checkpoint: the sums, statistics and counters of the passes done; the
+    // passes that follow are those of an uninterrupted render (each pass's photons and camera
+    // samples depend on the pass index only).
+    double elapsed_before = 0;
+    if (opt.resume) {
+        const CheckpointState& cs = *opt.resume;
+        check_resume_state(cs, scene, *acc);
+        if (cs.s1.size() != npx || cs.s2.size() != npx) input_error("checkpoint: it holds no sppm statistics");
+        acc->add_raw_accumulators(cs.film);  // every rank holds the whole sum (shared per pass)
+        s1 = cs.s1;
+        s2 = cs.s2;
+        pass = std::min(cs.samples_done, max_passes);
+        r1 = static_cast<float>(cs.initial_radius_m);
+        shot = cs.photons_shot;
+        stored = cs.photons_stored;
+        photon_rays = cs.photon_rays;
+        elapsed_before = cs.elapsed_s;
+        if (pass > 0) radius = static_cast<float>(sppm_radius(r1, ps.alpha, pass - 1));
+    }
+    CheckpointClock clock(opt, backend);
+    auto sppm_state = [&] {
+        CheckpointState cs;
+        cs.integrator = scene::to_string(scene.settings.integrator);
+        cs.width = cam.width;
+        cs.height = cam.height;
+        cs.spectral_bins = acc->spectral_bins();
+        cs.spp = spp;
+        cs.samples_done = pass;
+        cs.film = acc->raw_accumulators();
+        cs.s1 = s1;
+        cs.s2 = s2;
+        cs.initial_radius_m = r1;
+        cs.photons_shot = shot;
+        cs.photons_stored = stored;
+        cs.photon_rays = photon_rays;
+        cs.elapsed_s = elapsed_before + progress.elapsed_s();
+        return cs;
+    };
     while (pass < max_passes) {
         PhotonTraceOptions to;
         to.pass = static_cast<uint32_t>(pass);
@@ -192,7 +232,7 @@ std::unique_ptr<Film> render_sppm(const scene::Scene& scene, const RenderOptions
             s2[i] += y * y;
         }
         noise = relative_standard_error(s1, s2, pass);
-        const double elapsed = progress.elapsed_s();
+        const double elapsed = elapsed_before + progress.elapsed_s();
         double fraction = double(pass) / max_passes;
         if (ps.time_limit_s > 0) fraction = std::max(fraction, std::min(1.0, elapsed / ps.time_limit_s));
         Progress p{fraction, 0, photon_rays, pass, shot, radius, noise};
@@ -205,8 +245,12 @@ std::unique_ptr<Film> render_sppm(const scene::Scene& scene, const RenderOptions
         bool stop = ps.time_limit_s > 0 && elapsed >= ps.time_limit_s;
         if (ps.noise_target > 0 && pass >= kMinNoisePasses && std::isfinite(noise) && noise <= ps.noise_target)
             stop = true;
-        if (pass < max_passes && (poll_interrupt(backend, stats) || backend.agree(stop))) break;
+        // The stopping rules first: a render that is done is not "interrupted" (nor checkpointed
+        // to go on past where it ends).
+        if (pass < max_passes && (backend.agree(stop) || poll_interrupt(backend, stats))) break;
+        if (pass < max_passes && clock.due()) clock.write(sppm_state());
     }
+    if (stats.interrupted && clock.enabled()) clock.write(sppm_state());
 
     acc->set_samples_done(pass, spp);
     uint64_t lookups = 0;
