@@ -79,7 +79,7 @@ std::unique_ptr<Film> make_film(const scene::Scene& scene, const RenderOptions& 
 int round_samples(int spp);
 // The same bounded by the image's size: at most kRoundSampleBudget samples in all per round (a
 // round of a large image stays short: interruption and checkpoints happen between rounds).
-inline constexpr int64_t kRoundSampleBudget = int64_t(1) << 21;
+inline constexpr int64_t kRoundSampleBudget = int64_t(1) << 20;
 int round_samples(int spp, int64_t pixels);
 
 }  // namespace vitrail::render
