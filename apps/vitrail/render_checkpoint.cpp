@@ -82,8 +82,7 @@ std::string scene_fingerprint(const std::string& arg, const scene::Scene& scene)
 void add_checkpoint_options(CLI::App& cmd, CheckpointArgs& a) {
     cmd.add_option("--checkpoint", a.file,
                    "Write the render's state to FILE from time to time and when interrupted (see --resume)");
-    cmd.add_option("--checkpoint-every", a.every,
-                   "Interval between checkpoints: 30s, 10m, 1h; 0: after every round")
+    cmd.add_option("--checkpoint-every", a.every, "Interval between checkpoints: 30s, 10m, 1h; 0: after every round")
         ->capture_default_str();
     cmd.add_option("--resume", a.resume,
                    "Continue the render of a checkpoint (its scene, options and output); only --threads and -q "
@@ -100,9 +99,10 @@ void resume_render(const CLI::App& cmd, const std::string& file, int threads, bo
         if (o->count() == 0) continue;
         const std::string name = o->get_name();
         if (name == "--resume" || name == "--threads" || name == "--quiet" || name == "-q") continue;
-        input_error("--resume {}: {} cannot be given with it (the render takes the options of its checkpoint; only "
-                    "--threads and -q may be given)",
-                    file, o->get_positional() ? "a scene" : name);
+        input_error(
+            "--resume {}: {} cannot be given with it (the render takes the options of its checkpoint; only "
+            "--threads and -q may be given)",
+            file, o->get_positional() ? "a scene" : name);
     }
     std::error_code ec;
     static ResumeContext ctx;
@@ -149,9 +149,8 @@ double check_checkpoint_args(const CheckpointArgs& a, const std::string& output,
     return parse_interval_s(a.every);
 }
 
-void setup_checkpoints(render::RenderOptions& ro, const CheckpointArgs& a, double every_s,
-                       const std::string& scene_arg, const scene::Scene& scene, const std::string& output,
-                       std::shared_ptr<std::string> written) {
+void setup_checkpoints(render::RenderOptions& ro, const CheckpointArgs& a, double every_s, const std::string& scene_arg,
+                       const scene::Scene& scene, const std::string& output, std::shared_ptr<std::string> written) {
     ro.round_samples = a.round_samples;
     const std::string fingerprint = scene_fingerprint(scene_arg, scene);
     if (g_resume) {

@@ -16,10 +16,10 @@
 namespace vitrail::app {
 
 struct CheckpointArgs {
-    std::string file;            // --checkpoint
-    std::string every = "10m";   // --checkpoint-every
-    std::string resume;          // --resume
-    int round_samples = 0;       // --round-samples (test option: samples per pixel of a round)
+    std::string file;           // --checkpoint
+    std::string every = "10m";  // --checkpoint-every
+    std::string resume;         // --resume
+    int round_samples = 0;      // --round-samples (test option: samples per pixel of a round)
 };
 void add_checkpoint_options(CLI::App& cmd, CheckpointArgs& args);
 

@@ -94,8 +94,7 @@ Stopped start_and_signal(const std::string& prefix, const std::string& args, con
         "for i in $(seq 3000); do [ -e '{}' ] && break; sleep 0.02; done; sleep {}; "
         "K=$(pgrep -f -- '{}' | while read p; do [ \"$(ps -o comm= -p $p)\" = vitrail ] && echo $p; done); "
         "[ -n \"$K\" ] && kill -{} $K; wait $P; echo $? >'{}'",
-        kMpiEnv, prefix, test::vitrail_exe(), args, ckpt, out, log, ckpt,
-        delay_ms / 1000.0, out, signal, rc);
+        kMpiEnv, prefix, test::vitrail_exe(), args, ckpt, out, log, ckpt, delay_ms / 1000.0, out, signal, rc);
     bash(script);
     return {std::atoi(slurp(rc).c_str()), slurp(log)};
 }
@@ -103,9 +102,8 @@ Stopped start_and_signal(const std::string& prefix, const std::string& args, con
 test::RunResult resume(const std::string& prefix, const std::string& ckpt) {
     if (prefix.empty()) return test::run_vitrail("render --resume " + ckpt);
     const std::string err = ckpt + ".resume.log";
-    const int code =
-        bash(fmt::format("{} timeout 120 {} '{}' render --resume '{}' >/dev/null 2>'{}'", kMpiEnv, prefix,
-                         test::vitrail_exe(), ckpt, err));
+    const int code = bash(fmt::format("{} timeout 120 {} '{}' render --resume '{}' >/dev/null 2>'{}'", kMpiEnv, prefix,
+                                      test::vitrail_exe(), ckpt, err));
     return {code, "", slurp(err)};
 }
 
@@ -180,8 +178,8 @@ TEST(CheckpointCliRounds, TheImageDoesNotDependOnTheRoundSize) {
     const std::string ref = reference("path");
     for (int n : {1, 5}) {
         const std::string out = tmp(fmt::format("rounds{}.exr", n));
-        const auto r = test::run_vitrail(fmt::format("render {} {} --round-samples {} -o {}", kFrame,
-                                                     kIntegrators.at("path"), n, out));
+        const auto r = test::run_vitrail(
+            fmt::format("render {} {} --round-samples {} -o {}", kFrame, kIntegrators.at("path"), n, out));
         ASSERT_EQ(r.exit_code, 0) << r.err;
         EXPECT_TRUE(same_bytes(out, ref)) << n << " samples per round";
     }
@@ -258,7 +256,8 @@ TEST(CheckpointCliMalformed, AChangedSceneIsRefused) {
     const std::string obj = tmp("quad.obj");
     write_bytes(obj, "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1\nf 1 2 3 4\n");
     const std::string ckpt = interrupted_checkpoint(
-        "changed", obj + " --width 48 --height 32 --spp 100000 --threads 1 -q --camera-eye 0,2,3 --camera-look-at 0,0,0");
+        "changed",
+        obj + " --width 48 --height 32 --spp 100000 --threads 1 -q --camera-eye 0,2,3 --camera-look-at 0,0,0");
     write_bytes(obj, "v -1 0 -1\nv 1 0 -1\nv 1 0 1\nv -1 0 1.5\nf 1 2 3 4\n");
     expect_refused("render --resume " + ckpt, "changed since the checkpoint", tmp("changed.exr"));
     EXPECT_TRUE(fs::exists(ckpt));
