@@ -624,6 +624,7 @@ scene::Scene replicated_scene(scene::Scene&& full) {
     // Exactly the full scene's derived lights (finalize() must not prepare the suns twice).
     s.suns = full.suns;
     s.environment = full.environment;
+    s.local_lights = full.local_lights;
     s.sun_state = full.sun_state;
     s.stats.triangles = full.stats.triangles;
     s.bounds = full.bounds;

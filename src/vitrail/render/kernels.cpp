@@ -18,14 +18,19 @@ Kernels::Kernels(const scene::Scene& scene, Film& film, bool direct)
 PathState Kernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
     using namespace integrators;
     const auto& cam = m_scene.camera;
-    const uint32_t pixel = y * static_cast<uint32_t>(cam.width) + x;
+    // The pixel's index in the full frame (a crop keeps the full render's random streams; the
+    // film is addressed through Camera::image_pixel).
+    const uint32_t pixel = cam.frame_pixel(x, y);
     const uint64_t stream = sample_stream(m_scene.settings.seed, pixel, sample, 0);
     PathState ps{};
-    ps.org = cam.eye;
-    ps.dir = cam.direction(x + sample_1d(stream, kDimPixelX), y + sample_1d(stream, kDimPixelY));
+    const bool corner = cam.pixel_sampling == scene::PixelSampling::Corner;
+    const float fx = static_cast<float>(x + static_cast<uint32_t>(cam.crop_x0)),
+                fy = static_cast<float>(y + static_cast<uint32_t>(cam.crop_y0));
+    const bool has_ray = cam.ray(fx + (corner ? 0.0f : sample_1d(stream, kDimPixelX)),
+                                 fy + (corner ? 0.0f : sample_1d(stream, kDimPixelY)), ps.org, ps.dir);
     ps.t_lo = 0.0f;
     ps.t_hi = kInfinity;
-    for (float& b : ps.beta) b = 1.0f;
+    for (float& b : ps.beta) b = has_ray ? 1.0f : 0.0f;  // no ray (outside a fisheye's circle): black
     ps.pixel = pixel;
     ps.sample = sample;
     ps.branch = 0;
@@ -50,7 +55,7 @@ void Kernels::deposit(const PathState& ps, const spectral::SampledSpectrum& L, K
         return;
     }
     if (L.is_black()) return;
-    m_film.add(ps.pixel, L, ps.wavelengths(m_scene.settings.wavelengths));
+    m_film.add(m_scene.camera.image_pixel(ps.pixel), L, ps.wavelengths(m_scene.settings.wavelengths));
     ++c.deposits;
 }
 

@@ -175,6 +175,7 @@ double Scene::reference_luminance() const {
     for (const auto& m : materials)
         if (m.emissive) ref = std::max(ref, luminance_of(m.emission));
     if (environment.present) ref = std::max(ref, environment.horizontal_illuminance_lux() / kPiD);
+    ref = std::max(ref, local_lights.reference_luminance(bounds));
     return ref > 0 ? ref : 1.0;
 }
 
@@ -195,6 +196,7 @@ std::optional<spectral::PiecewiseLinearSpectrum> Scene::dominant_illuminant() co
     for (const auto& m : materials)
         if (m.emissive && (!best || m.emission.max_value() > best->emission.max_value())) best = &m;
     if (best) return tab(best->emission);
+    if (const DenseSpectrum* l = local_lights.dominant()) return tab(*l);
     if (environment.present) return tab(environment.is_sky ? environment.sky.diffuse_horizontal() : environment.radiance);
     return std::nullopt;
 }

@@ -104,6 +104,7 @@ public:
     std::vector<SunLight> suns;
     AreaLights area_lights;
     EnvironmentLight environment;
+    LocalLights local_lights;  // point lights, spots, parallel beams (light.h)
     Portals portals;  // pass-through (glass) triangles: sky next-event estimation goes through them
     // A "sun" entry (date, hour, place): suns[0] and the sky follow it (set_sun_time()).
     std::optional<sun::SunInput> sun_input;

@@ -9,6 +9,8 @@
 #include "vitrail/core/error.h"
 #include "vitrail/core/input_file.h"
 #include "vitrail/core/log.h"
+#include "vitrail/color/colorspace.h"
+#include "vitrail/io/image_io.h"
 #include "vitrail/io/mesh_import.h"
 #include "vitrail/scene/material_loader.h"
 #include "vitrail/scene/nave.h"
@@ -107,6 +109,44 @@ Material default_material(const io::ImportedMaterial* im, const std::string& nam
     return mat;
 }
 
+// A lat-long environment image as linear sRGB: an EXR's R, G, B channels, or an 8-bit PNG
+// decoded from the sRGB curve (docs/scene-format.md, "lights").
+void load_environment_image(EnvironmentLight& env, const std::string& path, float scale) {
+    check_regular_input(path, "environment image");
+    ImageF im;
+    std::vector<float> rgb;
+    if (has_extension(path, {".exr"})) {
+        std::vector<std::string> names;
+        im = io::read_exr(path, &names);
+        int ch[3] = {-1, -1, -1};
+        for (size_t c = 0; c < names.size(); ++c)
+            for (int k = 0; k < 3; ++k)
+                if (names[c] == std::string(1, "RGB"[k])) ch[k] = static_cast<int>(c);
+        if (names.size() == 1) ch[0] = ch[1] = ch[2] = 0;
+        if (ch[0] < 0 || ch[1] < 0 || ch[2] < 0) input_error("{}: no R, G, B channels", path);
+        rgb.resize(size_t(im.width) * im.height * 3);
+        for (int y = 0; y < im.height; ++y)
+            for (int x = 0; x < im.width; ++x)
+                for (int k = 0; k < 3; ++k) {
+                    const float v = im.pixel(x, y)[ch[k]];
+                    if (!std::isfinite(v) || v < 0) input_error("{}: pixel ({}, {}) is negative or not finite", path, x, y);
+                    rgb[(size_t(y) * im.width + x) * 3 + k] = v;
+                }
+    } else if (has_extension(path, {".png"})) {
+        im = io::read_png(path);
+        if (im.channels < 3) input_error("{}: expected an RGB image", path);
+        rgb.resize(size_t(im.width) * im.height * 3);
+        for (int y = 0; y < im.height; ++y)
+            for (int x = 0; x < im.width; ++x)
+                for (int k = 0; k < 3; ++k)
+                    rgb[(size_t(y) * im.width + x) * 3 + k] = static_cast<float>(color::srgb_decode(im.pixel(x, y)[k]));
+    } else {
+        input_error("{}: an environment image must be .exr (linear) or .png (sRGB)", path);
+    }
+    if (im.width < 1 || im.height < 1) input_error("{}: empty image", path);
+    env.set_image(im.width, im.height, rgb, scale);
+}
+
 class Loader {
 public:
     Loader(const std::string& file, const std::string& base_dir, const MeshMap& mem, const LoadOptions& options)
@@ -149,7 +189,8 @@ public:
             for (const auto& n : m_defaulted) names += (names.empty() ? "" : ", ") + n;
             log::note(fmt::format("{}: default materials for mesh materials not in the scene: {}", m_file, names));
         }
-        if (m_scene.suns.empty() && !m_scene.sun_input && !m_scene.environment.present) {
+        if (m_scene.suns.empty() && !m_scene.sun_input && !m_scene.environment.present &&
+            m_scene.local_lights.empty()) {
             bool any_emitter = false;
             for (const auto& m : m_scene.materials) any_emitter |= m.emissive;
             if (!any_emitter) log::warning(fmt::format("{}: the scene has no light; the image will be black", m_file));
@@ -192,14 +233,33 @@ private:
 
     void read_camera(JsonObject c) {
         Camera& cam = m_scene.camera;
+        read_camera_kind(c, cam);
         cam.eye = c.vec3("eye");
         cam.look_at = c.vec3("look_at");
         cam.up = c.vec3("up", {0, 0, 1});
-        cam.fov_deg = static_cast<float>(c.number_in("fov_deg", 60.0, 1e-3, 179.0));
+        if (cam.type == CameraType::Fisheye)
+            cam.fov_deg = static_cast<float>(c.number_in("fov_deg", 180.0, 1e-3, 360.0));
+        else
+            cam.fov_deg = static_cast<float>(c.number_in("fov_deg", 60.0, 1e-3, 179.0));
         cam.width = static_cast<int>(c.integer_in("width", 960, 1, 16384));
         cam.height = static_cast<int>(c.integer_in("height", 540, 1, 16384));
         if (const char* why = cam.prepare(); *why) c.fail("", why);
         c.finish();
+    }
+
+    // "type" (perspective, orthographic, fisheye, latlong), "view_height_m" (orthographic),
+    // "pixel_sampling" (jitter, corner): docs/scene-format.md, "camera".
+    static void read_camera_kind(JsonObject& c, Camera& cam) {
+        const std::string type = c.string("type", "perspective");
+        if (!camera_type_from_string(type.c_str(), cam.type))
+            c.fail("type", fmt::format("unknown camera type '{}' (perspective, orthographic, fisheye, latlong)", type));
+        if (cam.type == CameraType::Orthographic)
+            cam.view_height_m = static_cast<float>(c.number_in("view_height_m", 1.0, 1e-6, 1e7));
+        const std::string ps = c.string("pixel_sampling", "jitter");
+        if (ps == "corner")
+            cam.pixel_sampling = PixelSampling::Corner;
+        else if (ps != "jitter")
+            c.fail("pixel_sampling", fmt::format("unknown pixel sampling '{}' (jitter, corner)", ps));
     }
 
     void read_render(JsonObject r) {
@@ -282,12 +342,67 @@ private:
             s.half_angle_rad =
                 degrees_to_radians(static_cast<float>(l.number_in("angular_diameter_deg", 0.53, 0, 20))) * 0.5f;
             m_scene.suns.push_back(s);
+        } else if (type == "environment" && l.has("image")) {
+            if (l.has("radiance")) l.fail("radiance", "give either 'radiance' or 'image'");
+            const float scale = static_cast<float>(l.number_in("scale", 1.0, 0.0, 1e9));
+            load_environment_image(m_scene.environment, resolve_path(l.string("image"), m_base), scale);
         } else if (type == "environment") {
             m_scene.environment.set_constant(parse_spectrum(l, "radiance", SpectrumUsage::Emission, m_base));
+        } else if (type == "point" || type == "spot") {
+            read_point_light(l, type == "spot");
+        } else if (type == "beam") {
+            read_beam_light(l);
         } else {
-            l.fail("type", fmt::format("unknown light type '{}' (sun, environment)", type));
+            l.fail("type", fmt::format("unknown light type '{}' (sun, environment, point, spot, beam)", type));
         }
         l.finish();
+    }
+
+    // "point" and "spot": docs/scene-format.md, "lights". "intensity" (W sr^-1 nm^-1) or "power"
+    // (W nm^-1 over the directions it emits into: 4π, or the spot's cone).
+    void read_point_light(JsonObject& l, bool spot) {
+        PointLight pl;
+        pl.position = l.vec3("position");
+        pl.spot = spot;
+        if (spot) {
+            pl.axis = l.vec3("direction");
+            if (!(length(pl.axis) > 0)) l.fail("direction", "must not be zero");
+            pl.axis = normalize(pl.axis);
+            const double outer = l.number_in("cone_angle_deg", 30.0, 1e-3, 179.0);
+            const double soft = l.number_in("falloff_deg", 0.0, 0.0, outer);
+            pl.cos_outer = std::cos(degrees_to_radians(static_cast<float>(outer)));
+            pl.cos_inner = std::cos(degrees_to_radians(static_cast<float>(outer - soft)));
+            if (!(pl.cos_inner > pl.cos_outer)) pl.cos_inner = pl.cos_outer;  // a sharp edge
+        }
+        if (l.has("intensity") == l.has("power")) l.fail("", "give either 'intensity' or 'power'");
+        if (l.has("intensity"))
+            pl.intensity = parse_spectrum(l, "intensity", SpectrumUsage::Emission, m_base);
+        else
+        {
+            pl.intensity = parse_spectrum(l, "power", SpectrumUsage::Emission, m_base);
+            pl.intensity *= 1.0f / pl.emit_solid_angle();
+        }
+        m_scene.local_lights.points.push_back(std::move(pl));
+    }
+
+    // "beam": a parallel beam through a rectangle (Virtuelium's Directionnal). "irradiance"
+    // (W m^-2 nm^-1 normal to the beam) or "power" (W nm^-1 through the rectangle: E = P / |u x v|).
+    void read_beam_light(JsonObject& l) {
+        BeamLight b;
+        b.corner = l.vec3("corner");
+        b.u = l.vec3("u");
+        b.v = l.vec3("v");
+        b.direction = l.vec3("direction");
+        if (const char* why = b.prepare(); *why) l.fail("", why);
+        if (l.has("irradiance") == l.has("power")) l.fail("", "give either 'irradiance' or 'power'");
+        if (l.has("irradiance"))
+            b.irradiance = parse_spectrum(l, "irradiance", SpectrumUsage::Irradiance, m_base);
+        else
+        {
+            b.irradiance = parse_spectrum(l, "power", SpectrumUsage::Irradiance, m_base);
+            b.irradiance *= 1.0f / length(cross(b.u, b.v));
+        }
+        m_scene.local_lights.beams.push_back(std::move(b));
     }
 
 public:

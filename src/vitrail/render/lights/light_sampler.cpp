@@ -70,10 +70,42 @@ bool LightSampler::sample_sky(Vec3f p, const VertexRandom& u, LightSample& out) 
     return true;
 }
 
+bool LightSampler::sample_point(size_t index, Vec3f p, LightSample& out) const {
+    const auto& pl = m_scene.local_lights.points[index];
+    const Vec3f d = pl.position - p;
+    const float dist2 = dot(d, d), dist = std::sqrt(dist2);
+    if (!(dist > 0)) return false;
+    out.wi = d / dist;
+    const float falloff = pl.falloff(-out.wi);
+    if (!(falloff > 0)) return false;
+    // E = I falloff cos θ / r² (the cosine is the vertex's): Le = I over a divisor r² / falloff.
+    out.divisor = dist2 / falloff;
+    out.pdf = 0.0f;
+    out.t_max = dist * (1.0f - 1e-4f);
+    out.source = LightSample::Source::Point;
+    out.index = static_cast<uint32_t>(index);
+    return true;
+}
+
+bool LightSampler::sample_beam(size_t index, Vec3f p, LightSample& out) const {
+    const auto& b = m_scene.local_lights.beams[index];
+    float dist = 0;
+    if (!b.reaches(p, &dist)) return false;
+    out.wi = -b.direction;
+    out.divisor = 1.0f;
+    out.pdf = 0.0f;
+    out.t_max = dist;
+    out.source = LightSample::Source::Beam;
+    out.index = static_cast<uint32_t>(index);
+    return true;
+}
+
 SampledSpectrum LightSampler::evaluate(LightSample& s, const SampledWavelengths& w) const {
     switch (s.source) {
         case LightSample::Source::Sun: return m_scene.suns[s.index].irradiance.sample(w);
         case LightSample::Source::Area: return m_scene.materials[s.index].emission.sample(w);
+        case LightSample::Source::Point: return m_scene.local_lights.points[s.index].intensity.sample(w);
+        case LightSample::Source::Beam: return m_scene.local_lights.beams[s.index].irradiance.sample(w);
         case LightSample::Source::Sky:
             // The dome part of the pdf; the portal part is added by the shadow ray at each pane
             // it crosses (Kernels::shadow_step), and the contribution divided by the sum at arrival.

@@ -9,6 +9,10 @@
 // Strategies, in the order sample_all() offers them (docs/architecture.md, "Integrators and
 // the light sampler"):
 //  - every sun: a uniform direction in its disk (pdf 1/Ω; a delta sun has none, pdf 0);
+//  - every point light and spot (scene::PointLight): the direction to it, I falloff / r²
+//    (a delta light: pdf 0, no MIS, no random number);
+//  - every parallel beam (scene::BeamLight): its direction back, E where the point is in the
+//    beam (a delta light);
 //  - one emissive triangle picked by power, an area-uniform point on it;
 //  - the environment: one-sample MIS of its own importance sampling over the dome and, in a
 //    scene with pass-through glass, of sampling through a window portal (each chosen with
@@ -50,13 +54,13 @@ struct VertexRandom {
 // with Le = LightSampler::evaluate(sample), called only for a sample the surface can use (a
 // sky's radiance and pdf are not cheap); the shadow ray runs over [0, t_max).
 struct LightSample {
-    enum class Source : uint8_t { Sun, Area, Sky };
+    enum class Source : uint8_t { Sun, Area, Sky, Point, Beam };
     Vec3f wi;              // unit, toward the light
     float divisor = 1.0f;  // area light: its pdf; 1 when it cancels (sun) or is applied at arrival (sky)
     float pdf = 0.0f;      // solid-angle pdf of wi for MIS (0: a delta light, no MIS); sky: set by evaluate()
     float t_max = kInfinity;
     Source source = Source::Sun;
-    uint32_t index = 0;                                 // sun: its index; area light: the emitter's material
+    uint32_t index = 0;  // sun, point light, beam: its index; area light: the emitter's material
     bool sky() const { return source == Source::Sky; }  // pdf is the dome part only: the shadow ray completes it
 };
 
@@ -74,12 +78,18 @@ public:
         LightSample s;
         for (size_t i = 0; i < m_scene.suns.size(); ++i)
             if (sample_sun(i, u, s)) emit(s);
+        for (size_t i = 0; i < m_scene.local_lights.points.size(); ++i)
+            if (sample_point(i, p, s)) emit(s);
+        for (size_t i = 0; i < m_scene.local_lights.beams.size(); ++i)
+            if (sample_beam(i, p, s)) emit(s);
         if (sample_area(p, u, s)) emit(s);
         if (sample_sky(p, u, s)) emit(s);
     }
     bool sample_sun(size_t index, const VertexRandom& u, LightSample& out) const;
     bool sample_area(Vec3f p, const VertexRandom& u, LightSample& out) const;
     bool sample_sky(Vec3f p, const VertexRandom& u, LightSample& out) const;
+    bool sample_point(size_t index, Vec3f p, LightSample& out) const;
+    bool sample_beam(size_t index, Vec3f p, LightSample& out) const;
     // What a sample carries — a sun's irradiance E (E/Ω over a pdf 1/Ω), else radiance — and,
     // for the sky, its pdf (the dome part: the shadow ray adds the portals', Kernels::shadow_step).
     SampledSpectrum evaluate(LightSample& s, const SampledWavelengths& w) const;

@@ -125,6 +125,16 @@ PhotonEmitter::PhotonEmitter(const scene::Scene& scene) : m_scene(scene) {
         }
         if (p > 0) m_sources.push_back(Source{Kind::Area, 0, p, 0.0, {}});
     }
+    for (int i = 0; i < static_cast<int>(scene.local_lights.points.size()); ++i) {
+        const auto& pl = scene.local_lights.points[i];
+        const double p = integrate(pl.intensity, range) * pl.emit_solid_angle();
+        if (p > 0) m_sources.push_back(Source{Kind::Point, i, p, 0.0, {}});
+    }
+    for (int i = 0; i < static_cast<int>(scene.local_lights.beams.size()); ++i) {
+        const auto& bl = scene.local_lights.beams[i];
+        const double p = integrate(bl.irradiance, range) * bl.cross_section;
+        if (p > 0) m_sources.push_back(Source{Kind::Beam, i, p, 0.0, {}});
+    }
     if (scene.environment.present) {
         const double geo = m_glass.empty() ? 4 * kPiD * kPiD * m_radius * m_radius : 2 * kPiD * m_glass_area;
         // Mean radiance over directions (a sky varies): 256 fixed directions, 8 wavelengths.
@@ -257,6 +267,26 @@ EmittedPhoton PhotonEmitter::emit(uint32_t pass, uint64_t index, const std::vect
             }
             e.ray = {through + d * m_far, -d, 0.0f, kInfinity};
             e.power = m_scene.environment.eval(d, e.wavelengths) * (factor * inv_n);
+            break;
+        }
+        case Kind::Point: {
+            const auto& pl = m_scene.local_lights.points[src.index];
+            Vec3f d;
+            if (pl.spot) {  // uniform in the cone about the axis
+                const float cos_t = 1.0f - u(kDimDir1) * (1.0f - pl.cos_outer);
+                const float sin_t = safe_sqrt(1.0f - cos_t * cos_t), phi = 2.0f * kPi * u(kDimDir2);
+                d = Frame(pl.axis).to_world({sin_t * std::cos(phi), sin_t * std::sin(phi), cos_t});
+            } else {
+                d = uniform_sphere(u(kDimDir1), u(kDimDir2));
+            }
+            e.ray = {pl.position, d, 0.0f, kInfinity};
+            e.power = pl.intensity.sample(e.wavelengths) * (pl.emit_solid_angle() * pl.falloff(d) * inv_n);
+            break;
+        }
+        case Kind::Beam: {
+            const auto& bl = m_scene.local_lights.beams[src.index];
+            e.ray = {bl.corner + bl.u * u(kDimPos1) + bl.v * u(kDimPos2), bl.direction, 0.0f, kInfinity};
+            e.power = bl.irradiance.sample(e.wavelengths) * (bl.cross_section * inv_n);
             break;
         }
     }

@@ -16,6 +16,10 @@
 //  - the environment (radiance L(ω), constant or a sky): through the panes with cosine
 //    directions on either side, power 2π A_glass L(ω) / n; without glass, a disk across the
 //    bounding sphere with uniform directions, 4π πR² L(ω) / n.
+//  - a point light (I(λ) W sr^-1 nm^-1): uniform directions over the sphere, power 4π I / n;
+//    a spot: uniform directions in its cone Ω = 2π(1 - cos θ_o), power Ω I falloff(ω) / n.
+//  - a parallel beam (E(λ) W m^-2 nm^-1): a uniform point on its rectangle, along the beam,
+//    power E A_⊥ / n with A_⊥ the rectangle's cross-section normal to the beam.
 // The photon counts n are per wavelength group (photon_map.h): a camera sample looks at one
 // group, and so normalises by the photons emitted in that group (docs/photon-mapping.md,
 // "Spectral photons and wavelength groups").
@@ -67,10 +71,10 @@ public:
     double glass_area_m2() const { return m_glass_area; }
 
 private:
-    enum class Kind { Sun, Area, Environment };
+    enum class Kind { Sun, Area, Environment, Point, Beam };
     struct Source {
         Kind kind = Kind::Sun;
-        int index = 0;           // sun index
+        int index = 0;           // sun, point light or beam index
         double power = 0;        // W (integrated over the wavelength range): for the photon shares
         double weight_sum = 0;   // sun: W = Σ A_T |n_T·ω_sun|
         std::vector<float> cdf;  // sun: over m_glass by projected area
