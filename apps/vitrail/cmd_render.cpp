@@ -9,6 +9,7 @@
 #include "render_options.h"
 #include "commands.h"
 #include "output.h"
+#include "render_region.h"
 #include "scene_arg.h"
 #include "vitrail/core/error.h"
 #include "vitrail/core/log.h"
@@ -37,6 +38,7 @@ struct RenderArgs {
     OutputArgs out;
     PhotonArgs photon;
     DomainArgs ddm;
+    RegionArgs region;  // --crop, --spectrophotometer (render_region.h)
 };
 
 void check_output_path(const std::string& path, const char* option) {
@@ -142,6 +144,7 @@ int run_render(const RenderArgs& a) {
     if (!a.up.empty()) cam.up = parse_vec3(a.up, "--camera-up");
     if (a.fov) cam.fov_deg = *a.fov;
     if (const char* why = cam.prepare(); *why) input_error("camera: {}", why);
+    apply_crop(a.region, cam);
     if (static_cast<double>(st.spp) * cam.width * cam.height > 1e12)
         input_error("--spp: {} samples per pixel at {} x {} is more than 1e12 samples", st.spp, cam.width, cam.height);
 
@@ -172,7 +175,7 @@ int run_render(const RenderArgs& a) {
 
     render::RenderOptions ro;
     ro.threads = a.threads;
-    ro.spectral_bins = spectral_bins_for(a.out, kind);
+    ro.spectral_bins = spectro_film_bins(a.region, cam, spectral_bins_for(a.out, kind));
     ro.observer = observer_kind(a.out, scene);
     if (!a.quiet) {
         ro.on_progress = [](const render::Progress& p) { print_progress(p); };
@@ -213,6 +216,7 @@ int run_render(const RenderArgs& a) {
     if (!film) return stats.interrupted ? 128 + stats.signal : 0;  // an MPI rank that does not write the image
     const double t_out = render::now_s();
     write_outputs(a.output, kind, *film, scene, a.out);
+    write_spectrophotometer(a.region, *film, scene);
     stats.phase_s["output"] = render::now_s() - t_out;
     stats.wall_s = render::now_s() - t_start;
     stats.peak_rss_mib = render::peak_rss_mib();
@@ -271,6 +275,7 @@ void add_render_command(CLI::App& app) {
     add_photon_options(*cmd, a->photon);
     add_domain_options(*cmd, a->ddm);
     add_output_options(*cmd, a->out);
+    add_region_options(*cmd, a->region);
     cmd->callback([a] {
         // An interrupted render ends the process with 128 + signal once its image is written
         // (main returns 0 after a command's callback).
