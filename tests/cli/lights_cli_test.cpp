@@ -1,10 +1,11 @@
 // End to end: the new cameras and lights from scene JSON, --crop (the crop's pixels equal the
-// full render's, with one domain or 3 sub-domains), the spectrophotometer CSV of a uniform patch
-// (the known spectrum), and bad input (one line, exit 2, nothing left behind).
+// full render's, with one domain, 3 sub-domains or 2 MPI ranks), the spectrophotometer CSV of a
+// uniform patch (the known spectrum), and bad input (one line, exit 2, nothing left behind).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -86,10 +87,24 @@ TEST(LightsCli, CropEqualsTheFullRenderInEveryMode) {
     auto r = test::run_vitrail("render " + scene + " -q --threads 2 -o " + full);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const ImageF F = read_exr(full);
-    for (const std::string mode : {"", "--domains 3"}) {
+    const bool mpirun = std::system("command -v mpirun >/dev/null 2>&1") == 0;
+    for (const std::string mode : {"", "--domains 3", "mpi"}) {
+        if (mode == "mpi" && !mpirun) continue;  // the MPI column needs mpirun (installed with the build's MPI)
         const std::string crop = dir() + "/crop" + std::to_string(mode.size()) + ".exr";
-        r = test::run_vitrail("render " + scene + " -q --threads 2 --crop 4:3:19:12 " + mode + " -o " + crop);
-        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const std::string args = "render " + scene + " -q --crop 4:3:19:12 -o " + crop;
+        if (mode == "mpi") {
+            const std::string log = dir() + "/mpi.log";
+            const int rc = std::system(("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                                        "OMPI_MCA_rmaps_base_oversubscribe=1 timeout 120 mpirun --oversubscribe "
+                                        "--bind-to none -np 2 '" +
+                                        test::vitrail_exe() + "' " + args + " --domains 3 --threads 1 >" + log +
+                                        " 2>&1")
+                                           .c_str());
+            ASSERT_EQ(rc, 0) << test::slurp(log);
+        } else {
+            r = test::run_vitrail(args + " --threads 2 " + mode);
+            ASSERT_EQ(r.exit_code, 0) << r.err;
+        }
         const ImageF C = read_exr(crop);
         ASSERT_EQ(C.width, 15);
         ASSERT_EQ(C.height, 9);
