@@ -180,6 +180,8 @@ int run_render(const RenderArgs& a) {
     if (!a.quiet) {
         ro.on_progress = [](const render::Progress& p) { print_progress(p); };
     }
+    if (frame_jds.size() > 1 && !a.region.spectro_rect.empty())
+        input_error("--spectrophotometer: not with an image sequence (--time-range); render one --time");
     if (frame_jds.size() > 1) {
         for (size_t f = 0; f < frame_jds.size(); ++f) {
             const std::string iso = sun::format_iso8601(frame_jds[f], utc_offset, calendar);

@@ -94,12 +94,12 @@ TEST(LightsCli, CropEqualsTheFullRenderInEveryMode) {
         const std::string args = "render " + scene + " -q --crop 4:3:19:12 -o " + crop;
         if (mode == "mpi") {
             const std::string log = dir() + "/mpi.log";
-            const int rc = std::system(("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
-                                        "OMPI_MCA_rmaps_base_oversubscribe=1 timeout 120 mpirun --oversubscribe "
-                                        "--bind-to none -np 2 '" +
-                                        test::vitrail_exe() + "' " + args + " --domains 3 --threads 1 >" + log +
-                                        " 2>&1")
-                                           .c_str());
+            const int rc =
+                std::system(("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
+                             "OMPI_MCA_rmaps_base_oversubscribe=1 timeout 120 mpirun --oversubscribe "
+                             "--bind-to none -np 2 '" +
+                             test::vitrail_exe() + "' " + args + " --domains 3 --threads 1 >" + log + " 2>&1")
+                                .c_str());
             ASSERT_EQ(rc, 0) << test::slurp(log);
         } else {
             r = test::run_vitrail(args + " --threads 2 " + mode);
