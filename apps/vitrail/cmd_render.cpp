@@ -10,6 +10,7 @@
 #include "render_options.h"
 #include "commands.h"
 #include "output.h"
+#include "render_region.h"
 #include "scene_arg.h"
 #include "sequence.h"
 #include "vitrail/core/error.h"
@@ -41,6 +42,7 @@ struct RenderArgs {
     PhotonArgs photon;
     DomainArgs ddm;
     CheckpointArgs checkpoint;  // --checkpoint, --checkpoint-every, --resume (render_checkpoint.h)
+    RegionArgs region;  // --crop, --spectrophotometer (render_region.h)
 };
 
 void check_output_path(const std::string& path, const char* option) {
@@ -150,6 +152,7 @@ int run_render(const RenderArgs& a) {
     if (!a.up.empty()) cam.up = parse_vec3(a.up, "--camera-up");
     if (a.fov) cam.fov_deg = *a.fov;
     if (const char* why = cam.prepare(); *why) input_error("camera: {}", why);
+    apply_crop(a.region, cam);
     if (static_cast<double>(st.spp) * cam.width * cam.height > 1e12)
         input_error("--spp: {} samples per pixel at {} x {} is more than 1e12 samples", st.spp, cam.width, cam.height);
 
@@ -180,11 +183,13 @@ int run_render(const RenderArgs& a) {
 
     render::RenderOptions ro;
     ro.threads = a.threads;
-    ro.spectral_bins = spectral_bins_for(a.out, kind);
+    ro.spectral_bins = spectro_film_bins(a.region, cam, spectral_bins_for(a.out, kind));
     ro.observer = observer_kind(a.out, scene);
     if (!a.quiet) {
         ro.on_progress = [](const render::Progress& p) { print_progress(p); };
     }
+    if (frame_jds.size() > 1 && !a.region.spectro_rect.empty())
+        input_error("--spectrophotometer: not with an image sequence (--time-range); render one --time");
     if (frame_jds.size() > 1) {
         std::vector<SequenceFrame> frames;
         for (double jd : frame_jds) frames.push_back({sun::format_iso8601(jd, utc_offset, calendar)});
@@ -219,6 +224,7 @@ int run_render(const RenderArgs& a) {
     if (!film) return stats.interrupted ? 128 + stats.signal : 0;  // an MPI rank that does not write the image
     const double t_out = render::now_s();
     write_outputs(a.output, kind, *film, scene, a.out);
+    write_spectrophotometer(a.region, *film, scene);
     stats.phase_s["output"] = render::now_s() - t_out;
     stats.wall_s = render::now_s() - t_start;
     stats.peak_rss_mib = render::peak_rss_mib();
@@ -280,6 +286,7 @@ void add_render_command(CLI::App& app) {
     add_output_options(*cmd, a->out);
     add_sequence_options(*cmd, a->sequence);
     add_checkpoint_options(*cmd, a->checkpoint);
+    add_region_options(*cmd, a->region);
     cmd->callback([a, cmd] {
         // --resume FILE: the checkpoint's command line is parsed again and comes back here.
         if (!a->checkpoint.resume.empty()) return resume_render(*cmd, a->checkpoint.resume, a->threads, a->quiet);
