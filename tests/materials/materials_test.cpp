@@ -17,6 +17,7 @@
 #include "vitrail/io/spectral_exr.h"
 #include "vitrail/optics/conductor.h"
 #include "vitrail/optics/fresnel.h"
+#include "vitrail/optics/kubelka_munk.h"
 #include "vitrail/optics/thin_slab.h"
 #include "vitrail/scene/material_loader.h"
 #include "vitrail/scene/materials/registry.h"
@@ -486,6 +487,7 @@ TEST(MaterialRegistry, EveryTypeParsesUnderItsOwnName) {
         {"conductor", {{"type", "conductor"}, {"material", "gold"}}},
         {"dielectric", {{"type", "dielectric"}, {"ior", 1.5}}},
         {"rough_diffuse", {{"type", "rough_diffuse"}}},
+        {"pigment_layer", {{"type", "pigment_layer"}, {"layers", {{{"K", 1e3}, {"S", 1e4}}}}}},
     };
     std::string listed;
     for (const materials::Type& t : materials::types()) {
@@ -644,4 +646,105 @@ TEST(MaterialRoughDiffuse, ParseErrorsAndTexture) {
     EXPECT_EQ(t.eval({0, 0, 1}, direction(30, 0), w, {0.5f, 0.5f})[0],
               d.eval({0, 0, 1}, direction(30, 0), w, {0.5f, 0.5f})[0]);
     EXPECT_FLOAT_EQ(t.max_albedo(), d.max_albedo());
+}
+
+// --- Kubelka-Munk paint layers (scene/materials/pigment_layer.cpp) ------------------------------
+
+TEST(MaterialPigmentLayer, LayerOverBlackAndWhiteIsKubelka) {
+    const auto w = at(430, 520, 610, 700);
+    test::write_temp("km_k.csv", "wavelength_nm,K\n400,5000\n700,2000\n");
+    for (const double rg : {0.0, 1.0, 0.3}) {
+        const Material m = parse({{"type", "pigment_layer"},
+                                  {"layers", {{{"K", "km_k.csv"}, {"S", 1.2e4}, {"thickness_m", 3e-5}}}},
+                                  {"substrate", rg}});
+        const SampledSpectrum f = m.eval({0, 0, 1}, direction(40, 10), w);
+        for (int i = 0; i < 4; ++i) {
+            const double k = 5000 + (2000 - 5000) * (w.lambda[i] - 400) / 300;
+            EXPECT_NEAR(f[i] * kPi, optics::km_layer_reflectance(k, 1.2e4, 3e-5, rg), 1e-6) << rg << " " << i;
+        }
+    }
+    // Opaque: R_inf = 1 + K/S - sqrt((K/S)^2 + 2 K/S) whatever the substrate.
+    const Material opaque = parse({{"type", "pigment_layer"}, {"layers", {{{"K", 3e3}, {"S", 1e4}}}}, {"substrate", 1}});
+    const double q = 0.3;
+    EXPECT_NEAR(opaque.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi, 1 + q - std::sqrt(q * q + 2 * q), 1e-6);
+    EXPECT_NEAR(opaque.max_albedo(), 1 + q - std::sqrt(q * q + 2 * q), 1e-6);
+    // Below the horizon: black (one-sided, as "diffuse").
+    EXPECT_TRUE(opaque.eval({0, 0, 1}, direction(100, 0), w).is_black());
+}
+
+TEST(MaterialPigmentLayer, MixturesLayersAndSaunderson) {
+    const auto w = at(550);
+    // A mixture by concentration is the layer of the summed K and S.
+    const Material mix = parse({{"type", "pigment_layer"},
+                                {"layers",
+                                 {{{"pigments",
+                                    {{{"K", 8e3}, {"S", 2e3}, {"concentration", 0.25}},
+                                     {{"K", 1e2}, {"S", 3e4}, {"concentration", 0.75}}}},
+                                   {"thickness_m", 2e-5}}}},
+                                {"substrate", 0.6}});
+    const double k = 0.25 * 8e3 + 0.75 * 1e2, s = 0.25 * 2e3 + 0.75 * 3e4;
+    EXPECT_NEAR(mix.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi, optics::km_layer_reflectance(k, s, 2e-5, 0.6), 1e-6);
+    // Two layers: the outer over (the inner over the substrate).
+    const Material two = parse({{"type", "pigment_layer"},
+                                {"layers",
+                                 {{{"K", 8e3}, {"S", 2e3}, {"thickness_m", 1e-5}},
+                                  {{"K", 1e2}, {"S", 3e4}, {"thickness_m", 4e-5}}}},
+                                {"substrate", 0.6},
+                                {"surface_ior", 1.5}});
+    const double inner = optics::km_layer_reflectance(1e2, 3e4, 4e-5, 0.6);
+    const double r = optics::saunderson(optics::km_layer_reflectance(8e3, 2e3, 1e-5, inner), optics::saunderson_from_ior(1.5));
+    EXPECT_NEAR(two.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi, r, 1e-6);
+    const Material explicit_k = parse({{"type", "pigment_layer"},
+                                       {"layers", {{{"K", 8e3}, {"S", 2e3}}}},
+                                       {"saunderson_k1", 0.05},
+                                       {"saunderson_k2", 0.6}});
+    EXPECT_NEAR(explicit_k.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi,
+                optics::saunderson(optics::km_r_infinity(8e3, 2e3), {0.05, 0.6}), 1e-6);
+}
+
+TEST(MaterialPigmentLayer, FurnaceAndSampling) {
+    // The albedo is R at every incidence, and with white paint (K = 0) over white it is 1.
+    const auto w = at(550);
+    const Material white = parse({{"type", "pigment_layer"},
+                                  {"layers", {{{"K", 0}, {"S", 1e4}, {"thickness_m", 1e-4}}}},
+                                  {"substrate", 1.0}});
+    for (const float theta : {0.0f, 45.0f, 85.0f}) EXPECT_NEAR(albedo_quadrature(white, direction(theta, 0), w), 1.0, 1e-4);
+    const Material m = parse({{"type", "pigment_layer"},
+                              {"layers", {{{"K", 3e3}, {"S", 1e4}, {"thickness_m", 5e-5}}}},
+                              {"substrate", 0.8}});
+    const auto r = chi2_material(m, direction(50, 20), w, 41);
+    EXPECT_TRUE(r.passed) << r.to_string();
+    for (int i = 0; i < 50; ++i) {
+        const BsdfSample s = m.sample(direction(50, 20), 0.5f, {(i + 0.5f) / 50, (i * 17 % 50 + 0.5f) / 50}, w);
+        ASSERT_TRUE(s.valid());
+        EXPECT_EQ(s.f[0], m.eval(direction(50, 20), s.wi, w)[0]);
+        EXPECT_EQ(s.pdf, m.pdf(direction(50, 20), s.wi, w));
+        EXPECT_NEAR(m.eval(direction(50, 20), s.wi, w)[0], m.eval(s.wi, direction(50, 20), w)[0], 0.0f);
+    }
+}
+
+TEST(MaterialPigmentLayer, ParseErrors) {
+    const auto expect = [](const Json& j, const char* where, const char* what) {
+        const std::string e = parse_error(j);
+        EXPECT_NE(e.find(where), std::string::npos) << e;
+        EXPECT_NE(e.find(what), std::string::npos) << e;
+        EXPECT_EQ(e.find('\n'), std::string::npos) << "one line: " << e;
+    };
+    expect({{"type", "pigment_layer"}}, "/materials/m", "missing required key 'layers'");
+    expect({{"type", "pigment_layer"}, {"layers", Json::array()}}, "/materials/m/layers", "non-empty");
+    expect({{"type", "pigment_layer"}, {"layers", {{{"K", -1}, {"S", 1}}}}}, "/materials/m/layers/0/K", ">= 0");
+    expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}}}}}, "/materials/m/layers/0", "missing required key 'S'");
+    expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}, {"thickness_m", 0}}}}},
+           "/materials/m/layers/0/thickness_m", "> 0");
+    expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}, {{"K", 1}, {"S", 1}, {"thickness_m", 1e-5}}}}},
+           "/materials/m/layers/0/thickness_m", "only the last layer");
+    expect({{"type", "pigment_layer"},
+            {"layers", {{{"pigments", {{{"K", 1}, {"S", 1}, {"concentration", 0.7}}, {{"K", 1}, {"S", 1}, {"concentration", 0.7}}}}}}}},
+           "/materials/m/layers/0/pigments", "sum to 1.4");
+    expect({{"type", "pigment_layer"}, {"layers", {{{"pigments", {{{"K", 1}, {"S", 1}, {"concentraton", 0.7}}}}}}}},
+           "/materials/m/layers/0/pigments/0", "concentration");
+    expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"substrate", 1.5}}, "/materials/m/substrate", "");
+    expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"surface_ior", 1.5}, {"saunderson_k1", 0.1}},
+           "/materials/m/surface_ior", "either");
+    expect({{"type", "pigment_layer"}, {"layers", {{{"K", "no_such.csv"}, {"S", 1}}}}}, "/materials/m/layers/0/K", "not found");
 }

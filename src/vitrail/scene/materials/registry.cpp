@@ -10,7 +10,8 @@ namespace vitrail::scene::materials {
     X(thin_glass)                 \
     X(conductor)                  \
     X(dielectric)                 \
-    X(rough_diffuse)
+    X(rough_diffuse)              \
+    X(pigment_layer)
 
 #define VITRAIL_DECLARE_PARSER(type) MaterialModelPtr parse_##type(JsonObject&, const ParseContext&);
 VITRAIL_MATERIAL_TYPES(VITRAIL_DECLARE_PARSER)
