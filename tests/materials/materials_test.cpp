@@ -18,6 +18,7 @@
 #include "vitrail/optics/conductor.h"
 #include "vitrail/optics/fresnel.h"
 #include "vitrail/optics/kubelka_munk.h"
+#include "vitrail/optics/thin_film.h"
 #include "vitrail/optics/thin_slab.h"
 #include "vitrail/scene/material_loader.h"
 #include "vitrail/scene/materials/registry.h"
@@ -444,6 +445,13 @@ TEST(MaterialEnergy, NoSampleWeightExceedsOne) {
         {{"type", "dielectric"}, {"material", "glass/BK7"}},
         {{"type", "dielectric"}, {"ior", 1.5}, {"roughness", 0.3}},
         {{"type", "dielectric"}, {"ior", 1.33}, {"roughness", 0.8}},
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 0}, {"S", 1e4}}}}},
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 1e3}, {"S", 1e4}, {"thickness_m", 1e-5}}}}, {"substrate", 1.0},
+         {"surface_ior", 1.5}},
+        {{"type", "layered"}, {"layers", {{{"eta", 2.2}, {"k", 0.02}, {"thickness_m", 3e-7}}}},
+         {"base", {{"type", "dielectric"}, {"ior", 1.52}}}},
+        {{"type", "layered"}, {"layers", {{{"ior", 1.5}, {"thickness_m", 1e-4}}, {{"ior", 2.4}, {"thickness_m", 1e-7}}}},
+         {"base", {{"type", "conductor"}, {"material", "gold"}}}},
         // Not rough_diffuse: cosine sampling gives it weights rho (A + B sin(alpha) tan(beta)),
         // above 1 when wo and wi both graze; its mean stays below 1 (MaterialRoughDiffuse).
     };
@@ -472,7 +480,10 @@ TEST(MaterialEnergy, NoSampleWeightExceedsOne) {
             // with dispersion these peak at different wavelengths, so max R + max T may exceed 1
             // by a few 1e-3 for lossless glass (the weights are then that sum at most).
             const bool slab = std::string(m.type_name()) == "thin_glass" && !spec.contains("reflectance");
-            EXPECT_LE(worst, 1.0f + (slab ? 6e-3f : 2e-3f)) << spec.dump() << " front=" << front;
+            // "layered" picks its lobe the same way; an iridescent film's R and T peak at
+            // different wavelengths by design (here max R + max T = 1.07 at most).
+            const bool film = std::string(m.type_name()) == "layered";
+            EXPECT_LE(worst, 1.0f + (film ? 8e-2f : slab ? 6e-3f : 2e-3f)) << spec.dump() << " front=" << front;
         }
     }
 }
@@ -488,6 +499,10 @@ TEST(MaterialRegistry, EveryTypeParsesUnderItsOwnName) {
         {"dielectric", {{"type", "dielectric"}, {"ior", 1.5}}},
         {"rough_diffuse", {{"type", "rough_diffuse"}}},
         {"pigment_layer", {{"type", "pigment_layer"}, {"layers", {{{"K", 1e3}, {"S", 1e4}}}}}},
+        {"layered",
+         {{"type", "layered"},
+          {"layers", {{{"ior", 1.38}, {"thickness_m", 1e-7}}}},
+          {"base", {{"type", "dielectric"}, {"ior", 1.5}}}}},
     };
     std::string listed;
     for (const materials::Type& t : materials::types()) {
@@ -747,4 +762,129 @@ TEST(MaterialPigmentLayer, ParseErrors) {
     expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"surface_ior", 1.5}, {"saunderson_k1", 0.1}},
            "/materials/m/surface_ior", "either");
     expect({{"type", "pigment_layer"}, {"layers", {{{"K", "no_such.csv"}, {"S", 1}}}}}, "/materials/m/layers/0/K", "not found");
+}
+
+// --- Thin films over a base (scene/materials/layered.cpp) -------------------------------------
+
+namespace {
+// The delta lobes' weights f |cos| / pdf at wo, with u_lobe choosing reflection (0) or
+// transmission (1 - 1e-7): {reflection weight, transmission weight} at lane 0, and their pdfs.
+struct DeltaLobes {
+    BsdfSample r, t;
+};
+DeltaLobes delta_lobes(const Material& m, Vec3f wo, const SampledWavelengths& w, bool front = true,
+                       TransportMode mode = TransportMode::kImportance) {
+    return {m.sample(wo, 0.0f, {0.5f, 0.5f}, w, {}, front, mode), m.sample(wo, 1.0f - 1e-7f, {0.5f, 0.5f}, w, {}, front, mode)};
+}
+float weight(const BsdfSample& s, int lane = 0) { return s.valid() ? s.f[lane] * std::fabs(s.wi.z) / s.pdf : 0.0f; }
+}  // namespace
+
+TEST(MaterialLayered, QuarterWaveCoatingOnGlass) {
+    // MgF2 a quarter wave thick at 550 nm on n = 1.52: R = ((n0 n2 - n1^2) / (n0 n2 + n1^2))^2.
+    const Material m = parse({{"type", "layered"},
+                              {"layers", {{{"ior", 1.38}, {"thickness_m", 550e-9 / (4 * 1.38)}}}},
+                              {"base", {{"type", "dielectric"}, {"ior", 1.52}}}});
+    EXPECT_TRUE(m.is_specular());
+    EXPECT_TRUE(m.transmission_changes_medium());
+    const auto w = at(550);
+    const DeltaLobes d = delta_lobes(m, {0, 0, 1}, w);
+    ASSERT_TRUE(d.r.valid());
+    ASSERT_TRUE(d.t.valid());
+    const double expect = std::pow((1.52 - 1.38 * 1.38) / (1.52 + 1.38 * 1.38), 2);
+    EXPECT_NEAR(d.r.pdf, expect, 1e-6);  // the lobe is chosen with probability R / (R + T)
+    EXPECT_NEAR(weight(d.r) * d.r.pdf, expect, 1e-6);
+    EXPECT_NEAR(weight(d.t) * d.t.pdf, 1 - expect, 1e-6);
+    EXPECT_FALSE(d.r.is_transmission());
+    EXPECT_TRUE(d.t.is_transmission());
+    EXPECT_NEAR(d.t.wi.z, -1.0f, 1e-6f);
+    // Radiance entering the glass is divided by eta^2.
+    const DeltaLobes dr = delta_lobes(m, {0, 0, 1}, w, true, TransportMode::kRadiance);
+    EXPECT_NEAR(weight(dr.t) * dr.t.pdf, (1 - expect) / (1.52f * 1.52f), 1e-6);
+    EXPECT_NEAR(dr.t.eta, 1.52f, 1e-6f);
+}
+
+TEST(MaterialLayered, ObliqueFilmMatchesTheStackAndCrossesBothWays) {
+    // A 180 nm corrosion-like film (n = 1.6 + 0.01i) on window glass, at 40 deg, 4 wavelengths.
+    const Material m = parse({{"type", "layered"},
+                              {"layers", {{{"eta", 1.6}, {"k", 0.01}, {"thickness_m", 180e-9}}}},
+                              {"base", {{"type", "dielectric"}, {"ior", 1.52}}}});
+    const auto w = at(420, 510, 600, 690);
+    const Vec3f wo = direction(40, 30);
+    const DeltaLobes d = delta_lobes(m, wo, w);
+    const optics::FilmLayer film{{1.6, 0.01}, 180e-9, true};
+    for (int i = 0; i < 4; ++i) {
+        const optics::StackRT rt = optics::film_stack_rt(wo.z, 1.0, {&film, 1}, 1.52, w.lambda[i]);
+        EXPECT_NEAR(d.r.f[i] * wo.z, rt.r(), 1e-5) << i;
+        EXPECT_NEAR(d.t.f[i] * std::fabs(d.t.wi.z), rt.t(), 1e-5) << i;
+        EXPECT_LT(rt.r() + rt.t(), 1.0);  // the film absorbs
+    }
+    // The reflectance oscillates with wavelength (interference): not one flat value.
+    EXPECT_GT(std::fabs(d.r.f[0] - d.r.f[2]), 0.1f * d.r.f[0]);
+    // Snell: sin(theta_t) = sin(40 deg) / 1.52.
+    EXPECT_NEAR(std::sqrt(1 - d.t.wi.z * d.t.wi.z), std::sin(degrees_to_radians(40)) / 1.52f, 1e-5f);
+    // From inside the glass along the refracted ray: the same transmittance back (reciprocity of
+    // T for the reversed stack), into the mirrored direction of wo.
+    const Vec3f inside{-d.t.wi.x, -d.t.wi.y, -d.t.wi.z};
+    const DeltaLobes back = delta_lobes(m, inside, w, false);
+    for (int i = 0; i < 4; ++i)
+        EXPECT_NEAR(back.t.f[i] * std::fabs(back.t.wi.z), d.t.f[i] * std::fabs(d.t.wi.z), 1e-5);
+    EXPECT_NEAR(back.t.wi.z, -wo.z, 1e-5f);
+    // Beyond the critical angle inside the glass: all reflected.
+    const DeltaLobes tir = delta_lobes(m, direction(50, 0), w, false);
+    EXPECT_NEAR(tir.r.pdf, 1.0f, 1e-6f);
+    EXPECT_FALSE(tir.t.is_transmission());
+}
+
+TEST(MaterialLayered, FilmOnMetalAndIncoherentVarnish) {
+    const auto w = at(450, 550, 650, 700);
+    // No layer: the conductor's Fresnel reflectance.
+    const Material bare = parse({{"type", "layered"},
+                                 {"layers", {{{"ior", 1.0}, {"thickness_m", 1e-7}}}},
+                                 {"base", {{"type", "conductor"}, {"material", "gold"}}}});
+    const Material gold = parse({{"type", "conductor"}, {"material", "gold"}});
+    EXPECT_FALSE(bare.transmission_changes_medium());
+    const Vec3f wo = direction(30, 0);
+    const BsdfSample a = bare.sample(wo, 0.3f, {0.5f, 0.5f}, w), b = gold.sample(wo, 0.3f, {0.5f, 0.5f}, w);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(a.f[i] * a.pdf, b.f[i] * b.pdf, 1e-5f) << i;
+    // A 2 mm varnish is thick: incoherent by default, and equal to coherent: false.
+    const Json varnish = {{"ior", 1.5}, {"thickness_m", 2e-3}};
+    Json incoherent = varnish;
+    incoherent["coherent"] = false;
+    const Material v1 = parse({{"type", "layered"}, {"layers", {varnish}}, {"base", {{"type", "conductor"}, {"material", "gold"}}}});
+    const Material v2 = parse({{"type", "layered"}, {"layers", {incoherent}}, {"base", {{"type", "conductor"}, {"material", "gold"}}}});
+    const BsdfSample s1 = v1.sample(wo, 0.3f, {}, w), s2 = v2.sample(wo, 0.3f, {}, w);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(s1.f[i], s2.f[i]);
+    // A quarter-wave stack of (HL)^4 H is a mirror at its design wavelength.
+    Json stack = Json::array();
+    for (int i = 0; i < 9; ++i) {
+        const double n = i % 2 ? 1.38 : 2.35;
+        stack.push_back({{"ior", n}, {"thickness_m", 550e-9 / (4 * n)}});
+    }
+    const Material mirror = parse({{"type", "layered"}, {"layers", stack}, {"base", {{"type", "dielectric"}, {"ior", 1.52}}}});
+    const double y = std::pow(2.35 / 1.38, 8) * 2.35 * 2.35 / 1.52;
+    const DeltaLobes d = delta_lobes(mirror, {0, 0, 1}, at(550));
+    EXPECT_NEAR(d.r.pdf, std::pow((1 - y) / (1 + y), 2), 1e-5);
+}
+
+TEST(MaterialLayered, ParseErrors) {
+    const auto expect = [](const Json& j, const char* where, const char* what) {
+        const std::string e = parse_error(j);
+        EXPECT_NE(e.find(where), std::string::npos) << e;
+        EXPECT_NE(e.find(what), std::string::npos) << e;
+    };
+    const Json base = {{"type", "dielectric"}, {"ior", 1.5}};
+    expect({{"type", "layered"}, {"base", base}}, "/materials/m", "layers");
+    expect({{"type", "layered"}, {"layers", {{{"ior", 1.4}}}}, {"base", base}}, "/materials/m/layers/0/thickness_m", "> 0");
+    expect({{"type", "layered"}, {"layers", {{{"thickness_m", 1e-7}}}}, {"base", base}}, "/materials/m/layers/0", "exactly one");
+    expect({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"eta", 1.2}, {"thickness_m", 1e-7}}}}, {"base", base}},
+           "/materials/m/layers/0", "exactly one");
+    expect({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}}, {"base", {{"type", "glass"}, {"ior", 1.5}}}},
+           "/materials/m/base/type", "conductor, dielectric");
+    expect({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}}, {"base", {{"type", "conductor"}, {"ior", 1.5}}}},
+           "/materials/m/base", "");
+    expect({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}, {"coherant", true}}}}, {"base", base}},
+           "/materials/m/layers/0", "coherent");
+    Json many = Json::array();
+    for (int i = 0; i < 17; ++i) many.push_back({{"ior", 1.4}, {"thickness_m", 1e-7}});
+    expect({{"type", "layered"}, {"layers", many}, {"base", base}}, "/materials/m/layers/16", "at most 16");
 }

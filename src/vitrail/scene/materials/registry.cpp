@@ -11,7 +11,8 @@ namespace vitrail::scene::materials {
     X(conductor)                  \
     X(dielectric)                 \
     X(rough_diffuse)              \
-    X(pigment_layer)
+    X(pigment_layer)              \
+    X(layered)
 
 #define VITRAIL_DECLARE_PARSER(type) MaterialModelPtr parse_##type(JsonObject&, const ParseContext&);
 VITRAIL_MATERIAL_TYPES(VITRAIL_DECLARE_PARSER)
