@@ -499,6 +499,7 @@ TEST(MaterialRegistry, EveryTypeParsesUnderItsOwnName) {
         {"dielectric", {{"type", "dielectric"}, {"ior", 1.5}}},
         {"rough_diffuse", {{"type", "rough_diffuse"}}},
         {"pigment_layer", {{"type", "pigment_layer"}, {"layers", {{{"K", 1e3}, {"S", 1e4}}}}}},
+        {"varnished_diffuse", {{"type", "varnished_diffuse"}}},
         {"layered",
          {{"type", "layered"},
           {"layers", {{{"ior", 1.38}, {"thickness_m", 1e-7}}}},
@@ -887,4 +888,104 @@ TEST(MaterialLayered, ParseErrors) {
     Json many = Json::array();
     for (int i = 0; i < 17; ++i) many.push_back({{"ior", 1.4}, {"thickness_m", 1e-7}});
     expect({{"type", "layered"}, {"layers", many}, {"base", base}}, "/materials/m/layers/16", "at most 16");
+}
+
+// --- Varnished diffuse (scene/materials/varnished_diffuse.cpp) ---------------------------------
+
+namespace {
+// The directional albedo at lane 0: the diffuse integral by quadrature plus, for a delta lobe,
+// its weight (smooth coats), or the sampler's mean weight (rough coats: their peak defeats a
+// fixed quadrature).
+double varnish_albedo(const Material& m, Vec3f wo, const SampledWavelengths& w, bool smooth) {
+    if (smooth) {
+        const BsdfSample s = m.sample(wo, 0.0f, {0.5f, 0.5f}, w);  // u_lobe 0: the mirror
+        EXPECT_TRUE(s.is_specular());
+        return albedo_quadrature(m, wo, w, 512) + s.f[0] * s.wi.z;
+    }
+    double sum = 0.0;
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+        KeyedRng rng{KeyedRng::make_stream(51, static_cast<uint64_t>(i), 0)};
+        const float ul = rng.next();
+        const Vec2f u{rng.next(), rng.next()};
+        const BsdfSample s = m.sample(wo, ul, u, w);
+        if (s.valid()) sum += s.f[0] * s.wi.z / s.pdf;
+    }
+    return sum / n;
+}
+}  // namespace
+
+TEST(MaterialVarnishedDiffuse, WhiteFurnaceAndKnownAlbedo) {
+    const auto w = at(550);
+    for (const double roughness : {0.0, 0.3, 0.7}) {
+        const bool smooth = roughness == 0.0;
+        const Material white = parse({{"type", "varnished_diffuse"}, {"reflectance", 1.0}, {"roughness", roughness}});
+        for (const float theta : {0.0f, 40.0f, 75.0f}) {
+            // rho = 1: all light comes back (the coupling conserves energy exactly).
+            EXPECT_NEAR(varnish_albedo(white, direction(theta, 30), w, smooth), 1.0, smooth ? 2e-3 : 6e-3)
+                << roughness << " " << theta;
+        }
+        EXPECT_LE(white.max_albedo(), 1.0f + 1e-5f);
+    }
+    // Smooth, rho = 0.5, normal incidence: F + (1 - F) rho (1 - r_i) / (1 - rho r_i), F = 0.04,
+    // r_i = 0.596 (n = 1.5).
+    const Material grey = parse({{"type", "varnished_diffuse"}, {"reflectance", 0.5}});
+    const double ri = optics::saunderson_from_ior(1.5).k2;
+    EXPECT_NEAR(varnish_albedo(grey, {0, 0, 1}, w, true), 0.04 + 0.96 * 0.5 * (1 - ri) / (1 - 0.5 * ri), 2e-3);
+    // rho = 0: only the coat's Fresnel reflection.
+    const Material black = parse({{"type", "varnished_diffuse"}, {"reflectance", 0.0}, {"ior", 1.6}});
+    EXPECT_NEAR(varnish_albedo(black, direction(60, 0), w, true), optics::fr_dielectric(0.5f, 1.6f), 1e-5);
+    // The smooth body lobe is (1 - F_i)(1 - F_o) rho / (pi n^2 (1 - rho r_i)) (Weidlich & Wilkie).
+    const float fi = optics::fr_dielectric(direction(30, 0).z, 1.5f), fo = optics::fr_dielectric(direction(70, 0).z, 1.5f);
+    EXPECT_NEAR(grey.eval(direction(70, 0), direction(30, 90), w)[0],
+                (1 - fi) * (1 - fo) * 0.5 / (kPi * 2.25 * (1 - 0.5 * ri)), 2e-4);
+}
+
+TEST(MaterialVarnishedDiffuse, ReciprocalAndSamplingMatchesPdfChi2) {
+    const auto w = at(550);
+    for (const double roughness : {0.0, 0.4}) {
+        const Material m = parse({{"type", "varnished_diffuse"}, {"reflectance", 0.6}, {"roughness", roughness}, {"ior", 1.55}});
+        KeyedRng rng{KeyedRng::make_stream(52, 0, 0)};
+        for (int i = 0; i < 1000; ++i) {
+            const Vec3f wo = direction(89.0f * rng.next(), 360.0f * rng.next());
+            const Vec3f wi = direction(89.0f * rng.next(), 360.0f * rng.next());
+            const float a = m.eval(wo, wi, w)[0], b = m.eval(wi, wo, w)[0];
+            EXPECT_NEAR(a, b, 1e-4f * std::max(a, b)) << roughness << " " << i;
+        }
+        for (const float theta : {20.0f, 70.0f}) {
+            const Vec3f wo = direction(theta, 60);
+            // Only the non-delta samples against pdf (a smooth coat's mirror has pdf = its lobe
+            // probability and is not a density).
+            test::Chi2Options opt;
+            opt.samples = 200000;
+            const auto r = test::chi2_sphere_test(
+                [&](int64_t i, Vec3f* wi) {
+                    KeyedRng g{KeyedRng::make_stream(53, static_cast<uint64_t>(i), 0)};
+                    const float ul = g.next();
+                    const Vec2f u{g.next(), g.next()};
+                    const BsdfSample s = m.sample(wo, ul, u, w);
+                    if (!(s.pdf > 0) || s.is_specular()) return false;
+                    *wi = s.wi;
+                    return true;
+                },
+                [&](Vec3f wi) { return static_cast<double>(m.pdf(wo, wi, w)); }, opt);
+            EXPECT_TRUE(r.passed) << roughness << " theta " << theta << ": " << r.to_string();
+            for (int i = 0; i < 100; ++i) {
+                const BsdfSample s = m.sample(wo, (i + 0.5f) / 100, {(i * 37 % 100 + 0.5f) / 100, (i * 61 % 100 + 0.5f) / 100}, w);
+                if (!s.valid() || s.is_specular()) continue;
+                EXPECT_NEAR(s.pdf, m.pdf(wo, s.wi, w), 1e-4f * s.pdf);
+                EXPECT_NEAR(s.f[0], m.eval(wo, s.wi, w)[0], 1e-4f * s.f[0]);
+            }
+        }
+    }
+}
+
+TEST(MaterialVarnishedDiffuse, ParseErrors) {
+    std::string e = parse_error({{"type", "varnished_diffuse"}, {"ior", 1.0}});
+    EXPECT_NE(e.find("/materials/m/ior"), std::string::npos) << e;
+    EXPECT_NE(e.find("> 1"), std::string::npos) << e;
+    e = parse_error({{"type", "varnished_diffuse"}, {"roughness", 2}});
+    EXPECT_NE(e.find("/materials/m/roughness"), std::string::npos) << e;
+    e = parse_error({{"type", "varnished_diffuse"}, {"reflectance", -0.1}});
+    EXPECT_NE(e.find("/materials/m/reflectance"), std::string::npos) << e;
 }

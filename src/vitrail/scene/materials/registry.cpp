@@ -12,7 +12,8 @@ namespace vitrail::scene::materials {
     X(dielectric)                 \
     X(rough_diffuse)              \
     X(pigment_layer)              \
-    X(layered)
+    X(layered)                    \
+    X(varnished_diffuse)
 
 #define VITRAIL_DECLARE_PARSER(type) MaterialModelPtr parse_##type(JsonObject&, const ParseContext&);
 VITRAIL_MATERIAL_TYPES(VITRAIL_DECLARE_PARSER)
