@@ -17,6 +17,7 @@
 #include "vitrail/io/spectral_exr.h"
 #include "vitrail/optics/conductor.h"
 #include "vitrail/optics/fresnel.h"
+#include "vitrail/optics/alloy.h"
 #include "vitrail/optics/kubelka_munk.h"
 #include "vitrail/optics/thin_film.h"
 #include "vitrail/optics/thin_slab.h"
@@ -500,6 +501,10 @@ TEST(MaterialRegistry, EveryTypeParsesUnderItsOwnName) {
         {"rough_diffuse", {{"type", "rough_diffuse"}}},
         {"pigment_layer", {{"type", "pigment_layer"}, {"layers", {{{"K", 1e3}, {"S", 1e4}}}}}},
         {"varnished_diffuse", {{"type", "varnished_diffuse"}}},
+        {"anisotropic_conductor", {{"type", "anisotropic_conductor"}, {"material", "gold"}}},
+        {"alloy",
+         {{"type", "alloy"},
+          {"metals", {{{"material", "gold"}, {"fraction", 0.5}}, {{"material", "silver"}, {"fraction", 0.5}}}}}},
         {"layered",
          {{"type", "layered"},
           {"layers", {{{"ior", 1.38}, {"thickness_m", 1e-7}}}},
@@ -664,6 +669,16 @@ TEST(MaterialRoughDiffuse, ParseErrorsAndTexture) {
     EXPECT_FLOAT_EQ(t.max_albedo(), d.max_albedo());
 }
 
+namespace {
+// The parse of j fails with one line naming `where` (a JSON pointer) and containing `what`.
+void expect_parse_error(const Json& j, const char* where, const char* what) {
+    const std::string e = parse_error(j);
+    EXPECT_NE(e.find(where), std::string::npos) << e;
+    EXPECT_NE(e.find(what), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << "one line: " << e;
+}
+}  // namespace
+
 // --- Kubelka-Munk paint layers (scene/materials/pigment_layer.cpp) ------------------------------
 
 TEST(MaterialPigmentLayer, LayerOverBlackAndWhiteIsKubelka) {
@@ -740,29 +755,23 @@ TEST(MaterialPigmentLayer, FurnaceAndSampling) {
 }
 
 TEST(MaterialPigmentLayer, ParseErrors) {
-    const auto expect = [](const Json& j, const char* where, const char* what) {
-        const std::string e = parse_error(j);
-        EXPECT_NE(e.find(where), std::string::npos) << e;
-        EXPECT_NE(e.find(what), std::string::npos) << e;
-        EXPECT_EQ(e.find('\n'), std::string::npos) << "one line: " << e;
-    };
-    expect({{"type", "pigment_layer"}}, "/materials/m", "missing required key 'layers'");
-    expect({{"type", "pigment_layer"}, {"layers", Json::array()}}, "/materials/m/layers", "non-empty");
-    expect({{"type", "pigment_layer"}, {"layers", {{{"K", -1}, {"S", 1}}}}}, "/materials/m/layers/0/K", ">= 0");
-    expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}}}}}, "/materials/m/layers/0", "missing required key 'S'");
-    expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}, {"thickness_m", 0}}}}},
+    expect_parse_error({{"type", "pigment_layer"}}, "/materials/m", "missing required key 'layers'");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", Json::array()}}, "/materials/m/layers", "non-empty");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", -1}, {"S", 1}}}}}, "/materials/m/layers/0/K", ">= 0");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}}}}}, "/materials/m/layers/0", "missing required key 'S'");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}, {"thickness_m", 0}}}}},
            "/materials/m/layers/0/thickness_m", "> 0");
-    expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}, {{"K", 1}, {"S", 1}, {"thickness_m", 1e-5}}}}},
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}, {{"K", 1}, {"S", 1}, {"thickness_m", 1e-5}}}}},
            "/materials/m/layers/0/thickness_m", "only the last layer");
-    expect({{"type", "pigment_layer"},
+    expect_parse_error({{"type", "pigment_layer"},
             {"layers", {{{"pigments", {{{"K", 1}, {"S", 1}, {"concentration", 0.7}}, {{"K", 1}, {"S", 1}, {"concentration", 0.7}}}}}}}},
            "/materials/m/layers/0/pigments", "sum to 1.4");
-    expect({{"type", "pigment_layer"}, {"layers", {{{"pigments", {{{"K", 1}, {"S", 1}, {"concentraton", 0.7}}}}}}}},
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"pigments", {{{"K", 1}, {"S", 1}, {"concentraton", 0.7}}}}}}}},
            "/materials/m/layers/0/pigments/0", "concentration");
-    expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"substrate", 1.5}}, "/materials/m/substrate", "");
-    expect({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"surface_ior", 1.5}, {"saunderson_k1", 0.1}},
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"substrate", 1.5}}, "/materials/m/substrate", "");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"surface_ior", 1.5}, {"saunderson_k1", 0.1}},
            "/materials/m/surface_ior", "either");
-    expect({{"type", "pigment_layer"}, {"layers", {{{"K", "no_such.csv"}, {"S", 1}}}}}, "/materials/m/layers/0/K", "not found");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", "no_such.csv"}, {"S", 1}}}}}, "/materials/m/layers/0/K", "not found");
 }
 
 // --- Thin films over a base (scene/materials/layered.cpp) -------------------------------------
@@ -868,26 +877,21 @@ TEST(MaterialLayered, FilmOnMetalAndIncoherentVarnish) {
 }
 
 TEST(MaterialLayered, ParseErrors) {
-    const auto expect = [](const Json& j, const char* where, const char* what) {
-        const std::string e = parse_error(j);
-        EXPECT_NE(e.find(where), std::string::npos) << e;
-        EXPECT_NE(e.find(what), std::string::npos) << e;
-    };
     const Json base = {{"type", "dielectric"}, {"ior", 1.5}};
-    expect({{"type", "layered"}, {"base", base}}, "/materials/m", "layers");
-    expect({{"type", "layered"}, {"layers", {{{"ior", 1.4}}}}, {"base", base}}, "/materials/m/layers/0/thickness_m", "> 0");
-    expect({{"type", "layered"}, {"layers", {{{"thickness_m", 1e-7}}}}, {"base", base}}, "/materials/m/layers/0", "exactly one");
-    expect({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"eta", 1.2}, {"thickness_m", 1e-7}}}}, {"base", base}},
+    expect_parse_error({{"type", "layered"}, {"base", base}}, "/materials/m", "layers");
+    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}}}}, {"base", base}}, "/materials/m/layers/0/thickness_m", "> 0");
+    expect_parse_error({{"type", "layered"}, {"layers", {{{"thickness_m", 1e-7}}}}, {"base", base}}, "/materials/m/layers/0", "exactly one");
+    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"eta", 1.2}, {"thickness_m", 1e-7}}}}, {"base", base}},
            "/materials/m/layers/0", "exactly one");
-    expect({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}}, {"base", {{"type", "glass"}, {"ior", 1.5}}}},
+    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}}, {"base", {{"type", "glass"}, {"ior", 1.5}}}},
            "/materials/m/base/type", "conductor, dielectric");
-    expect({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}}, {"base", {{"type", "conductor"}, {"ior", 1.5}}}},
+    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}}, {"base", {{"type", "conductor"}, {"ior", 1.5}}}},
            "/materials/m/base", "");
-    expect({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}, {"coherant", true}}}}, {"base", base}},
+    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}, {"coherant", true}}}}, {"base", base}},
            "/materials/m/layers/0", "coherent");
     Json many = Json::array();
     for (int i = 0; i < 17; ++i) many.push_back({{"ior", 1.4}, {"thickness_m", 1e-7}});
-    expect({{"type", "layered"}, {"layers", many}, {"base", base}}, "/materials/m/layers/16", "at most 16");
+    expect_parse_error({{"type", "layered"}, {"layers", many}, {"base", base}}, "/materials/m/layers/16", "at most 16");
 }
 
 // --- Varnished diffuse (scene/materials/varnished_diffuse.cpp) ---------------------------------
@@ -988,4 +992,100 @@ TEST(MaterialVarnishedDiffuse, ParseErrors) {
     EXPECT_NE(e.find("/materials/m/roughness"), std::string::npos) << e;
     e = parse_error({{"type", "varnished_diffuse"}, {"reflectance", -0.1}});
     EXPECT_NE(e.find("/materials/m/reflectance"), std::string::npos) << e;
+}
+
+// --- Anisotropic metals and alloys (anisotropic_conductor.cpp, alloy.cpp) ----------------------
+
+TEST(MaterialAnisotropicConductor, IsotropicIsConductorAndAxesRotate) {
+    const auto w = at(450, 550, 650, 750);
+    const Material iso = parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"alpha_x", 0.09}});
+    const Material ref = parse({{"type", "conductor"}, {"material", "copper"}, {"roughness", 0.3}});
+    const Material xy = parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"alpha_x", 0.05}, {"alpha_y", 0.4}});
+    const Material yx = parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"alpha_x", 0.4}, {"alpha_y", 0.05},
+                               {"rotation_deg", 90}});
+    const Material ward = parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"ward_alpha_x", 0.05},
+                                 {"ward_alpha_y", 0.4}});
+    KeyedRng rng{KeyedRng::make_stream(61, 0, 0)};
+    for (int i = 0; i < 500; ++i) {
+        const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const float a = iso.eval(wo, wi, w)[1], b = ref.eval(wo, wi, w)[1];
+        EXPECT_NEAR(a, b, 1e-5f * std::max(1.0f, b));  // alpha 0.09 = roughness 0.3^2
+        const float c = xy.eval(wo, wi, w)[1], d = yx.eval(wo, wi, w)[1];
+        EXPECT_NEAR(c, d, 2e-4f * std::max(1.0f, c));  // (0.4, 0.05) turned by 90 deg is (0.05, 0.4)
+        EXPECT_EQ(c, ward.eval(wo, wi, w)[1]);
+        EXPECT_NEAR(c, xy.eval(wi, wo, w)[1], 1e-4f * std::max(1.0f, c)) << "reciprocity";
+    }
+    // The highlight is long across x (narrow alpha_x) ... stretched along y.
+    const Vec3f wo = direction(30, 0);
+    const Vec3f mirror{-wo.x, -wo.y, wo.z};
+    const float along_y = xy.eval(wo, normalize(mirror + Vec3f(0, 0.15f, 0)), w)[1];
+    const float along_x = xy.eval(wo, normalize(mirror + Vec3f(0.15f, 0, 0)), w)[1];
+    EXPECT_GT(along_y, 5 * along_x);
+}
+
+TEST(MaterialAnisotropicConductor, SamplingMatchesPdfChi2AndFurnace) {
+    const auto w = at(550);
+    const Material m = parse({{"type", "anisotropic_conductor"}, {"eta", 0.05}, {"k", 20.0}, {"alpha_x", 0.15},
+                              {"alpha_y", 0.6}, {"rotation_deg", 30}});
+    for (const float theta : {25.0f, 70.0f}) {
+        const Vec3f wo = direction(theta, 50);
+        const auto r = chi2_material(m, wo, w, 62);
+        EXPECT_TRUE(r.passed) << "theta " << theta << ": " << r.to_string();
+        double sum = 0;
+        const int n = 100000;
+        for (int i = 0; i < n; ++i) {
+            const BsdfSample s = m.sample(wo, 0.5f, {(i + 0.5f) / n, (i * 7919 % n + 0.5f) / n}, w);
+            if (!s.valid()) continue;
+            EXPECT_NEAR(s.pdf, m.pdf(wo, s.wi, w), 1e-3f * s.pdf);
+            sum += s.f[0] * s.wi.z / s.pdf;
+        }
+        // A near-perfect reflector loses only what single scattering misses: at most 1 (0.73 to
+        // 0.75 here, alpha_y = 0.6; conductor's own furnace test loses more at alpha = 1).
+        EXPECT_LE(sum / n, 1.0);
+        EXPECT_GT(sum / n, 0.7);
+    }
+}
+
+TEST(MaterialAlloy, MixesPermittivities) {
+    const auto w = at(450, 550, 650, 750);
+    const auto& gold = optics::named_material("gold");
+    const auto& silver = optics::named_material("silver");
+    for (const char* rule : {"linear", "bruggeman"}) {
+        const Material m = parse({{"type", "alloy"},
+                                  {"metals", {{{"material", "gold"}, {"fraction", 0.7}}, {{"material", "silver"}, {"fraction", 0.3}}}},
+                                  {"mixing", rule}});
+        EXPECT_TRUE(m.is_specular());
+        const Vec3f wo = direction(35, 0);
+        const BsdfSample s = m.sample(wo, 0.5f, {0.5f, 0.5f}, w);
+        ASSERT_TRUE(s.valid());
+        for (int i = 0; i < 4; ++i) {
+            const float l = w.lambda[i];
+            const std::complex<double> nk = optics::mix_optical_constants(
+                {gold.n(l), gold.k(l)}, {silver.n(l), silver.k(l)}, 0.3,
+                std::string(rule) == "linear" ? optics::PermittivityMix::kLinear : optics::PermittivityMix::kBruggeman);
+            EXPECT_NEAR(s.f[i] * s.wi.z / s.pdf, optics::fr_conductor(wo.z, float(nk.real()), float(nk.imag())), 2e-4) << rule << i;
+        }
+    }
+    // All gold is gold.
+    const Material pure = parse({{"type", "alloy"},
+                                 {"metals", {{{"material", "gold"}, {"fraction", 1}}, {{"material", "silver"}, {"fraction", 0}}}},
+                                 {"roughness", 0.3}});
+    const Material g = parse({{"type", "conductor"}, {"material", "gold"}, {"roughness", 0.3}});
+    EXPECT_NEAR(pure.eval(direction(20, 0), direction(30, 170), w)[2], g.eval(direction(20, 0), direction(30, 170), w)[2], 1e-4f);
+}
+
+TEST(MaterialAlloyAndAnisotropic, ParseErrors) {
+    const Json au = {{"material", "gold"}, {"fraction", 0.5}};
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, au, au}}}, "/materials/m/metals", "exactly two");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au}}}, "/materials/m/metals", "exactly two");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silver"}, {"fraction", 0.6}}}}}, "/materials/m/metals", "sum to 1.1");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silver"}}}}}, "/materials/m/metals/1/fraction", "fraction");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, au}}, {"mixing", "maxwell"}}, "/materials/m/mixing", "linear, bruggeman");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silvr"}, {"fraction", 0.5}}}}}, "/materials/m/metals/1/material",
+           "did you mean");
+    expect_parse_error({{"type", "anisotropic_conductor"}, {"material", "gold"}, {"alpha_x", 1.5}}, "/materials/m/alpha_x", "outside [0, 1]");
+    expect_parse_error({{"type", "anisotropic_conductor"}, {"material", "gold"}, {"alpha_x", 0.1}, {"roughness", 0.1}}, "/materials/m/alpha_x",
+           "give one of");
+    expect_parse_error({{"type", "anisotropic_conductor"}, {"ior", 1.5}}, "/materials/m", "");
 }

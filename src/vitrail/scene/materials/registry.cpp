@@ -13,7 +13,9 @@ namespace vitrail::scene::materials {
     X(rough_diffuse)              \
     X(pigment_layer)              \
     X(layered)                    \
-    X(varnished_diffuse)
+    X(varnished_diffuse)          \
+    X(anisotropic_conductor)      \
+    X(alloy)
 
 #define VITRAIL_DECLARE_PARSER(type) MaterialModelPtr parse_##type(JsonObject&, const ParseContext&);
 VITRAIL_MATERIAL_TYPES(VITRAIL_DECLARE_PARSER)
