@@ -501,6 +501,7 @@ TEST(MaterialRegistry, EveryTypeParsesUnderItsOwnName) {
         {"rough_diffuse", {{"type", "rough_diffuse"}}},
         {"pigment_layer", {{"type", "pigment_layer"}, {"layers", {{{"K", 1e3}, {"S", 1e4}}}}}},
         {"varnished_diffuse", {{"type", "varnished_diffuse"}}},
+        {"blend", {{"type", "blend"}, {"a", {{"type", "diffuse"}}}, {"b", {{"type", "conductor"}, {"material", "gold"}}}}},
         {"anisotropic_conductor", {{"type", "anisotropic_conductor"}, {"material", "gold"}}},
         {"alloy",
          {{"type", "alloy"},
@@ -1088,4 +1089,76 @@ TEST(MaterialAlloyAndAnisotropic, ParseErrors) {
     expect_parse_error({{"type", "anisotropic_conductor"}, {"material", "gold"}, {"alpha_x", 0.1}, {"roughness", 0.1}}, "/materials/m/alpha_x",
            "give one of");
     expect_parse_error({{"type", "anisotropic_conductor"}, {"ior", 1.5}}, "/materials/m", "");
+}
+
+// --- Blends (scene/materials/blend.cpp) ----------------------------------------------------------
+
+TEST(MaterialBlend, MixesEvalPdfAndSamples) {
+    const auto w = at(430, 520, 610, 700);
+    const Json a = {{"type", "diffuse"}, {"reflectance", 0.6}};
+    const Json b = {{"type", "conductor"}, {"material", "copper"}, {"roughness", 0.4}};
+    const Material ma = parse(a), mb = parse(b);
+    const Material m = parse({{"type", "blend"}, {"a", a}, {"b", b}, {"weight", 0.3}});
+    EXPECT_FALSE(m.is_specular());
+    KeyedRng rng{KeyedRng::make_stream(71, 0, 0)};
+    for (int i = 0; i < 300; ++i) {
+        const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
+        for (int k = 0; k < 4; ++k)
+            EXPECT_NEAR(m.eval(wo, wi, w)[k], 0.7f * ma.eval(wo, wi, w)[k] + 0.3f * mb.eval(wo, wi, w)[k], 1e-5f);
+        EXPECT_NEAR(m.pdf(wo, wi, w), 0.7f * ma.pdf(wo, wi, w) + 0.3f * mb.pdf(wo, wi, w), 1e-5f * (1 + m.pdf(wo, wi, w)));
+    }
+    for (const float theta : {30.0f, 75.0f}) {
+        const Vec3f wo = direction(theta, 10);
+        const auto r = chi2_material(m, wo, w, 72);
+        EXPECT_TRUE(r.passed) << theta << ": " << r.to_string();
+    }
+    // Weight 0 is the first component.
+    const Material only_a = parse({{"type", "blend"}, {"a", a}, {"b", b}, {"weight", 0.0}});
+    const BsdfSample s = only_a.sample(direction(40, 0), 0.4f, {0.3f, 0.6f}, w), sa = ma.sample(direction(40, 0), 0.4f, {0.3f, 0.6f}, w);
+    EXPECT_EQ(s.wi, sa.wi);
+    EXPECT_NEAR(s.f[0], sa.f[0], 1e-6f);
+    EXPECT_NEAR(s.pdf, sa.pdf, 1e-6f);
+}
+
+TEST(MaterialBlend, DeltaComponentAndFurnaceAndTexture) {
+    const auto w = at(550);
+    // A smooth near-perfect mirror (F ~ 0.9995) blended 70/30 with white-ish diffuse: the albedo
+    // is the weighted sum of the components'.
+    const Json mirror = {{"type", "conductor"}, {"eta", 0.05}, {"k", 20.0}};
+    const Material m = parse({{"type", "blend"}, {"a", mirror}, {"b", {{"type", "diffuse"}, {"reflectance", 0.6}}}, {"weight", 0.3}});
+    const Vec3f wo = direction(35, 0);
+    double sum = 0;
+    const int n = 100000;
+    for (int i = 0; i < n; ++i) {
+        KeyedRng rng{KeyedRng::make_stream(73, static_cast<uint64_t>(i), 0)};
+        const float ul = rng.next();
+        const Vec2f u{rng.next(), rng.next()};
+        const BsdfSample s = m.sample(wo, ul, u, w);
+        if (s.valid()) sum += s.f[0] * std::fabs(s.wi.z) / s.pdf;
+    }
+    EXPECT_NEAR(sum / n, 0.7 * optics::fr_conductor(wo.z, 0.05f, 20.0f) + 0.3 * 0.6, 5e-3);
+    // A weight texture: black (w = 0) on the left half, white (w = 1) on the right.
+    ImageF img(2, 1, 3);
+    img.data = {0, 0, 0, 1, 1, 1};
+    io::write_png8(test::temp_dir() + "/blend_mask.png", img);
+    const Material t = parse({{"type", "blend"},
+                              {"a", {{"type", "diffuse"}, {"reflectance", 0.2}}},
+                              {"b", {{"type", "diffuse"}, {"reflectance", 0.8}}},
+                              {"weight", {{"texture", "blend_mask.png"}, {"filter", "nearest"}}}});
+    EXPECT_NEAR(t.eval({0, 0, 1}, {0, 0, 1}, w, {0.25f, 0.5f})[0] * kPi, 0.2, 2e-3);
+    EXPECT_NEAR(t.eval({0, 0, 1}, {0, 0, 1}, w, {0.75f, 0.5f})[0] * kPi, 0.8, 2e-3);
+}
+
+TEST(MaterialBlend, ParseErrors) {
+    const Json d = {{"type", "diffuse"}};
+    expect_parse_error({{"type", "blend"}, {"b", d}}, "/materials/m", "'a'");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "dielectric"}, {"ior", 1.5}}}}, "/materials/m/b/type",
+                       "reflect only");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "thin_glass"}}}}, "/materials/m/b/type", "reflect only");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "diffuse"}, {"reflectanse", 0.5}}}}, "/materials/m/b",
+                       "reflectance");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", d}, {"weight", 1.5}}, "/materials/m/weight", "");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "diffuse"}, {"emission", 1.0}}}}, "/materials/m/b/emission",
+                       "cannot emit");
 }

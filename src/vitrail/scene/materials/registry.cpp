@@ -15,7 +15,8 @@ namespace vitrail::scene::materials {
     X(layered)                    \
     X(varnished_diffuse)          \
     X(anisotropic_conductor)      \
-    X(alloy)
+    X(alloy)                      \
+    X(blend)
 
 #define VITRAIL_DECLARE_PARSER(type) MaterialModelPtr parse_##type(JsonObject&, const ParseContext&);
 VITRAIL_MATERIAL_TYPES(VITRAIL_DECLARE_PARSER)
