@@ -453,6 +453,8 @@ TEST(MaterialEnergy, NoSampleWeightExceedsOne) {
          {"base", {{"type", "dielectric"}, {"ior", 1.52}}}},
         {{"type", "layered"}, {"layers", {{{"ior", 1.5}, {"thickness_m", 1e-4}}, {{"ior", 2.4}, {"thickness_m", 1e-7}}}},
          {"base", {{"type", "conductor"}, {"material", "gold"}}}},
+        {{"type", "layered"}, {"layers", {{{"eta", 2.6}, {"k", 0.2}, {"thickness_m", 7e-8}}}},
+         {"base", {{"type", "conductor"}, {"material", "iron"}}}, {"roughness", 0.5}},
         // Not rough_diffuse: cosine sampling gives it weights rho (A + B sin(alpha) tan(beta)),
         // above 1 when wo and wi both graze; its mean stays below 1 (MaterialRoughDiffuse).
     };
@@ -1161,4 +1163,43 @@ TEST(MaterialBlend, ParseErrors) {
     expect_parse_error({{"type", "blend"}, {"a", d}, {"b", d}, {"weight", 1.5}}, "/materials/m/weight", "");
     expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "diffuse"}, {"emission", 1.0}}}}, "/materials/m/b/emission",
                        "cannot emit");
+}
+
+TEST(MaterialLayered, RoughOverMetalIsConductorWithTheStackAsFresnel) {
+    const auto w = at(450, 550, 650, 700);
+    // A vacuum "layer" leaves the rough conductor.
+    const Material bare = parse({{"type", "layered"},
+                                 {"layers", {{{"ior", 1.0}, {"thickness_m", 1e-7}}}},
+                                 {"base", {{"type", "conductor"}, {"material", "copper"}}},
+                                 {"roughness", 0.4}});
+    const Material copper = parse({{"type", "conductor"}, {"material", "copper"}, {"roughness", 0.4}});
+    EXPECT_FALSE(bare.is_specular());
+    KeyedRng rng{KeyedRng::make_stream(81, 0, 0)};
+    for (int i = 0; i < 300; ++i) {
+        const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
+        for (int k = 0; k < 4; ++k)
+            EXPECT_NEAR(bare.eval(wo, wi, w)[k], copper.eval(wo, wi, w)[k], 1e-4f * std::max(1.0f, copper.eval(wo, wi, w)[k]));
+        EXPECT_NEAR(bare.pdf(wo, wi, w), copper.pdf(wo, wi, w), 1e-5f * std::max(1.0f, copper.pdf(wo, wi, w)));
+    }
+    // An oxide film on it: reciprocal, sampled as its pdf says.
+    const Material film = parse({{"type", "layered"},
+                                 {"layers", {{{"eta", 2.6}, {"k", 0.2}, {"thickness_m", 7e-8}}}},
+                                 {"base", {{"type", "conductor"}, {"material", "iron"}}},
+                                 {"roughness", 0.3}});
+    for (int i = 0; i < 300; ++i) {
+        const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const float a = film.eval(wo, wi, w)[1], b = film.eval(wi, wo, w)[1];
+        EXPECT_NEAR(a, b, 1e-4f * std::max(1.0f, a));
+    }
+    for (const float theta : {20.0f, 70.0f}) {
+        const auto r = chi2_material(film, direction(theta, 40), at(550), 82);
+        EXPECT_TRUE(r.passed) << theta << ": " << r.to_string();
+    }
+    expect_parse_error({{"type", "layered"},
+                        {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}},
+                        {"base", {{"type", "dielectric"}, {"ior", 1.5}}},
+                        {"roughness", 0.2}},
+                       "/materials/m/roughness", "conductor base");
 }

@@ -8,7 +8,9 @@
 // the two follows the largest R and T over the path's wavelengths (p = max R / (max R + max T),
 // as thin_glass), so that the weights R / p and T / (1 - p) stay below max R + max T <= ~1
 // however strongly an iridescent film's R varies between the wavelengths.
-// From inside a dielectric base the stack is crossed the other way (layers reversed).
+// From inside a dielectric base the stack is crossed the other way (layers reversed). Over a
+// conductor the surface may be rough: GGX microfacets each reflecting with the stack's R at
+// the microfacet angle (the film follows the microrelief; sample() by visible normals).
 //
 // | key            | type                                       | unit | default        | meaning |
 // |----------------|--------------------------------------------|------|----------------|--------------------------------|
@@ -48,20 +50,44 @@ struct Layer {
 
 class Layered final : public MaterialModel {
 public:
-    Layered(std::vector<Layer> layers, OpticalConstants base, bool base_dielectric, float outside_ior)
-        : m_layers(std::move(layers)), m_base(std::move(base)), m_dielectric(base_dielectric), m_n_out(outside_ior) {}
+    Layered(std::vector<Layer> layers, OpticalConstants base, bool base_dielectric, float outside_ior, float roughness)
+        : m_layers(std::move(layers)),
+          m_base(std::move(base)),
+          m_dielectric(base_dielectric),
+          m_n_out(outside_ior),
+          m_distrib(optics::TrowbridgeReitz::from_roughness(roughness)) {}
 
     const char* type_name() const override { return "layered"; }
-    bool is_specular() const override { return true; }
-    SampledSpectrum eval(Vec3f, Vec3f, const SampledWavelengths&, Vec2f, bool, TransportMode) const override {
-        return SampledSpectrum(0.0f);
+    bool is_specular() const override { return m_distrib.effectively_smooth(); }
+    // Rough (conductor base only): f = D G R_stack(wo . wm) / (4 cos_o cos_i), the stack's
+    // reflectance in the Fresnel factor's place (Walter et al. 2007 eq. 20, as "conductor").
+    SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f, bool, TransportMode) const override {
+        if (is_specular() || wo.z <= 0.0f || wi.z <= 0.0f) return SampledSpectrum(0.0f);
+        const Vec3f wm = normalize(wo + wi);
+        SampledSpectrum r, t;
+        stack(std::fabs(dot(wo, wm)), w, true, &r, &t);
+        return r * (m_distrib.d(wm) * m_distrib.g(wo, wi) / (4.0f * wo.z * wi.z));
     }
-    float pdf(Vec3f, Vec3f, const SampledWavelengths&, Vec2f, bool) const override { return 0.0f; }
+    float pdf(Vec3f wo, Vec3f wi, const SampledWavelengths&, Vec2f, bool) const override {
+        if (is_specular() || wo.z <= 0.0f || wi.z <= 0.0f) return 0.0f;
+        const Vec3f wm = normalize(wo + wi);
+        const float c = dot(wo, wm);
+        return c > 0.0f ? m_distrib.pdf(wo, wm) / (4.0f * c) : 0.0f;
+    }
 
-    BsdfSample sample(Vec3f wo, float u_lobe, Vec2f, const SampledWavelengths& w, Vec2f, bool front,
+    BsdfSample sample(Vec3f wo, float u_lobe, Vec2f u, const SampledWavelengths& w, Vec2f uv, bool front,
                       TransportMode mode) const override {
         BsdfSample s;
         if (wo.z == 0.0f) return s;
+        if (!is_specular()) {  // visible normals (Heitz 2018), as "conductor"
+            if (wo.z < 0.0f) return s;
+            s.wi = optics::reflect(wo, m_distrib.sample_wm(wo, u));
+            if (s.wi.z <= 0.0f) return {};
+            s.f = eval(wo, s.wi, w, uv, front, mode);
+            s.pdf = pdf(wo, s.wi, w, uv, front);
+            s.flags = optics::kBsdfReflection | optics::kBsdfGlossy;
+            return s;
+        }
         // A conductor base is coated on whichever side is hit; a dielectric's outside is its front.
         const bool from_outside = m_dielectric ? front : true;
         SampledSpectrum r, t;
@@ -137,6 +163,7 @@ private:
     OpticalConstants m_base;
     bool m_dielectric;
     float m_n_out;
+    optics::TrowbridgeReitz m_distrib;
 };
 
 }  // namespace
@@ -161,7 +188,10 @@ MaterialModelPtr parse_layered(JsonObject& m, const ParseContext& c) {
     OpticalConstants base = parse_optical_constants_entry(b, c.base_dir, c.name, dielectric);
     b.finish();
     const float n_out = static_cast<float>(m.number_in("outside_ior", 1.0, 1.0, 10.0));
-    return std::make_shared<Layered>(std::move(layers), std::move(base), dielectric, n_out);
+    const float roughness = parse_roughness(m);
+    if (roughness > 0.0f && dielectric)
+        m.fail("roughness", "a rough stack needs a conductor base (over a dielectric it is smooth only)");
+    return std::make_shared<Layered>(std::move(layers), std::move(base), dielectric, n_out, roughness);
 }
 }  // namespace materials
 
