@@ -447,14 +447,20 @@ TEST(MaterialEnergy, NoSampleWeightExceedsOne) {
         {{"type", "dielectric"}, {"ior", 1.5}, {"roughness", 0.3}},
         {{"type", "dielectric"}, {"ior", 1.33}, {"roughness", 0.8}},
         {{"type", "pigment_layer"}, {"layers", {{{"K", 0}, {"S", 1e4}}}}},
-        {{"type", "pigment_layer"}, {"layers", {{{"K", 1e3}, {"S", 1e4}, {"thickness_m", 1e-5}}}}, {"substrate", 1.0},
+        {{"type", "pigment_layer"},
+         {"layers", {{{"K", 1e3}, {"S", 1e4}, {"thickness_m", 1e-5}}}},
+         {"substrate", 1.0},
          {"surface_ior", 1.5}},
-        {{"type", "layered"}, {"layers", {{{"eta", 2.2}, {"k", 0.02}, {"thickness_m", 3e-7}}}},
+        {{"type", "layered"},
+         {"layers", {{{"eta", 2.2}, {"k", 0.02}, {"thickness_m", 3e-7}}}},
          {"base", {{"type", "dielectric"}, {"ior", 1.52}}}},
-        {{"type", "layered"}, {"layers", {{{"ior", 1.5}, {"thickness_m", 1e-4}}, {{"ior", 2.4}, {"thickness_m", 1e-7}}}},
+        {{"type", "layered"},
+         {"layers", {{{"ior", 1.5}, {"thickness_m", 1e-4}}, {{"ior", 2.4}, {"thickness_m", 1e-7}}}},
          {"base", {{"type", "conductor"}, {"material", "gold"}}}},
-        {{"type", "layered"}, {"layers", {{{"eta", 2.6}, {"k", 0.2}, {"thickness_m", 7e-8}}}},
-         {"base", {{"type", "conductor"}, {"material", "iron"}}}, {"roughness", 0.5}},
+        {{"type", "layered"},
+         {"layers", {{{"eta", 2.6}, {"k", 0.2}, {"thickness_m", 7e-8}}}},
+         {"base", {{"type", "conductor"}, {"material", "iron"}}},
+         {"roughness", 0.5}},
         // Not rough_diffuse: cosine sampling gives it weights rho (A + B sin(alpha) tan(beta)),
         // above 1 when wo and wi both graze; its mean stays below 1 (MaterialRoughDiffuse).
     };
@@ -503,7 +509,8 @@ TEST(MaterialRegistry, EveryTypeParsesUnderItsOwnName) {
         {"rough_diffuse", {{"type", "rough_diffuse"}}},
         {"pigment_layer", {{"type", "pigment_layer"}, {"layers", {{{"K", 1e3}, {"S", 1e4}}}}}},
         {"varnished_diffuse", {{"type", "varnished_diffuse"}}},
-        {"blend", {{"type", "blend"}, {"a", {{"type", "diffuse"}}}, {"b", {{"type", "conductor"}, {"material", "gold"}}}}},
+        {"blend",
+         {{"type", "blend"}, {"a", {{"type", "diffuse"}}}, {"b", {{"type", "conductor"}, {"material", "gold"}}}}},
         {"anisotropic_conductor", {{"type", "anisotropic_conductor"}, {"material", "gold"}}},
         {"alloy",
          {{"type", "alloy"},
@@ -698,7 +705,8 @@ TEST(MaterialPigmentLayer, LayerOverBlackAndWhiteIsKubelka) {
         }
     }
     // Opaque: R_inf = 1 + K/S - sqrt((K/S)^2 + 2 K/S) whatever the substrate.
-    const Material opaque = parse({{"type", "pigment_layer"}, {"layers", {{{"K", 3e3}, {"S", 1e4}}}}, {"substrate", 1}});
+    const Material opaque =
+        parse({{"type", "pigment_layer"}, {"layers", {{{"K", 3e3}, {"S", 1e4}}}}, {"substrate", 1}});
     const double q = 0.3;
     EXPECT_NEAR(opaque.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi, 1 + q - std::sqrt(q * q + 2 * q), 1e-6);
     EXPECT_NEAR(opaque.max_albedo(), 1 + q - std::sqrt(q * q + 2 * q), 1e-6);
@@ -709,24 +717,24 @@ TEST(MaterialPigmentLayer, LayerOverBlackAndWhiteIsKubelka) {
 TEST(MaterialPigmentLayer, MixturesLayersAndSaunderson) {
     const auto w = at(550);
     // A mixture by concentration is the layer of the summed K and S.
-    const Material mix = parse({{"type", "pigment_layer"},
-                                {"layers",
-                                 {{{"pigments",
-                                    {{{"K", 8e3}, {"S", 2e3}, {"concentration", 0.25}},
-                                     {{"K", 1e2}, {"S", 3e4}, {"concentration", 0.75}}}},
-                                   {"thickness_m", 2e-5}}}},
-                                {"substrate", 0.6}});
+    const Material mix = parse(
+        {{"type", "pigment_layer"},
+         {"layers",
+          {{{"pigments",
+             {{{"K", 8e3}, {"S", 2e3}, {"concentration", 0.25}}, {{"K", 1e2}, {"S", 3e4}, {"concentration", 0.75}}}},
+            {"thickness_m", 2e-5}}}},
+         {"substrate", 0.6}});
     const double k = 0.25 * 8e3 + 0.75 * 1e2, s = 0.25 * 2e3 + 0.75 * 3e4;
     EXPECT_NEAR(mix.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi, optics::km_layer_reflectance(k, s, 2e-5, 0.6), 1e-6);
     // Two layers: the outer over (the inner over the substrate).
-    const Material two = parse({{"type", "pigment_layer"},
-                                {"layers",
-                                 {{{"K", 8e3}, {"S", 2e3}, {"thickness_m", 1e-5}},
-                                  {{"K", 1e2}, {"S", 3e4}, {"thickness_m", 4e-5}}}},
-                                {"substrate", 0.6},
-                                {"surface_ior", 1.5}});
+    const Material two = parse(
+        {{"type", "pigment_layer"},
+         {"layers", {{{"K", 8e3}, {"S", 2e3}, {"thickness_m", 1e-5}}, {{"K", 1e2}, {"S", 3e4}, {"thickness_m", 4e-5}}}},
+         {"substrate", 0.6},
+         {"surface_ior", 1.5}});
     const double inner = optics::km_layer_reflectance(1e2, 3e4, 4e-5, 0.6);
-    const double r = optics::saunderson(optics::km_layer_reflectance(8e3, 2e3, 1e-5, inner), optics::saunderson_from_ior(1.5));
+    const double r =
+        optics::saunderson(optics::km_layer_reflectance(8e3, 2e3, 1e-5, inner), optics::saunderson_from_ior(1.5));
     EXPECT_NEAR(two.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi, r, 1e-6);
     const Material explicit_k = parse({{"type", "pigment_layer"},
                                        {"layers", {{{"K", 8e3}, {"S", 2e3}}}},
@@ -739,13 +747,12 @@ TEST(MaterialPigmentLayer, MixturesLayersAndSaunderson) {
 TEST(MaterialPigmentLayer, FurnaceAndSampling) {
     // The albedo is R at every incidence, and with white paint (K = 0) over white it is 1.
     const auto w = at(550);
-    const Material white = parse({{"type", "pigment_layer"},
-                                  {"layers", {{{"K", 0}, {"S", 1e4}, {"thickness_m", 1e-4}}}},
-                                  {"substrate", 1.0}});
-    for (const float theta : {0.0f, 45.0f, 85.0f}) EXPECT_NEAR(albedo_quadrature(white, direction(theta, 0), w), 1.0, 1e-4);
-    const Material m = parse({{"type", "pigment_layer"},
-                              {"layers", {{{"K", 3e3}, {"S", 1e4}, {"thickness_m", 5e-5}}}},
-                              {"substrate", 0.8}});
+    const Material white = parse(
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 0}, {"S", 1e4}, {"thickness_m", 1e-4}}}}, {"substrate", 1.0}});
+    for (const float theta : {0.0f, 45.0f, 85.0f})
+        EXPECT_NEAR(albedo_quadrature(white, direction(theta, 0), w), 1.0, 1e-4);
+    const Material m = parse(
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 3e3}, {"S", 1e4}, {"thickness_m", 5e-5}}}}, {"substrate", 0.8}});
     const auto r = chi2_material(m, direction(50, 20), w, 41);
     EXPECT_TRUE(r.passed) << r.to_string();
     for (int i = 0; i < 50; ++i) {
@@ -760,21 +767,31 @@ TEST(MaterialPigmentLayer, FurnaceAndSampling) {
 TEST(MaterialPigmentLayer, ParseErrors) {
     expect_parse_error({{"type", "pigment_layer"}}, "/materials/m", "missing required key 'layers'");
     expect_parse_error({{"type", "pigment_layer"}, {"layers", Json::array()}}, "/materials/m/layers", "non-empty");
-    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", -1}, {"S", 1}}}}}, "/materials/m/layers/0/K", ">= 0");
-    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}}}}}, "/materials/m/layers/0", "missing required key 'S'");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", -1}, {"S", 1}}}}}, "/materials/m/layers/0/K",
+                       ">= 0");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}}}}}, "/materials/m/layers/0",
+                       "missing required key 'S'");
     expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}, {"thickness_m", 0}}}}},
-           "/materials/m/layers/0/thickness_m", "> 0");
-    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}, {{"K", 1}, {"S", 1}, {"thickness_m", 1e-5}}}}},
-           "/materials/m/layers/0/thickness_m", "only the last layer");
-    expect_parse_error({{"type", "pigment_layer"},
-            {"layers", {{{"pigments", {{{"K", 1}, {"S", 1}, {"concentration", 0.7}}, {{"K", 1}, {"S", 1}, {"concentration", 0.7}}}}}}}},
-           "/materials/m/layers/0/pigments", "sum to 1.4");
-    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"pigments", {{{"K", 1}, {"S", 1}, {"concentraton", 0.7}}}}}}}},
-           "/materials/m/layers/0/pigments/0", "concentration");
-    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"substrate", 1.5}}, "/materials/m/substrate", "");
-    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"surface_ior", 1.5}, {"saunderson_k1", 0.1}},
-           "/materials/m/surface_ior", "either");
-    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", "no_such.csv"}, {"S", 1}}}}}, "/materials/m/layers/0/K", "not found");
+                       "/materials/m/layers/0/thickness_m", "> 0");
+    expect_parse_error(
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}, {{"K", 1}, {"S", 1}, {"thickness_m", 1e-5}}}}},
+        "/materials/m/layers/0/thickness_m", "only the last layer");
+    expect_parse_error(
+        {{"type", "pigment_layer"},
+         {"layers",
+          {{{"pigments",
+             {{{"K", 1}, {"S", 1}, {"concentration", 0.7}}, {{"K", 1}, {"S", 1}, {"concentration", 0.7}}}}}}}},
+        "/materials/m/layers/0/pigments", "sum to 1.4");
+    expect_parse_error(
+        {{"type", "pigment_layer"}, {"layers", {{{"pigments", {{{"K", 1}, {"S", 1}, {"concentraton", 0.7}}}}}}}},
+        "/materials/m/layers/0/pigments/0", "concentration");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"substrate", 1.5}},
+                       "/materials/m/substrate", "");
+    expect_parse_error(
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"surface_ior", 1.5}, {"saunderson_k1", 0.1}},
+        "/materials/m/surface_ior", "either");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", "no_such.csv"}, {"S", 1}}}}},
+                       "/materials/m/layers/0/K", "not found");
 }
 
 // --- Thin films over a base (scene/materials/layered.cpp) -------------------------------------
@@ -787,7 +804,8 @@ struct DeltaLobes {
 };
 DeltaLobes delta_lobes(const Material& m, Vec3f wo, const SampledWavelengths& w, bool front = true,
                        TransportMode mode = TransportMode::kImportance) {
-    return {m.sample(wo, 0.0f, {0.5f, 0.5f}, w, {}, front, mode), m.sample(wo, 1.0f - 1e-7f, {0.5f, 0.5f}, w, {}, front, mode)};
+    return {m.sample(wo, 0.0f, {0.5f, 0.5f}, w, {}, front, mode),
+            m.sample(wo, 1.0f - 1e-7f, {0.5f, 0.5f}, w, {}, front, mode)};
 }
 float weight(const BsdfSample& s, int lane = 0) { return s.valid() ? s.f[lane] * std::fabs(s.wi.z) / s.pdf : 0.0f; }
 }  // namespace
@@ -839,8 +857,7 @@ TEST(MaterialLayered, ObliqueFilmMatchesTheStackAndCrossesBothWays) {
     // T for the reversed stack), into the mirrored direction of wo.
     const Vec3f inside{-d.t.wi.x, -d.t.wi.y, -d.t.wi.z};
     const DeltaLobes back = delta_lobes(m, inside, w, false);
-    for (int i = 0; i < 4; ++i)
-        EXPECT_NEAR(back.t.f[i] * std::fabs(back.t.wi.z), d.t.f[i] * std::fabs(d.t.wi.z), 1e-5);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(back.t.f[i] * std::fabs(back.t.wi.z), d.t.f[i] * std::fabs(d.t.wi.z), 1e-5);
     EXPECT_NEAR(back.t.wi.z, -wo.z, 1e-5f);
     // Beyond the critical angle inside the glass: all reflected.
     const DeltaLobes tir = delta_lobes(m, direction(50, 0), w, false);
@@ -863,8 +880,10 @@ TEST(MaterialLayered, FilmOnMetalAndIncoherentVarnish) {
     const Json varnish = {{"ior", 1.5}, {"thickness_m", 2e-3}};
     Json incoherent = varnish;
     incoherent["coherent"] = false;
-    const Material v1 = parse({{"type", "layered"}, {"layers", {varnish}}, {"base", {{"type", "conductor"}, {"material", "gold"}}}});
-    const Material v2 = parse({{"type", "layered"}, {"layers", {incoherent}}, {"base", {{"type", "conductor"}, {"material", "gold"}}}});
+    const Material v1 =
+        parse({{"type", "layered"}, {"layers", {varnish}}, {"base", {{"type", "conductor"}, {"material", "gold"}}}});
+    const Material v2 =
+        parse({{"type", "layered"}, {"layers", {incoherent}}, {"base", {{"type", "conductor"}, {"material", "gold"}}}});
     const BsdfSample s1 = v1.sample(wo, 0.3f, {}, w), s2 = v2.sample(wo, 0.3f, {}, w);
     for (int i = 0; i < 4; ++i) EXPECT_EQ(s1.f[i], s2.f[i]);
     // A quarter-wave stack of (HL)^4 H is a mirror at its design wavelength.
@@ -873,7 +892,8 @@ TEST(MaterialLayered, FilmOnMetalAndIncoherentVarnish) {
         const double n = i % 2 ? 1.38 : 2.35;
         stack.push_back({{"ior", n}, {"thickness_m", 550e-9 / (4 * n)}});
     }
-    const Material mirror = parse({{"type", "layered"}, {"layers", stack}, {"base", {{"type", "dielectric"}, {"ior", 1.52}}}});
+    const Material mirror =
+        parse({{"type", "layered"}, {"layers", stack}, {"base", {{"type", "dielectric"}, {"ior", 1.52}}}});
     const double y = std::pow(2.35 / 1.38, 8) * 2.35 * 2.35 / 1.52;
     const DeltaLobes d = delta_lobes(mirror, {0, 0, 1}, at(550));
     EXPECT_NEAR(d.r.pdf, std::pow((1 - y) / (1 + y), 2), 1e-5);
@@ -882,16 +902,24 @@ TEST(MaterialLayered, FilmOnMetalAndIncoherentVarnish) {
 TEST(MaterialLayered, ParseErrors) {
     const Json base = {{"type", "dielectric"}, {"ior", 1.5}};
     expect_parse_error({{"type", "layered"}, {"base", base}}, "/materials/m", "layers");
-    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}}}}, {"base", base}}, "/materials/m/layers/0/thickness_m", "> 0");
-    expect_parse_error({{"type", "layered"}, {"layers", {{{"thickness_m", 1e-7}}}}, {"base", base}}, "/materials/m/layers/0", "exactly one");
-    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"eta", 1.2}, {"thickness_m", 1e-7}}}}, {"base", base}},
-           "/materials/m/layers/0", "exactly one");
-    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}}, {"base", {{"type", "glass"}, {"ior", 1.5}}}},
-           "/materials/m/base/type", "conductor, dielectric");
-    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}}, {"base", {{"type", "conductor"}, {"ior", 1.5}}}},
-           "/materials/m/base", "");
-    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}, {"coherant", true}}}}, {"base", base}},
-           "/materials/m/layers/0", "coherent");
+    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}}}}, {"base", base}},
+                       "/materials/m/layers/0/thickness_m", "> 0");
+    expect_parse_error({{"type", "layered"}, {"layers", {{{"thickness_m", 1e-7}}}}, {"base", base}},
+                       "/materials/m/layers/0", "exactly one");
+    expect_parse_error(
+        {{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"eta", 1.2}, {"thickness_m", 1e-7}}}}, {"base", base}},
+        "/materials/m/layers/0", "exactly one");
+    expect_parse_error({{"type", "layered"},
+                        {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}},
+                        {"base", {{"type", "glass"}, {"ior", 1.5}}}},
+                       "/materials/m/base/type", "conductor, dielectric");
+    expect_parse_error({{"type", "layered"},
+                        {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}},
+                        {"base", {{"type", "conductor"}, {"ior", 1.5}}}},
+                       "/materials/m/base", "");
+    expect_parse_error(
+        {{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}, {"coherant", true}}}}, {"base", base}},
+        "/materials/m/layers/0", "coherent");
     Json many = Json::array();
     for (int i = 0; i < 17; ++i) many.push_back({{"ior", 1.4}, {"thickness_m", 1e-7}});
     expect_parse_error({{"type", "layered"}, {"layers", many}, {"base", base}}, "/materials/m/layers/16", "at most 16");
@@ -943,7 +971,8 @@ TEST(MaterialVarnishedDiffuse, WhiteFurnaceAndKnownAlbedo) {
     const Material black = parse({{"type", "varnished_diffuse"}, {"reflectance", 0.0}, {"ior", 1.6}});
     EXPECT_NEAR(varnish_albedo(black, direction(60, 0), w, true), optics::fr_dielectric(0.5f, 1.6f), 1e-5);
     // The smooth body lobe is (1 - F_i)(1 - F_o) rho / (pi n^2 (1 - rho r_i)) (Weidlich & Wilkie).
-    const float fi = optics::fr_dielectric(direction(30, 0).z, 1.5f), fo = optics::fr_dielectric(direction(70, 0).z, 1.5f);
+    const float fi = optics::fr_dielectric(direction(30, 0).z, 1.5f),
+                fo = optics::fr_dielectric(direction(70, 0).z, 1.5f);
     EXPECT_NEAR(grey.eval(direction(70, 0), direction(30, 90), w)[0],
                 (1 - fi) * (1 - fo) * 0.5 / (kPi * 2.25 * (1 - 0.5 * ri)), 2e-4);
 }
@@ -951,7 +980,8 @@ TEST(MaterialVarnishedDiffuse, WhiteFurnaceAndKnownAlbedo) {
 TEST(MaterialVarnishedDiffuse, ReciprocalAndSamplingMatchesPdfChi2) {
     const auto w = at(550);
     for (const double roughness : {0.0, 0.4}) {
-        const Material m = parse({{"type", "varnished_diffuse"}, {"reflectance", 0.6}, {"roughness", roughness}, {"ior", 1.55}});
+        const Material m =
+            parse({{"type", "varnished_diffuse"}, {"reflectance", 0.6}, {"roughness", roughness}, {"ior", 1.55}});
         KeyedRng rng{KeyedRng::make_stream(52, 0, 0)};
         for (int i = 0; i < 1000; ++i) {
             const Vec3f wo = direction(89.0f * rng.next(), 360.0f * rng.next());
@@ -978,7 +1008,8 @@ TEST(MaterialVarnishedDiffuse, ReciprocalAndSamplingMatchesPdfChi2) {
                 [&](Vec3f wi) { return static_cast<double>(m.pdf(wo, wi, w)); }, opt);
             EXPECT_TRUE(r.passed) << roughness << " theta " << theta << ": " << r.to_string();
             for (int i = 0; i < 100; ++i) {
-                const BsdfSample s = m.sample(wo, (i + 0.5f) / 100, {(i * 37 % 100 + 0.5f) / 100, (i * 61 % 100 + 0.5f) / 100}, w);
+                const BsdfSample s =
+                    m.sample(wo, (i + 0.5f) / 100, {(i * 37 % 100 + 0.5f) / 100, (i * 61 % 100 + 0.5f) / 100}, w);
                 if (!s.valid() || s.is_specular()) continue;
                 EXPECT_NEAR(s.pdf, m.pdf(wo, s.wi, w), 1e-4f * s.pdf);
                 EXPECT_NEAR(s.f[0], m.eval(wo, s.wi, w)[0], 1e-4f * s.f[0]);
@@ -1003,11 +1034,15 @@ TEST(MaterialAnisotropicConductor, IsotropicIsConductorAndAxesRotate) {
     const auto w = at(450, 550, 650, 750);
     const Material iso = parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"alpha_x", 0.09}});
     const Material ref = parse({{"type", "conductor"}, {"material", "copper"}, {"roughness", 0.3}});
-    const Material xy = parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"alpha_x", 0.05}, {"alpha_y", 0.4}});
-    const Material yx = parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"alpha_x", 0.4}, {"alpha_y", 0.05},
+    const Material xy =
+        parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"alpha_x", 0.05}, {"alpha_y", 0.4}});
+    const Material yx = parse({{"type", "anisotropic_conductor"},
+                               {"material", "copper"},
+                               {"alpha_x", 0.4},
+                               {"alpha_y", 0.05},
                                {"rotation_deg", 90}});
-    const Material ward = parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"ward_alpha_x", 0.05},
-                                 {"ward_alpha_y", 0.4}});
+    const Material ward = parse(
+        {{"type", "anisotropic_conductor"}, {"material", "copper"}, {"ward_alpha_x", 0.05}, {"ward_alpha_y", 0.4}});
     KeyedRng rng{KeyedRng::make_stream(61, 0, 0)};
     for (int i = 0; i < 500; ++i) {
         const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
@@ -1029,8 +1064,12 @@ TEST(MaterialAnisotropicConductor, IsotropicIsConductorAndAxesRotate) {
 
 TEST(MaterialAnisotropicConductor, SamplingMatchesPdfChi2AndFurnace) {
     const auto w = at(550);
-    const Material m = parse({{"type", "anisotropic_conductor"}, {"eta", 0.05}, {"k", 20.0}, {"alpha_x", 0.15},
-                              {"alpha_y", 0.6}, {"rotation_deg", 30}});
+    const Material m = parse({{"type", "anisotropic_conductor"},
+                              {"eta", 0.05},
+                              {"k", 20.0},
+                              {"alpha_x", 0.15},
+                              {"alpha_y", 0.6},
+                              {"rotation_deg", 30}});
     for (const float theta : {25.0f, 70.0f}) {
         const Vec3f wo = direction(theta, 50);
         const auto r = chi2_material(m, wo, w, 62);
@@ -1055,9 +1094,10 @@ TEST(MaterialAlloy, MixesPermittivities) {
     const auto& gold = optics::named_material("gold");
     const auto& silver = optics::named_material("silver");
     for (const char* rule : {"linear", "bruggeman"}) {
-        const Material m = parse({{"type", "alloy"},
-                                  {"metals", {{{"material", "gold"}, {"fraction", 0.7}}, {{"material", "silver"}, {"fraction", 0.3}}}},
-                                  {"mixing", rule}});
+        const Material m =
+            parse({{"type", "alloy"},
+                   {"metals", {{{"material", "gold"}, {"fraction", 0.7}}, {{"material", "silver"}, {"fraction", 0.3}}}},
+                   {"mixing", rule}});
         EXPECT_TRUE(m.is_specular());
         const Vec3f wo = direction(35, 0);
         const BsdfSample s = m.sample(wo, 0.5f, {0.5f, 0.5f}, w);
@@ -1067,29 +1107,36 @@ TEST(MaterialAlloy, MixesPermittivities) {
             const std::complex<double> nk = optics::mix_optical_constants(
                 {gold.n(l), gold.k(l)}, {silver.n(l), silver.k(l)}, 0.3,
                 std::string(rule) == "linear" ? optics::PermittivityMix::kLinear : optics::PermittivityMix::kBruggeman);
-            EXPECT_NEAR(s.f[i] * s.wi.z / s.pdf, optics::fr_conductor(wo.z, float(nk.real()), float(nk.imag())), 2e-4) << rule << i;
+            EXPECT_NEAR(s.f[i] * s.wi.z / s.pdf, optics::fr_conductor(wo.z, float(nk.real()), float(nk.imag())), 2e-4)
+                << rule << i;
         }
     }
     // All gold is gold.
-    const Material pure = parse({{"type", "alloy"},
-                                 {"metals", {{{"material", "gold"}, {"fraction", 1}}, {{"material", "silver"}, {"fraction", 0}}}},
-                                 {"roughness", 0.3}});
+    const Material pure =
+        parse({{"type", "alloy"},
+               {"metals", {{{"material", "gold"}, {"fraction", 1}}, {{"material", "silver"}, {"fraction", 0}}}},
+               {"roughness", 0.3}});
     const Material g = parse({{"type", "conductor"}, {"material", "gold"}, {"roughness", 0.3}});
-    EXPECT_NEAR(pure.eval(direction(20, 0), direction(30, 170), w)[2], g.eval(direction(20, 0), direction(30, 170), w)[2], 1e-4f);
+    EXPECT_NEAR(pure.eval(direction(20, 0), direction(30, 170), w)[2],
+                g.eval(direction(20, 0), direction(30, 170), w)[2], 1e-4f);
 }
 
 TEST(MaterialAlloyAndAnisotropic, ParseErrors) {
     const Json au = {{"material", "gold"}, {"fraction", 0.5}};
     expect_parse_error({{"type", "alloy"}, {"metals", {au, au, au}}}, "/materials/m/metals", "exactly two");
     expect_parse_error({{"type", "alloy"}, {"metals", {au}}}, "/materials/m/metals", "exactly two");
-    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silver"}, {"fraction", 0.6}}}}}, "/materials/m/metals", "sum to 1.1");
-    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silver"}}}}}, "/materials/m/metals/1/fraction", "fraction");
-    expect_parse_error({{"type", "alloy"}, {"metals", {au, au}}, {"mixing", "maxwell"}}, "/materials/m/mixing", "linear, bruggeman");
-    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silvr"}, {"fraction", 0.5}}}}}, "/materials/m/metals/1/material",
-           "did you mean");
-    expect_parse_error({{"type", "anisotropic_conductor"}, {"material", "gold"}, {"alpha_x", 1.5}}, "/materials/m/alpha_x", "outside [0, 1]");
-    expect_parse_error({{"type", "anisotropic_conductor"}, {"material", "gold"}, {"alpha_x", 0.1}, {"roughness", 0.1}}, "/materials/m/alpha_x",
-           "give one of");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silver"}, {"fraction", 0.6}}}}},
+                       "/materials/m/metals", "sum to 1.1");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silver"}}}}},
+                       "/materials/m/metals/1/fraction", "fraction");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, au}}, {"mixing", "maxwell"}}, "/materials/m/mixing",
+                       "linear, bruggeman");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silvr"}, {"fraction", 0.5}}}}},
+                       "/materials/m/metals/1/material", "did you mean");
+    expect_parse_error({{"type", "anisotropic_conductor"}, {"material", "gold"}, {"alpha_x", 1.5}},
+                       "/materials/m/alpha_x", "outside [0, 1]");
+    expect_parse_error({{"type", "anisotropic_conductor"}, {"material", "gold"}, {"alpha_x", 0.1}, {"roughness", 0.1}},
+                       "/materials/m/alpha_x", "give one of");
     expect_parse_error({{"type", "anisotropic_conductor"}, {"ior", 1.5}}, "/materials/m", "");
 }
 
@@ -1108,7 +1155,8 @@ TEST(MaterialBlend, MixesEvalPdfAndSamples) {
         const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
         for (int k = 0; k < 4; ++k)
             EXPECT_NEAR(m.eval(wo, wi, w)[k], 0.7f * ma.eval(wo, wi, w)[k] + 0.3f * mb.eval(wo, wi, w)[k], 1e-5f);
-        EXPECT_NEAR(m.pdf(wo, wi, w), 0.7f * ma.pdf(wo, wi, w) + 0.3f * mb.pdf(wo, wi, w), 1e-5f * (1 + m.pdf(wo, wi, w)));
+        EXPECT_NEAR(m.pdf(wo, wi, w), 0.7f * ma.pdf(wo, wi, w) + 0.3f * mb.pdf(wo, wi, w),
+                    1e-5f * (1 + m.pdf(wo, wi, w)));
     }
     for (const float theta : {30.0f, 75.0f}) {
         const Vec3f wo = direction(theta, 10);
@@ -1117,7 +1165,8 @@ TEST(MaterialBlend, MixesEvalPdfAndSamples) {
     }
     // Weight 0 is the first component.
     const Material only_a = parse({{"type", "blend"}, {"a", a}, {"b", b}, {"weight", 0.0}});
-    const BsdfSample s = only_a.sample(direction(40, 0), 0.4f, {0.3f, 0.6f}, w), sa = ma.sample(direction(40, 0), 0.4f, {0.3f, 0.6f}, w);
+    const BsdfSample s = only_a.sample(direction(40, 0), 0.4f, {0.3f, 0.6f}, w),
+                     sa = ma.sample(direction(40, 0), 0.4f, {0.3f, 0.6f}, w);
     EXPECT_EQ(s.wi, sa.wi);
     EXPECT_NEAR(s.f[0], sa.f[0], 1e-6f);
     EXPECT_NEAR(s.pdf, sa.pdf, 1e-6f);
@@ -1128,7 +1177,8 @@ TEST(MaterialBlend, DeltaComponentAndFurnaceAndTexture) {
     // A smooth near-perfect mirror (F ~ 0.9995) blended 70/30 with white-ish diffuse: the albedo
     // is the weighted sum of the components'.
     const Json mirror = {{"type", "conductor"}, {"eta", 0.05}, {"k", 20.0}};
-    const Material m = parse({{"type", "blend"}, {"a", mirror}, {"b", {{"type", "diffuse"}, {"reflectance", 0.6}}}, {"weight", 0.3}});
+    const Material m =
+        parse({{"type", "blend"}, {"a", mirror}, {"b", {{"type", "diffuse"}, {"reflectance", 0.6}}}, {"weight", 0.3}});
     const Vec3f wo = direction(35, 0);
     double sum = 0;
     const int n = 100000;
@@ -1155,14 +1205,15 @@ TEST(MaterialBlend, DeltaComponentAndFurnaceAndTexture) {
 TEST(MaterialBlend, ParseErrors) {
     const Json d = {{"type", "diffuse"}};
     expect_parse_error({{"type", "blend"}, {"b", d}}, "/materials/m", "'a'");
-    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "dielectric"}, {"ior", 1.5}}}}, "/materials/m/b/type",
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "dielectric"}, {"ior", 1.5}}}},
+                       "/materials/m/b/type", "reflect only");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "thin_glass"}}}}, "/materials/m/b/type",
                        "reflect only");
-    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "thin_glass"}}}}, "/materials/m/b/type", "reflect only");
-    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "diffuse"}, {"reflectanse", 0.5}}}}, "/materials/m/b",
-                       "reflectance");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "diffuse"}, {"reflectanse", 0.5}}}},
+                       "/materials/m/b", "reflectance");
     expect_parse_error({{"type", "blend"}, {"a", d}, {"b", d}, {"weight", 1.5}}, "/materials/m/weight", "");
-    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "diffuse"}, {"emission", 1.0}}}}, "/materials/m/b/emission",
-                       "cannot emit");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "diffuse"}, {"emission", 1.0}}}},
+                       "/materials/m/b/emission", "cannot emit");
 }
 
 TEST(MaterialLayered, RoughOverMetalIsConductorWithTheStackAsFresnel) {
@@ -1179,7 +1230,8 @@ TEST(MaterialLayered, RoughOverMetalIsConductorWithTheStackAsFresnel) {
         const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
         const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
         for (int k = 0; k < 4; ++k)
-            EXPECT_NEAR(bare.eval(wo, wi, w)[k], copper.eval(wo, wi, w)[k], 1e-4f * std::max(1.0f, copper.eval(wo, wi, w)[k]));
+            EXPECT_NEAR(bare.eval(wo, wi, w)[k], copper.eval(wo, wi, w)[k],
+                        1e-4f * std::max(1.0f, copper.eval(wo, wi, w)[k]));
         EXPECT_NEAR(bare.pdf(wo, wi, w), copper.pdf(wo, wi, w), 1e-5f * std::max(1.0f, copper.pdf(wo, wi, w)));
     }
     // An oxide film on it: reciprocal, sampled as its pdf says.
