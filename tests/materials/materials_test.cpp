@@ -767,6 +767,9 @@ TEST(MaterialPigmentLayer, FurnaceAndSampling) {
 TEST(MaterialPigmentLayer, ParseErrors) {
     expect_parse_error({{"type", "pigment_layer"}}, "/materials/m", "missing required key 'layers'");
     expect_parse_error({{"type", "pigment_layer"}, {"layers", Json::array()}}, "/materials/m/layers", "non-empty");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {1}}}, "/materials/m/layers/0", "expected a layer object");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"pigments", {2}}}}}}, "/materials/m/layers/0/pigments/0",
+                       "expected a pigment object");
     expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", -1}, {"S", 1}}}}}, "/materials/m/layers/0/K",
                        ">= 0");
     expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}}}}}, "/materials/m/layers/0",

@@ -117,9 +117,7 @@ MaterialModelPtr parse_pigment_layer(JsonObject& m, const ParseContext& c) {
     std::vector<PaintLayer> layers;
     for (size_t i = 0; i < layers_json.size(); ++i) {
         const std::string where = m.pointer() + "/layers/" + std::to_string(i);
-        if (!layers_json[i].is_object())
-            JsonObject(layers_json, m.file(), m.pointer() + "/layers")
-                .fail(std::to_string(i), "expected a layer object");
+        if (!layers_json[i].is_object()) m.fail("layers/" + std::to_string(i), "expected a layer object");
         JsonObject l(layers_json[i], m.file(), where);
         PaintLayer layer;
         const bool mixture = l.has("pigments"), single = l.has("K") || l.has("S");
@@ -130,8 +128,7 @@ MaterialModelPtr parse_pigment_layer(JsonObject& m, const ParseContext& c) {
             if (!pj.is_array() || pj.empty()) l.fail("pigments", "expected a non-empty array of pigments");
             double total = 0.0;
             for (size_t j = 0; j < pj.size(); ++j) {
-                if (!pj[j].is_object())
-                    JsonObject(pj, m.file(), where + "/pigments").fail(std::to_string(j), "expected a pigment object");
+                if (!pj[j].is_object()) l.fail("pigments/" + std::to_string(j), "expected a pigment object");
                 JsonObject p(pj[j], m.file(), where + "/pigments/" + std::to_string(j));
                 layer.pigments.push_back(parse_pigment(p, c.base_dir, true));
                 total += layer.pigments.back().concentration;
