@@ -17,6 +17,9 @@
 #include "vitrail/io/spectral_exr.h"
 #include "vitrail/optics/conductor.h"
 #include "vitrail/optics/fresnel.h"
+#include "vitrail/optics/alloy.h"
+#include "vitrail/optics/kubelka_munk.h"
+#include "vitrail/optics/thin_film.h"
 #include "vitrail/optics/thin_slab.h"
 #include "vitrail/scene/material_loader.h"
 #include "vitrail/scene/materials/registry.h"
@@ -443,6 +446,21 @@ TEST(MaterialEnergy, NoSampleWeightExceedsOne) {
         {{"type", "dielectric"}, {"material", "glass/BK7"}},
         {{"type", "dielectric"}, {"ior", 1.5}, {"roughness", 0.3}},
         {{"type", "dielectric"}, {"ior", 1.33}, {"roughness", 0.8}},
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 0}, {"S", 1e4}}}}},
+        {{"type", "pigment_layer"},
+         {"layers", {{{"K", 1e3}, {"S", 1e4}, {"thickness_m", 1e-5}}}},
+         {"substrate", 1.0},
+         {"surface_ior", 1.5}},
+        {{"type", "layered"},
+         {"layers", {{{"eta", 2.2}, {"k", 0.02}, {"thickness_m", 3e-7}}}},
+         {"base", {{"type", "dielectric"}, {"ior", 1.52}}}},
+        {{"type", "layered"},
+         {"layers", {{{"ior", 1.5}, {"thickness_m", 1e-4}}, {{"ior", 2.4}, {"thickness_m", 1e-7}}}},
+         {"base", {{"type", "conductor"}, {"material", "gold"}}}},
+        {{"type", "layered"},
+         {"layers", {{{"eta", 2.6}, {"k", 0.2}, {"thickness_m", 7e-8}}}},
+         {"base", {{"type", "conductor"}, {"material", "iron"}}},
+         {"roughness", 0.5}},
         // Not rough_diffuse: cosine sampling gives it weights rho (A + B sin(alpha) tan(beta)),
         // above 1 when wo and wi both graze; its mean stays below 1 (MaterialRoughDiffuse).
     };
@@ -471,7 +489,10 @@ TEST(MaterialEnergy, NoSampleWeightExceedsOne) {
             // with dispersion these peak at different wavelengths, so max R + max T may exceed 1
             // by a few 1e-3 for lossless glass (the weights are then that sum at most).
             const bool slab = std::string(m.type_name()) == "thin_glass" && !spec.contains("reflectance");
-            EXPECT_LE(worst, 1.0f + (slab ? 6e-3f : 2e-3f)) << spec.dump() << " front=" << front;
+            // "layered" picks its lobe the same way; an iridescent film's R and T peak at
+            // different wavelengths by design (here max R + max T = 1.07 at most).
+            const bool film = std::string(m.type_name()) == "layered";
+            EXPECT_LE(worst, 1.0f + (film ? 8e-2f : slab ? 6e-3f : 2e-3f)) << spec.dump() << " front=" << front;
         }
     }
 }
@@ -486,6 +507,18 @@ TEST(MaterialRegistry, EveryTypeParsesUnderItsOwnName) {
         {"conductor", {{"type", "conductor"}, {"material", "gold"}}},
         {"dielectric", {{"type", "dielectric"}, {"ior", 1.5}}},
         {"rough_diffuse", {{"type", "rough_diffuse"}}},
+        {"pigment_layer", {{"type", "pigment_layer"}, {"layers", {{{"K", 1e3}, {"S", 1e4}}}}}},
+        {"varnished_diffuse", {{"type", "varnished_diffuse"}}},
+        {"blend",
+         {{"type", "blend"}, {"a", {{"type", "diffuse"}}}, {"b", {{"type", "conductor"}, {"material", "gold"}}}}},
+        {"anisotropic_conductor", {{"type", "anisotropic_conductor"}, {"material", "gold"}}},
+        {"alloy",
+         {{"type", "alloy"},
+          {"metals", {{{"material", "gold"}, {"fraction", 0.5}}, {{"material", "silver"}, {"fraction", 0.5}}}}}},
+        {"layered",
+         {{"type", "layered"},
+          {"layers", {{{"ior", 1.38}, {"thickness_m", 1e-7}}}},
+          {"base", {{"type", "dielectric"}, {"ior", 1.5}}}}},
     };
     std::string listed;
     for (const materials::Type& t : materials::types()) {
@@ -644,4 +677,584 @@ TEST(MaterialRoughDiffuse, ParseErrorsAndTexture) {
     EXPECT_EQ(t.eval({0, 0, 1}, direction(30, 0), w, {0.5f, 0.5f})[0],
               d.eval({0, 0, 1}, direction(30, 0), w, {0.5f, 0.5f})[0]);
     EXPECT_FLOAT_EQ(t.max_albedo(), d.max_albedo());
+}
+
+namespace {
+// The parse of j fails with one line naming `where` (a JSON pointer) and containing `what`.
+void expect_parse_error(const Json& j, const char* where, const char* what) {
+    const std::string e = parse_error(j);
+    EXPECT_NE(e.find(where), std::string::npos) << e;
+    EXPECT_NE(e.find(what), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << "one line: " << e;
+}
+}  // namespace
+
+// --- Kubelka-Munk paint layers (scene/materials/pigment_layer.cpp) ------------------------------
+
+TEST(MaterialPigmentLayer, LayerOverBlackAndWhiteIsKubelka) {
+    const auto w = at(430, 520, 610, 700);
+    test::write_temp("km_k.csv", "wavelength_nm,K\n400,5000\n700,2000\n");
+    for (const double rg : {0.0, 1.0, 0.3}) {
+        const Material m = parse({{"type", "pigment_layer"},
+                                  {"layers", {{{"K", "km_k.csv"}, {"S", 1.2e4}, {"thickness_m", 3e-5}}}},
+                                  {"substrate", rg}});
+        const SampledSpectrum f = m.eval({0, 0, 1}, direction(40, 10), w);
+        for (int i = 0; i < 4; ++i) {
+            const double k = 5000 + (2000 - 5000) * (w.lambda[i] - 400) / 300;
+            EXPECT_NEAR(f[i] * kPi, optics::km_layer_reflectance(k, 1.2e4, 3e-5, rg), 1e-6) << rg << " " << i;
+        }
+    }
+    // Opaque: R_inf = 1 + K/S - sqrt((K/S)^2 + 2 K/S) whatever the substrate.
+    const Material opaque =
+        parse({{"type", "pigment_layer"}, {"layers", {{{"K", 3e3}, {"S", 1e4}}}}, {"substrate", 1}});
+    const double q = 0.3;
+    EXPECT_NEAR(opaque.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi, 1 + q - std::sqrt(q * q + 2 * q), 1e-6);
+    EXPECT_NEAR(opaque.max_albedo(), 1 + q - std::sqrt(q * q + 2 * q), 1e-6);
+    // Below the horizon: black (one-sided, as "diffuse").
+    EXPECT_TRUE(opaque.eval({0, 0, 1}, direction(100, 0), w).is_black());
+}
+
+TEST(MaterialPigmentLayer, MixturesLayersAndSaunderson) {
+    const auto w = at(550);
+    // A mixture by concentration is the layer of the summed K and S.
+    const Material mix = parse(
+        {{"type", "pigment_layer"},
+         {"layers",
+          {{{"pigments",
+             {{{"K", 8e3}, {"S", 2e3}, {"concentration", 0.25}}, {{"K", 1e2}, {"S", 3e4}, {"concentration", 0.75}}}},
+            {"thickness_m", 2e-5}}}},
+         {"substrate", 0.6}});
+    const double k = 0.25 * 8e3 + 0.75 * 1e2, s = 0.25 * 2e3 + 0.75 * 3e4;
+    EXPECT_NEAR(mix.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi, optics::km_layer_reflectance(k, s, 2e-5, 0.6), 1e-6);
+    // Two layers: the outer over (the inner over the substrate).
+    const Material two = parse(
+        {{"type", "pigment_layer"},
+         {"layers", {{{"K", 8e3}, {"S", 2e3}, {"thickness_m", 1e-5}}, {{"K", 1e2}, {"S", 3e4}, {"thickness_m", 4e-5}}}},
+         {"substrate", 0.6},
+         {"surface_ior", 1.5}});
+    const double inner = optics::km_layer_reflectance(1e2, 3e4, 4e-5, 0.6);
+    const double r =
+        optics::saunderson(optics::km_layer_reflectance(8e3, 2e3, 1e-5, inner), optics::saunderson_from_ior(1.5));
+    EXPECT_NEAR(two.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi, r, 1e-6);
+    const Material explicit_k = parse({{"type", "pigment_layer"},
+                                       {"layers", {{{"K", 8e3}, {"S", 2e3}}}},
+                                       {"saunderson_k1", 0.05},
+                                       {"saunderson_k2", 0.6}});
+    EXPECT_NEAR(explicit_k.eval({0, 0, 1}, {0, 0, 1}, w)[0] * kPi,
+                optics::saunderson(optics::km_r_infinity(8e3, 2e3), {0.05, 0.6}), 1e-6);
+}
+
+TEST(MaterialPigmentLayer, FurnaceAndSampling) {
+    // The albedo is R at every incidence, and with white paint (K = 0) over white it is 1.
+    const auto w = at(550);
+    const Material white = parse(
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 0}, {"S", 1e4}, {"thickness_m", 1e-4}}}}, {"substrate", 1.0}});
+    for (const float theta : {0.0f, 45.0f, 85.0f})
+        EXPECT_NEAR(albedo_quadrature(white, direction(theta, 0), w), 1.0, 1e-4);
+    const Material m = parse(
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 3e3}, {"S", 1e4}, {"thickness_m", 5e-5}}}}, {"substrate", 0.8}});
+    const auto r = chi2_material(m, direction(50, 20), w, 41);
+    EXPECT_TRUE(r.passed) << r.to_string();
+    for (int i = 0; i < 50; ++i) {
+        const BsdfSample s = m.sample(direction(50, 20), 0.5f, {(i + 0.5f) / 50, (i * 17 % 50 + 0.5f) / 50}, w);
+        ASSERT_TRUE(s.valid());
+        EXPECT_EQ(s.f[0], m.eval(direction(50, 20), s.wi, w)[0]);
+        EXPECT_EQ(s.pdf, m.pdf(direction(50, 20), s.wi, w));
+        EXPECT_NEAR(m.eval(direction(50, 20), s.wi, w)[0], m.eval(s.wi, direction(50, 20), w)[0], 0.0f);
+    }
+}
+
+TEST(MaterialPigmentLayer, ParseErrors) {
+    expect_parse_error({{"type", "pigment_layer"}}, "/materials/m", "missing required key 'layers'");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", Json::array()}}, "/materials/m/layers", "non-empty");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {1}}}, "/materials/m/layers/0", "expected a layer object");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"pigments", {2}}}}}}, "/materials/m/layers/0/pigments/0",
+                       "expected a pigment object");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", -1}, {"S", 1}}}}}, "/materials/m/layers/0/K",
+                       ">= 0");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}}}}}, "/materials/m/layers/0",
+                       "missing required key 'S'");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}, {"thickness_m", 0}}}}},
+                       "/materials/m/layers/0/thickness_m", "> 0");
+    expect_parse_error(
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}, {{"K", 1}, {"S", 1}, {"thickness_m", 1e-5}}}}},
+        "/materials/m/layers/0/thickness_m", "only the last layer");
+    expect_parse_error(
+        {{"type", "pigment_layer"},
+         {"layers",
+          {{{"pigments",
+             {{{"K", 1}, {"S", 1}, {"concentration", 0.7}}, {{"K", 1}, {"S", 1}, {"concentration", 0.7}}}}}}}},
+        "/materials/m/layers/0/pigments", "sum to 1.4");
+    expect_parse_error(
+        {{"type", "pigment_layer"}, {"layers", {{{"pigments", {{{"K", 1}, {"S", 1}, {"concentraton", 0.7}}}}}}}},
+        "/materials/m/layers/0/pigments/0", "concentration");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"substrate", 1.5}},
+                       "/materials/m/substrate", "");
+    expect_parse_error(
+        {{"type", "pigment_layer"}, {"layers", {{{"K", 1}, {"S", 1}}}}, {"surface_ior", 1.5}, {"saunderson_k1", 0.1}},
+        "/materials/m/surface_ior", "either");
+    expect_parse_error({{"type", "pigment_layer"}, {"layers", {{{"K", "no_such.csv"}, {"S", 1}}}}},
+                       "/materials/m/layers/0/K", "not found");
+}
+
+// --- Thin films over a base (scene/materials/layered.cpp) -------------------------------------
+
+namespace {
+// The delta lobes' weights f |cos| / pdf at wo, with u_lobe choosing reflection (0) or
+// transmission (1 - 1e-7): {reflection weight, transmission weight} at lane 0, and their pdfs.
+struct DeltaLobes {
+    BsdfSample r, t;
+};
+DeltaLobes delta_lobes(const Material& m, Vec3f wo, const SampledWavelengths& w, bool front = true,
+                       TransportMode mode = TransportMode::kImportance) {
+    return {m.sample(wo, 0.0f, {0.5f, 0.5f}, w, {}, front, mode),
+            m.sample(wo, 1.0f - 1e-7f, {0.5f, 0.5f}, w, {}, front, mode)};
+}
+float weight(const BsdfSample& s, int lane = 0) { return s.valid() ? s.f[lane] * std::fabs(s.wi.z) / s.pdf : 0.0f; }
+}  // namespace
+
+TEST(MaterialLayered, QuarterWaveCoatingOnGlass) {
+    // MgF2 a quarter wave thick at 550 nm on n = 1.52: R = ((n0 n2 - n1^2) / (n0 n2 + n1^2))^2.
+    const Material m = parse({{"type", "layered"},
+                              {"layers", {{{"ior", 1.38}, {"thickness_m", 550e-9 / (4 * 1.38)}}}},
+                              {"base", {{"type", "dielectric"}, {"ior", 1.52}}}});
+    EXPECT_TRUE(m.is_specular());
+    EXPECT_TRUE(m.transmission_changes_medium());
+    const auto w = at(550);
+    const DeltaLobes d = delta_lobes(m, {0, 0, 1}, w);
+    ASSERT_TRUE(d.r.valid());
+    ASSERT_TRUE(d.t.valid());
+    const double expect = std::pow((1.52 - 1.38 * 1.38) / (1.52 + 1.38 * 1.38), 2);
+    EXPECT_NEAR(d.r.pdf, expect, 1e-6);  // the lobe is chosen with probability R / (R + T)
+    EXPECT_NEAR(weight(d.r) * d.r.pdf, expect, 1e-6);
+    EXPECT_NEAR(weight(d.t) * d.t.pdf, 1 - expect, 1e-6);
+    EXPECT_FALSE(d.r.is_transmission());
+    EXPECT_TRUE(d.t.is_transmission());
+    EXPECT_NEAR(d.t.wi.z, -1.0f, 1e-6f);
+    // Radiance entering the glass is divided by eta^2.
+    const DeltaLobes dr = delta_lobes(m, {0, 0, 1}, w, true, TransportMode::kRadiance);
+    EXPECT_NEAR(weight(dr.t) * dr.t.pdf, (1 - expect) / (1.52f * 1.52f), 1e-6);
+    EXPECT_NEAR(dr.t.eta, 1.52f, 1e-6f);
+}
+
+TEST(MaterialLayered, ObliqueFilmMatchesTheStackAndCrossesBothWays) {
+    // A 180 nm corrosion-like film (n = 1.6 + 0.01i) on window glass, at 40 deg, 4 wavelengths.
+    const Material m = parse({{"type", "layered"},
+                              {"layers", {{{"eta", 1.6}, {"k", 0.01}, {"thickness_m", 180e-9}}}},
+                              {"base", {{"type", "dielectric"}, {"ior", 1.52}}}});
+    const auto w = at(420, 510, 600, 690);
+    const Vec3f wo = direction(40, 30);
+    const DeltaLobes d = delta_lobes(m, wo, w);
+    const optics::FilmLayer film{{1.6, 0.01}, 180e-9, true};
+    for (int i = 0; i < 4; ++i) {
+        const optics::StackRT rt = optics::film_stack_rt(wo.z, 1.0, {&film, 1}, 1.52, w.lambda[i]);
+        EXPECT_NEAR(d.r.f[i] * wo.z, rt.r(), 1e-5) << i;
+        EXPECT_NEAR(d.t.f[i] * std::fabs(d.t.wi.z), rt.t(), 1e-5) << i;
+        EXPECT_LT(rt.r() + rt.t(), 1.0);  // the film absorbs
+    }
+    // The reflectance oscillates with wavelength (interference): not one flat value.
+    EXPECT_GT(std::fabs(d.r.f[0] - d.r.f[2]), 0.1f * d.r.f[0]);
+    // Snell: sin(theta_t) = sin(40 deg) / 1.52.
+    EXPECT_NEAR(std::sqrt(1 - d.t.wi.z * d.t.wi.z), std::sin(degrees_to_radians(40)) / 1.52f, 1e-5f);
+    // From inside the glass along the refracted ray: the same transmittance back (reciprocity of
+    // T for the reversed stack), into the mirrored direction of wo.
+    const Vec3f inside{-d.t.wi.x, -d.t.wi.y, -d.t.wi.z};
+    const DeltaLobes back = delta_lobes(m, inside, w, false);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(back.t.f[i] * std::fabs(back.t.wi.z), d.t.f[i] * std::fabs(d.t.wi.z), 1e-5);
+    EXPECT_NEAR(back.t.wi.z, -wo.z, 1e-5f);
+    // Beyond the critical angle inside the glass: all reflected.
+    const DeltaLobes tir = delta_lobes(m, direction(50, 0), w, false);
+    EXPECT_NEAR(tir.r.pdf, 1.0f, 1e-6f);
+    EXPECT_FALSE(tir.t.is_transmission());
+}
+
+TEST(MaterialLayered, FilmOnMetalAndIncoherentVarnish) {
+    const auto w = at(450, 550, 650, 700);
+    // No layer: the conductor's Fresnel reflectance.
+    const Material bare = parse({{"type", "layered"},
+                                 {"layers", {{{"ior", 1.0}, {"thickness_m", 1e-7}}}},
+                                 {"base", {{"type", "conductor"}, {"material", "gold"}}}});
+    const Material gold = parse({{"type", "conductor"}, {"material", "gold"}});
+    EXPECT_FALSE(bare.transmission_changes_medium());
+    const Vec3f wo = direction(30, 0);
+    const BsdfSample a = bare.sample(wo, 0.3f, {0.5f, 0.5f}, w), b = gold.sample(wo, 0.3f, {0.5f, 0.5f}, w);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(a.f[i] * a.pdf, b.f[i] * b.pdf, 1e-5f) << i;
+    // A 2 mm varnish is thick: incoherent by default, and equal to coherent: false.
+    const Json varnish = {{"ior", 1.5}, {"thickness_m", 2e-3}};
+    Json incoherent = varnish;
+    incoherent["coherent"] = false;
+    const Material v1 =
+        parse({{"type", "layered"}, {"layers", {varnish}}, {"base", {{"type", "conductor"}, {"material", "gold"}}}});
+    const Material v2 =
+        parse({{"type", "layered"}, {"layers", {incoherent}}, {"base", {{"type", "conductor"}, {"material", "gold"}}}});
+    const BsdfSample s1 = v1.sample(wo, 0.3f, {}, w), s2 = v2.sample(wo, 0.3f, {}, w);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(s1.f[i], s2.f[i]);
+    // A quarter-wave stack of (HL)^4 H is a mirror at its design wavelength.
+    Json stack = Json::array();
+    for (int i = 0; i < 9; ++i) {
+        const double n = i % 2 ? 1.38 : 2.35;
+        stack.push_back({{"ior", n}, {"thickness_m", 550e-9 / (4 * n)}});
+    }
+    const Material mirror =
+        parse({{"type", "layered"}, {"layers", stack}, {"base", {{"type", "dielectric"}, {"ior", 1.52}}}});
+    const double y = std::pow(2.35 / 1.38, 8) * 2.35 * 2.35 / 1.52;
+    const DeltaLobes d = delta_lobes(mirror, {0, 0, 1}, at(550));
+    EXPECT_NEAR(d.r.pdf, std::pow((1 - y) / (1 + y), 2), 1e-5);
+}
+
+TEST(MaterialLayered, ParseErrors) {
+    const Json base = {{"type", "dielectric"}, {"ior", 1.5}};
+    expect_parse_error({{"type", "layered"}, {"base", base}}, "/materials/m", "layers");
+    expect_parse_error({{"type", "layered"}, {"layers", {{{"ior", 1.4}}}}, {"base", base}},
+                       "/materials/m/layers/0/thickness_m", "> 0");
+    expect_parse_error({{"type", "layered"}, {"layers", {{{"thickness_m", 1e-7}}}}, {"base", base}},
+                       "/materials/m/layers/0", "exactly one");
+    expect_parse_error(
+        {{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"eta", 1.2}, {"thickness_m", 1e-7}}}}, {"base", base}},
+        "/materials/m/layers/0", "exactly one");
+    expect_parse_error({{"type", "layered"},
+                        {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}},
+                        {"base", {{"type", "glass"}, {"ior", 1.5}}}},
+                       "/materials/m/base/type", "conductor, dielectric");
+    expect_parse_error({{"type", "layered"},
+                        {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}},
+                        {"base", {{"type", "conductor"}, {"ior", 1.5}}}},
+                       "/materials/m/base", "");
+    expect_parse_error(
+        {{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}, {"coherant", true}}}}, {"base", base}},
+        "/materials/m/layers/0", "coherent");
+    Json many = Json::array();
+    for (int i = 0; i < 17; ++i) many.push_back({{"ior", 1.4}, {"thickness_m", 1e-7}});
+    expect_parse_error({{"type", "layered"}, {"layers", many}, {"base", base}}, "/materials/m/layers/16", "at most 16");
+}
+
+// --- Varnished diffuse (scene/materials/varnished_diffuse.cpp) ---------------------------------
+
+namespace {
+// The directional albedo at lane 0: the diffuse integral by quadrature plus, for a delta lobe,
+// its weight (smooth coats), or the sampler's mean weight (rough coats: their peak defeats a
+// fixed quadrature).
+double varnish_albedo(const Material& m, Vec3f wo, const SampledWavelengths& w, bool smooth) {
+    if (smooth) {
+        const BsdfSample s = m.sample(wo, 0.0f, {0.5f, 0.5f}, w);  // u_lobe 0: the mirror
+        EXPECT_TRUE(s.is_specular());
+        return albedo_quadrature(m, wo, w, 512) + s.f[0] * s.wi.z;
+    }
+    double sum = 0.0;
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+        KeyedRng rng{KeyedRng::make_stream(51, static_cast<uint64_t>(i), 0)};
+        const float ul = rng.next();
+        const Vec2f u{rng.next(), rng.next()};
+        const BsdfSample s = m.sample(wo, ul, u, w);
+        if (s.valid()) sum += s.f[0] * s.wi.z / s.pdf;
+    }
+    return sum / n;
+}
+}  // namespace
+
+TEST(MaterialVarnishedDiffuse, WhiteFurnaceAndKnownAlbedo) {
+    const auto w = at(550);
+    for (const double roughness : {0.0, 0.3, 0.7}) {
+        const bool smooth = roughness == 0.0;
+        const Material white = parse({{"type", "varnished_diffuse"}, {"reflectance", 1.0}, {"roughness", roughness}});
+        for (const float theta : {0.0f, 40.0f, 75.0f}) {
+            // rho = 1: all light comes back (the coupling conserves energy exactly).
+            EXPECT_NEAR(varnish_albedo(white, direction(theta, 30), w, smooth), 1.0, smooth ? 2e-3 : 6e-3)
+                << roughness << " " << theta;
+        }
+        EXPECT_LE(white.max_albedo(), 1.0f + 1e-5f);
+    }
+    // Smooth, rho = 0.5, normal incidence: F + (1 - F) rho (1 - r_i) / (1 - rho r_i), F = 0.04,
+    // r_i = 0.596 (n = 1.5).
+    const Material grey = parse({{"type", "varnished_diffuse"}, {"reflectance", 0.5}});
+    const double ri = optics::saunderson_from_ior(1.5).k2;
+    EXPECT_NEAR(varnish_albedo(grey, {0, 0, 1}, w, true), 0.04 + 0.96 * 0.5 * (1 - ri) / (1 - 0.5 * ri), 2e-3);
+    // rho = 0: only the coat's Fresnel reflection.
+    const Material black = parse({{"type", "varnished_diffuse"}, {"reflectance", 0.0}, {"ior", 1.6}});
+    EXPECT_NEAR(varnish_albedo(black, direction(60, 0), w, true), optics::fr_dielectric(0.5f, 1.6f), 1e-5);
+    // The smooth body lobe is (1 - F_i)(1 - F_o) rho / (pi n^2 (1 - rho r_i)) (Weidlich & Wilkie).
+    const float fi = optics::fr_dielectric(direction(30, 0).z, 1.5f),
+                fo = optics::fr_dielectric(direction(70, 0).z, 1.5f);
+    EXPECT_NEAR(grey.eval(direction(70, 0), direction(30, 90), w)[0],
+                (1 - fi) * (1 - fo) * 0.5 / (kPi * 2.25 * (1 - 0.5 * ri)), 2e-4);
+}
+
+TEST(MaterialVarnishedDiffuse, ReciprocalAndSamplingMatchesPdfChi2) {
+    const auto w = at(550);
+    for (const double roughness : {0.0, 0.4}) {
+        const Material m =
+            parse({{"type", "varnished_diffuse"}, {"reflectance", 0.6}, {"roughness", roughness}, {"ior", 1.55}});
+        KeyedRng rng{KeyedRng::make_stream(52, 0, 0)};
+        for (int i = 0; i < 1000; ++i) {
+            const Vec3f wo = direction(89.0f * rng.next(), 360.0f * rng.next());
+            const Vec3f wi = direction(89.0f * rng.next(), 360.0f * rng.next());
+            const float a = m.eval(wo, wi, w)[0], b = m.eval(wi, wo, w)[0];
+            EXPECT_NEAR(a, b, 1e-4f * std::max(a, b)) << roughness << " " << i;
+        }
+        for (const float theta : {20.0f, 70.0f}) {
+            const Vec3f wo = direction(theta, 60);
+            // Only the non-delta samples against pdf (a smooth coat's mirror has pdf = its lobe
+            // probability and is not a density).
+            test::Chi2Options opt;
+            opt.samples = 200000;
+            const auto r = test::chi2_sphere_test(
+                [&](int64_t i, Vec3f* wi) {
+                    KeyedRng g{KeyedRng::make_stream(53, static_cast<uint64_t>(i), 0)};
+                    const float ul = g.next();
+                    const Vec2f u{g.next(), g.next()};
+                    const BsdfSample s = m.sample(wo, ul, u, w);
+                    if (!(s.pdf > 0) || s.is_specular()) return false;
+                    *wi = s.wi;
+                    return true;
+                },
+                [&](Vec3f wi) { return static_cast<double>(m.pdf(wo, wi, w)); }, opt);
+            EXPECT_TRUE(r.passed) << roughness << " theta " << theta << ": " << r.to_string();
+            for (int i = 0; i < 100; ++i) {
+                const BsdfSample s =
+                    m.sample(wo, (i + 0.5f) / 100, {(i * 37 % 100 + 0.5f) / 100, (i * 61 % 100 + 0.5f) / 100}, w);
+                if (!s.valid() || s.is_specular()) continue;
+                EXPECT_NEAR(s.pdf, m.pdf(wo, s.wi, w), 1e-4f * s.pdf);
+                EXPECT_NEAR(s.f[0], m.eval(wo, s.wi, w)[0], 1e-4f * s.f[0]);
+            }
+        }
+    }
+}
+
+TEST(MaterialVarnishedDiffuse, ParseErrors) {
+    std::string e = parse_error({{"type", "varnished_diffuse"}, {"ior", 1.0}});
+    EXPECT_NE(e.find("/materials/m/ior"), std::string::npos) << e;
+    EXPECT_NE(e.find("> 1"), std::string::npos) << e;
+    e = parse_error({{"type", "varnished_diffuse"}, {"roughness", 2}});
+    EXPECT_NE(e.find("/materials/m/roughness"), std::string::npos) << e;
+    e = parse_error({{"type", "varnished_diffuse"}, {"reflectance", -0.1}});
+    EXPECT_NE(e.find("/materials/m/reflectance"), std::string::npos) << e;
+}
+
+// --- Anisotropic metals and alloys (anisotropic_conductor.cpp, alloy.cpp) ----------------------
+
+TEST(MaterialAnisotropicConductor, IsotropicIsConductorAndAxesRotate) {
+    const auto w = at(450, 550, 650, 750);
+    const Material iso = parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"alpha_x", 0.09}});
+    const Material ref = parse({{"type", "conductor"}, {"material", "copper"}, {"roughness", 0.3}});
+    const Material xy =
+        parse({{"type", "anisotropic_conductor"}, {"material", "copper"}, {"alpha_x", 0.05}, {"alpha_y", 0.4}});
+    const Material yx = parse({{"type", "anisotropic_conductor"},
+                               {"material", "copper"},
+                               {"alpha_x", 0.4},
+                               {"alpha_y", 0.05},
+                               {"rotation_deg", 90}});
+    const Material ward = parse(
+        {{"type", "anisotropic_conductor"}, {"material", "copper"}, {"ward_alpha_x", 0.05}, {"ward_alpha_y", 0.4}});
+    KeyedRng rng{KeyedRng::make_stream(61, 0, 0)};
+    for (int i = 0; i < 500; ++i) {
+        const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const float a = iso.eval(wo, wi, w)[1], b = ref.eval(wo, wi, w)[1];
+        EXPECT_NEAR(a, b, 1e-5f * std::max(1.0f, b));  // alpha 0.09 = roughness 0.3^2
+        const float c = xy.eval(wo, wi, w)[1], d = yx.eval(wo, wi, w)[1];
+        EXPECT_NEAR(c, d, 2e-4f * std::max(1.0f, c));  // (0.4, 0.05) turned by 90 deg is (0.05, 0.4)
+        EXPECT_EQ(c, ward.eval(wo, wi, w)[1]);
+        EXPECT_NEAR(c, xy.eval(wi, wo, w)[1], 1e-4f * std::max(1.0f, c)) << "reciprocity";
+    }
+    // The highlight is long across x (narrow alpha_x) ... stretched along y.
+    const Vec3f wo = direction(30, 0);
+    const Vec3f mirror{-wo.x, -wo.y, wo.z};
+    const float along_y = xy.eval(wo, normalize(mirror + Vec3f(0, 0.15f, 0)), w)[1];
+    const float along_x = xy.eval(wo, normalize(mirror + Vec3f(0.15f, 0, 0)), w)[1];
+    EXPECT_GT(along_y, 5 * along_x);
+}
+
+TEST(MaterialAnisotropicConductor, SamplingMatchesPdfChi2AndFurnace) {
+    const auto w = at(550);
+    const Material m = parse({{"type", "anisotropic_conductor"},
+                              {"eta", 0.05},
+                              {"k", 20.0},
+                              {"alpha_x", 0.15},
+                              {"alpha_y", 0.6},
+                              {"rotation_deg", 30}});
+    for (const float theta : {25.0f, 70.0f}) {
+        const Vec3f wo = direction(theta, 50);
+        const auto r = chi2_material(m, wo, w, 62);
+        EXPECT_TRUE(r.passed) << "theta " << theta << ": " << r.to_string();
+        double sum = 0;
+        const int n = 100000;
+        for (int i = 0; i < n; ++i) {
+            const BsdfSample s = m.sample(wo, 0.5f, {(i + 0.5f) / n, (i * 7919 % n + 0.5f) / n}, w);
+            if (!s.valid()) continue;
+            EXPECT_NEAR(s.pdf, m.pdf(wo, s.wi, w), 1e-3f * s.pdf);
+            sum += s.f[0] * s.wi.z / s.pdf;
+        }
+        // A near-perfect reflector loses only what single scattering misses: at most 1 (0.73 to
+        // 0.75 here, alpha_y = 0.6; conductor's own furnace test loses more at alpha = 1).
+        EXPECT_LE(sum / n, 1.0);
+        EXPECT_GT(sum / n, 0.7);
+    }
+}
+
+TEST(MaterialAlloy, MixesPermittivities) {
+    const auto w = at(450, 550, 650, 750);
+    const auto& gold = optics::named_material("gold");
+    const auto& silver = optics::named_material("silver");
+    for (const char* rule : {"linear", "bruggeman"}) {
+        const Material m =
+            parse({{"type", "alloy"},
+                   {"metals", {{{"material", "gold"}, {"fraction", 0.7}}, {{"material", "silver"}, {"fraction", 0.3}}}},
+                   {"mixing", rule}});
+        EXPECT_TRUE(m.is_specular());
+        const Vec3f wo = direction(35, 0);
+        const BsdfSample s = m.sample(wo, 0.5f, {0.5f, 0.5f}, w);
+        ASSERT_TRUE(s.valid());
+        for (int i = 0; i < 4; ++i) {
+            const float l = w.lambda[i];
+            const std::complex<double> nk = optics::mix_optical_constants(
+                {gold.n(l), gold.k(l)}, {silver.n(l), silver.k(l)}, 0.3,
+                std::string(rule) == "linear" ? optics::PermittivityMix::kLinear : optics::PermittivityMix::kBruggeman);
+            EXPECT_NEAR(s.f[i] * s.wi.z / s.pdf, optics::fr_conductor(wo.z, float(nk.real()), float(nk.imag())), 2e-4)
+                << rule << i;
+        }
+    }
+    // All gold is gold.
+    const Material pure =
+        parse({{"type", "alloy"},
+               {"metals", {{{"material", "gold"}, {"fraction", 1}}, {{"material", "silver"}, {"fraction", 0}}}},
+               {"roughness", 0.3}});
+    const Material g = parse({{"type", "conductor"}, {"material", "gold"}, {"roughness", 0.3}});
+    EXPECT_NEAR(pure.eval(direction(20, 0), direction(30, 170), w)[2],
+                g.eval(direction(20, 0), direction(30, 170), w)[2], 1e-4f);
+}
+
+TEST(MaterialAlloyAndAnisotropic, ParseErrors) {
+    const Json au = {{"material", "gold"}, {"fraction", 0.5}};
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, au, au}}}, "/materials/m/metals", "exactly two");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au}}}, "/materials/m/metals", "exactly two");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silver"}, {"fraction", 0.6}}}}},
+                       "/materials/m/metals", "sum to 1.1");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silver"}}}}},
+                       "/materials/m/metals/1/fraction", "fraction");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, au}}, {"mixing", "maxwell"}}, "/materials/m/mixing",
+                       "linear, bruggeman");
+    expect_parse_error({{"type", "alloy"}, {"metals", {au, {{"material", "silvr"}, {"fraction", 0.5}}}}},
+                       "/materials/m/metals/1/material", "did you mean");
+    expect_parse_error({{"type", "anisotropic_conductor"}, {"material", "gold"}, {"alpha_x", 1.5}},
+                       "/materials/m/alpha_x", "outside [0, 1]");
+    expect_parse_error({{"type", "anisotropic_conductor"}, {"material", "gold"}, {"alpha_x", 0.1}, {"roughness", 0.1}},
+                       "/materials/m/alpha_x", "give one of");
+    expect_parse_error({{"type", "anisotropic_conductor"}, {"ior", 1.5}}, "/materials/m", "");
+}
+
+// --- Blends (scene/materials/blend.cpp) ----------------------------------------------------------
+
+TEST(MaterialBlend, MixesEvalPdfAndSamples) {
+    const auto w = at(430, 520, 610, 700);
+    const Json a = {{"type", "diffuse"}, {"reflectance", 0.6}};
+    const Json b = {{"type", "conductor"}, {"material", "copper"}, {"roughness", 0.4}};
+    const Material ma = parse(a), mb = parse(b);
+    const Material m = parse({{"type", "blend"}, {"a", a}, {"b", b}, {"weight", 0.3}});
+    EXPECT_FALSE(m.is_specular());
+    KeyedRng rng{KeyedRng::make_stream(71, 0, 0)};
+    for (int i = 0; i < 300; ++i) {
+        const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
+        for (int k = 0; k < 4; ++k)
+            EXPECT_NEAR(m.eval(wo, wi, w)[k], 0.7f * ma.eval(wo, wi, w)[k] + 0.3f * mb.eval(wo, wi, w)[k], 1e-5f);
+        EXPECT_NEAR(m.pdf(wo, wi, w), 0.7f * ma.pdf(wo, wi, w) + 0.3f * mb.pdf(wo, wi, w),
+                    1e-5f * (1 + m.pdf(wo, wi, w)));
+    }
+    for (const float theta : {30.0f, 75.0f}) {
+        const Vec3f wo = direction(theta, 10);
+        const auto r = chi2_material(m, wo, w, 72);
+        EXPECT_TRUE(r.passed) << theta << ": " << r.to_string();
+    }
+    // Weight 0 is the first component.
+    const Material only_a = parse({{"type", "blend"}, {"a", a}, {"b", b}, {"weight", 0.0}});
+    const BsdfSample s = only_a.sample(direction(40, 0), 0.4f, {0.3f, 0.6f}, w),
+                     sa = ma.sample(direction(40, 0), 0.4f, {0.3f, 0.6f}, w);
+    EXPECT_EQ(s.wi, sa.wi);
+    EXPECT_NEAR(s.f[0], sa.f[0], 1e-6f);
+    EXPECT_NEAR(s.pdf, sa.pdf, 1e-6f);
+}
+
+TEST(MaterialBlend, DeltaComponentAndFurnaceAndTexture) {
+    const auto w = at(550);
+    // A smooth near-perfect mirror (F ~ 0.9995) blended 70/30 with white-ish diffuse: the albedo
+    // is the weighted sum of the components'.
+    const Json mirror = {{"type", "conductor"}, {"eta", 0.05}, {"k", 20.0}};
+    const Material m =
+        parse({{"type", "blend"}, {"a", mirror}, {"b", {{"type", "diffuse"}, {"reflectance", 0.6}}}, {"weight", 0.3}});
+    const Vec3f wo = direction(35, 0);
+    double sum = 0;
+    const int n = 100000;
+    for (int i = 0; i < n; ++i) {
+        KeyedRng rng{KeyedRng::make_stream(73, static_cast<uint64_t>(i), 0)};
+        const float ul = rng.next();
+        const Vec2f u{rng.next(), rng.next()};
+        const BsdfSample s = m.sample(wo, ul, u, w);
+        if (s.valid()) sum += s.f[0] * std::fabs(s.wi.z) / s.pdf;
+    }
+    EXPECT_NEAR(sum / n, 0.7 * optics::fr_conductor(wo.z, 0.05f, 20.0f) + 0.3 * 0.6, 5e-3);
+    // A weight texture: black (w = 0) on the left half, white (w = 1) on the right.
+    ImageF img(2, 1, 3);
+    img.data = {0, 0, 0, 1, 1, 1};
+    io::write_png8(test::temp_dir() + "/blend_mask.png", img);
+    const Material t = parse({{"type", "blend"},
+                              {"a", {{"type", "diffuse"}, {"reflectance", 0.2}}},
+                              {"b", {{"type", "diffuse"}, {"reflectance", 0.8}}},
+                              {"weight", {{"texture", "blend_mask.png"}, {"filter", "nearest"}}}});
+    EXPECT_NEAR(t.eval({0, 0, 1}, {0, 0, 1}, w, {0.25f, 0.5f})[0] * kPi, 0.2, 2e-3);
+    EXPECT_NEAR(t.eval({0, 0, 1}, {0, 0, 1}, w, {0.75f, 0.5f})[0] * kPi, 0.8, 2e-3);
+}
+
+TEST(MaterialBlend, ParseErrors) {
+    const Json d = {{"type", "diffuse"}};
+    expect_parse_error({{"type", "blend"}, {"b", d}}, "/materials/m", "'a'");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "dielectric"}, {"ior", 1.5}}}},
+                       "/materials/m/b/type", "reflect only");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "thin_glass"}}}}, "/materials/m/b/type",
+                       "reflect only");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "diffuse"}, {"reflectanse", 0.5}}}},
+                       "/materials/m/b", "reflectance");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", d}, {"weight", 1.5}}, "/materials/m/weight", "");
+    expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "diffuse"}, {"emission", 1.0}}}},
+                       "/materials/m/b/emission", "cannot emit");
+}
+
+TEST(MaterialLayered, RoughOverMetalIsConductorWithTheStackAsFresnel) {
+    const auto w = at(450, 550, 650, 700);
+    // A vacuum "layer" leaves the rough conductor.
+    const Material bare = parse({{"type", "layered"},
+                                 {"layers", {{{"ior", 1.0}, {"thickness_m", 1e-7}}}},
+                                 {"base", {{"type", "conductor"}, {"material", "copper"}}},
+                                 {"roughness", 0.4}});
+    const Material copper = parse({{"type", "conductor"}, {"material", "copper"}, {"roughness", 0.4}});
+    EXPECT_FALSE(bare.is_specular());
+    KeyedRng rng{KeyedRng::make_stream(81, 0, 0)};
+    for (int i = 0; i < 300; ++i) {
+        const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
+        for (int k = 0; k < 4; ++k)
+            EXPECT_NEAR(bare.eval(wo, wi, w)[k], copper.eval(wo, wi, w)[k],
+                        1e-4f * std::max(1.0f, copper.eval(wo, wi, w)[k]));
+        EXPECT_NEAR(bare.pdf(wo, wi, w), copper.pdf(wo, wi, w), 1e-5f * std::max(1.0f, copper.pdf(wo, wi, w)));
+    }
+    // An oxide film on it: reciprocal, sampled as its pdf says.
+    const Material film = parse({{"type", "layered"},
+                                 {"layers", {{{"eta", 2.6}, {"k", 0.2}, {"thickness_m", 7e-8}}}},
+                                 {"base", {{"type", "conductor"}, {"material", "iron"}}},
+                                 {"roughness", 0.3}});
+    for (int i = 0; i < 300; ++i) {
+        const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const float a = film.eval(wo, wi, w)[1], b = film.eval(wi, wo, w)[1];
+        EXPECT_NEAR(a, b, 1e-4f * std::max(1.0f, a));
+    }
+    for (const float theta : {20.0f, 70.0f}) {
+        const auto r = chi2_material(film, direction(theta, 40), at(550), 82);
+        EXPECT_TRUE(r.passed) << theta << ": " << r.to_string();
+    }
+    expect_parse_error({{"type", "layered"},
+                        {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}}}},
+                        {"base", {{"type", "dielectric"}, {"ior", 1.5}}},
+                        {"roughness", 0.2}},
+                       "/materials/m/roughness", "conductor base");
 }
