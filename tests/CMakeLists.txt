@@ -32,7 +32,7 @@ foreach(domain ${domains})
   if(NOT TARGET ${lib})
     set(lib vitrail_render)
   endif()
-  if(lib STREQUAL "vitrail_scene" OR lib STREQUAL "vitrail_render" OR lib STREQUAL "vitrail_ddm")
+  if(lib STREQUAL "vitrail_scene" OR lib STREQUAL "vitrail_render" OR lib STREQUAL "vitrail_ddm" OR lib STREQUAL "vitrail_analysis")
     list(APPEND lib vitrail_test_scenes)
   endif()
   target_link_libraries(vitrail_${domain}_tests PRIVATE ${lib} vitrail_test_support GTest::gtest_main

@@ -11,6 +11,7 @@ vitrail_add_domain(io       DEPS vitrail_spectral PNG::PNG OpenEXR::OpenEXR assi
 vitrail_add_domain(geometry DEPS vitrail_core embree)
 vitrail_add_domain(scene    DEPS vitrail_geometry vitrail_color vitrail_optics vitrail_sun vitrail_io)
 vitrail_add_domain(render   DEPS vitrail_scene TBB::tbb)
+vitrail_add_domain(analysis DEPS vitrail_render TBB::tbb)
 if(TARGET MPI::MPI_CXX)
   vitrail_add_domain(ddm    DEPS vitrail_render MPI::MPI_CXX)
   target_compile_definitions(vitrail_ddm PUBLIC VITRAIL_HAVE_MPI=1)

@@ -125,6 +125,8 @@ constexpr Glyph kFont[] = {
     {'+', {0x00, 0x04, 0x04, 0x1F, 0x04, 0x04, 0x00}}, {'-', {0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00}},
     {'c', {0x00, 0x00, 0x0E, 0x10, 0x10, 0x11, 0x0E}}, {'d', {0x01, 0x01, 0x0D, 0x13, 0x11, 0x11, 0x0F}},
     {'/', {0x00, 0x01, 0x02, 0x04, 0x08, 0x10, 0x00}}, {'m', {0x00, 0x00, 0x1A, 0x15, 0x15, 0x11, 0x11}},
+    {'l', {0x0C, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E}}, {'u', {0x00, 0x00, 0x11, 0x11, 0x11, 0x13, 0x0D}},
+    {'x', {0x00, 0x00, 0x11, 0x0A, 0x04, 0x0A, 0x11}}, {'h', {0x10, 0x10, 0x16, 0x19, 0x11, 0x11, 0x11}},
 };
 
 const Glyph* glyph(char c) {
@@ -172,7 +174,11 @@ std::string tick_label(double v) {
 }
 }  // namespace
 
-ImageF falsecolor(const ImageF& lum, float min_cd_m2, float max_cd_m2) {
+void draw_label(ImageF& rgb, int x, int yc, const std::string& text, int scale, const float* color) {
+    draw_text(rgb, x, yc, text, scale, color);
+}
+
+ImageF falsecolor(const ImageF& lum, float min_cd_m2, float max_cd_m2, const char* unit) {
     if (!(min_cd_m2 > 0.0f) || !(max_cd_m2 > min_cd_m2))
         input_error("false colour range {}..{} cd/m^2: need 0 < min < max", min_cd_m2, max_cd_m2);
     if (lum.channels != 1) input_error("false colour needs a 1-channel luminance image, got {} channels", lum.channels);
@@ -193,7 +199,7 @@ ImageF falsecolor(const ImageF& lum, float min_cd_m2, float max_cd_m2) {
     const float white[3] = {1, 1, 1};
     const int x0 = lum.width + margin;
     const int top = margin + 12 * s, bottom = height - margin - 4 * s;
-    draw_text(out, x0, margin + 3 * s, "cd/m2", s, white);
+    draw_text(out, x0, margin + 3 * s, unit, s, white);
     for (int y = top; y <= bottom; ++y) {
         float rgb[3];
         palette(1.0 - double(y - top) / (bottom - top), rgb);

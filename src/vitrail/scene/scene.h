@@ -14,6 +14,7 @@
 #include "vitrail/scene/camera.h"
 #include "vitrail/scene/light.h"
 #include "vitrail/scene/material.h"
+#include "vitrail/scene/sensors.h"
 #include "vitrail/spectral/sampled.h"
 #include "vitrail/sun/sun.h"
 
@@ -109,6 +110,7 @@ public:
     std::optional<sun::SunInput> sun_input;
     bool sun_sky = true;      // the sun entry also lights the sky
     sun::SunState sun_state;  // of the last set_sun_time()
+    std::vector<Sensor> sensors;  // scene key "sensors" (scene/sensors.h, analysis/)
     Bounds3f bounds;
     SceneStats stats;
     // A replicated scene (ddm::replicated_scene) holds only some triangles of the full scene:

@@ -115,7 +115,7 @@ public:
     Scene load(const Json& json) {
         if (m_options.record) *m_options.record = LoadRecord{json, {}};
         JsonObject root(json, m_file, "");
-        root.expect_keys({"vitrail", "camera", "render", "materials", "meshes", "lights", "sun"});
+        root.expect_keys({"vitrail", "camera", "render", "materials", "meshes", "lights", "sun", "sensors"});
         if (const Json* v = root.find("vitrail")) {
             if (!v->is_number_integer() || v->get<int>() != 1)
                 root.fail("vitrail", "unsupported scene format version (this vitrail reads version 1)");
@@ -142,6 +142,7 @@ public:
                 read_light(JsonObject((*lights)[i], m_file, fmt::format("/lights/{}", i)));
         }
         if (root.has("sun")) read_sun(root.object("sun"));
+        if (const Json* sensors = root.find("sensors")) read_sensors(*sensors);
         root.finish();
         for (const auto& w : m_warnings) log::warning(w);
         if (!m_defaulted.empty()) {
@@ -260,7 +261,11 @@ private:
             if (o.has("aod500")) o.fail("turbidity", "give either turbidity (Angstrom beta) or aod500, not both");
             a.aod500 = o.number_in("turbidity", 0, 0, 2) * std::pow(2.0, a.angstrom_alpha);
         }
-        m_scene.sun_sky = o.boolean("sky", true);
+        if (const Json* sky = o.find("sky"); sky && !sky->is_boolean()) {
+            in.sky = read_sky_kind(*sky, o);
+        } else {
+            m_scene.sun_sky = o.boolean("sky", true);
+        }
         o.finish();
         in.grid = {300.0, 2500.0, 1.0};
         try {
@@ -270,6 +275,24 @@ private:
             o.fail("", e.what());
         }
         m_scene.sun_input = in;
+    }
+
+    // sun.sky: true/false (the clear sky or none), "clear" | "overcast" | "cie:N", or
+    // {"type": one of those, "horizontal_illuminance_lux": E} (sun/sky.h, docs/light-analysis.md).
+    sun::SkySpec read_sky_kind(const Json& sky, JsonObject& sun_entry) {
+        if (sky.is_string()) return sun::parse_sky_kind(sky.get<std::string>(), sun_entry.where("sky"));
+        if (!sky.is_object()) sun_entry.fail("sky", "expected true, false, a sky name or {\"type\", \"horizontal_illuminance_lux\"}");
+        JsonObject k(sky, m_file, sun_entry.pointer() + "/sky");
+        sun::SkySpec spec = sun::parse_sky_kind(k.string("type", "clear"), k.where("type"));
+        if (k.has("horizontal_illuminance_lux"))
+            spec.horizontal_illuminance_lux = k.number_in("horizontal_illuminance_lux", 0, 0, 1e6);
+        k.finish();
+        return spec;
+    }
+
+    // "sensors" (scene/sensors.h); grids need the meshes, absent from a stand-in load.
+    void read_sensors(const Json& list) {
+        m_scene.sensors = parse_sensors(m_scene, list, m_file, "/sensors", /*expand_grids=*/!m_options.stand_in);
     }
 
     void read_light(JsonObject l) {

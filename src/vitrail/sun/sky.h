@@ -12,6 +12,13 @@
 //   gradation  phi(Z) = 1 + a exp(b / cos Z)                          (phi(90 deg) = 1)
 //   indicatrix f(chi) = 1 + c (exp(d chi) - exp(d pi/2)) + e cos^2 chi
 //   type 12: a = -1, b = -0.32, c = 10, d = -3, e = 0.45.
+//
+// Other skies (docs/light-analysis.md): the 15 CIE general skies of the same standard (SkySpec
+// cie:N, parameters cie_general_sky()) and the CIE standard overcast sky of Moon & Spencer
+// (1942), adopted by the CIE in 1955: L(Z) = L_z (1 + 2 cos Z) / 3, whatever the sun.
+#include <optional>
+#include <string>
+
 #include "vitrail/core/math.h"
 #include "vitrail/spectral/sampled.h"
 #include "vitrail/spectral/spectrum.h"
@@ -20,7 +27,33 @@ namespace vitrail::sun {
 
 struct CieSkyParameters {
     double a = -1.0, b = -0.32, c = 10.0, d = -3.0, e = 0.45;  // CIE S 011 type 12
+    bool moon_spencer = false;  // the CIE standard overcast sky (1 + 2 cos Z) / 3 instead of f phi
 };
+
+// Which sky a "sun" entry lights (scene key sun.sky, --sky clear|overcast|cie:N).
+//  - clear: CIE type 12 with SPCTRAL2's diffuse spectrum and the direct beam (as before);
+//  - overcast: the CIE standard overcast sky, no direct beam;
+//  - cie:N: CIE general sky N (1-15); the direct beam only for N >= 7 (the sun is out).
+// Every kind has SPCTRAL2's diffuse horizontal spectrum for the hour as its spectral shape;
+// its absolute level is horizontal_illuminance_lux when given, else SPCTRAL2's for the skies
+// with the sun out, else (overcast, cie:1-6) Krochmann & Seidl's overcast horizontal
+// illuminance 300 + 21000 sin(gamma_s) lux (docs/light-analysis.md).
+struct SkySpec {
+    enum class Kind { Clear, Overcast, Cie } kind = Kind::Clear;
+    int cie_type = 12;
+    std::optional<double> horizontal_illuminance_lux;
+    bool sun_out() const { return kind == Kind::Clear || (kind == Kind::Cie && cie_type >= 7); }
+    bool overcast() const { return kind == Kind::Overcast; }
+    CieSkyParameters parameters() const;
+    std::string name() const;  // "clear", "overcast", "cie:N"
+};
+// "clear", "overcast" or "cie:N" (1 <= N <= 15); InputError naming `what` otherwise.
+SkySpec parse_sky_kind(const std::string& text, const std::string& what);
+// CIE S 011/E:2003 table 1: gradation (a, b) and indicatrix (c, d, e) of general sky `type` 1-15.
+CieSkyParameters cie_general_sky(int type);
+// Krochmann & Seidl (1974): horizontal illuminance of the overcast sky, lux, sun at elevation
+// gamma_s (0 below the horizon).
+double overcast_horizontal_illuminance_lux(double sun_elevation_deg);
 
 class SkyModel {
 public:

@@ -1,6 +1,8 @@
 // compute_sun: one call per frame bundling position, spectra and sky.
 #include "vitrail/sun/sun.h"
 
+#include "vitrail/spectral/observer.h"
+
 namespace vitrail::sun {
 
 SunState compute_sun(const SunInput& in) {
@@ -23,7 +25,26 @@ SunState compute_sun(const SunInput& in) {
     const float lo = s.direct_normal.min_nm(), hi = s.direct_normal.max_nm();
     s.direct_normal_dense =
         spectral::DenseSpectrum::from_function([&](float l) { return (l < lo || l > hi) ? 0.0f : s.direct_normal(l); });
-    s.sky = SkyModel(s.position.direction_enu, dense.diffuse_horizontal_spectrum());
+    // The sky kind (sun/sky.h): the clear sky as SPCTRAL2 gives it, other kinds with its
+    // spectral shape at their own level; a sky that hides the sun has no direct beam.
+    spectral::PiecewiseLinearSpectrum diffuse = dense.diffuse_horizontal_spectrum();
+    std::optional<double> target_lux = in.sky.horizontal_illuminance_lux;
+    if (!target_lux && !in.sky.sun_out())
+        target_lux = overcast_horizontal_illuminance_lux(90.0 - s.position.zenith_deg);
+    if (target_lux) {
+        const auto& obs = spectral::Observer::cie1931();
+        double y = 0;
+        for (int l = spectral::Observer::kFirstNm; l <= spectral::Observer::kLastNm; ++l)
+            y += diffuse(float(l)) * obs.table()[l - spectral::Observer::kFirstNm][1];
+        const double lux = spectral::kMaxLuminousEfficacy * y;
+        diffuse.scale(lux > 0 ? static_cast<float>(*target_lux / lux) : 0.0f);
+    }
+    if (!in.sky.sun_out()) {
+        for (auto& v : s.irradiance.direct_normal) v = 0.0;
+        s.direct_normal.scale(0.0f);
+        s.direct_normal_dense = spectral::DenseSpectrum(0.0f);
+    }
+    s.sky = SkyModel(s.position.direction_enu, diffuse, in.sky.parameters());
     return s;
 }
 

@@ -11,6 +11,7 @@
 // | delta_t_s            | s    | Espenak-Meeus  | TT - UT override                           |
 // | atmosphere           | -    | see spctral2.h | ozone, water, aerosols, albedo             |
 // | grid                 | nm   | 300-1000 by 1  | wavelengths of SunState::irradiance        |
+// | sky                  | -    | clear          | sky kind and level (overcast: no beam)     |
 #include <optional>
 
 #include "vitrail/sun/sky.h"
@@ -27,6 +28,7 @@ struct SunInput {
     std::optional<double> delta_t_s;
     Atmosphere atmosphere;
     SpectralGrid grid;
+    SkySpec sky;  // which sky, and its level (sun/sky.h); the default is the clear sky
 };
 
 struct SunState {
