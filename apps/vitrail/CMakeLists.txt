@@ -1,6 +1,6 @@
 file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(vitrail ${app_srcs})
-target_link_libraries(vitrail PRIVATE vitrail_ddm vitrail_render CLI11::CLI11 vitrail_warnings vitrail_fp)
+target_link_libraries(vitrail PRIVATE vitrail_ddm vitrail_render vitrail_analysis CLI11::CLI11 vitrail_warnings vitrail_fp)
 set_target_properties(vitrail PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS vitrail RUNTIME DESTINATION bin)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION share/vitrail/data)

@@ -8,6 +8,7 @@
 #include "cli_util.h"
 #include "render_options.h"
 #include "commands.h"
+#include "light_options.h"
 #include "output.h"
 #include "scene_arg.h"
 #include "vitrail/core/error.h"
@@ -37,6 +38,7 @@ struct RenderArgs {
     OutputArgs out;
     PhotonArgs photon;
     DomainArgs ddm;
+    LightArgs light;  // light_options.h
 };
 
 void check_output_path(const std::string& path, const char* option) {
@@ -105,6 +107,7 @@ int run_render(const RenderArgs& a) {
     so.up_axis = a.up_axis[0];
     so.bays = a.bays;
     scene::Scene scene = load_render_scene(a.scene, so, a.ddm);
+    apply_light_args(a.light, scene);
     const double t_loaded = render::now_s();
 
     auto& st = scene.settings;
@@ -186,6 +189,7 @@ int run_render(const RenderArgs& a) {
             const std::string out = frame_path(a.output, f);
             if (film) {
                 write_outputs(out, kind, *film, scene, a.out);
+                write_light_outputs(a.light, scene, a.threads, static_cast<long>(f));
                 log::note(fmt::format("frame {} of {}: {} -> {}", f + 1, frame_jds.size(), iso, out));
             }
             if (fs.interrupted) return interrupted_exit(fs, film ? out : std::string(), st.integrator);
@@ -213,6 +217,7 @@ int run_render(const RenderArgs& a) {
     if (!film) return stats.interrupted ? 128 + stats.signal : 0;  // an MPI rank that does not write the image
     const double t_out = render::now_s();
     write_outputs(a.output, kind, *film, scene, a.out);
+    write_light_outputs(a.light, scene, a.threads);
     stats.phase_s["output"] = render::now_s() - t_out;
     stats.wall_s = render::now_s() - t_start;
     stats.peak_rss_mib = render::peak_rss_mib();
@@ -271,7 +276,9 @@ void add_render_command(CLI::App& app) {
     add_photon_options(*cmd, a->photon);
     add_domain_options(*cmd, a->ddm);
     add_output_options(*cmd, a->out);
+    add_light_options(*cmd, a->light);
     cmd->callback([a] {
+        prepare_light_args(a->light, a->out);
         // An interrupted render ends the process with 128 + signal once its image is written
         // (main returns 0 after a command's callback).
         if (const int code = run_render(*a); code != 0) {

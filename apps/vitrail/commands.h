@@ -12,5 +12,6 @@ void add_sun_command(CLI::App& app);
 void add_fresnel_command(CLI::App& app);
 void add_color_command(CLI::App& app);
 void add_partition_command(CLI::App& app);
+void add_exposure_command(CLI::App& app);
 
 }  // namespace vitrail::app

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
     vitrail::app::add_fresnel_command(app);
     vitrail::app::add_color_command(app);
     vitrail::app::add_partition_command(app);
+    vitrail::app::add_exposure_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

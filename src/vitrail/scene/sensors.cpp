@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <set>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -30,6 +31,8 @@ std::vector<Sensor> grid_sensors(const Scene& scene, const std::string& name, co
         if (mat == UINT32_MAX) input_error("{}: unknown material '{}'", what, material);
     }
     std::vector<Sensor> out;
+    // Lattice points taken: indices, projection axis, height along it (0.1 mm).
+    std::set<std::tuple<long, long, int, long long>> seen;
     const double d = spacing_m;
     for (size_t t = 0; t < m->triangle_count(); ++t) {
         if (mat != UINT32_MAX && m->material[t] != mat) continue;
@@ -48,8 +51,7 @@ std::vector<Sensor> grid_sensors(const Scene& scene, const std::string& name, co
         if (area2 == 0) continue;
         const double lo0 = std::min({pa[0], pb[0], pc[0]}), hi0 = std::max({pa[0], pb[0], pc[0]});
         const double lo1 = std::min({pa[1], pb[1], pc[1]}), hi1 = std::max({pa[1], pb[1], pc[1]});
-        // Lattice points (i + 1/2) d, (j + 1/2) d; half-open edge rule so that a point on an
-        // edge shared by two triangles belongs to one of them.
+        // Lattice points (i + 1/2) d, (j + 1/2) d.
         const long j_lo = static_cast<long>(std::ceil(lo1 / d - 0.5)),
                    j_hi = static_cast<long>(std::floor(hi1 / d - 0.5));
         const long i_lo = static_cast<long>(std::ceil(lo0 / d - 0.5)),
@@ -63,10 +65,13 @@ std::vector<Sensor> grid_sensors(const Scene& scene, const std::string& name, co
                 const double w1 = ((q0 - pa[0]) * (pc[1] - pa[1]) - (pc[0] - pa[0]) * (q1 - pa[1])) / area2;
                 const double w2 = ((pb[0] - pa[0]) * (q1 - pa[1]) - (q0 - pa[0]) * (pb[1] - pa[1])) / area2;
                 const double w0 = 1.0 - w1 - w2;
-                if (w0 < 0 || w1 < 0 || w2 < 0 || w1 == 0 || w2 == 0) continue;  // half-open edges
+                if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+                const Vec3f q = a * float(w0) + b * float(w1) + c * float(w2);
+                // A lattice point on an edge two triangles share belongs to the first one.
+                if (!seen.insert({i, j, k, std::llround(double(q[k]) * 1e4)}).second) continue;
                 Sensor s;
                 s.name = fmt::format("{}/{}", name, out.size());
-                s.position = a * float(w0) + b * float(w1) + c * float(w2);
+                s.position = q;
                 s.normal = nn;
                 out.push_back(s);
                 if (out.size() > max_sensors)

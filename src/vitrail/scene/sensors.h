@@ -23,7 +23,7 @@ struct Sensor {
 // "file" entry) whose material is `material` (empty: any): on each triangle, the points of a
 // square lattice of that spacing in the plane of the two axes its normal is least along,
 // lifted onto the triangle, facing its geometric normal (a floor's lattice is a square grid in
-// x, y). Named "NAME/0", "NAME/1", ... in mesh order. InputError (naming `what`) for an
+// x, y); a point on an edge that triangles share is taken once. Named "NAME/0", "NAME/1", ... in mesh order. InputError (naming `what`) for an
 // unknown mesh or material, a bad spacing, or more than max_sensors points.
 std::vector<Sensor> grid_sensors(const Scene& scene, const std::string& name, const std::string& mesh,
                                  const std::string& material, double spacing_m, const std::string& what,
