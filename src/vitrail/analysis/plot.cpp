@@ -90,7 +90,9 @@ ImageF day_hour_heat_map(const std::vector<PlotPoint>& series, int days, int row
     const int cw = std::max(1, 730 / days), rh = std::max(1, 360 / rows_per_day);
     ImageF lum(days * cw, rows_per_day * rh, 1);
     for (const auto& p : series) {
-        const int row = std::clamp(static_cast<int>(p.hour / 24.0 * rows_per_day), 0, rows_per_day - 1);
+        // 1e-6 of a row: an hour computed as 9.9999999 from a Julian day belongs to 10 h.
+        const int row =
+            std::clamp(static_cast<int>(std::floor(p.hour / 24.0 * rows_per_day + 1e-6)), 0, rows_per_day - 1);
         for (int y = row * rh; y < (row + 1) * rh; ++y)
             for (int x = p.day * cw; x < std::min(lum.width, (p.day + 1) * cw); ++x)
                 lum.pixel(x, y)[0] = static_cast<float>(p.lux);
