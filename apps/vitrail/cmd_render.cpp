@@ -9,6 +9,7 @@
 #include "render_checkpoint.h"
 #include "render_options.h"
 #include "commands.h"
+#include "light_options.h"
 #include "output.h"
 #include "render_region.h"
 #include "scene_arg.h"
@@ -43,6 +44,7 @@ struct RenderArgs {
     DomainArgs ddm;
     CheckpointArgs checkpoint;  // --checkpoint, --checkpoint-every, --resume (render_checkpoint.h)
     RegionArgs region;  // --crop, --spectrophotometer (render_region.h)
+    LightArgs light;  // light_options.h
 };
 
 void check_output_path(const std::string& path, const char* option) {
@@ -115,6 +117,7 @@ int run_render(const RenderArgs& a) {
     so.up_axis = a.up_axis[0];
     so.bays = a.bays;
     scene::Scene scene = load_render_scene(a.scene, so, a.ddm);
+    apply_light_args(a.light, scene);
     const double t_loaded = render::now_s();
 
     auto& st = scene.settings;
@@ -195,7 +198,9 @@ int run_render(const RenderArgs& a) {
         for (double jd : frame_jds) frames.push_back({sun::format_iso8601(jd, utc_offset, calendar)});
         const RenderFrame render_frame = [&](size_t f, render::RenderStats& fs) {
             scene.set_sun_time(sun::parse_iso8601(frames[f].iso_time, calendar));
-            return render_with_domains(scene, ro, a.ddm, fs);
+            auto film = render_with_domains(scene, ro, a.ddm, fs);
+            if (film) write_light_outputs(a.light, scene, a.threads, static_cast<long>(f));
+            return film;
         };
         const SequenceResult r = render_sequence(frames, render_frame, scene, a.output, kind, a.out, a.sequence);
         if (r.interrupted) return interrupted_exit(r.stats, r.last_written, st.integrator);
@@ -225,6 +230,7 @@ int run_render(const RenderArgs& a) {
     const double t_out = render::now_s();
     write_outputs(a.output, kind, *film, scene, a.out);
     write_spectrophotometer(a.region, *film, scene);
+    write_light_outputs(a.light, scene, a.threads);
     stats.phase_s["output"] = render::now_s() - t_out;
     stats.wall_s = render::now_s() - t_start;
     stats.peak_rss_mib = render::peak_rss_mib();
@@ -287,6 +293,7 @@ void add_render_command(CLI::App& app) {
     add_sequence_options(*cmd, a->sequence);
     add_checkpoint_options(*cmd, a->checkpoint);
     add_region_options(*cmd, a->region);
+    add_light_options(*cmd, a->light);
     cmd->callback([a, cmd] {
         // --resume FILE: the checkpoint's command line is parsed again and comes back here.
         if (!a->checkpoint.resume.empty()) return resume_render(*cmd, a->checkpoint.resume, a->threads, a->quiet);
@@ -294,6 +301,7 @@ void add_render_command(CLI::App& app) {
             if (r->threads > 0) a->threads = r->threads;
             a->quiet = a->quiet || r->quiet;
         }
+        prepare_light_args(a->light, a->out);
         // An interrupted render ends the process with 128 + signal once its image is written
         // (main returns 0 after a command's callback).
         if (const int code = run_render(*a); code != 0) {
