@@ -1,8 +1,8 @@
-// The contact sheet's pieces (io/contact_sheet.h, io/bitmap_font.h): box-filtered reduction,
+// The contact sheet's pieces (io/contact_sheet.h, core/bitmap_font.h): box-filtered reduction,
 // grid layout and labels.
 #include <gtest/gtest.h>
 
-#include "vitrail/io/bitmap_font.h"
+#include "vitrail/core/bitmap_font.h"
 #include "vitrail/io/contact_sheet.h"
 
 using namespace vitrail;
@@ -37,16 +37,16 @@ TEST(ContactSheet, GridAndLabels) {
 }
 
 TEST(BitmapFont, GlyphsAreDrawnWhereAndAsWideAsSaid) {
-    EXPECT_EQ(io::text_width("12:00", 1), 5 * 6 - 1);
-    EXPECT_EQ(io::text_width("12:00", 2), 2 * (5 * 6 - 1));
+    EXPECT_EQ(text_width("12:00", 1), 5 * 6 - 1);
+    EXPECT_EQ(text_width("12:00", 2), 2 * (5 * 6 - 1));
     ImageF img(40, 10, 3);
     const float white[3] = {1, 1, 1};
-    io::draw_text(img, 1, 1, "1", white, 1);
+    draw_text(img, 1, 1, "1", white, 1);
     // The "1" glyph: its stem is column 2 of the glyph, rows 0..6; the base row is 3 wide.
     for (int row = 0; row < 7; ++row) EXPECT_EQ(img.pixel(1 + 2, 1 + row)[0], 1.0f) << row;
     EXPECT_EQ(img.pixel(1 + 0, 1 + 3)[0], 0.0f);
     int lit = 0;
     for (float v : img.data) lit += v > 0;
     EXPECT_EQ(lit, 3 * (7 + 1 + 2)) << "10 pixels of the 1 (stem 7, flag 1, base 2 besides the stem) x 3 channels";
-    io::draw_text(img, 38, 8, "88", white, 3);  // mostly outside: clipped, no crash
+    draw_text(img, 38, 8, "88", white, 3);  // mostly outside: clipped, no crash
 }

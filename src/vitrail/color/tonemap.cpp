@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "vitrail/core/bitmap_font.h"
 #include "vitrail/core/error.h"
 
 namespace vitrail::color {
@@ -110,49 +111,10 @@ ImageF luminance_of(const ImageF& xyz) {
 // ---- false colour ----------------------------------------------------------------------------
 
 namespace {
-// A 5x7 bitmap font for the legend (rows top to bottom, bit 4 = leftmost column).
-struct Glyph {
-    char c;
-    unsigned char rows[7];
-};
-constexpr Glyph kFont[] = {
-    {'0', {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}}, {'1', {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E}},
-    {'2', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}}, {'3', {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E}},
-    {'4', {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}}, {'5', {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E}},
-    {'6', {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}}, {'7', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08}},
-    {'8', {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}}, {'9', {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}},
-    {'.', {0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C}}, {'e', {0x00, 0x00, 0x0E, 0x11, 0x1F, 0x10, 0x0E}},
-    {'+', {0x00, 0x04, 0x04, 0x1F, 0x04, 0x04, 0x00}}, {'-', {0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00}},
-    {'c', {0x00, 0x00, 0x0E, 0x10, 0x10, 0x11, 0x0E}}, {'d', {0x01, 0x01, 0x0D, 0x13, 0x11, 0x11, 0x0F}},
-    {'/', {0x00, 0x01, 0x02, 0x04, 0x08, 0x10, 0x00}}, {'m', {0x00, 0x00, 0x1A, 0x15, 0x15, 0x11, 0x11}},
-    {'l', {0x0C, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E}}, {'u', {0x00, 0x00, 0x11, 0x11, 0x11, 0x13, 0x0D}},
-    {'x', {0x00, 0x00, 0x11, 0x0A, 0x04, 0x0A, 0x11}}, {'h', {0x10, 0x10, 0x16, 0x19, 0x11, 0x11, 0x11}},
-};
-
-const Glyph* glyph(char c) {
-    for (const auto& g : kFont)
-        if (g.c == c) return &g;
-    return nullptr;
-}
-
 void put(ImageF& img, int x, int y, const float* rgb) {
     if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
     float* p = img.pixel(x, y);
     for (int c = 0; c < 3; ++c) p[c] = rgb[c];
-}
-
-// Draws text with its left edge at x and its vertical centre at yc, glyphs scaled by s.
-void draw_text(ImageF& img, int x, int yc, const std::string& text, int s, const float* rgb) {
-    const int y0 = yc - (7 * s) / 2;
-    for (char ch : text) {
-        if (const Glyph* g = glyph(ch))
-            for (int r = 0; r < 7; ++r)
-                for (int col = 0; col < 5; ++col)
-                    if (g->rows[r] & (0x10 >> col))
-                        for (int dy = 0; dy < s; ++dy)
-                            for (int dx = 0; dx < s; ++dx) put(img, x + col * s + dx, y0 + r * s + dy, rgb);
-        x += 6 * s;
-    }
 }
 
 // Palette from dark blue (min) through blue, cyan, green, yellow, red to white (max).
@@ -175,7 +137,7 @@ std::string tick_label(double v) {
 }  // namespace
 
 void draw_label(ImageF& rgb, int x, int yc, const std::string& text, int scale, const float* color) {
-    draw_text(rgb, x, yc, text, scale, color);
+    draw_text_centred(rgb, x, yc, text, color, scale);
 }
 
 ImageF falsecolor(const ImageF& lum, float min_cd_m2, float max_cd_m2, const char* unit) {
@@ -199,7 +161,7 @@ ImageF falsecolor(const ImageF& lum, float min_cd_m2, float max_cd_m2, const cha
     const float white[3] = {1, 1, 1};
     const int x0 = lum.width + margin;
     const int top = margin + 12 * s, bottom = height - margin - 4 * s;
-    draw_text(out, x0, margin + 3 * s, unit, s, white);
+    draw_text_centred(out, x0, margin + 3 * s, unit, white, s);
     for (int y = top; y <= bottom; ++y) {
         float rgb[3];
         palette(1.0 - double(y - top) / (bottom - top), rgb);
@@ -210,7 +172,7 @@ ImageF falsecolor(const ImageF& lum, float min_cd_m2, float max_cd_m2, const cha
         const int y = bottom - static_cast<int>(std::lround(t * (bottom - top)));
         for (int x = x0 + bar_w; x < x0 + bar_w + 3 * s; ++x)
             for (int dy = 0; dy < s; ++dy) put(out, x, y + dy, white);
-        draw_text(out, x0 + bar_w + 4 * s, y, tick_label(v), s, white);
+        draw_text_centred(out, x0 + bar_w + 4 * s, y, tick_label(v), white, s);
     };
     std::vector<double> ticks{min_cd_m2};
     for (int e = static_cast<int>(std::ceil(lmin + 1e-9)); e <= static_cast<int>(std::floor(lmax - 1e-9)); ++e)

@@ -62,8 +62,8 @@ ImageF luminance_of(const ImageF& xyz_absolute);
 // right: 3-channel display RGB in [0,1] (already encoded). The image is widened by the legend.
 // unit: the legend's title ("lux" for an illuminance map, analysis/illuminance_map.h).
 ImageF falsecolor(const ImageF& luminance, float min_cd_m2, float max_cd_m2, const char* unit = "cd/m2");
-// Writes text (digits, . e + - / and the letters c d h l m u x) in the legend's 5x7 font, glyphs
-// scaled by `scale`, its left edge at x and vertical centre at yc (the plots of analysis/plot.h).
+// Writes text in the legend's 5x7 font (core/bitmap_font.h), glyphs scaled by `scale`, its left
+// edge at x and vertical centre at yc (the plots of analysis/plot.h).
 void draw_label(ImageF& rgb, int x, int yc, const std::string& text, int scale, const float* color);
 
 }  // namespace vitrail::color

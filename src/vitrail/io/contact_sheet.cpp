@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "vitrail/io/bitmap_font.h"
+#include "vitrail/core/bitmap_font.h"
 
 namespace vitrail::io {
 

@@ -12,7 +12,7 @@ struct ContactSheetLayout {
     int thumb_width = 240;  // thumbnails are box-filtered down to this width (never up)
     int columns = 0;        // 0: about square, ceil(sqrt(n))
     int gap = 6;            // pixels between and around thumbnails
-    int label_scale = 2;    // image pixels per font pixel (io/bitmap_font.h); less if a label is wider than a thumbnail
+    int label_scale = 2;    // image pixels per font pixel (core/bitmap_font.h); less if a label is wider than a thumbnail
 };
 
 // `frames`: display images (3 channels in [0,1], all the same size); `labels`: one per frame.

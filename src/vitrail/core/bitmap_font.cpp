@@ -1,10 +1,10 @@
-#include "vitrail/io/bitmap_font.h"
+#include "vitrail/core/bitmap_font.h"
 
 #include <array>
 #include <cctype>
 #include <cstdint>
 
-namespace vitrail::io {
+namespace vitrail {
 namespace {
 
 // One glyph: 7 rows of 5 bits, the leftmost pixel in bit 4.
@@ -35,6 +35,23 @@ const Glyph* glyph(char c) {
         minus{0x00, 0x00, 0x00, 0x1F, 0x00, 0x00, 0x00}, plus{0x00, 0x04, 0x04, 0x1F, 0x04, 0x04, 0x00},
         dot{0x00, 0x00, 0x00, 0x00, 0x00, 0x0C, 0x0C}, slash{0x01, 0x01, 0x02, 0x04, 0x08, 0x10, 0x10},
         percent{0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03}, box{0x1F, 0x11, 0x11, 0x11, 0x11, 0x11, 0x1F};
+    // The lower-case letters of units (cd/m2, lux, h, 1e+03).
+    static const Glyph lower_c{0x00, 0x00, 0x0E, 0x10, 0x10, 0x11, 0x0E},
+        lower_d{0x01, 0x01, 0x0D, 0x13, 0x11, 0x11, 0x0F}, lower_e{0x00, 0x00, 0x0E, 0x11, 0x1F, 0x10, 0x0E},
+        lower_h{0x10, 0x10, 0x16, 0x19, 0x11, 0x11, 0x11}, lower_l{0x0C, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E},
+        lower_m{0x00, 0x00, 0x1A, 0x15, 0x15, 0x11, 0x11}, lower_u{0x00, 0x00, 0x11, 0x11, 0x11, 0x13, 0x0D},
+        lower_x{0x00, 0x00, 0x11, 0x0A, 0x04, 0x0A, 0x11};
+    switch (c) {
+        case 'c': return &lower_c;
+        case 'd': return &lower_d;
+        case 'e': return &lower_e;
+        case 'h': return &lower_h;
+        case 'l': return &lower_l;
+        case 'm': return &lower_m;
+        case 'u': return &lower_u;
+        case 'x': return &lower_x;
+        default: break;
+    }
     if (c >= '0' && c <= '9') return &digits[c - '0'];
     const int u = std::toupper(static_cast<unsigned char>(c));
     if (u >= 'A' && u <= 'Z') return &letters[u - 'A'];
@@ -75,4 +92,8 @@ void draw_text(ImageF& image, int x, int y, const std::string& text, const float
     }
 }
 
-}  // namespace vitrail::io
+void draw_text_centred(ImageF& image, int x, int yc, const std::string& text, const float rgb[3], int scale) {
+    draw_text(image, x, yc - (kGlyphHeight * scale) / 2, text, rgb, scale);
+}
+
+}  // namespace vitrail
