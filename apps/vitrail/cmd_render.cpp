@@ -117,7 +117,7 @@ int run_render(const RenderArgs& a) {
     so.up_axis = a.up_axis[0];
     so.bays = a.bays;
     scene::Scene scene = load_render_scene(a.scene, so, a.ddm);
-    apply_light_args(a.light, scene);
+    apply_light_args(a.light, scene, is_partition_folder(a.scene));
     const double t_loaded = render::now_s();
 
     auto& st = scene.settings;

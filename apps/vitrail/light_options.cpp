@@ -98,10 +98,10 @@ void add_sensors_file(scene::Scene& scene, const std::string& path) {
     }
 }
 
-void apply_light_args(const LightArgs& a, scene::Scene& scene) {
+void apply_light_args(const LightArgs& a, scene::Scene& scene, bool partition_folder) {
     if (!a.sensors_file.empty()) add_sensors_file(scene, a.sensors_file);
     if (!a.sky.empty()) set_scene_sky(scene, a.sky, a.sky_illuminance, "--sky");
-    if ((!a.sensors_out.empty() || !a.illuminance_map.empty()) && !scene.full_prim.empty())
+    if ((!a.sensors_out.empty() || !a.illuminance_map.empty()) && partition_folder)
         input_error(
             "--sensors-out, --illuminance-map: sensor rays need the whole scene, not a partition's replicated part");
     if (!a.sensors_out.empty() && scene.sensors.empty())

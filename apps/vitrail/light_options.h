@@ -26,7 +26,8 @@ void add_light_options(CLI::App& cmd, LightArgs& args);
 // shows it (lux) instead of the luminance (moved from `out`).
 void prepare_light_args(LightArgs& args, OutputArgs& out);
 // After the scene is loaded: --sky and --sky-illuminance, and whether the scene can be measured.
-void apply_light_args(const LightArgs& args, scene::Scene& scene);
+// `partition_folder`: the scene is a partition's replicated part (sensor rays need the whole scene).
+void apply_light_args(const LightArgs& args, scene::Scene& scene, bool partition_folder);
 // After a render: the sensor file, the map and its false colour (frame >= 0: numbered names).
 void write_light_outputs(const LightArgs& args, const scene::Scene& scene, int threads, long frame = -1);
 // --sensors FILE: a JSON sensor list ([...] or {"sensors": [...]}) appended to the scene's.

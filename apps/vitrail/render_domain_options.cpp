@@ -24,17 +24,13 @@ void add_domain_options(CLI::App& cmd, DomainArgs& a) {
                    "Resident sub-model budget in MiB per process (0: all resident); sub-models are swapped");
 }
 
-namespace {
-
-bool is_partition_arg(const std::string& arg) {
+bool is_partition_folder(const std::string& arg) {
     std::error_code ec;
     return !arg.empty() && fs::is_directory(arg, ec) && ddm::is_partition_dir(arg);
 }
 
-}  // namespace
-
 scene::Scene load_render_scene(const std::string& arg, const SceneArgOptions& so, const DomainArgs&) {
-    if (!is_partition_arg(arg)) return load_scene_arg(arg, so);
+    if (!is_partition_folder(arg)) return load_scene_arg(arg, so);
     const ddm::Directory d = ddm::read_directory(arg);
     // The replicated part: the source scene's description (camera, settings, materials, lights)
     // is read again, its geometry is not: the partition's replicated file (emitters, portals,
@@ -61,7 +57,7 @@ std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, con
     if (a.memory_budget_mib < 0) input_error("--memory-budget: {} MiB is negative", a.memory_budget_mib);
     if (a.domains < 1 || a.domains > 4096) input_error("--domains: {} is outside [1, 4096]", a.domains);
     if (a.memory_budget_mib > 0) writable_temp_dir("--memory-budget");  // spills go there
-    const bool folder = is_partition_arg(scene.source);
+    const bool folder = is_partition_folder(scene.source);
     if (!folder && a.domains == 1 && a.memory_budget_mib == 0 && ddm::launched_ranks() <= 1) {
         render::SceneBackend backend(scene, ro);
         return render::render(scene, ro, stats, backend);

@@ -27,6 +27,8 @@ struct DomainArgs {
     double memory_budget_mib = 0;  // 0: no budget
 };
 void add_domain_options(CLI::App& cmd, DomainArgs& args);
+// A scene argument that is a partition folder (vitrail partition).
+bool is_partition_folder(const std::string& arg);
 // The scene of a render: load_scene_arg, or the replicated part of a partition folder.
 scene::Scene load_render_scene(const std::string& arg, const SceneArgOptions& so, const DomainArgs& args);
 // Renders with the one driver (render::render) over the backend the options choose: the whole

@@ -332,9 +332,9 @@ private:
         return spec;
     }
 
-    // "sensors" (scene/sensors.h); grids need the meshes, absent from a stand-in load.
+    // "sensors" (scene/sensors.h); grids need the meshes, absent from a reload (LoadOptions::reload).
     void read_sensors(const Json& list) {
-        m_scene.sensors = parse_sensors(m_scene, list, m_file, "/sensors", /*expand_grids=*/!m_options.stand_in);
+        m_scene.sensors = parse_sensors(m_scene, list, m_file, "/sensors", /*expand_grids=*/m_options.reload == nullptr);
     }
 
     void read_light(JsonObject l) {
