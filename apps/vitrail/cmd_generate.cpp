@@ -20,6 +20,8 @@ void add_generate_command(CLI::App& app) {
     nave->add_option("--height", opts->params.height_m, "Vault crown height, m")->capture_default_str();
     nave->add_option("--segments", opts->params.segments, "Curve tessellation (segments per arch)")
         ->capture_default_str();
+    nave->add_flag("--stained-glass", opts->params.stained_glass,
+                   "Coloured bands in the chevet triplet and alternate south aisle windows (default: clear glass)");
     nave->add_option("-o,--output", opts->dir, "Output folder")->capture_default_str();
     nave->callback([opts] {
         scene::validate(opts->params);

@@ -191,8 +191,10 @@ std::string slurp(const std::string& path) {
 }  // namespace
 
 TEST(Nave, TriangleCountIsLinearInBays) {
-    // Every other south aisle window is stained (more triangles): compare pairs of bays.
+    // With stained glass every other south aisle window is banded (more triangles): compare
+    // pairs of bays.
     scene::NaveParams p;
+    p.stained_glass = true;
     std::vector<size_t> counts;
     for (int bays : {2, 4, 6, 12}) {
         p.bays = bays;
@@ -389,7 +391,7 @@ TEST(Nave, SunPatchesReachTheVisibleFloorThroughWindows) {
     EXPECT_GE(lit_floor, 20) << "sun patches on the floor in view: " << lit_floor << " of " << floor_pixels;
     EXPECT_LT(lit_floor, floor_pixels / 2);  // patches, not an open roof
     EXPECT_GT(lit_pier_or_wall, 0);
-    EXPECT_GT(coloured, 0);  // some patches come through stained glass
+    EXPECT_EQ(coloured, 0);  // the default nave has clear glass only (docs/nave.md, "Glass")
     RecordProperty("lit_floor_pixels", lit_floor);
 }
 
@@ -426,6 +428,7 @@ TEST(Nave, OtherProportionsStayClosed) {
     variants[0].span_m = 12;
     variants[1].segments = 3;
     variants[1].bays = 3;
+    variants[1].stained_glass = true;
     variants[2].span_m = 16;
     variants[2].bay_length_m = 5;
     variants[2].bays = 3;
@@ -472,7 +475,7 @@ TEST(Nave, SceneJsonHasTheFormatV1Keys) {
     EXPECT_EQ(j["camera"]["width"], 960);
     EXPECT_EQ(j["camera"]["height"], 540);
     EXPECT_EQ(j["render"]["integrator"], "path");
-    EXPECT_EQ(j["render"]["spp"], 16);
+    EXPECT_EQ(j["render"]["spp"], 40);  // 3 % RMSE at 8x8 blocks at 960x540 (README, "The first picture")
     EXPECT_EQ(j["render"]["max_depth"], 6);
     for (const auto& name : nave.mesh.material_names) EXPECT_TRUE(j["materials"].contains(name)) << name;
     EXPECT_EQ(j["materials"]["glass"]["type"], "thin_glass");

@@ -796,7 +796,10 @@ nlohmann::json nave_scene_json(const GeneratedNave& nave, const NaveParams& para
         {kStoneFloor, {{"type", "diffuse"}, {"reflectance", {0.45, 0.42, 0.38}}}},
         {kStonePier, {{"type", "diffuse"}, {"reflectance", {0.65, 0.61, 0.53}}}},
         {kStoneVault, {{"type", "diffuse"}, {"reflectance", {0.70, 0.67, 0.60}}}},
-        {kGlass, {{"type", "thin_glass"}, {"transmittance", 0.88}}},
+        // Clear glass as the Cistercian statutes asked (no colour, no figures): a pane of Rubin's
+        // (1985) green soda-lime window glass, 3 mm, the nearest measured n + i k to medieval
+        // iron-tinted glass in data/materials (docs/nave.md, "Glass").
+        {kGlass, {{"type", "thin_glass"}, {"material", "glass/soda-lime-green"}, {"thickness_mm", 3}}},
         {kStainedGlassRed, {{"type", "thin_glass"}, {"transmittance", {0.7, 0.08, 0.05}}}},
         {kStainedGlassBlue, {{"type", "thin_glass"}, {"transmittance", {0.06, 0.12, 0.65}}}},
     };
@@ -810,7 +813,9 @@ nlohmann::json nave_scene_json(const GeneratedNave& nave, const NaveParams& para
           {"fov_deg", num(nave.camera_fov_deg)},
           {"width", 960},
           {"height", 540}}},
-        {"render", {{"spp", 16}, {"integrator", "path"}, {"max_depth", 6}}},
+        // 40 spp: about 3 % relative RMSE of luminance over 8x8-pixel blocks at 960 x 540
+        // (bench/quality.sh; README, "The first picture").
+        {"render", {{"spp", 40}, {"integrator", "path"}, {"max_depth", 6}}},
         {"materials", materials},
         {"meshes", json::array({{{"file", mesh_file}}})},
         // The sun of Royaumont abbey (49.1686 N, 2.3487 E, 40 m) at a date and hour whose

@@ -22,8 +22,9 @@
 //   pier_diameter_m         1.3      cylindrical piers
 //   wall_thickness_m        1.2      outer walls (aisle walls, west wall, chevet)
 //   upper_wall_thickness_m  0.9      wall carried by the arcades (clerestory wall)
-//   stained_glass           true     chevet triplet and every other south aisle window get
-//                                    red/blue bands; the others are clear glass
+//   stained_glass           false    chevet triplet and every other south aisle window get
+//                                    red/blue bands (`generate nave --stained-glass`); else
+//                                    every window is clear, slightly green glass (Cistercian)
 //   sun_azimuth_deg         235      direction toward the sun, clockwise from north
 //   sun_elevation_deg       38       its elevation above the horizon
 #include <array>
@@ -49,7 +50,7 @@ struct NaveParams {
     float pier_diameter_m = 1.3f;
     float wall_thickness_m = 1.2f;
     float upper_wall_thickness_m = 0.9f;
-    bool stained_glass = true;
+    bool stained_glass = false;
     float sun_azimuth_deg = 235.0f;
     float sun_elevation_deg = 38.0f;
     // The scene's "sun" entry: this local time (Paris mean time, UTC+00:09) at Royaumont puts the
