@@ -29,6 +29,8 @@ enum PathFlags : uint8_t {
     kFlagSkyShadow = 16,        // Shadow toward the sky: beta is f*Le*cos, divided at arrival by light_pdf,
                                 // the one-sample MIS pdf of dome and portal sampling (grows past each pane)
     kFlagDiffuse = 32,          // Photon: a non-specular scattering happened (later photons are indirect)
+    kFlagPhotonEntry = 64,      // Photon: it entered through the pane it was aimed at, a sheet passed, not a
+                                // scattering vertex (not counted toward max_depth; docs/photon-mapping.md)
 };
 
 struct PathState {
@@ -82,7 +84,7 @@ struct PathState {
         for (int i = 0; i < 4; ++i) beta[i] = s[i];
     }
     spectral::SampledWavelengths wavelengths(const spectral::WavelengthRange& range) const {
-        auto w = spectral::SampledWavelengths::sample_uniform(lambda_u, range);
+        auto w = spectral::SampledWavelengths::sample(lambda_u, range);
         if (flags & kFlagSecondaryDropped) w.terminate_secondary();
         return w;
     }

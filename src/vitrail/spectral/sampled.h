@@ -1,8 +1,15 @@
 #pragma once
 // Spectra at a path's wavelengths (hero-wavelength sampling: Wilkie et al. 2014, "Hero
-// Wavelength Spectral Sampling", EGSR). A path carries N wavelengths; the first (hero) is
-// uniform in the run-time range [lambda_min, lambda_max] and the others are rotated by j/N
-// of the range, so the N values stratify the range (Wilkie et al. eq. 4).
+// Wavelength Spectral Sampling", EGSR). A path carries N wavelengths drawn from one u in
+// [0,1): the hero at u and the others at u + j/N (mod 1), so the N values stratify the range
+// (Wilkie et al. eq. 4). The rotation is done in the space of the wavelength pdf's CDF:
+//  - sample(): the visible pdf p(l) ~ 1/cosh^2(a (l - l0)), a = 0.0072/nm, l0 = 538 nm
+//    (Radziszowski's fit to the sum of the CIE 1931 CMFs, as in pbrt-v4, Pharr et al.,
+//    "Physically Based Rendering" 4th ed., §4.6.6), truncated to the range, whenever the range
+//    lies inside the observer's 360-830 nm; a flat pdf for a wider range (a glass study over
+//    300-1000 nm wants every wavelength, not only those the eye sees). docs/color.md §1.
+//  - sample_uniform(): the flat pdf over the range.
+// The film divides each wavelength's radiance by its pdf (Observer::to_xyz, Film::add).
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -17,6 +24,34 @@ struct WavelengthRange {
     float min_nm = 360.0f;
     float max_nm = 830.0f;
     float width() const { return max_nm - min_nm; }
+    // True when sample() uses the visible pdf: the range lies inside the CIE observer's.
+    bool visible_pdf() const { return min_nm >= 360.0f && max_nm <= 830.0f; }
+};
+
+// The visible-wavelength pdf (see the top of this file), truncated to [min_nm, max_nm]:
+// p(l) = a / (cosh^2(a (l - l0)) (tanh(a (max - l0)) - tanh(a (min - l0)))),
+// CDF(l) = (tanh(a (l - l0)) - tanh(a (min - l0))) / (tanh(a (max - l0)) - tanh(a (min - l0))).
+struct VisibleWavelengthPdf {
+    static constexpr float kA = 0.0072f;      // 1/nm
+    static constexpr float kCenter = 538.0f;  // nm
+    float t_min, t_span;                      // tanh at min, tanh(max) - tanh(min)
+    float min_nm, max_nm;
+    explicit VisibleWavelengthPdf(const WavelengthRange& r)
+        : t_min(std::tanh(kA * (r.min_nm - kCenter))),
+          t_span(std::tanh(kA * (r.max_nm - kCenter)) - t_min),
+          min_nm(r.min_nm),
+          max_nm(r.max_nm) {}
+    float pdf(float lambda) const {
+        if (!(lambda >= min_nm && lambda <= max_nm)) return 0.0f;
+        const float c = std::cosh(kA * (lambda - kCenter));
+        return kA / (c * c * t_span);
+    }
+    float cdf(float lambda) const { return (std::tanh(kA * (lambda - kCenter)) - t_min) / t_span; }
+    // Inverse CDF, clamped into the range against rounding.
+    float invert(float u) const {
+        const float l = kCenter + std::atanh(t_min + u * t_span) / kA;
+        return l < min_nm ? min_nm : (l > max_nm ? max_nm : l);
+    }
 };
 
 template <int N>
@@ -96,6 +131,22 @@ struct SampledWavelengthsN {
     std::array<float, N> lambda{};  // nm
     std::array<float, N> pdf{};     // per nm; 0 for a terminated secondary wavelength
 
+    // The renderer's wavelengths: visible pdf or flat, by the range (see the top of the file).
+    static SampledWavelengthsN sample(float u, const WavelengthRange& range) {
+        return range.visible_pdf() ? sample_visible(u, range) : sample_uniform(u, range);
+    }
+    // Hero at CDF value u in [0,1) of the visible pdf; the others rotate by j/N in CDF space.
+    static SampledWavelengthsN sample_visible(float u, const WavelengthRange& range) {
+        const VisibleWavelengthPdf vis(range);
+        SampledWavelengthsN w;
+        for (int j = 0; j < N; ++j) {
+            float uj = u + static_cast<float>(j) / N;
+            if (uj >= 1.0f) uj -= 1.0f;
+            w.lambda[j] = vis.invert(uj);
+            w.pdf[j] = vis.pdf(w.lambda[j]);
+        }
+        return w;
+    }
     // Hero wavelength from u in [0,1); the others rotate by j/N of the range.
     static SampledWavelengthsN sample_uniform(float u, const WavelengthRange& range) {
         SampledWavelengthsN w;

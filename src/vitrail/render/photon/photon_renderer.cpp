@@ -63,14 +63,17 @@ std::unique_ptr<Film> render_photon(const scene::Scene& scene, const RenderOptio
     ProgressReporter progress(opt, backend);
     auto film = make_film(scene, opt, scene.reference_luminance());
     const Kernels kernels(scene, *film, /*direct=*/true);
-    const PhotonEmitter emitter(scene);
-
     const bool fg = ps.final_gather_rays > 0;
+    const PhotonEmitter emitter(scene, /*outside_lines=*/!fg);
+
     PhotonTraceOptions to;
     to.pass = 0;
     to.photons = ps.photons;
     to.max_depth = scene.settings.max_depth;
     to.global_flags = fg ? (kPhotonDirect | kPhotonCaustic | kPhotonIndirect) : kPhotonIndirect;
+    // A gather ray's end is the camera path's second vertex: its photons may have one scattering
+    // vertex less than max_depth for the whole path to stay within max_depth.
+    to.global_max_depth = fg ? std::max(1, scene.settings.max_depth - 1) : 0;
     to.caustic_map = true;
     const PassPhotons tr = backend.trace_photons(PhotonKernels(scene, emitter, to));
 

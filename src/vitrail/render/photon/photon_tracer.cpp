@@ -69,7 +69,7 @@ float group_lambda_u(uint64_t seed, uint32_t pass, int group) {
     return std::min(u + 0.25f * static_cast<float>(quarter), 0x1.fffffep-1f);
 }
 
-PhotonEmitter::PhotonEmitter(const scene::Scene& scene) : m_scene(scene) {
+PhotonEmitter::PhotonEmitter(const scene::Scene& scene, bool outside_lines) : m_scene(scene) {
     const auto& range = scene.settings.wavelengths;
     Bounds3f b = scene.bounds;
     if (b.empty()) b.extend(Vec3f{0, 0, 0});
@@ -115,7 +115,19 @@ PhotonEmitter::PhotonEmitter(const scene::Scene& scene) : m_scene(scene) {
             s.weight_sum = kPiD * m_radius * m_radius;
         }
         s.power = integrate(sun.irradiance, range) * s.weight_sum;
-        if (s.power > 0) m_sources.push_back(std::move(s));
+        if (!(s.power > 0)) continue;
+        if (!m_glass.empty() && outside_lines) {
+            // The lines whose first surface is not a pane (the roofs, the outer reveals and sills,
+            // the walls outside): from the bounding disk, kept only when the first hit is not a
+            // pane. The sunlit exterior reflects light into the windows (13 % of the built-in
+            // nave's image); the pane-aimed photons never reach it. Its photon share: half the
+            // panes' (docs/photon-mapping.md, "Photon tracing").
+            Source o{Kind::Sun, si, kOutsideShare * s.power, kPiD * m_radius * m_radius, {}, true};
+            m_sources.push_back(std::move(s));
+            m_sources.push_back(std::move(o));
+        } else {
+            m_sources.push_back(std::move(s));
+        }
     }
     if (!scene.area_lights.empty()) {
         double p = 0;
@@ -137,6 +149,8 @@ PhotonEmitter::PhotonEmitter(const scene::Scene& scene) : m_scene(scene) {
         }
         const double p = mean * range.width() * geo;
         if (p > 0) m_sources.push_back(Source{Kind::Environment, 0, p, 0.0, {}});
+        // As for the sun: the sky's lines whose first surface is not a pane.
+        if (p > 0 && !m_glass.empty() && outside_lines) m_sources.push_back(Source{Kind::Environment, 0, kOutsideShare * p, 0.0, {}, true});
     }
 }
 
@@ -190,7 +204,7 @@ EmittedPhoton PhotonEmitter::emit(uint32_t pass, uint64_t index, const std::vect
     const uint64_t stream = photon_stream(settings.seed, pass, index);
     auto u = [&](uint32_t d) { return sample_1d(stream, d); };
     e.wavelengths =
-        SampledWavelengths::sample_uniform(group_lambda_u(settings.seed, pass, e.group), settings.wavelengths);
+        SampledWavelengths::sample(group_lambda_u(settings.seed, pass, e.group), settings.wavelengths);
     const float inv_n = 1.0f / static_cast<float>(n);
 
     switch (src.kind) {
@@ -199,7 +213,7 @@ EmittedPhoton PhotonEmitter::emit(uint32_t pass, uint64_t index, const std::vect
             const Vec3f d = sun.sample_direction(u(kDimDir1), u(kDimDir2));  // toward the sun
             float factor;
             Vec3f through;
-            if (!m_glass.empty()) {
+            if (!m_glass.empty() && !src.outside) {
                 const auto& g = m_glass[pick_cdf(src.cdf, u(kDimPick))];
                 Vec3f nrm;
                 through = m_scene.sample_triangle(g.mesh, g.prim, u(kDimPos1), u(kDimPos2), &nrm);
@@ -211,6 +225,7 @@ EmittedPhoton PhotonEmitter::emit(uint32_t pass, uint64_t index, const std::vect
                 const Vec2f q = concentric_disk(u(kDimPos1), u(kDimPos2));
                 through = m_center + sun.frame.s * (q.x * m_radius) + sun.frame.t * (q.y * m_radius);
                 factor = static_cast<float>(src.weight_sum) * std::max(0.0f, dot(d, sun.to_sun));
+                if (src.outside) e.required_prim = kNotThroughGlass;
             }
             e.ray = {through + d * m_far, -d, 0.0f, kInfinity};
             e.power = sun.irradiance.sample(e.wavelengths) * (factor * inv_n);
@@ -240,7 +255,7 @@ EmittedPhoton PhotonEmitter::emit(uint32_t pass, uint64_t index, const std::vect
         case Kind::Environment: {
             Vec3f d, through;
             float factor;
-            if (!m_glass.empty()) {
+            if (!m_glass.empty() && !src.outside) {
                 const auto& g = m_glass[pick_cdf(m_glass_area_cdf, u(kDimPick))];
                 Vec3f nrm;
                 through = m_scene.sample_triangle(g.mesh, g.prim, u(kDimPos1), u(kDimPos2), &nrm);
@@ -254,6 +269,7 @@ EmittedPhoton PhotonEmitter::emit(uint32_t pass, uint64_t index, const std::vect
                 const Vec2f q = concentric_disk(u(kDimPos1), u(kDimPos2));
                 through = m_center + f.s * (q.x * m_radius) + f.t * (q.y * m_radius);
                 factor = static_cast<float>(4.0 * kPiD * kPiD * m_radius * m_radius);
+                if (src.outside) e.required_prim = kNotThroughGlass;
             }
             e.ray = {through + d * m_far, -d, 0.0f, kInfinity};
             e.power = m_scene.environment.eval(d, e.wavelengths) * (factor * inv_n);
@@ -312,16 +328,27 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
         beta *= m_scene.materials[ps.medium].medium_transmittance(t_hit, w);
         if (beta.is_black()) return;
     }
-    if (depth == 0 && ps.required_first_prim() != geometry::kInvalidId && sp->global_prim != ps.required_first_prim()) {
+    const uint32_t required = depth == 0 ? ps.required_first_prim() : geometry::kInvalidId;
+    if (required != geometry::kInvalidId &&
+        (required == kNotThroughGlass ? m_scene.materials[sp->material].passes_shadow_rays()
+                                      : sp->global_prim != required)) {
         ++c.rejected;
         return;
     }
+    // The pane a photon was aimed through is crossed as the shadow rays of next-event
+    // estimation cross it, free: it is not a scattering vertex, so a photon path holds as many
+    // scattering vertices as a camera path (max_depth) and sppm's light paths are as long as
+    // the path tracer's (docs/photon-mapping.md, "Agreement"). vertex: this hit's number among
+    // the photon's scattering vertices (1 = the first; 0 = the entry pane itself).
+    const bool entry = (ps.flags & kFlagPhotonEntry) || (required != geometry::kInvalidId && required != kNotThroughGlass);
+    const int vertex = static_cast<int>(depth) + (entry ? 0 : 1);
     const scene::Material& mat = m_scene.materials[sp->material];
     const Vec3f wo_world = -ps.dir;
     const bool diffuse = ps.flags & kFlagDiffuse, specular = ps.flags & kFlagSpecular;
     if (!mat.is_specular()) {
         const uint8_t flags = diffuse ? kPhotonIndirect : (specular ? kPhotonCaustic : kPhotonDirect);
-        const bool to_global = (flags & m_opt.global_flags) != 0;
+        const int global_depth = m_opt.global_max_depth > 0 ? m_opt.global_max_depth : m_opt.max_depth;
+        const bool to_global = (flags & m_opt.global_flags) != 0 && vertex <= global_depth;
         const bool to_caustic = m_opt.caustic_map && flags == kPhotonCaustic;
         if (to_global || to_caustic) {
             Photon ph{};
@@ -337,7 +364,7 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
             if (to_caustic) store.caustic.push_back(ph);
         }
     }
-    if (static_cast<int>(depth) + 1 >= m_opt.max_depth) return;
+    if (vertex >= m_opt.max_depth) return;
     const uint64_t stream = photon_stream(settings.seed, m_opt.pass, index);
     const uint32_t base = vertex_dim(depth);
     auto u = [&](uint32_t d) { return sample_1d(stream, base + d); };
@@ -348,6 +375,7 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
     if (!continue_path(v, bs, beta, cont)) return;
     SampledSpectrum& nbeta = cont.beta;
     PathState n = ps;
+    if (entry) n.flags |= kFlagPhotonEntry;
     if ((bs.flags & optics::kBsdfDispersive) && !w.secondary_terminated()) {
         // Only the hero wavelength follows a dispersive refraction (Wilkie et al. 2014).
         for (int j = 1; j < 4; ++j) nbeta[j] = 0.0f;
@@ -359,7 +387,7 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
     if (cont.transmit && !pass_through)
         n.medium = (v.front && mat.has_interior()) ? static_cast<uint16_t>(sp->material) : kNoMedium;
     // Keep the photon's power about constant: survive with the throughput ratio.
-    if (static_cast<int>(depth) + 1 >= settings.rr_start_depth &&
+    if (vertex >= settings.rr_start_depth &&
         !survives_roulette(nbeta, std::min(1.0f, nbeta.max_value() / std::max(beta.max_value(), 1e-30f)),
                            u(kDimRoulette)))
         return;

@@ -41,19 +41,28 @@ using spectral::SampledWavelengths;
 // follows a dispersive refraction).
 float group_lambda_u(uint64_t seed, uint32_t pass, int group);
 
+// EmittedPhoton::required_prim of a photon from the bounding disk of a scene with panes: its
+// first hit must not be a pane (those lines belong to the pane-aimed photons).
+inline constexpr uint32_t kNotThroughGlass = 0xfffffffeu;
+// The photon share of those outside lines, relative to the pane-aimed share of the same light.
+inline constexpr double kOutsideShare = 0.5;
+
 struct EmittedPhoton {
     bool valid = false;
     geometry::Ray ray;
     SampledSpectrum power{0.0f};
     SampledWavelengths wavelengths;
-    uint32_t required_prim = geometry::kInvalidId;  // the first hit must be this primitive
+    uint32_t required_prim = geometry::kInvalidId;  // the first hit must be this primitive (or kNotThroughGlass)
     uint32_t source_prim = geometry::kInvalidId;    // the emitting triangle (self-hit guard)
     int group = 0;
 };
 
 class PhotonEmitter {
 public:
-    explicit PhotonEmitter(const scene::Scene& scene);
+    // outside_lines: in a scene with panes, also emit the lines whose first surface is not a
+    // pane (kNotThroughGlass). Final gathering turns them off: their direct photons on the
+    // outside of a thin wall would be read by an estimate just inside it.
+    explicit PhotonEmitter(const scene::Scene& scene, bool outside_lines = true);
 
     // First photon index of each source (and the total at the end) for `total` photons.
     std::vector<uint64_t> shares(uint64_t total) const;
@@ -74,6 +83,7 @@ private:
         double power = 0;        // W (integrated over the wavelength range): for the photon shares
         double weight_sum = 0;   // sun: W = Σ A_T |n_T·ω_sun|
         std::vector<float> cdf;  // sun: over m_glass by projected area
+        bool outside = false;    // the lines whose first surface is not a pane (kNotThroughGlass)
     };
     struct GlassTriangle {
         uint32_t mesh, prim, global_prim;
@@ -97,6 +107,9 @@ struct PhotonTraceOptions {
     int max_depth = 8;                                        // scattering vertices per photon path
     uint8_t global_flags = kPhotonCaustic | kPhotonIndirect;  // which photons go to `global`
     bool caustic_map = false;                                 // also store caustic photons in `caustic`
+    // `global` keeps only photons at scattering vertices <= this (0: max_depth); final
+    // gathering reads them one vertex after the camera's, so it asks for max_depth - 1.
+    int global_max_depth = 0;
 };
 
 // The photons a pass stores, by map.
@@ -120,7 +133,7 @@ struct PhotonCounters {
 // whole scene in trace_photons, or the domain decomposition's sub-domain queues) traces the
 // same photons bit for bit. A photon record carries: power in beta; photon_index() (in the
 // pixel and sample fields); required_first_prim() (in branch: the pane it was aimed at;
-// kInvalidId: any); prev_prim = the surface it left (never hit again by that segment);
+// kNotThroughGlass: anything but a pane; kInvalidId: any); prev_prim = the surface it left (never hit again by that segment);
 // medium = the absorbing dielectric it travels in; depth = scattering vertices so far; flags
 // kFlagSpecular / kFlagDiffuse = a specular / non-specular scattering happened,
 // kFlagSecondaryDropped; pass; lambda_u = its wavelength group's hero sample.
