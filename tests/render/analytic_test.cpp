@@ -47,7 +47,10 @@ ImageF render_spectral(const scene::Scene& s, int threads = 0, uint64_t* checksu
 TEST(Analytic, LambertianPlaneUnderDirectionalSource) {
     // L = rho E cos(theta) / pi at every wavelength (theta: sun zenith angle).
     const float rho = 0.6f, E = 2.0f, elevation = 60.0f;
-    const auto s = test::scene_from(plane_under_sun(elevation, rho, E, 0, "direct"), plane_mesh(0));
+    auto s = test::scene_from(plane_under_sun(elevation, rho, E, 0, "direct"), plane_mesh(0));
+    // A range beyond 360-830 nm has the flat wavelength pdf (docs/color.md §1), with which each
+    // sample's one-bin estimate of a flat spectrum is exact (the visible pdf is exact only on average).
+    s.settings.wavelengths = {300.0f, 1000.0f};
     const ImageF L = render_spectral(s);
     const double expected = rho * E * std::sin(degrees_to_radians(elevation)) / kPiD;
     for (float v : L.data) EXPECT_NEAR(v, expected, 1e-5 * expected);
@@ -62,7 +65,8 @@ TEST(Analytic, GrazingSunCastsNoSelfShadow) {
     j["camera"]["look_at"] = {1000.3f, -2000.7f, z};
     scene::MeshMap m;
     m["plane"] = test::quad_mesh({900, -2100, z}, {200, 0, 0}, {0, 200, 0}, "ground");
-    const auto s = test::scene_from(j, m);
+    auto s = test::scene_from(j, m);
+    s.settings.wavelengths = {300.0f, 1000.0f};  // flat pdf: exact per sample (as above)
     const ImageF L = render_spectral(s);
     const double expected = rho * E * std::sin(degrees_to_radians(elevation)) / kPiD;
     for (float v : L.data) EXPECT_NEAR(v, expected, 1e-4 * expected);
