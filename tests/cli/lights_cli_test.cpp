@@ -119,7 +119,8 @@ TEST(LightsCli, SpectrophotometerOfUniformPatch) {
     // An orthographic view of the floor under a sun of irradiance E = 2 at 60 degrees of
     // elevation: every pixel's spectral radiance is rho E sin(60°) / pi, at every wavelength.
     // 40 samples per pixel stratify the hero wavelengths (and their rotations by a quarter of
-    // the range) so that each of the 10 bins receives exactly 16 wavelengths per pixel.
+    // the range) so that each of the 10 bins receives exactly 16 wavelengths per pixel, with
+    // the flat wavelength pdf of a range beyond 360-830 nm (docs/color.md).
     const double el = 60 * M_PI / 180;
     json sun = json::array({{{"type", "sun"},
                              {"direction", {std::cos(el), 0, std::sin(el)}},
@@ -131,7 +132,7 @@ TEST(LightsCli, SpectrophotometerOfUniformPatch) {
     cam["view_height_m"] = 1;
     const std::string scene = scene_file("spectro", cam, sun, "direct");
     const std::string csv = dir() + "/spectro.csv";
-    auto r = test::run_vitrail("render " + scene + " -q --spp 40 -o " + dir() +
+    auto r = test::run_vitrail("render " + scene + " -q --spp 40 --wavelengths 300,1000 -o " + dir() +
                                "/spectro.png --crop 2:2:22:14"
                                " --spectrophotometer 4:3:20:13 --spectro-out " +
                                csv + " --spectro-bins 10");
@@ -145,7 +146,7 @@ TEST(LightsCli, SpectrophotometerOfUniformPatch) {
     while (std::getline(in, line)) {
         double c = 0, lo = 0, hi = 0, v = 0;
         ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &c, &lo, &hi, &v), 4) << line;
-        EXPECT_NEAR(hi - lo, 47.0, 1e-3);
+        EXPECT_NEAR(hi - lo, 70.0, 1e-3);
         EXPECT_NEAR(v, expected, 1e-5 * expected) << line;
         ++rows;
     }

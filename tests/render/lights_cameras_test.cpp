@@ -34,7 +34,13 @@ scene::MeshMap ground(float half = 100) {
 Json plane_scene(const Json& camera, const Json& light, float rho, const char* integrator = "direct") {
     Json j;
     j["camera"] = camera;
-    j["render"] = {{"spp", 2}, {"integrator", integrator}, {"max_depth", 8}, {"seed", 7}};
+    // A range beyond 360-830 nm has the flat wavelength pdf (docs/color.md), with which each
+    // sample's one-bin estimate of a flat spectrum is exact (the visible pdf only on average).
+    j["render"] = {{"spp", 2},
+                   {"integrator", integrator},
+                   {"max_depth", 8},
+                   {"seed", 7},
+                   {"wavelength_range_nm", {300, 1000}}};
     j["materials"] = {{"ground", {{"type", "diffuse"}, {"reflectance", rho}}}};
     j["meshes"] = Json::array({{{"file", "plane"}}});
     j["lights"] = Json::array({light});
@@ -151,7 +157,7 @@ TEST(Cameras, LatLongViewOfUniformSkyIsUniform) {
                        {"up", {0, 0, 1}}, {"width", 24},      {"height", 12}};
         if (std::string(type) == "fisheye") j["camera"]["fov_deg"] = 360;
         j["camera"]["pixel_sampling"] = "corner";  // a pixel is inside the circle or not
-        j["render"] = {{"spp", 4}, {"integrator", "path"}};
+        j["render"] = {{"spp", 4}, {"integrator", "path"}, {"wavelength_range_nm", {300, 1000}}};  // flat pdf: exact
         j["materials"] = {{"ground", {{"type", "diffuse"}, {"reflectance", 0.5}}}};
         j["meshes"] = Json::array({{{"file", "plane"}}});
         j["lights"] = Json::array({{{"type", "environment"}, {"radiance", 0.75}}});
