@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "cli_util.h"
+#include "sequence.h"
 #include "vitrail/analysis/illuminance_map.h"
 #include "vitrail/analysis/sensor_tracer.h"
 #include "vitrail/color/develop.h"
@@ -27,10 +28,9 @@ std::string extension(const std::string& path) {
     for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     return e;
 }
+// A --time-range frame's file (frame >= 0) beside the image's: OUT_0007.ext (sequence.h).
 std::string numbered(const std::string& path, long frame) {
-    if (frame < 0) return path;
-    const std::filesystem::path p(path);
-    return (p.parent_path() / fmt::format("{}_{:04}{}", p.stem().string(), frame, p.extension().string())).string();
+    return frame < 0 ? path : frame_path(path, static_cast<size_t>(frame));
 }
 }  // namespace
 
