@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "vitrail/color/develop.h"
+#include "vitrail/core/bitmap_font.h"
 #include "vitrail/color/tonemap.h"
 
 namespace vitrail::analysis {
@@ -101,7 +102,39 @@ ImageF day_hour_heat_map(const std::vector<PlotPoint>& series, int days, int row
     bool lit = false;
     for (float v : lum.data) lit |= v > 0;
     if (lit) std::tie(lo, hi) = color::falsecolor_auto_range(lum);
-    return color::falsecolor(lum, static_cast<float>(lo), static_cast<float>(hi), "lux");
+    const ImageF map = color::falsecolor(lum, static_cast<float>(lo), static_cast<float>(hi), "lux");
+
+    // Axes: the hours on the left (every 6 h), the days below (about eight labels, numbered
+    // from 1), white on the legend's dark ground.
+    const int left = 40, top = 6, bottom = 22;
+    ImageF out(map.width + left, map.height + top + bottom, 3);
+    for (int y = 0; y < map.height; ++y)
+        for (int x = 0; x < map.width; ++x)
+            for (int c = 0; c < 3; ++c) out.pixel(left + x, top + y)[c] = map.pixel(x, y)[c];
+    const float white[3] = {1, 1, 1};
+    for (int h = 0; h <= 24; h += 6) {
+        const int y = top + std::min(lum.height - 1, h * lum.height / 24);
+        for (int x = left - 4; x < left; ++x)
+            for (int c = 0; c < 3; ++c) out.pixel(x, y)[c] = 1;
+        const std::string label = fmt::format("{}h", h);
+        color::draw_label(out, left - 6 - text_width(label), y, label, 1, white);
+    }
+    int step = 1;
+    for (int s : {1, 2, 5, 7, 10, 14, 30, 61, 91})
+        if (days / s <= 8) {
+            step = s;
+            break;
+        }
+    if (days / step > 8) step = (days + 7) / 8;
+    for (int d = 0; d < days; d += step) {
+        const int x = left + d * cw + cw / 2;
+        for (int y = top + lum.height; y < top + lum.height + 4; ++y)
+            for (int c = 0; c < 3; ++c) out.pixel(x, y)[c] = 1;
+        const std::string label = fmt::format("{}", d + 1);
+        color::draw_label(out, x - text_width(label) / 2, top + lum.height + 12, label, 1, white);
+    }
+    color::draw_label(out, 4, top + lum.height + 12, "DAY", 1, white);
+    return out;
 }
 
 }  // namespace vitrail::analysis

@@ -2,7 +2,7 @@
 // The plots of `vitrail exposure` (docs/light-analysis.md), drawn by vitrail itself: a sensor's
 // daily illuminance curves (lux against the hour of the day, one line per day, the later days
 // redder) and a year's heat map (day x hour, illuminance on the false-colour scale of
-// color/tonemap.h with a lux legend).
+// color/tonemap.h with a lux legend, hours on the left, days numbered from 1 below).
 #include <vector>
 
 #include "vitrail/core/image.h"
