@@ -1,10 +1,12 @@
 // vitrail exposure [SCENE] --from START --to END --step STEP [--sky K] -o PREFIX: the light and
 // UV dose at the scene's sensors over a period (docs/light-analysis.md). Writes PREFIX.csv (one
 // row per time and sensor), PREFIX_summary.json (per sensor: lux-hours, UV dose, UV per lumen,
-// hours above 50 and 200 lux) and PREFIX_<sensor>_daily.png (+ _heatmap.png over many days).
+// hours above 50 and 200 lux) and PREFIX_<sensor>_daily.png (+ _heatmap.png over many days);
+// with --map FILE.exr, the lux-hours and UV dose of every surface the camera sees.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -17,6 +19,7 @@
 #include "vitrail/analysis/plot.h"
 #include "vitrail/core/error.h"
 #include "vitrail/core/log.h"
+#include "vitrail/core/math.h"
 #include "vitrail/core/paths.h"
 #include "vitrail/io/image_io.h"
 #include "vitrail/render/stats.h"
@@ -27,6 +30,8 @@ namespace {
 
 struct ExposureArgs {
     std::string scene, from, to, step, prefix, sky, sensors;
+    std::string map, map_size;  // --map FILE.exr, --map-size WxH
+    int map_samples = 256;
     double sky_illuminance = 0;
     int samples = 4096, patches = 1, sun_rays = 8, sun_paths = 1024, threads = 0, bays = 6, max_plots = 24;
     bool quiet = false;
@@ -65,6 +70,10 @@ void run_exposure(const ExposureArgs& a) {
         input_error("-o {}: folder '{}' does not exist", a.prefix, parent.string());
     check_output_file(csv_path, "-o");
     check_output_file(json_path, "-o");
+    if (!a.map.empty()) {
+        if (output_kind(a.map, "--map") != OutputKind::Exr) input_error("--map {}: expected an .exr file", a.map);
+        check_output_file(a.map, "--map");
+    }
     const double step_s = step_seconds(a.step);
     if (!a.sky.empty()) (void)sun::parse_sky_kind(a.sky, "--sky");
 
@@ -75,6 +84,32 @@ void run_exposure(const ExposureArgs& a) {
     if (!scene.sun_input) input_error("exposure: the scene has no \"sun\" entry (date, hour and place)");
     if (scene.sensors.empty()) input_error("exposure: the scene has no \"sensors\" entry (docs/scene-format.md)");
     if (!a.sky.empty()) set_scene_sky(scene, a.sky, a.sky_illuminance, "--sky");
+    // --map: the surfaces the camera sees, one sensor per pixel (its centre), facing the camera.
+    std::vector<scene::Sensor> map_sensors;
+    std::vector<int> map_pixel;  // sensor -> pixel index
+    int map_w = 0, map_h = 0;
+    if (!a.map.empty()) {
+        scene::Camera cam = scene.camera;
+        if (!a.map_size.empty()) {
+            if (std::sscanf(a.map_size.c_str(), "%dx%d", &cam.width, &cam.height) != 2 || cam.width < 1 ||
+                cam.height < 1 || cam.width > 4096 || cam.height > 4096)
+                input_error("--map-size: expected WxH with 1 <= W, H <= 4096, got '{}'", a.map_size);
+        }
+        if (const char* why = cam.prepare(); *why) input_error("--map: camera: {}", why);
+        map_w = cam.width;
+        map_h = cam.height;
+        for (int y = 0; y < map_h; ++y)
+            for (int x = 0; x < map_w; ++x) {
+                Vec3f o, d;
+                if (!cam.ray(x + 0.5f, y + 0.5f, o, d)) continue;
+                const geometry::Ray ray{o, d, 0.0f, kInfinity};
+                const geometry::Hit hit = scene.accel().intersect(ray);
+                if (!hit.valid()) continue;
+                const scene::SurfacePoint sp = scene.surface(ray, hit);
+                map_sensors.push_back({fmt::format("px{}_{}", x, y), sp.p, dot(d, sp.ng) < 0 ? sp.ng : -sp.ng});
+                map_pixel.push_back(y * map_w + x);
+            }
+    }
     const sun::Calendar cal = scene.sun_input->calendar;
     sun::CivilTime t0, t1;
     try {
@@ -89,7 +124,9 @@ void run_exposure(const ExposureArgs& a) {
     }
     const double jd0 = sun::julian_day_ut(t0, cal), jd1 = sun::julian_day_ut(t1, cal), step_d = step_s / 86400.0;
     if (!(jd1 > jd0)) input_error("--to: END is not after START");
-    const double count_d = std::ceil((jd1 - jd0) / step_d - 1e-9);
+    // A Julian day near 2.46e6 holds about 5e-10 days of rounding: 1e-6 of a step (4 ms of an
+    // hour) keeps --to excluded whatever the rounding of the two dates.
+    const double count_d = std::ceil((jd1 - jd0) / step_d - 1e-6);
     if (count_d > 200000) input_error("--step: {} steps from --from to --to (at most 200000)", count_d);
     const size_t steps = static_cast<size_t>(count_d);
 
@@ -102,6 +139,14 @@ void run_exposure(const ExposureArgs& a) {
     es.sun_paths = a.sun_paths;
     es.threads = a.threads;
     const analysis::DaylightCoefficients dc(scene, scene.sensors, es);
+    // The map's pixels: fewer paths each, and fewer toward the sun (docs/light-analysis.md).
+    analysis::ExposureSettings map_es = es;
+    map_es.samples = a.map_samples;
+    map_es.sun_rays = std::min(es.sun_rays, 2);
+    map_es.sun_paths = std::min(es.sun_paths, a.map_samples / 4);
+    std::optional<analysis::DaylightCoefficients> map_dc;
+    if (!map_sensors.empty()) map_dc.emplace(scene, map_sensors, map_es);
+    ImageF map_dose(std::max(map_w, 1), std::max(map_h, 1), 2);  // lux-hours, J/m^2
     const double setup_s = render::now_s() - t_setup;
     log::note(fmt::format("exposure: {} sensors, {} sky patches, {} paths each: {:.2f} s ({} rays, {:.2f} Mrays/s)",
                           scene.sensors.size(), dc.patches().count(), a.samples, setup_s, dc.setup_rays(),
@@ -122,6 +167,14 @@ void run_exposure(const ExposureArgs& a) {
         times[i] = sun::format_iso8601(jd, t0.utc_offset_min, cal);
         scene.set_sun_time(sun::parse_iso8601(times[i], cal));
         const auto r = dc.evaluate(scene);
+        if (map_dc) {
+            const auto m = map_dc->evaluate(scene);
+            for (size_t k = 0; k < m.size(); ++k) {
+                float* px = map_dose.data.data() + 2 * size_t(map_pixel[k]);
+                px[0] += static_cast<float>(m[k].illuminance_lux * step_s / 3600.0);
+                px[1] += static_cast<float>(m[k].uv_irradiance_W_m2 * step_s);
+            }
+        }
         const double local = jd + offset_d + 0.5;
         const int day = static_cast<int>(std::floor(local) - first_day);
         days = std::max(days, day + 1);
@@ -135,6 +188,7 @@ void run_exposure(const ExposureArgs& a) {
     }
     const double loop_s = render::now_s() - t_loop;
     write_file_atomically(csv_path, csv);
+    if (!a.map.empty()) io::write_exr(a.map, map_dose, {"lux_hours", "uv_dose_J_m2"});
 
     nlohmann::json j;
     j["scene"] = scene.source;
@@ -163,6 +217,15 @@ void run_exposure(const ExposureArgs& a) {
                         {"max_illuminance_lux", s.max_illuminance_lux}});
     }
     j["sensors"] = list;
+    if (!a.map.empty()) {
+        double sum = 0;
+        for (size_t i = 0; i < map_dose.data.size(); i += 2) sum += map_dose.data[i];
+        j["map"] = {{"file", a.map},
+                    {"width", map_w},
+                    {"height", map_h},
+                    {"samples_per_pixel", a.map_samples},
+                    {"mean_lux_hours", sum / (double(map_w) * map_h)}};
+    }
     write_json_file(json_path, j);
 
     // Plots: the first max_plots sensors.
@@ -209,6 +272,13 @@ void add_exposure_command(CLI::App& app) {
     cmd->add_option("--threads", a->threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 65536));
     cmd->add_option("--bays", a->bays, "Bays of the built-in nave")->check(CLI::Range(1, 100000));
     cmd->add_option("--max-plots", a->max_plots, "Plot at most this many sensors")->capture_default_str();
+    cmd->add_option("--map", a->map,
+                    "Also integrate the illuminance map of the scene's view: an EXR of lux-hours (channel "
+                    "lux_hours) and UV dose J/m^2 (uv_dose_J_m2) per pixel");
+    cmd->add_option("--map-size", a->map_size, "Size of the --map, WxH (default: the camera's)");
+    cmd->add_option("--map-samples", a->map_samples, "Transport paths per --map pixel (set-up)")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 1 << 20));
     cmd->add_flag("-q,--quiet", a->quiet, "No notes");
     cmd->callback([a] { run_exposure(*a); });
 }

@@ -114,3 +114,46 @@ TEST(ExposureCli, BadInputOneLineExit2) {
     EXPECT_EQ(r.exit_code, 2);  // the built-in nave has no sensors
     EXPECT_NE(r.err.find("sensors"), std::string::npos) << r.err;
 }
+
+TEST(ExposureCli, MapIntegratesTheIlluminanceMapOverThePeriod) {
+    // The map of a morning (10 h to 14 h, hourly) against the sum of the four hourly
+    // illuminance maps that `render --illuminance-map` writes of the same view: the same
+    // sensor-ray estimator, the exposure's by daylight coefficients. Within 5 % over the image.
+    const std::string dir = make_scene("exposure_map");
+    const auto r = run_vitrail("exposure " + dir + "/scene.json -q --from 2025-06-21T10:00:00+02:00 --to " +
+                               "2025-06-21T14:00:00+02:00 --step 1h --samples 64 --map-samples 512 --map " + dir +
+                               "/map.exr -o " + dir + "/m");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // --to is excluded: 10, 11, 12 and 13 h (Julian-day rounding once added 14 h).
+    EXPECT_EQ(Json::parse(test::slurp(dir + "/m_summary.json"))["steps"].get<int>(), 4);
+    std::vector<std::string> names;
+    const ImageF map = io::read_exr(dir + "/map.exr", &names);
+    ASSERT_EQ(map.width, 8);
+    ASSERT_EQ(map.height, 8);
+    ASSERT_EQ(names, (std::vector<std::string>{"lux_hours", "uv_dose_J_m2"}));
+    double map_lux_h = 0, map_uv = 0, sum_lux_h = 0, sum_uv = 0;
+    for (int i = 0; i < 64; ++i) {
+        map_lux_h += map.data[2 * i];
+        map_uv += map.data[2 * i + 1];
+    }
+    for (int h = 10; h < 14; ++h) {
+        const std::string exr = dir + "/hour" + std::to_string(h) + ".exr";
+        const auto rr = run_vitrail("render " + dir + "/scene.json -q --spp 1 --sensor-samples 512 --time 2025-06-21T" +
+                                    std::to_string(h) + ":00:00+02:00 -o " + dir + "/h.png --illuminance-map " + exr);
+        ASSERT_EQ(rr.exit_code, 0) << rr.err;
+        std::vector<std::string> ch;
+        const ImageF m = io::read_exr(exr, &ch);
+        ASSERT_EQ(ch.size(), 2u);
+        const int y = ch[0] == "Y" ? 0 : 1, uv = 1 - y;  // EXR lists channels by name
+        ASSERT_EQ(ch[size_t(uv)], "UV");
+        for (int i = 0; i < 64; ++i) {
+            sum_lux_h += m.data[2 * i + y];         // lux x 1 h
+            sum_uv += m.data[2 * i + uv] * 3600;  // W/m^2 x 3600 s
+        }
+    }
+    EXPECT_GT(map_lux_h, 0);
+    EXPECT_NEAR(map_lux_h / sum_lux_h, 1.0, 0.05);
+    EXPECT_NEAR(map_uv / sum_uv, 1.0, 0.05);
+    const Json j = Json::parse(test::slurp(dir + "/m_summary.json"));
+    EXPECT_NEAR(j["map"]["mean_lux_hours"].get<double>(), map_lux_h / 64, 1e-3 * map_lux_h / 64);
+}
