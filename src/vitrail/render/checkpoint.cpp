@@ -33,7 +33,7 @@ void put(std::string& out, T v) {
 
 template <typename T>
 void put_array(std::string& out, const std::vector<T>& v) {
-    out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
 }
 
 // Bounds-checked reading of the file's bytes.
@@ -59,7 +59,7 @@ struct Reader {
         if (count > (bytes.size() - pos) / sizeof(T))
             input_error("{}: checkpoint is truncated ({} bytes, more expected after byte {})", path, bytes.size(), pos);
         std::vector<T> v(count);
-        std::memcpy(v.data(), bytes.data() + pos, count * sizeof(T));
+        if (count) std::memcpy(v.data(), bytes.data() + pos, count * sizeof(T));  // data() of none: null
         pos += count * sizeof(T);
         return v;
     }
