@@ -509,15 +509,15 @@ TEST(SppmIntegrator, CausticUnderAGlassSphereMatchesPathReference) {
     EXPECT_NEAR(mean_y(img) / mean_y(ref), 1.0, 0.03);
 }
 
-TEST(SppmIntegrator, LightThroughDispersiveGlassKeepsItsColour) {
-    // A white floor lit by the sun through a BK7 slab (dispersive: at each refraction only the
-    // hero wavelength goes on) and seen through it (the sun's reflection in the slab is out of
-    // view). Which wavelength is the hero must vary: with it always in the first quarter of the
-    // range the floor came out blue. Brightness and chromaticity of sppm match the path tracer.
-    scene::MeshMap mm;
-    mm["plane"] = quad_mesh({-3, -3, 0}, {6, 0, 0}, {0, 6, 0}, "floor");
-    mm["slab"] = test::box_mesh({-2.5f, -2.5f, 0.5f}, {2.5f, 2.5f, 0.7f}, false, "glass");
-    auto make = [&](const std::string& integ) {
+// A white floor under a glass slab, seen through it and lit by a uniform sky, almost all of it
+// through the slab; path tracer and sppm at `max_depth`.
+struct SlabUnderSky {
+    Json glass;
+    int max_depth = 8;
+    scene::Scene make(const std::string& integrator) const {
+        scene::MeshMap mm;
+        mm["plane"] = quad_mesh({-3, -3, 0}, {6, 0, 0}, {0, 6, 0}, "floor");
+        mm["slab"] = test::box_mesh({-2.5f, -2.5f, 0.5f}, {2.5f, 2.5f, 0.7f}, false, "glass");
         Json j = {{"vitrail", 1},
                   {"camera",
                    {{"eye", {0, -0.01, 2}},
@@ -526,36 +526,53 @@ TEST(SppmIntegrator, LightThroughDispersiveGlassKeepsItsColour) {
                     {"fov_deg", 30},
                     {"width", 12},
                     {"height", 12}}},
-                  {"render", {{"spp", 64}, {"integrator", integ}, {"max_depth", 8}}},
-                  {"materials",
-                   {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}},
-                    {"glass", {{"type", "dielectric"}, {"material", "glass/BK7"}}}}},
+                  {"render", {{"spp", 512}, {"integrator", integrator}, {"max_depth", max_depth}}},
+                  {"materials", {{"floor", {{"type", "diffuse"}, {"reflectance", 0.8}}}, {"glass", glass}}},
                   {"meshes", Json::array({{{"file", "plane"}}, {{"file", "slab"}}})},
-                  {"lights", Json::array({{{"type", "sun"},
-                                           {"direction", {0.5, 0.3, 1}},
-                                           {"irradiance", 1.0},
-                                           {"angular_diameter_deg", 10}}})}};
-        return test::scene_from(j, mm);
-    };
-    scene::Scene path = make("path");
-    path.settings.spp = 1024;
-    const ImageF ref = render_room(path).xyz;
-    scene::Scene s = make("sppm");
-    s.settings.photon.photons = 100000;
-    s.settings.photon.gather_radius_m = 0.1f;
-    s.settings.photon.passes = 32;
-    const ImageF img = render_room(s).xyz;
+                  {"lights", Json::array({{{"type", "environment"}, {"radiance", 1.0}}})}};
+        scene::Scene s = test::scene_from(j, mm);
+        s.settings.photon.photons = 100000;
+        s.settings.photon.gather_radius_m = 0.1f;
+        s.settings.photon.passes = 32;
+        return s;
+    }
+};
+
+TEST(SppmIntegrator, LightThroughDispersiveGlassKeepsItsColour) {
+    // BK7 is dispersive: at each refraction only the hero wavelength goes on. Which wavelength
+    // is the hero must vary: with it always in the first quarter of the range the floor came
+    // out blue. Brightness and chromaticity of sppm match the path tracer.
+    // A sky and not the sun: under a 10-degree sun the path tracer finds this floor's light
+    // only when a BSDF sample through the slab hits the disk (0.7 % of them), and its 1024-spp
+    // reference scattered by +-12 % over seeds, which read as "sppm 11-19 % too bright"
+    // (docs/photon-mapping.md, "Agreement").
+    const SlabUnderSky slab{{{"type", "dielectric"}, {"material", "glass/BK7"}}};
+    const ImageF ref = render_room(slab.make("path")).xyz;
+    const ImageF img = render_room(slab.make("sppm")).xyz;
     const double yr = mean_y(ref), y = mean_y(img);
     ASSERT_GT(yr, 0.0);
-    // Measured: sppm 11 % brighter with the flat wavelength pdf, 19 % with the visible pdf
-    // (docs/color.md §1): an open discrepancy of sppm through dispersive glass (issue 13,
-    // "Agreement"), not understood yet; colour within 4 %. With the hero always in the first
-    // quarter: Y 0.1 of the reference and z/y 30 times too high; with both hero-only weights of
-    // 4 kept (camera and photon): 4x too bright — what this bound still catches.
-    EXPECT_NEAR(y / yr, 1.0, 0.25);
+    // Measured over seeds 0-3: 1.06, 1.03, 1.01, 1.04 (with a non-dispersive glass of the same
+    // index: 1.03, 1.00, 1.04, 1.00). With the hero always in the first quarter: Y 0.1 of the
+    // reference and z/y 30 times too high; with both hero-only weights of 4 kept (camera and
+    // photon): 4x too bright.
+    EXPECT_NEAR(y / yr, 1.0, 0.08);
     const double xr = test::channel_mean(ref, 0) / yr, zr = test::channel_mean(ref, 2) / yr;
     EXPECT_NEAR(test::channel_mean(img, 0) / y / xr, 1.0, 0.1);
     EXPECT_NEAR(test::channel_mean(img, 2) / y / zr, 1.0, 0.1);
+}
+
+TEST(SppmIntegrator, MaxDepthBoundsTheWholePathBehindGlass) {
+    // The camera reaches the floor at its 3rd vertex (slab top, slab bottom, floor); at
+    // max_depth 6 the path tracer has the light through the slab (floor, slab bottom, slab top:
+    // vertices 3-5) but not the floor's interreflection with the slab (vertices 3-7). sppm must
+    // count the same paths: a photon's vertex m at the camera's vertex c makes a path of
+    // c + m - 1 vertices. Counting photons of up to max_depth vertices, sppm was 8 % brighter
+    // here (and 5 % brighter at max_depth 8 behind the BK7 slab above).
+    const SlabUnderSky slab{{{"type", "dielectric"}, {"ior", 1.5}}, 6};
+    const double yr = mean_y(render_room(slab.make("path")).xyz);
+    const double y = mean_y(render_room(slab.make("sppm")).xyz);
+    ASSERT_GT(yr, 0.0);
+    EXPECT_NEAR(y / yr, 1.0, 0.05);  // measured 1.031; without the rule 1.081
 }
 
 }  // namespace

@@ -14,6 +14,9 @@ using spectral::SampledWavelengths;
 namespace {
 constexpr Filter kFilter = Filter::Epanechnikov;
 constexpr uint32_t kGatherBranch = 0x40000000u;
+// A gathering ray's photons are not limited by path length: its PathState keeps no camera depth
+// (an open difference of the photon integrator, docs/photon-mapping.md "Agreement").
+constexpr int kAnyVertex = 255;
 }  // namespace
 
 int camera_group(uint32_t pixel, uint32_t sample) {
@@ -37,7 +40,7 @@ bool MapKernels::reads_maps(const PathState& ps, const scene::Material& mat) con
 
 SampledSpectrum MapKernels::estimate(const PhotonMap& map, float radius, uint8_t mask, int group,
                                      const scene::SurfacePoint& sp, const scene::Material& mat, Vec3f wo_world,
-                                     const SampledWavelengths& w, MapCounters& c) const {
+                                     const SampledWavelengths& w, int max_vertex, MapCounters& c) const {
     SampledSpectrum L(0.0f);
     if (map.empty()) return L;
     const bool front = dot(wo_world, sp.ng) > 0;
@@ -50,6 +53,7 @@ SampledSpectrum MapKernels::estimate(const PhotonMap& map, float radius, uint8_t
     ++c.lookups;
     const bool hero_only = w.secondary_terminated();
     for (const Photon* ph : found) {
+        if (ph->vertex > max_vertex) continue;
         const Vec3f wi = frame.to_local(decode_direction(ph->wi_oct));
         const SampledSpectrum f = mat.eval(wo, wi, w, sp.uv, front);
         if (f.is_black()) continue;
@@ -82,11 +86,15 @@ void MapKernels::at_vertex(const PathState& ps, const scene::SurfacePoint& sp, c
     const SampledWavelengths w = ps.wavelengths(m_scene.settings.wavelengths);
     const int group = camera_group(ps.pixel, ps.sample);
     const Vec3f wo_world = -ps.dir;
+    // The camera vertex c = depth + 1 and the photon's vertex m are the same scattering vertex:
+    // the whole path has c + m - 1 of them, at most max_depth as in the path tracer. Behind a
+    // slab (c = 3) photons of up to max_depth vertices made sppm 5 % brighter than path.
+    const int max_vertex = m_scene.settings.max_depth - static_cast<int>(ps.depth);
     SampledSpectrum L(0.0f);
     if (m_set.caustic && maps.caustic)
-        L += estimate(*maps.caustic, m_set.caustic_radius, kPhotonCaustic, group, sp, mat, wo_world, w, c);
+        L += estimate(*maps.caustic, m_set.caustic_radius, kPhotonCaustic, group, sp, mat, wo_world, w, max_vertex, c);
     if (maps.global && m_set.fg_rays <= 0)
-        L += estimate(*maps.global, m_set.global_radius, m_set.global_mask, group, sp, mat, wo_world, w, c);
+        L += estimate(*maps.global, m_set.global_radius, m_set.global_mask, group, sp, mat, wo_world, w, max_vertex, c);
     deposit(ps, L * ps.throughput(), w, c);
     if (!maps.global || m_set.fg_rays <= 0) return;
 
@@ -138,7 +146,7 @@ void MapKernels::gather_step(const PathState& ps, const scene::SurfacePoint* sp,
         if (maps.global)
             deposit(ps,
                     weight * estimate(*maps.global, m_set.global_radius, m_set.global_mask,
-                                      camera_group(ps.pixel, ps.sample), *sp, my, -ps.dir, w, c),
+                                      camera_group(ps.pixel, ps.sample), *sp, my, -ps.dir, w, kAnyVertex, c),
                     w, c);
         return;
     }

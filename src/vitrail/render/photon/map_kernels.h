@@ -78,9 +78,11 @@ public:
               std::vector<PathState>& shadows, std::vector<PathState>& next, KernelCounters& kc, MapCounters& c) const;
 
 private:
+    // max_vertex: the photons whose vertex number exceeds it make a path longer than max_depth
+    // (docs/photon-mapping.md, "Agreement": path length).
     spectral::SampledSpectrum estimate(const PhotonMap& map, float radius, uint8_t mask, int group,
                                        const scene::SurfacePoint& sp, const scene::Material& mat, Vec3f wo_world,
-                                       const spectral::SampledWavelengths& w, MapCounters& c) const;
+                                       const spectral::SampledWavelengths& w, int max_vertex, MapCounters& c) const;
     void deposit(const PathState& ps, const spectral::SampledSpectrum& L, const spectral::SampledWavelengths& w,
                  MapCounters& c) const;
 

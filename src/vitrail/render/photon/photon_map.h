@@ -35,6 +35,8 @@ enum PhotonFlags : uint8_t {
 struct Photon {
     float p[3];       // position, m
     float power[4];   // W per nm at the group's 4 wavelengths (already divided by photons emitted)
+    uint8_t vertex;   // this hit's number among the photon's scattering vertices (1 = the first)
+    uint8_t unused[3];
     uint64_t key;     // (pass << 44) | (photon index << 5) | bounce: unique, orders sums
     uint32_t wi_oct;  // unit direction toward where the photon came from, octahedral 2 x 16 bit
     uint8_t group;    // wavelength group

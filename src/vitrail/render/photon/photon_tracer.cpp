@@ -408,6 +408,7 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
             ph.wi_oct = encode_direction(wo_world);
             ph.group = static_cast<uint8_t>(index % kWavelengthGroups);
             ph.flags = flags | (w.secondary_terminated() ? kPhotonHeroOnly : 0);
+            ph.vertex = static_cast<uint8_t>(std::min(vertex, 255));
             if (to_global) store.global.push_back(ph);
             if (to_caustic) store.caustic.push_back(ph);
         }
