@@ -14,6 +14,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/core/log.h"
 #include "vitrail/io/image_io.h"
+#include "vitrail/io/mhdri.h"
 #include "vitrail/io/spectral_exr.h"
 
 namespace vitrail::app {
@@ -35,7 +36,7 @@ void add_output_options(CLI::App& cmd, OutputArgs& a) {
     cmd.add_option("--falsecolor-range", a.falsecolor_range,
                    "False-colour scale MIN,MAX in cd/m^2 (default: from the image)");
     cmd.add_flag("--spectral", a.spectral, "With -o X.exr: spectral radiance channels (Fichet et al. 2021 layout)");
-    cmd.add_option("--bins", a.bins, "Spectral bins for --spectral")->capture_default_str();
+    cmd.add_option("--bins", a.bins, "Spectral bins for --spectral and for -o X.mhdri")->capture_default_str();
     cmd.add_option("--observer", a.observer, "CIE observer: 2 (1931) or 10 (1964); default: the scene's (2)");
 }
 
@@ -80,7 +81,8 @@ static color::DevelopChoice develop_choice(const OutputArgs& a) {
 
 void validate_output_args(const OutputArgs& a, OutputKind kind) {
     color::validate(develop_choice(a));
-    if (a.spectral && kind != OutputKind::Exr) input_error("--spectral: needs an .exr output (-o X.exr)");
+    if (a.spectral && kind == OutputKind::Png)
+        input_error("--spectral: needs an .exr output (-o X.exr; an .mhdri output is always spectral)");
     if (a.bins < 1 || a.bins > 512) input_error("--bins: {} is outside [1, 512]", a.bins);
     if (a.observer != 0 && a.observer != 2 && a.observer != 10)
         input_error("--observer: expected 2 or 10, got {}", a.observer);
@@ -105,11 +107,12 @@ OutputKind output_kind(const std::string& path, const char* option) {
     for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     if (ext == ".png") return OutputKind::Png;
     if (ext == ".exr") return OutputKind::Exr;
-    input_error("{} {}: unsupported image type (use .png or .exr)", option, path);
+    if (ext == ".mhdri") return OutputKind::Mhdri;
+    input_error("{} {}: unsupported image type (use .png, .exr or .mhdri)", option, path);
 }
 
 int spectral_bins_for(const OutputArgs& a, OutputKind kind) {
-    return a.spectral && kind == OutputKind::Exr ? a.bins : 0;
+    return (a.spectral && kind == OutputKind::Exr) || kind == OutputKind::Mhdri ? a.bins : 0;
 }
 
 spectral::Observer::Kind observer_kind(const OutputArgs& a, const scene::Scene& scene) {
@@ -158,7 +161,12 @@ void write_outputs(const std::string& path, OutputKind kind, const render::Film&
     const int spp = scene.settings.spp;
     const ImageF xyz = film.xyz(spp);
     check_finite(xyz);
-    if (kind == OutputKind::Exr) {
+    if (kind == OutputKind::Mhdri) {
+        // Virtuelium's spectral image: the film's bins, W m^-2 sr^-1 nm^-1 (docs/virtuelium.md).
+        io::SpectralImage si(film.width(), film.height(), film.bin_centers_nm());
+        si.data = film.spectral(spp).data;
+        io::write_mhdri(path, si);
+    } else if (kind == OutputKind::Exr) {
         const ImageF rgb = color::to_linear_rgb(xyz, develop_settings(a, scene));
         if (a.spectral) {
             io::SpectralImage si(film.width(), film.height(), film.bin_centers_nm());

@@ -12,7 +12,7 @@
 
 namespace vitrail::app {
 
-enum class OutputKind { Png, Exr };
+enum class OutputKind { Png, Exr, Mhdri };  // Mhdri: Virtuelium's spectral image (io/mhdri.h)
 
 struct OutputArgs {
     std::string exposure;          // EV100, "auto" (key 0.18), "auto-per-frame"; empty: the scene's, else auto

@@ -30,7 +30,7 @@ std::shared_ptr<const SpectralTexture> parse_reflectance_texture(JsonObject& t, 
     if (!fs::is_regular_file(path, ec)) t.fail("texture", fmt::format("texture file '{}' not found", path));
     std::shared_ptr<SpectralTexture> tex;
     try {
-        if (has_extension(file, {".exr"})) {
+        if (has_extension(file, {".exr", ".mhdri"})) {
             tex = std::make_shared<SpectralTexture>(load_spectral_texture(path, scale, filter, wrap));
             if (tex->max_value() > 1.0f)
                 t.fail("texture", fmt::format("a reflectance texture must stay within [0, 1] (max {:g} after scale)",
@@ -38,7 +38,7 @@ std::shared_ptr<const SpectralTexture> parse_reflectance_texture(JsonObject& t, 
         } else if (has_extension(file, {".png", ".jpg", ".jpeg"})) {
             tex = std::make_shared<SpectralTexture>(load_rgb_texture(path, scale, filter, wrap));
         } else {
-            t.fail("texture", "expected a .png or .jpg (sRGB) or an .exr (spectral) texture");
+            t.fail("texture", "expected a .png or .jpg (sRGB) or an .exr or .mhdri (spectral) texture");
         }
     } catch (const InputError& e) {
         if (std::string(e.what()).find(t.file()) == 0) throw;

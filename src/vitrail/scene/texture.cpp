@@ -7,6 +7,7 @@
 #include "vitrail/color/colorspace.h"
 #include "vitrail/core/error.h"
 #include "vitrail/core/input_file.h"
+#include "vitrail/io/mhdri.h"
 #include "vitrail/io/spectral_exr.h"
 
 #define STB_IMAGE_IMPLEMENTATION
@@ -171,8 +172,9 @@ SpectralTexture load_rgb_texture(const std::string& path, float scale, TextureFi
 
 SpectralTexture load_spectral_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap) {
     check_regular_input(path, "spectral texture file");
-    const io::SpectralExr exr = io::read_spectral_exr(path);
-    const io::SpectralImage& im = exr.image;
+    // A Virtuelium .mhdri (io/mhdri.h) or a spectral EXR, by extension.
+    const io::SpectralImage im =
+        io::has_mhdri_extension(path) ? io::read_spectral_mhdri(path) : io::read_spectral_exr(path).image;
     const auto& l = im.wavelengths_nm;
     if (l.empty()) input_error("{}: no spectral channels", path);
     float step = 5.0f;

@@ -102,7 +102,7 @@ struct Reflectance {
 // clamped to [0, 1]), each texel fitted to a sigmoid polynomial. InputError naming the file if it
 // is missing or not a readable image.
 SpectralTexture load_rgb_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap);
-// A spectral EXR (io/spectral_exr.h layout) times `scale`, resampled onto a regular wavelength grid
+// A spectral EXR (io/spectral_exr.h layout) or a Virtuelium .mhdri (io/mhdri.h) times `scale`, resampled onto a regular wavelength grid
 // (its smallest bin spacing, at least 1 nm).
 SpectralTexture load_spectral_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap);
 
