@@ -7,6 +7,7 @@
 
 #include "cli_util.h"
 #include "render_checkpoint.h"
+#include "render_photon_file.h"
 #include "render_options.h"
 #include "commands.h"
 #include "light_options.h"
@@ -45,6 +46,7 @@ struct RenderArgs {
     CheckpointArgs checkpoint;  // --checkpoint, --checkpoint-every, --resume (render_checkpoint.h)
     RegionArgs region;  // --crop, --spectrophotometer (render_region.h)
     LightArgs light;  // light_options.h
+    PhotonFileArgs photon_file;  // --save-photons, --load-photons (render_photon_file.h)
 };
 
 void check_output_path(const std::string& path, const char* option) {
@@ -188,6 +190,7 @@ int run_render(const RenderArgs& a) {
     ro.threads = a.threads;
     ro.spectral_bins = spectro_film_bins(a.region, cam, spectral_bins_for(a.out, kind));
     ro.observer = observer_kind(a.out, scene);
+    setup_photon_files(ro, a.photon_file, a.scene, scene, a.ddm, a.output, frame_jds.size() > 1);
     if (!a.quiet) {
         ro.on_progress = [](const render::Progress& p) { print_progress(p); };
     }
@@ -260,7 +263,8 @@ void add_render_command(CLI::App& app) {
     auto a = std::make_shared<RenderArgs>();
     auto* cmd = app.add_subcommand("render", "Render a scene (default: the built-in nave) to PNG or EXR");
     cmd->add_option("scene", a->scene, "Scene JSON, or a bare model (.obj .ply .gltf .glb); none: the built-in nave");
-    cmd->add_option("-o,--output", a->output, "Output image: .png (sRGB 8-bit) or .exr (linear float)")
+    cmd->add_option("-o,--output", a->output,
+                    "Output image: .png (sRGB 8-bit), .exr (linear float) or .mhdri (Virtuelium's spectral radiance)")
         ->capture_default_str();
     cmd->add_option("--spp", a->spp, "Samples per pixel");
     cmd->add_option("--width", a->width, "Image width in pixels");
@@ -294,6 +298,7 @@ void add_render_command(CLI::App& app) {
     add_checkpoint_options(*cmd, a->checkpoint);
     add_region_options(*cmd, a->region);
     add_light_options(*cmd, a->light);
+    add_photon_file_options(*cmd, a->photon_file);
     cmd->callback([a, cmd] {
         // --resume FILE: the checkpoint's command line is parsed again and comes back here.
         if (!a->checkpoint.resume.empty()) return resume_render(*cmd, a->checkpoint.resume, a->threads, a->quiet);

@@ -79,6 +79,10 @@ std::string scene_fingerprint(const std::string& arg, const scene::Scene& scene)
 
 }  // namespace
 
+std::string render_scene_fingerprint(const std::string& scene_arg, const scene::Scene& scene) {
+    return scene_fingerprint(scene_arg, scene);
+}
+
 void add_checkpoint_options(CLI::App& cmd, CheckpointArgs& a) {
     cmd.add_option("--checkpoint", a.file,
                    "Write the render's state to FILE from time to time and when interrupted (see --resume)");

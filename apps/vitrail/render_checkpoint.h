@@ -48,6 +48,10 @@ void setup_checkpoints(render::RenderOptions& ro, const CheckpointArgs& args, do
                        const std::string& scene_arg, const scene::Scene& scene, const std::string& output,
                        std::shared_ptr<std::string> written);
 
+// The scene's fingerprint a checkpoint keeps (the scene file's hash, its triangle and vertex
+// counts), also that of --save-photons files (render_photon_file.h).
+std::string render_scene_fingerprint(const std::string& scene_arg, const scene::Scene& scene);
+
 // After a complete render whose image is written: the checkpoint is no longer needed.
 void remove_checkpoint(const CheckpointArgs& args);
 

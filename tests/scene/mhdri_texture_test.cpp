@@ -26,7 +26,9 @@ TEST(MhdriTexture, SameTexelsAsTheSpectralExrOfTheSameImage) {
         for (int x = 0; x < 3; ++x)
             for (float l : {400.0f, 450.0f, 600.0f, 700.0f}) {
                 EXPECT_EQ(a.texel(x, y, l), b.texel(x, y, l)) << x << "," << y << " " << l;
-                if (l == 600.0f) EXPECT_FLOAT_EQ(a.texel(x, y, l), im.pixel(x, y)[2]);
+                if (l == 600.0f) {
+                    EXPECT_FLOAT_EQ(a.texel(x, y, l), im.pixel(x, y)[2]);
+                }
             }
     // A .mhdri whose channels are not wavelengths is refused naming the file.
     io::MhdriImage rgb;

@@ -12,6 +12,7 @@
 #include <span>
 #include <vector>
 
+#include "vitrail/core/error.h"
 #include "vitrail/render/film.h"
 #include "vitrail/render/kernels.h"
 #include "vitrail/render/path_state.h"
@@ -93,6 +94,15 @@ public:
     // Builds the maps of the kept photons for queries of radius up to `map.halo_m()`.
     virtual void build_maps(const photon::MapSettings& map) = 0;
     virtual uint64_t map_bytes() = 0;
+    // --save-photons / --load-photons (render/photon/photon_file.h): copies of the photons the
+    // last trace_photons kept, and photons kept in their place as if traced. Only the whole scene
+    // (SceneBackend) holds every photon in one process; others refuse (InputError).
+    virtual void kept_photons(std::vector<photon::Photon>&, std::vector<photon::Photon>&) const {
+        input_error("--save-photons: not with a domain decomposition (--domains, a partition folder, MPI)");
+    }
+    virtual void keep_photons(std::vector<photon::Photon>, std::vector<photon::Photon>) {
+        input_error("--load-photons: not with a domain decomposition (--domains, a partition folder, MPI)");
+    }
 
     // A film everyone sees whole (MPI: every rank's film becomes the sum over the ranks).
     virtual void share_film(Film&) {}

@@ -6,6 +6,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/core/input_file.h"
 #include "vitrail/core/paths.h"
+#include "vitrail/render/binary_file.h"
 
 namespace vitrail::render {
 
@@ -23,47 +24,6 @@ static_assert(std::endian::native == std::endian::little, "checkpoints are writt
 namespace {
 
 constexpr char kMagic[8] = {'V', 'T', 'R', 'C', 'K', 'P', 'T', '\0'};
-
-template <typename T>
-void put(std::string& out, T v) {
-    char b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    out.append(b, sizeof(T));
-}
-
-template <typename T>
-void put_array(std::string& out, const std::vector<T>& v) {
-    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-}
-
-// Bounds-checked reading of the file's bytes.
-struct Reader {
-    const std::string& bytes;
-    const std::string& path;
-    size_t pos = 0;
-
-    void need(uint64_t n) const {
-        if (n > bytes.size() - pos)
-            input_error("{}: checkpoint is truncated ({} bytes, more expected after byte {})", path, bytes.size(), pos);
-    }
-    template <typename T>
-    T get() {
-        need(sizeof(T));
-        T v;
-        std::memcpy(&v, bytes.data() + pos, sizeof(T));
-        pos += sizeof(T);
-        return v;
-    }
-    template <typename T>
-    std::vector<T> get_array(uint64_t count) {
-        if (count > (bytes.size() - pos) / sizeof(T))
-            input_error("{}: checkpoint is truncated ({} bytes, more expected after byte {})", path, bytes.size(), pos);
-        std::vector<T> v(count);
-        if (count) std::memcpy(v.data(), bytes.data() + pos, count * sizeof(T));  // data() of none: null
-        pos += count * sizeof(T);
-        return v;
-    }
-};
 
 }  // namespace
 
@@ -95,16 +55,11 @@ std::string encode_checkpoint(const nlohmann::json& job, const CheckpointState& 
 
     std::string out;
     out.reserve(64 + header.size() + (s.film.size() + 2 * s.s1.size()) * 8);
-    out.append(kMagic, sizeof kMagic);
-    put<uint32_t>(out, kCheckpointVersion);
-    put<uint32_t>(out, 0);
-    put<uint64_t>(out, header.size());
-    out += header;
-    put<uint64_t>(out, (s.film.size() + s.s1.size() + s.s2.size()) * 8);
+    begin_framed(out, kMagic, kCheckpointVersion, header, (s.film.size() + s.s1.size() + s.s2.size()) * 8);
     put_array(out, s.film);
     put_array(out, s.s1);
     put_array(out, s.s2);
-    put<uint64_t>(out, fnv1a64(out.data(), out.size()));
+    end_framed(out);
     return out;
 }
 
@@ -113,30 +68,9 @@ void write_checkpoint(const std::string& path, const nlohmann::json& job, const 
 }
 
 Checkpoint decode_checkpoint(const std::string& bytes, const std::string& path) {
-    Reader r{bytes, path};
-    if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
-        input_error("{}: not a vitrail checkpoint", path);
-    r.pos = sizeof kMagic;
-    const auto version = r.get<uint32_t>();
-    if (version != kCheckpointVersion)
-        input_error("{}: checkpoint of version {}; this vitrail reads version {}", path, version, kCheckpointVersion);
-    r.get<uint32_t>();
-    // The checksum first: a truncated or altered file is named as such, not by what it breaks.
-    if (bytes.size() < r.pos + 16) input_error("{}: checkpoint is truncated ({} bytes)", path, bytes.size());
-    uint64_t stored_sum;
-    std::memcpy(&stored_sum, bytes.data() + bytes.size() - 8, 8);
-    const auto header_len = r.get<uint64_t>();
-    r.need(header_len);
-    const std::string header = bytes.substr(r.pos, header_len);
-    r.pos += header_len;
-    const auto payload_len = r.get<uint64_t>();
-    r.need(payload_len);
-    if (bytes.size() - r.pos < payload_len + 8)
-        input_error("{}: checkpoint is truncated ({} bytes)", path, bytes.size());
-    if (bytes.size() - r.pos != payload_len + 8)
-        input_error("{}: checkpoint has {} bytes after its end", path, bytes.size() - r.pos - payload_len - 8);
-    if (fnv1a64(bytes.data(), bytes.size() - 8) != stored_sum)
-        input_error("{}: checkpoint is corrupt (its checksum does not match)", path);
+    ByteReader r{bytes, path, "checkpoint"};
+    uint64_t payload_len = 0;
+    const std::string header = read_framed(r, kMagic, kCheckpointVersion, &payload_len);
 
     Checkpoint c;
     auto& s = c.state;

@@ -55,6 +55,10 @@ struct RenderOptions {
     std::function<void(const CheckpointState&)> on_checkpoint;
     // The state to continue from (a checkpoint of the same scene and options), or nullptr.
     const CheckpointState* resume = nullptr;
+    // The `photon` integrator's photon pass written to save_photons after it, or read from
+    // load_photons instead of it (render/photon/photon_file.h); photon_scene_id: the caller's
+    // fingerprint of the scene's files, kept in the file and compared when loading.
+    std::string save_photons, load_photons, photon_scene_id;
 };
 
 class Backend;

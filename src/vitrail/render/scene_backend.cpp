@@ -158,6 +158,16 @@ void SceneBackend::build_maps(const photon::MapSettings& m) {
     m_caustic.clear();
 }
 
+void SceneBackend::kept_photons(std::vector<photon::Photon>& global, std::vector<photon::Photon>& caustic) const {
+    global = m_global;
+    caustic = m_caustic;
+}
+
+void SceneBackend::keep_photons(std::vector<photon::Photon> global, std::vector<photon::Photon> caustic) {
+    m_global = std::move(global);
+    m_caustic = std::move(caustic);
+}
+
 uint64_t SceneBackend::map_bytes() { return m_global_map.memory_bytes() + m_caustic_map.memory_bytes(); }
 
 }  // namespace vitrail::render

@@ -28,6 +28,8 @@ public:
     uint64_t occupied_cells(bool caustic, float s) override;
     void build_maps(const photon::MapSettings& map) override;
     uint64_t map_bytes() override;
+    void kept_photons(std::vector<photon::Photon>& global, std::vector<photon::Photon>& caustic) const override;
+    void keep_photons(std::vector<photon::Photon> global, std::vector<photon::Photon> caustic) override;
     int threads() const override { return m_threads; }
 
     // One thread's scratch: the records of the wavefront, its rays and hits, its counters.

@@ -6,6 +6,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/render/driver.h"
 #include "vitrail/render/kernels.h"
+#include "vitrail/render/photon/photon_file.h"
 #include "vitrail/render/photon/photon_map.h"
 #include "vitrail/render/photon/photon_tracer.h"
 
@@ -75,7 +76,8 @@ std::unique_ptr<Film> render_photon(const scene::Scene& scene, const RenderOptio
     // vertex less than max_depth for the whole path to stay within max_depth.
     to.global_max_depth = fg ? std::max(1, scene.settings.max_depth - 1) : 0;
     to.caustic_map = true;
-    const PassPhotons tr = backend.trace_photons(PhotonKernels(scene, emitter, to));
+    // Traced, or read from a --load-photons file (and written to --save-photons): photon_file.h.
+    const PassPhotons tr = photon_pass(scene, opt, backend, PhotonKernels(scene, emitter, to), stats);
 
     const float r_auto = auto_radius(scene, backend, false, tr.stored_global);
     const float rg = ps.gather_radius_m > 0 ? ps.gather_radius_m : r_auto;
