@@ -22,8 +22,8 @@ namespace {
 // The render of these tests with `changed` options in place of its own (CLI11 takes an option once).
 std::string photon_render(const std::string& changed = {}) {
     std::string cmd = "render -q --width 16 --height 12 ";
-    for (const char* o : {"--bays 2", "--spp 2", "--integrator photon", "--photons 6000", "--final-gather 3",
-                          "--seed 5"}) {
+    for (const char* o :
+         {"--bays 2", "--spp 2", "--integrator photon", "--photons 6000", "--final-gather 3", "--seed 5"}) {
         const std::string opt = std::string(o).substr(0, std::string(o).find(' ') + 1);
         if (changed.find(opt) == std::string::npos) cmd += std::string(o) + " ";
     }
@@ -98,6 +98,8 @@ TEST(PhotonFileCli, FilesOfAnotherSceneOrSettingsAreRefused) {
     // Options that make no sense with them.
     expect_refused(photon_render("--integrator sppm --passes 1") + load, "only with the photon integrator");
     expect_refused(photon_render("--domains 2") + load, "not with a domain decomposition");
+    expect_refused(photon_render("--memory-budget 64") + load, "not with a domain decomposition");
+    expect_refused(kRender + "-o " + out + " --save-photons " + out, "is the output image");
     expect_refused(kRender + "-o " + out + " --save-photons " + photons + " --load-photons " + photons,
                    "give one of them");
     expect_refused(kRender + "-o " + out + " --load-photons " + d + "/none.vtph", "none.vtph");
