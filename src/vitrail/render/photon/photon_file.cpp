@@ -30,7 +30,7 @@ void put_photon(std::string& out, const Photon& ph) {
     put(out, ph.wi_oct);
     put(out, ph.group);
     put(out, ph.flags);
-    put(out, ph.reserved);
+    put(out, ph.vertex);
 }
 
 Photon get_photon(ByteReader& r) {
@@ -41,8 +41,8 @@ Photon get_photon(ByteReader& r) {
     ph.wi_oct = r.get<uint32_t>();
     ph.group = r.get<uint8_t>();
     ph.flags = r.get<uint8_t>();
-    ph.reserved = r.get<uint16_t>();
-    bool ok = ph.group < kWavelengthGroups && (ph.flags & ~kKnownFlags) == 0;
+    ph.vertex = r.get<uint8_t>();
+    bool ok = ph.group < kWavelengthGroups && (ph.flags & ~kKnownFlags) == 0 && ph.vertex >= 1;
     for (float v : ph.p) ok = ok && std::isfinite(v);
     for (float v : ph.power) ok = ok && std::isfinite(v);
     if (!ok) input_error("{}: photon file holds an invalid photon (key {:#x})", r.path, ph.key);

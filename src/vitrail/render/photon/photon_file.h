@@ -33,7 +33,7 @@
 namespace vitrail::render::photon {
 
 inline constexpr uint32_t kPhotonFileVersion = 1;
-inline constexpr size_t kPhotonFileRecordBytes = 44;
+inline constexpr size_t kPhotonFileRecordBytes = 43;
 
 struct PhotonFile {
     nlohmann::json fingerprint;
