@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -83,6 +85,54 @@ TEST(VirtueliumCli, LampOverDiffuseFloorMatchesThePowerUnitRule) {
     }
 }
 
+// The beam's power -> irradiance rule (docs/virtuelium.md): E_i = P s_i / (|u| |v|) on a floor of
+// reflectance 0.5 straight below, whose radiance is rho E_i / pi; seen by the perspective camera
+// and by an orthographic one (Virtuelium's Orthoscopic), band by band within 2 %. The fisheye and
+// lat-long cameras render the same scene.
+TEST(VirtueliumCli, BeamOverDiffuseFloorMatchesTheIrradianceRule) {
+    const std::string dir = tmp("beam");
+    fs::create_directories(dir);
+    for (const char* f : {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt"})
+        fs::copy_file(test::test_data(std::string("virtuelium/") + f), fs::path(dir) / f);
+    const std::string text = test::slurp(test::test_data("virtuelium/beam.xml"));
+    const std::string persp = R"(<geometry type="Perspective" fov="1.0" originx="0" originy="0" originz="0.5")";
+    ASSERT_NE(text.find(persp), std::string::npos);
+    auto variant = [&](const std::string& name, const std::string& geometry) {
+        std::string t = text;
+        t.replace(t.find(persp), persp.size(), geometry);
+        const std::string p = (fs::path(dir) / name).string();
+        std::ofstream(p) << t;
+        return p;
+    };
+    const std::vector<std::string> scenes = {
+        test::test_data("virtuelium/beam.xml"),
+        variant("ortho.xml", R"(<geometry type="Orthoscopic" height="0.5" originx="0" originy="0" originz="0.5")")};
+    for (const auto& sc : scenes) {
+        const std::string out = tmp("beam.exr");
+        const auto r = run_vitrail("render " + sc + " -o " + out + " --spectral --bins 3 --spp 16 -q");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto exr = io::read_spectral_exr(out);
+        ASSERT_EQ(exr.image.bins(), 3);
+        const auto got = mean_spectrum(exr.image);
+        for (int b = 0; b < 3; ++b) {
+            const double nm = exr.image.wavelengths_nm[b];
+            const double s = (nm - 300) / 1000;  // the ramp, linear between the bands
+            const double expected = 0.5 * (100 * s / (2.0 * 2.0)) / M_PI;
+            EXPECT_NEAR(got[b], expected, 0.02 * expected) << sc << " " << nm << " nm";
+            std::printf("[ beam     ] %s %.0f nm: floor radiance %.6g, formula %.6g (%+.2f %%)\n",
+                        fs::path(sc).filename().c_str(), nm, got[b], expected, 100 * (got[b] / expected - 1));
+        }
+    }
+    for (const auto& [name, geometry] : std::vector<std::pair<std::string, std::string>>{
+             {"fish.xml", R"(<geometry type="FishEye" originx="0" originy="0" originz="0.5")"},
+             {"polar.xml", R"(<geometry type="Polar" originx="0" originy="0" originz="0.5")"}}) {
+        const std::string out = tmp(name + ".png");
+        const auto r = run_vitrail("render " + variant(name, geometry) + " -o " + out + " --spp 1 -q");
+        EXPECT_EQ(r.exit_code, 0) << name << "\n" << r.err;
+        EXPECT_TRUE(fs::exists(out)) << out;
+    }
+}
+
 TEST(VirtueliumCli, ConvertWritesASceneThatRendersTheSameImage) {
     const std::string dir = tmp("converted");
     auto r = run_vitrail("convert " + test::test_data("virtuelium/lamp.xml") + " -o " + dir);
@@ -122,16 +172,16 @@ TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
         std::string name, inner, needle;
     };
     const std::vector<Case> cases = {
-        {"ward.xml", "<surface><geometry type=\"Sphere\" radius=\"1\"/>\n<material type=\"MetalW\"/></surface>",
-         "not supported yet: <material type=\"MetalW\"> (anisotropic Ward metals) at " + dir + "/ward.xml:6"},
-        {"spot.xml",
-         "<source><geometry type=\"Null\"/>\n<source type=\"Directionnal\" spectrum=\"ramp_lamp.xml\"/></source>",
-         "not supported yet: <source type=\"Directionnal\"> (parallel beams through a rectangle) at " + dir +
-             "/spot.xml:6"},
+        {"conc.xml", "<surface><geometry type=\"Sphere\" radius=\"1\"/>\n<material type=\"Concentration\"/></surface>",
+         "not supported yet: <material type=\"Concentration\"> (concentration maps) at " + dir + "/conc.xml:6"},
+        {"surf.xml",
+         "<source><geometry type=\"Null\"/>\n<source type=\"Surface\" spectrum=\"ramp_lamp.xml\"/></source>",
+         "not supported yet: <source type=\"Surface\"> (one-sided Lambertian point emitters) at " + dir +
+             "/surf.xml:6"},
         {"film.xml",
          "<surface><geometry type=\"Sphere\" radius=\"1\"/><material type=\"Layered\">\n<layer medium=\"grey\" "
          "thickness=\"1E-7\"/></material><medium name=\"grey\"/></surface>",
-         "not supported yet: <layer> stacks (thin films, layered interfaces) at " + dir + "/film.xml:6"},
+         "not supported yet: a <layer> stack mixing Kubelka-Munk, diffuse and Fresnel media at " + dir + "/film.xml:5"},
         {"unknown.xml", "<lamp/>", dir + "/unknown.xml:5: <lamp>: not an element of <scenery>"},
         {"undeclared.xml", "<surface><geometry type=\"Sphere\" radius=\"1\"/>\n<medium name=\"stone\"/></surface>",
          dir + "/undeclared.xml:6: <medium>: medium 'stone' is not declared (before this line)"},
@@ -167,18 +217,39 @@ TEST(VirtueliumCli, DemoScenes) {
             if (e.path().extension() == ".xml") scenes.push_back(e.path());
     std::sort(scenes.begin(), scenes.end());
     ASSERT_GE(scenes.size(), 20u);
+    // The scenes that import (docs/virtuelium.md, "Virtuelium's demo scenes"); the others stop at
+    // a feature vitrail lacks, an old syntax or a malformed file.
+    const std::set<std::string> importing = {"Beckmann.xml", "Transform.xml",   "Ward.xml",        "Bronze.xml",
+                                             "Electrum.xml", "Material_01.xml", "Material_02.xml", "Pigment.xml"};
     int imported = 0;
     for (const auto& s : scenes) {
         const std::string dir = tmp("demo_" + s.stem().string());
         const auto r = run_vitrail("convert " + s.string() + " -o " + dir);
         // Either imported, or one line and exit 2: never a crash.
         ASSERT_TRUE(r.exit_code == 0 || r.exit_code == 2) << s << "\n" << r.err;
+        EXPECT_EQ(r.exit_code, importing.count(s.filename().string()) ? 0 : 2) << s << "\n" << r.err;
         if (r.exit_code == 2) {
             EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << s << ": " << r.err;
             std::printf("[ demo     ] %-28s does not import: %s", s.filename().c_str(), r.err.c_str());
             continue;
         }
         ++imported;
+        // The material types each imported demo is about.
+        static const std::map<std::string, std::vector<std::string>> types = {
+            {"Ward.xml", {"anisotropic_conductor"}},
+            {"Bronze.xml", {"alloy", "conductor"}},
+            {"Electrum.xml", {"alloy"}},
+            {"Material_01.xml", {"layered", "varnished_diffuse", "rough_diffuse", "conductor", "dielectric"}},
+            {"Material_02.xml", {"layered"}},
+            {"Pigment.xml", {"pigment_layer", "blend"}}};
+        if (auto it = types.find(s.filename().string()); it != types.end()) {
+            const auto j = nlohmann::json::parse(test::slurp(dir + "/scene.json"));
+            for (const auto& t : it->second) {
+                bool found = false;
+                for (const auto& [name, m] : j["materials"].items()) found |= m["type"] == t;
+                EXPECT_TRUE(found) << s << ": no " << t << " material";
+            }
+        }
         const std::string png = tmp("demo_" + s.stem().string() + ".png");
         const auto rr = run_vitrail("render " + s.string() + " -o " + png +
                                     " --width 96 --height 72 --photons 20000 --final-gather 4 -q --threads 2");
@@ -186,7 +257,7 @@ TEST(VirtueliumCli, DemoScenes) {
         EXPECT_TRUE(fs::exists(png)) << png;
         std::printf("[ demo     ] %-28s imports and renders\n", s.filename().c_str());
     }
-    EXPECT_GT(imported, 0);
+    EXPECT_EQ(imported, static_cast<int>(importing.size()));
 }
 
 TEST(VirtueliumCli, CornellBoxDirectLight) {

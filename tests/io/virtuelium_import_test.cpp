@@ -22,11 +22,11 @@ namespace {
 // Writes a scene next to the test data (so its relative paths resolve by the file's folder).
 std::string scene_file(const std::string& name, const std::string& body) {
     // One folder per test: ctest runs the tests of this file in parallel processes.
-    const fs::path dir = fs::path(test::temp_dir()) / "virtuelium" /
-                         ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    const fs::path dir =
+        fs::path(test::temp_dir()) / "virtuelium" / ::testing::UnitTest::GetInstance()->current_test_info()->name();
     fs::create_directories(dir);
     for (const char* f : {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt", "tri.obj", "gold_k.xml",
-                          "gold_kappa.xml", "glass.xml"})
+                          "gold_kappa.xml", "glass.xml", "km.xml", "coat15.xml", "air125.xml"})
         fs::copy_file(test::test_data(std::string("virtuelium/") + f), dir / f, fs::copy_options::overwrite_existing);
     const fs::path p = dir / name;
     std::ofstream(p) << body;
@@ -389,14 +389,16 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
         std::string inner, needle;
     };
     const std::vector<Case> cases = {
-        {R"(<medium name="v" spectrum="grey50.xml" indices="glass.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="v"/></surface>)",
-         "not supported yet: varnished diffuse media"},
-        {R"(<medium name="p" pigments="grey50.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="p"/></surface>)",
-         "not supported yet: Kubelka-Munk pigment media"},
+        {R"(<medium name="p" pigments="km.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="p"/></surface>)",
+         "not supported yet: Kubelka-Munk pigment media ('p') without a thickness"},
         {R"(<medium name="t" transmittance="grey50.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="t"/></surface>)",
          "not supported yet: diffuse transmittance"},
-        {R"(<surface><geometry type="Sphere" radius="1"/><material type="Alloy"/></surface>)",
-         "<material type=\"Alloy\"> (alloys"},
+        {R"(<surface><geometry type="Sphere" radius="1"/><material type="Concentration"/></surface>)",
+         "<material type=\"Concentration\"> (concentration maps)"},
+        {R"(<surface><geometry type="Sphere" radius="1"/><material type="Mapped"/></surface>)",
+         "<material type=\"Mapped\">"},
+        {R"(<surface><geometry type="Sphere" radius="1"/><material type="Depolarized"/></surface>)",
+         "<material type=\"Depolarized\">"},
         {R"(<surface><geometry type="NormalMap"/><material type="Layered"/></surface>)",
          "<geometry type=\"NormalMap\"> (normal maps)"},
         {R"(<surface><geometry type="Plane" ux="1" vy="1" normalz="1"/><material type="Layered"/></surface>)",
@@ -413,11 +415,11 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
         EXPECT_NE(msg.find(c.needle), std::string::npos) << c.inner << "\n" << msg;
         EXPECT_NE(msg.find("nyi.xml:"), std::string::npos) << msg;
     }
-    const std::string ortho =
-        std::string(R"(<scenery version="2" spectrum="bands4.xml"><camera><geometry type="Orthoscopic"/>
-      <colorhandler type="CIE" refObserver="CIE_1931" rgbProfile="srgb.txt"/></camera></scenery>)");
-    EXPECT_NE(error_of(scene_file("ortho.xml", ortho))
-                  .find("not supported yet: <geometry type=\"Orthoscopic\"> (orthographic cameras) at"),
+    const std::string mhdri =
+        std::string(R"(<scenery version="2" spectrum="bands4.xml"><camera><geometry type="Perspective"/>
+      <colorhandler type="Spectrum"/></camera></scenery>)");
+    EXPECT_NE(error_of(scene_file("mhdri.xml", mhdri))
+                  .find("not supported yet: <colorhandler type=\"Spectrum\"> (spectral .mhdri output) at"),
               std::string::npos);
     const std::string env = std::string(
         R"(<scenery version="2" spectrum="bands4.xml"><renderer type="PhotonMapping"><environment type="Spectral"/></renderer></scenery>)");
@@ -445,4 +447,294 @@ TEST(VirtueliumImport, PathsTryTheWorkingDirectoryThenTheFileAndItsParents) {
     std::ofstream(sub / "nested.xml") << body;
     const auto s = import_scene((sub / "nested.xml").string());
     EXPECT_EQ(s.meshes.size(), 2u);
+}
+
+// --- materials, cameras and beams mapped onto vitrail's (docs/virtuelium.md, feature table) ----
+namespace {
+
+// The one material of the scene of that type (the tests' scenes have one each).
+const nlohmann::json& material_of_type(const ImportedScene& s, const std::string& type) {
+    const nlohmann::json* found = nullptr;
+    for (const auto& [name, m] : s.scene["materials"].items())
+        if (m["type"] == type) {
+            if (found) throw std::runtime_error("two materials of type " + type);
+            found = &m;
+        }
+    if (!found) throw std::runtime_error("no material of type " + type);
+    return *found;
+}
+
+std::string one_surface(const std::string& media, const std::string& surface_children,
+                        const std::string& renderer = R"(<renderer type="SimpleRenderer"/>)") {
+    return scene(media + R"(<surface><geometry type="Sphere" radius="0.5"/>)" + surface_children + "</surface>",
+                 renderer);
+}
+
+const char* kMedia = R"(
+  <medium name="grey" spectrum="grey50.xml"/>
+  <medium name="gold" indices="gold_kappa.xml" opaque="1"/>
+  <medium name="goldk" indices="gold_k.xml" opaque="1"/>
+  <medium name="coat" indices="coat15.xml"/>
+  <medium name="glass" indices="glass.xml"/>
+  <medium name="km" pigments="km.xml"/>)";
+
+// gold_kappa.xml at the bands: n = 1.5, 0.2, 0.2, 0.2 (the last-interval quirk), k = n kappa.
+const char* kGoldNk = "wavelength_nm,n,k\n400,1.5,1.8\n500,0.2,4\n600,0.2,4\n700,0.2,4\n";
+
+}  // namespace
+
+TEST(VirtueliumImport, VarnishedDiffuseMediumAndFresnelLayerOverADiffuseMedium) {
+    // spectrum + indices in one medium: Lambert (grey 0.5) under a clear coat of n 1.5.
+    const auto s = import_scene(
+        scene_file("varnish.xml", one_surface(R"(<medium name="v" spectrum="grey50.xml" indices="coat15.xml"/>)",
+                                              R"(<material type="Layered" roughness="0.04"/><medium name="v"/>)")));
+    const auto& m = material_of_type(s, "varnished_diffuse");
+    EXPECT_DOUBLE_EQ(m["ior"].get<double>(), 1.5);
+    EXPECT_DOUBLE_EQ(m["roughness"].get<double>(), 0.2);  // sqrt of the Beckmann slope 0.04
+    EXPECT_EQ(file_named(s, m["reflectance"]).text, "wavelength_nm,value\n400,0.5\n500,0.5\n600,0.5\n700,0.5\n");
+    // The coat's index is relative to the outside medium (here n = 1.25): 1.5 / 1.25 = 1.2; a
+    // Fresnel <layer> over a diffuse medium is the same coat (smooth: no roughness key).
+    const auto t = import_scene(scene_file(
+        "varnish_layer.xml",
+        one_surface(
+            std::string(kMedia) + R"(<medium name="default" indices="air125.xml"/>)",
+            R"(<material type="Layered"><layer medium="coat" thickness="1e-5"/></material><medium name="grey"/>)")));
+    const auto& v = material_of_type(t, "varnished_diffuse");
+    EXPECT_NEAR(v["ior"].get<double>(), 1.2, 1e-12);
+    EXPECT_FALSE(v.contains("roughness"));
+}
+
+TEST(VirtueliumImport, MetalWardIsAnAnisotropicConductorOfWardsSlopes) {
+    const auto s = import_scene(scene_file(
+        "ward.xml",
+        one_surface(kMedia,
+                    R"(<material type="MetalW" tangent="0.1" bitangent="0.3"><metal name="gold"/></material>)")));
+    const auto& m = material_of_type(s, "anisotropic_conductor");
+    // Ward's alpha_x, alpha_y are the same numbers in vitrail's ward_alpha_x/y (no sqrt, unlike MetalB).
+    EXPECT_DOUBLE_EQ(m["ward_alpha_x"].get<double>(), 0.1);
+    EXPECT_DOUBLE_EQ(m["ward_alpha_y"].get<double>(), 0.3);
+    EXPECT_FALSE(m.contains("roughness"));
+    EXPECT_EQ(file_named(s, m["material"]).text, kGoldNk);
+    const std::string bad = error_of(
+        scene_file("ward_bad.xml",
+                   one_surface(kMedia, R"(<material type="MetalW" tangent="1.5"><metal name="gold"/></material>)")));
+    EXPECT_NE(bad.find("ward_bad.xml:"), std::string::npos) << bad;
+    EXPECT_NE(bad.find("tangent and bitangent"), std::string::npos) << bad;
+}
+
+TEST(VirtueliumImport, AlloyMixesTwoMetalsByCoef) {
+    const auto s = import_scene(scene_file(
+        "alloy.xml",
+        one_surface(
+            std::string(kMedia) + R"(<medium name="default" indices="air125.xml"/>)",
+            R"(<material type="Alloy" roughness="0.09"><metal name="gold" coef="0.3"/><metal name="goldk" coef="0.7"/></material>)")));
+    const auto& m = material_of_type(s, "alloy");
+    EXPECT_EQ(m["mixing"], "linear");
+    EXPECT_DOUBLE_EQ(m["roughness"].get<double>(), 0.3);
+    ASSERT_EQ(m["metals"].size(), 2u);
+    EXPECT_DOUBLE_EQ(m["metals"][0]["fraction"].get<double>(), 0.3);
+    EXPECT_DOUBLE_EQ(m["metals"][1]["fraction"].get<double>(), 0.7);
+    // Each metal relative to the outside index 1.25 (dividing both permittivities by 1.25^2
+    // commutes with the linear mix): 1.5/1.25 = 1.2, 1.8/1.25 = 1.44.
+    EXPECT_EQ(file_named(s, m["metals"][0]["material"]).text,
+              "wavelength_nm,n,k\n400,1.2,1.44\n500,0.16,3.2\n600,0.16,3.2\n700,0.16,3.2\n");
+    const std::string bad = error_of(scene_file(
+        "alloy_bad.xml",
+        one_surface(
+            kMedia,
+            R"(<material type="Alloy"><metal name="gold" coef="0.3"/><metal name="goldk" coef="0.6"/></material>)")));
+    EXPECT_NE(bad.find("alloy_bad.xml:"), std::string::npos) << bad;
+    EXPECT_NE(bad.find("sum to 0.9"), std::string::npos) << bad;
+}
+
+TEST(VirtueliumImport, BlendedNestsBlendsByFactorAndFillsWithBlack) {
+    const auto s = import_scene(scene_file("blend.xml", one_surface(kMedia, R"(<material type="Blended">
+      <material factor="0.25" type="Layered"/>
+      <material factor="0.75" type="MetalB" roughness="0.04"><metal name="gold"/></material>
+    </material><medium name="grey"/>)")));
+    const auto& m = material_of_type(s, "blend");
+    EXPECT_EQ(m["a"]["type"], "diffuse");    // the first child: Layered over the grey medium
+    EXPECT_EQ(m["b"]["type"], "conductor");  // the second: MetalB
+    EXPECT_DOUBLE_EQ(m["b"]["roughness"].get<double>(), 0.2);
+    EXPECT_DOUBLE_EQ(m["weight"].get<double>(), 0.75);  // f_2 / (f_1 + f_2)
+    // Three children: the third over the blend of the first two, weight f_3 / (f_1 + f_2 + f_3);
+    // factors summing to 0.8: the rest (0.2) is black.
+    const auto t = import_scene(scene_file("blend3.xml", one_surface(kMedia, R"(<material type="Blended">
+      <material factor="0.2" type="Layered"/>
+      <material factor="0.2" type="Layered" roughness="0.5"/>
+      <material factor="0.4" type="MetalB"><metal name="gold"/></material>
+    </material><medium name="grey"/>)")));
+    const auto& b = material_of_type(t, "blend");
+    EXPECT_EQ(b["a"], (nlohmann::json{{"type", "diffuse"}, {"reflectance", 0}}));
+    EXPECT_DOUBLE_EQ(b["weight"].get<double>(), 0.8);
+    EXPECT_DOUBLE_EQ(b["b"]["weight"].get<double>(), 0.5);  // 0.4 / 0.8
+    EXPECT_EQ(b["b"]["b"]["type"], "conductor");
+    EXPECT_DOUBLE_EQ(b["b"]["a"]["weight"].get<double>(), 0.5);  // 0.2 / 0.4
+    EXPECT_EQ(b["b"]["a"]["a"]["type"], "diffuse");
+    EXPECT_EQ(b["b"]["a"]["b"]["type"], "rough_diffuse");
+    const std::string over = error_of(scene_file(
+        "blend_bad.xml",
+        one_surface(
+            kMedia,
+            R"(<material type="Blended"><material factor="0.7" type="Layered"/><material factor="0.7" type="Layered"/></material><medium name="grey"/>)")));
+    EXPECT_NE(over.find("the factors sum to 1.4"), std::string::npos) << over;
+    const std::string glass = error_of(scene_file(
+        "blend_glass.xml",
+        one_surface(
+            kMedia,
+            R"(<material type="Blended"><material factor="1" type="Layered"/></material><medium name="glass"/>)")));
+    EXPECT_NE(glass.find("not supported yet: a blend of a transmitting material"), std::string::npos) << glass;
+}
+
+TEST(VirtueliumImport, KubelkaMunkLayersArePigmentLayersOverTheInsideSpectrum) {
+    const auto s = import_scene(scene_file("km_scene.xml", one_surface(kMedia, R"(<material type="Layered">
+      <layer medium="km" thickness="0.5"/><layer medium="km" thickness="2e-3"/></material><medium name="grey"/>)")));
+    const auto& m = material_of_type(s, "pigment_layer");
+    ASSERT_EQ(m["layers"].size(), 2u);
+    // K and S unchanged from the file's k and s (per metre, with the thickness in metres), outside first.
+    EXPECT_EQ(file_named(s, m["layers"][0]["K"]).text, "wavelength_nm,value\n400,1\n500,2\n600,3\n700,4\n");
+    EXPECT_EQ(file_named(s, m["layers"][0]["S"]).text, "wavelength_nm,value\n400,10\n500,20\n600,30\n700,40\n");
+    EXPECT_DOUBLE_EQ(m["layers"][0]["thickness_m"].get<double>(), 0.5);
+    EXPECT_DOUBLE_EQ(m["layers"][1]["thickness_m"].get<double>(), 2e-3);
+    EXPECT_EQ(file_named(s, m["substrate"]).text, "wavelength_nm,value\n400,0.5\n500,0.5\n600,0.5\n700,0.5\n");
+    EXPECT_FALSE(m.contains("surface_ior"));  // Virtuelium has no Saunderson correction
+    // Over a pigment medium: an opaque last layer (no thickness).
+    const auto t = import_scene(scene_file(
+        "km_inf.xml",
+        one_surface(kMedia,
+                    R"(<material type="Layered"><layer medium="km" thickness="0.1"/></material><medium name="km"/>)")));
+    const auto& p = material_of_type(t, "pigment_layer");
+    ASSERT_EQ(p["layers"].size(), 2u);
+    EXPECT_FALSE(p["layers"][1].contains("thickness_m"));
+    EXPECT_FALSE(p.contains("substrate"));
+}
+
+TEST(VirtueliumImport, FresnelLayerStacksAreLayeredWithVirtueliumsCoherenceRule) {
+    // Two 100 nm films over gold: thinner than 4 x 700 nm, so the stack is coherent; absolute
+    // indices, the outside's n as outside_ior; roughness sqrt(m) over the opaque base.
+    const auto s = import_scene(
+        scene_file("stack.xml", one_surface(std::string(kMedia) + R"(<medium name="default" indices="air125.xml"/>)",
+                                            R"(<material type="Layered" roughness="0.16">
+      <layer medium="coat" thickness="100E-9"/><layer medium="default" thickness="1e-5"/></material><medium name="gold"/>)")));
+    const auto& m = material_of_type(s, "layered");
+    ASSERT_EQ(m["layers"].size(), 2u);
+    EXPECT_DOUBLE_EQ(m["layers"][0]["thickness_m"].get<double>(), 1e-7);
+    EXPECT_EQ(m["layers"][0]["coherent"], true);
+    EXPECT_EQ(m["layers"][1]["coherent"], true);  // one decision for the whole stack, as Virtuelium
+    EXPECT_EQ(file_named(s, m["layers"][0]["material"]).text,
+              "wavelength_nm,n,k\n400,1.5,0\n500,1.5,0\n600,1.5,0\n700,1.5,0\n");
+    EXPECT_EQ(file_named(s, m["layers"][1]["material"]).text,
+              "wavelength_nm,n,k\n400,1.25,0\n500,1.25,0\n600,1.25,0\n700,1.25,0\n");
+    EXPECT_EQ(m["base"]["type"], "conductor");
+    EXPECT_EQ(file_named(s, m["base"]["material"]).text, kGoldNk);
+    EXPECT_DOUBLE_EQ(m["outside_ior"].get<double>(), 1.25);
+    EXPECT_DOUBLE_EQ(m["roughness"].get<double>(), 0.4);
+    // Every layer at least 4 x 700 nm = 2.8 um thick (here 3 um): incoherent; over glass: a dielectric base,
+    // smooth (vitrail's rough stacks need a conductor base), which a note says.
+    const auto t =
+        import_scene(scene_file("stack_thick.xml", one_surface(kMedia, R"(<material type="Layered" roughness="0.16">
+      <layer medium="coat" thickness="3e-6"/></material><medium name="glass"/>)")));
+    const auto& g = material_of_type(t, "layered");
+    EXPECT_EQ(g["layers"][0]["coherent"], false);
+    EXPECT_EQ(g["base"]["type"], "dielectric");
+    EXPECT_FALSE(g.contains("roughness"));
+    EXPECT_FALSE(g.contains("outside_ior"));
+    bool noted = false;
+    for (const auto& n : t.notes) noted |= n.find("is smooth in vitrail") != std::string::npos;
+    EXPECT_TRUE(noted);
+    const std::string mixed = error_of(scene_file(
+        "stack_mixed.xml",
+        one_surface(
+            kMedia,
+            R"(<material type="Layered"><layer medium="km" thickness="1e-3"/><layer medium="coat" thickness="1e-6"/></material><medium name="gold"/>)")));
+    EXPECT_NE(mixed.find("not supported yet: a <layer> stack mixing"), std::string::npos) << mixed;
+    const std::string undeclared = error_of(scene_file(
+        "stack_undeclared.xml",
+        one_surface(
+            kMedia,
+            R"(<material type="Layered"><layer medium="nope" thickness="1e-6"/></material><medium name="gold"/>)")));
+    EXPECT_NE(undeclared.find("stack_undeclared.xml:"), std::string::npos) << undeclared;
+    EXPECT_NE(undeclared.find("medium 'nope' is not declared"), std::string::npos) << undeclared;
+}
+
+namespace {
+std::string camera_scene(const std::string& geometry, const std::string& renderer) {
+    return std::string(R"(<scenery version="2" spectrum="bands4.xml">)") + renderer + R"(
+  <camera resx="40" resy="20">)" +
+           geometry + R"(
+    <colorhandler type="CIE" refObserver="CIE_1931" rgbProfile="srgb.txt"/></camera>
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>)" +
+           kLamp + "</scenery>";
+}
+}  // namespace
+
+TEST(VirtueliumImport, OrthoscopicFishEyeAndPolarCameras) {
+    const std::string scaled = R"(<renderer type="SimpleRenderer" scale="0.1"/>)";
+    const auto o = import_scene(scene_file(
+        "ortho.xml", camera_scene(R"(<geometry type="Orthoscopic" height="2" originx="5" originy="0" originz="1"
+      lookatx="0" lookaty="0" lookatz="1" upx="0" upy="0" upz="1"/>)",
+                                  scaled)));
+    const auto& c = o.scene["camera"];
+    EXPECT_EQ(c["type"], "orthographic");
+    EXPECT_DOUBLE_EQ(c["view_height_m"].get<double>(), 0.2);  // height in scene units x scale
+    EXPECT_EQ(c["eye"], nlohmann::json({5 * 0.1f, 0.0f, 1 * 0.1f}));
+    EXPECT_EQ(c["look_at"], nlohmann::json({0.0f, 0.0f, 1 * 0.1f}));
+    EXPECT_FALSE(c.contains("fov_deg"));
+    EXPECT_FALSE(c.contains("pixel_sampling"));
+    // FishEye: the full sphere on the disc (180 degrees from the axis at the edge), along +x, z up.
+    const auto f = import_scene(scene_file(
+        "fish.xml", camera_scene(R"(<geometry type="FishEye" originx="1" originy="2" originz="3"/>)", scaled)));
+    EXPECT_EQ(f.scene["camera"]["type"], "fisheye");
+    EXPECT_EQ(f.scene["camera"]["fov_deg"], 360.0);
+    EXPECT_EQ(f.scene["camera"]["eye"], nlohmann::json({1 * 0.1f, 2 * 0.1f, 3 * 0.1f}));
+    EXPECT_EQ(f.scene["camera"]["look_at"], nlohmann::json({2 * 0.1f, 2 * 0.1f, 3 * 0.1f}));
+    EXPECT_EQ(f.scene["camera"]["up"], nlohmann::json({0.0f, 0.0f, 1.0f}));
+    const auto p = import_scene(scene_file("polar.xml", camera_scene(R"(<geometry type="Polar"/>)", scaled)));
+    EXPECT_EQ(p.scene["camera"]["type"], "latlong");
+    EXPECT_EQ(p.scene["camera"]["up"], nlohmann::json({0.0f, 0.0f, 1.0f}));
+    // Virtuelium's one ray through the pixel corner, as an import option.
+    ImportOptions corner;
+    corner.pixel_corner = true;
+    const auto q = import_scene(
+        scene_file("corner.xml", camera_scene(R"(<geometry type="Perspective" fov="20"/>)", scaled)), corner);
+    EXPECT_EQ(q.scene["camera"]["pixel_sampling"], "corner");
+    EXPECT_EQ(q.scene["camera"]["fov_deg"], 20.0);
+    const std::string bad =
+        error_of(scene_file("ortho_bad.xml", camera_scene(R"(<geometry type="Orthoscopic"/>)", scaled)));
+    EXPECT_NE(bad.find("ortho_bad.xml:"), std::string::npos) << bad;
+    EXPECT_NE(bad.find("height"), std::string::npos) << bad;
+}
+
+TEST(VirtueliumImport, DirectionnalIsABeamOfIrradiancePowerOverUTimesV) {
+    // P = 100, |u| = 2, |v| = 4 (scene units), s = (1, 2, 3, 4)/10: E_i = P s_i / (|u| |v|).
+    const auto s = import_scene(scene_file("beam.xml", scene(R"(
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>
+  <source name="sun"><geometry type="Null"/><source type="Directionnal" spectrum="ramp_lamp.xml" power="100"
+     directionx="0" directiony="0" directionz="-2" ox="-1" oy="-2" oz="4" ux="2" vy="4"/></source>)",
+                                                             R"(<renderer type="SimpleRenderer" scale="0.5"/>)")));
+    ASSERT_EQ(s.scene["lights"].size(), 1u);
+    const auto& b = s.scene["lights"][0];
+    EXPECT_EQ(b["type"], "beam");
+    EXPECT_EQ(b["direction"], nlohmann::json({0.0f, 0.0f, -1.0f}));
+    EXPECT_EQ(b["corner"], nlohmann::json({-0.5f, -1.0f, 2.0f}));
+    EXPECT_EQ(b["u"], nlohmann::json({1.0f, 0.0f, 0.0f}));
+    EXPECT_EQ(b["v"], nlohmann::json({0.0f, 2.0f, 0.0f}));
+    EXPECT_EQ(file_named(s, b["irradiance"]).text,
+              fmt::format("wavelength_nm,value\n400,{:.9g}\n500,{:.9g}\n600,{:.9g}\n700,{:.9g}\n", 100 * 0.1 / 8.0,
+                          100 * 0.2 / 8.0, 100 * 0.3 / 8.0, 100 * 0.4 / 8.0));
+    // Edges not orthogonal: the rule is P / (|u| |v|) (the format notes), not P / |u x v|.
+    const auto t = import_scene(scene_file("beam_skew.xml", scene(R"(
+  <source name="sun"><geometry type="Null"/><source type="Directionnal" spectrum="ramp_lamp.xml" power="100"
+     directionz="-1" ux="2" vx="1" vy="1"/></source>)")));
+    const double uv = 2 * std::sqrt(2.0);
+    EXPECT_EQ(file_named(t, t.scene["lights"][0]["irradiance"]).text,
+              fmt::format("wavelength_nm,value\n400,{:.9g}\n500,{:.9g}\n600,{:.9g}\n700,{:.9g}\n", 10 / uv, 20 / uv,
+                          30 / uv, 40 / uv));
+    const std::string grazing = error_of(scene_file("beam_bad.xml", scene(R"(
+  <source name="sun"><geometry type="Null"/><source type="Directionnal" spectrum="ramp_lamp.xml" power="1"
+     directionx="1" ux="2" vy="1"/></source>)")));
+    EXPECT_NE(grazing.find("beam_bad.xml:"), std::string::npos) << grazing;
+    EXPECT_NE(grazing.find("in the rectangle's plane"), std::string::npos) << grazing;
 }

@@ -924,8 +924,8 @@ TEST(MaterialLayered, ParseErrors) {
         {{"type", "layered"}, {"layers", {{{"ior", 1.4}, {"thickness_m", 1e-7}, {"coherant", true}}}}, {"base", base}},
         "/materials/m/layers/0", "coherent");
     Json many = Json::array();
-    for (int i = 0; i < 17; ++i) many.push_back({{"ior", 1.4}, {"thickness_m", 1e-7}});
-    expect_parse_error({{"type", "layered"}, {"layers", many}, {"base", base}}, "/materials/m/layers/16", "at most 16");
+    for (int i = 0; i < 33; ++i) many.push_back({{"ior", 1.4}, {"thickness_m", 1e-7}});
+    expect_parse_error({{"type", "layered"}, {"layers", many}, {"base", base}}, "/materials/m/layers/32", "at most 32");
 }
 
 // --- Varnished diffuse (scene/materials/varnished_diffuse.cpp) ---------------------------------

@@ -44,7 +44,7 @@ struct StackRT {
     double t() const { return 0.5 * (ts + tp); }
 };
 
-inline constexpr int kMaxFilmLayers = 16;
+inline constexpr int kMaxFilmLayers = 32;
 
 // Light arriving from the top medium (real index n_top > 0) at cos_theta in (0, 1], through
 // `layers` (listed from the top down) into the bottom medium n_bottom (semi-infinite; absorbing

@@ -12,6 +12,7 @@
 #include "vitrail/core/math.h"
 #include "vitrail/io/virtuelium/spectral_table.h"
 #include "vitrail/io/virtuelium/xml.h"
+#include "vitrail/optics/thin_film.h"
 
 namespace vitrail::io::virtuelium {
 namespace {
@@ -29,6 +30,7 @@ struct Medium {
     bool diffuse = false, transmittance = false, indices = false, pigments = false;
     bool opaque = false, dispersion = false;
     std::vector<double> reflectance, n, k;  // k: the extinction coefficient (n kappa)
+    std::vector<double> km_k, km_s;         // Kubelka-Munk K and S (the pigment file's k and s)
     std::string indices_file;
 };
 
@@ -290,11 +292,12 @@ private:
         using H = void (Importer::*)(const XmlElement&);
         static const std::vector<TypeEntry<H>> cameras = {
             {"Perspective", &Importer::perspective, ""},
-            {"Orthoscopic", nullptr, "orthographic cameras"},
-            {"FishEye", nullptr, "fisheye cameras"},
-            {"Polar", nullptr, "latitude-longitude panoramas"},
+            {"Orthoscopic", &Importer::orthoscopic, ""},
+            {"FishEye", &Importer::fisheye, ""},
+            {"Polar", &Importer::polar, ""},
         };
         (this->*lookup(cameras, m_path, *geo, "camera").handler)(*geo);
+        if (m_options.pixel_corner) m_camera["pixel_sampling"] = "corner";
         static const std::vector<TypeEntry<H>> handlers = {
             {"CIE", &Importer::cie_handler, ""},
             {"Spectrum", nullptr, "spectral .mhdri output"},
@@ -308,9 +311,9 @@ private:
         unread_note(m_path, e);
     }
 
-    void perspective(const XmlElement& g) {
-        const double fov = number(m_path, g, "fov", 45);
-        if (!(fov > 0 && fov < 179)) fail(m_path, g, "fov must be in (0, 179) degrees");
+    // origin, lookat and up of a Perspective or Orthoscopic camera, in metres (docs/virtuelium.md,
+    // "Cameras").
+    void camera_frame(const XmlElement& g) {
         const Vec3f o = vec(m_path, g, "origin", {0, 0, 0}), at = vec(m_path, g, "lookat", {1, 0, 0}),
                     up = vec(m_path, g, "up", {0, 0, 1});
         if (!(length(at - o) > 0)) fail(m_path, g, "origin and lookat are the same point");
@@ -319,8 +322,48 @@ private:
         m_camera["eye"] = {o.x * s, o.y * s, o.z * s};
         m_camera["look_at"] = {at.x * s, at.y * s, at.z * s};
         m_camera["up"] = {up.x, up.y, up.z};
-        m_camera["fov_deg"] = fov;
+    }
+
+    void perspective(const XmlElement& g) {
+        const double fov = number(m_path, g, "fov", 45);
+        if (!(fov > 0 && fov < 179)) fail(m_path, g, "fov must be in (0, 179) degrees");
+        camera_frame(g);
+        m_camera["fov_deg"] = fov;  // both vertical full angles
         unread_note(m_path, g);
+    }
+
+    // Orthoscopic: `height` (scene units) is the window's height; its width follows the aspect.
+    void orthoscopic(const XmlElement& g) {
+        const double h = number(m_path, g, "height", 0);
+        if (!(h > 0)) fail(m_path, g, "height (the viewing window's, in scene units) must be > 0");
+        camera_frame(g);
+        m_camera["type"] = "orthographic";
+        m_camera["view_height_m"] = h * m_scale;
+        unread_note(m_path, g);
+    }
+
+    // FishEye and Polar take only an origin: Virtuelium looks along +x with z up.
+    void fixed_frame_camera(const XmlElement& g, const char* type) {
+        const Vec3f o = vec(m_path, g, "origin", {0, 0, 0});
+        const float s = static_cast<float>(m_scale);
+        m_camera["type"] = type;
+        m_camera["eye"] = {o.x * s, o.y * s, o.z * s};
+        m_camera["look_at"] = {(o.x + 1) * s, o.y * s, o.z * s};
+        m_camera["up"] = {0.0f, 0.0f, 1.0f};
+        unread_note(m_path, g);
+    }
+    // The angle from the axis grows linearly with the radius to 180 degrees at the disc's edge:
+    // vitrail's equidistant fisheye of 360 degrees across the circle.
+    void fisheye(const XmlElement& g) {
+        fixed_frame_camera(g, "fisheye");
+        m_camera["fov_deg"] = 360.0;
+    }
+    void polar(const XmlElement& g) {
+        fixed_frame_camera(g, "latlong");
+        note(
+            fmt::format("{}:{}: <geometry type=\"Polar\">: a lat-long panorama about z centred on +x (vitrail's "
+                        "latlong camera; where Virtuelium puts the seam is not checked)",
+                        m_path, g.line));
     }
 
     void cie_handler(const XmlElement& c) {
@@ -422,7 +465,15 @@ private:
             m.transmittance = true;
         }
         if (e.has("pigments")) {
-            resolve(text(e, "pigments"), m_path, e, "pigments");
+            // A pigment file's `k` is Kubelka-Munk's K, not an extinction coefficient
+            // (docs/virtuelium.md, "Units and the mapping rules").
+            const std::string f = resolve(text(e, "pigments"), m_path, e, "pigments");
+            const SpectralTable t = read_spectral_table(f);
+            m.km_k = resampled_field(t, "k", m_bands, true);
+            m.km_s = resampled_field(t, "s", m_bands, true);
+            for (size_t i = 0; i < m_bands.size(); ++i)
+                if (!(m.km_k[i] >= 0 && m.km_s[i] >= 0))
+                    fail(m_path, e, fmt::format("{}: negative K or S at {} nm", f, m_bands[i]));
             m.pigments = true;
         }
         if (e.has("indices")) {
@@ -525,9 +576,9 @@ private:
         static const std::vector<TypeEntry<H>> materials = {
             {"Layered", &Importer::layered, ""},
             {"MetalB", &Importer::metal_beckmann, ""},
-            {"MetalW", nullptr, "anisotropic Ward metals"},
-            {"Alloy", nullptr, "alloys of two metals"},
-            {"Blended", nullptr, "blended materials"},
+            {"MetalW", &Importer::metal_ward, ""},
+            {"Alloy", &Importer::alloy, ""},
+            {"Blended", &Importer::blended, ""},
             {"Mapped", nullptr, "texture-mapped material weights"},
             {"Concentration", nullptr, "concentration maps"},
             {"Textured", nullptr, "textured materials"},
@@ -547,24 +598,40 @@ private:
         return out.n;
     }
 
+    struct StackLayer {
+        const Medium* medium;
+        double thickness_m;  // metres, no `scale` (docs/virtuelium.md, "Units and the mapping rules")
+        const XmlElement* at;
+    };
+
     std::string layered(const Medium& out, const Medium& in, const XmlElement* m, const XmlElement& at) {
         double roughness = 0;
+        std::vector<StackLayer> layers;
         if (m) {
             roughness = number(m_path, *m, "roughness", 0.0);
             if (m->has("name")) text(*m, "name");
             for (const auto& c : m->children) {
-                if (c.name == "layer") not_yet(m_path, c, "<layer> stacks (thin films, layered interfaces)");
-                fail(m_path, c, "not an element of <material type=\"Layered\"> (layer)");
+                if (c.name != "layer") fail(m_path, c, "not an element of <material type=\"Layered\"> (layer)");
+                if (!c.has("medium")) fail(m_path, c, "a <layer> needs medium=\"<name>\"");
+                const Medium& lm = medium_ref(c, "medium");
+                const double t = number(m_path, c, "thickness", 0);
+                if (!(t > 0 && t <= 1)) fail(m_path, c, "thickness (metres) must be in (0, 1]");
+                unread_note(m_path, c);
+                layers.push_back({&lm, t, &c});
             }
             unread_note(m_path, *m);
         }
         if (!(roughness >= 0)) fail(m_path, m ? *m : at, "roughness must be >= 0");
-        const std::vector<double> n_out = outside_index(out, at);
         const XmlElement& where = m ? *m : at;
-        if (in.pigments) not_yet(m_path, at, fmt::format("Kubelka-Munk pigment media ('{}')", in.name));
+        if (!layers.empty()) return layer_stack(out, in, layers, roughness, where, at);
+        const std::vector<double> n_out = outside_index(out, at);
+        if (in.pigments)
+            not_yet(m_path, at,
+                    fmt::format("Kubelka-Munk pigment media ('{}') without a thickness "
+                                "(<layer medium thickness>)",
+                                in.name));
         if (in.transmittance) not_yet(m_path, at, fmt::format("diffuse transmittance (medium '{}')", in.name));
-        if (in.diffuse && in.indices)
-            not_yet(m_path, at, fmt::format("varnished diffuse media ('{}': spectrum + indices)", in.name));
+        if (in.diffuse && in.indices) return varnished(out, in.name, in.reflectance, in, roughness, where, at);
         if (in.diffuse) {
             Json j;
             const std::string csv = write_csv(in.name + "_reflectance", {"value"}, {in.reflectance});
@@ -597,6 +664,229 @@ private:
         return add_material(in.name + "_over_" + out.name + (r > 0 ? fmt::format("_r{:.4g}", r) : ""), j);
     }
 
+    static double mean(const std::vector<double>& v) {
+        double s = 0;
+        for (double x : v) s += x;
+        return s / static_cast<double>(v.size());
+    }
+
+    // A Fresnel coat over a Lambertian body (Virtuelium's varnished diffuse: a medium with both
+    // `spectrum` and `indices`, or one Fresnel <layer> over a diffuse medium) as
+    // `varnished_diffuse`: reflectance = the body's spectrum, ior = the coat's n relative to the
+    // outside (its mean over the bands: vitrail's coat has one index), roughness = sqrt(m) for
+    // the Beckmann slope m (docs/virtuelium.md, "Media and materials").
+    std::string varnished(const Medium& out, const std::string& body_name, const std::vector<double>& body,
+                          const Medium& coat, double roughness, const XmlElement& where, const XmlElement& at) {
+        const std::vector<double> n_out = outside_index(out, at);
+        std::vector<double> rel(m_bands.size());
+        bool absorbing = false;
+        for (size_t i = 0; i < m_bands.size(); ++i) {
+            rel[i] = coat.n[i] / n_out[i];
+            absorbing |= coat.k[i] != 0;
+        }
+        const double ior = mean(rel);
+        if (!(ior > 1 && ior <= 3))
+            not_yet(m_path, at,
+                    fmt::format("a varnish of relative index {:.4g} (vitrail's varnished_diffuse takes (1, 3])", ior));
+        if (absorbing ||
+            std::abs(*std::max_element(rel.begin(), rel.end()) - *std::min_element(rel.begin(), rel.end())) > 1e-6)
+            note(
+                fmt::format("{}:{}: varnished diffuse '{}': a clear coat of one index, n = {:.4g} (the mean over the "
+                            "bands; the coat's absorption and dispersion are not reproduced)",
+                            m_path, where.line, coat.name, ior));
+        const double r = beckmann_to_vitrail(roughness, where);
+        const std::string csv = write_csv(body_name + "_reflectance", {"value"}, {body});
+        Json j = {{"type", "varnished_diffuse"}, {"reflectance", csv}, {"ior", ior}};
+        if (r > 0) j["roughness"] = r;
+        return add_material(body_name + "_varnished_" + coat.name + (r > 0 ? fmt::format("_r{:.4g}", r) : ""), j);
+    }
+
+    static bool fresnel_medium(const Medium& m) { return m.indices && !m.diffuse && !m.pigments && !m.transmittance; }
+
+    // A `Layered` material with <layer> children, outside first (docs/virtuelium.md, "Media and
+    // materials"): Kubelka-Munk layers -> `pigment_layer`; Fresnel layers over a Fresnel medium ->
+    // `layered`; one Fresnel layer over a diffuse medium -> `varnished_diffuse`.
+    std::string layer_stack(const Medium& out, const Medium& in, const std::vector<StackLayer>& layers,
+                            double roughness, const XmlElement& where, const XmlElement& at) {
+        bool all_pigments = true, all_fresnel = true;
+        for (const auto& l : layers) {
+            all_pigments &= l.medium->pigments && !l.medium->indices && !l.medium->diffuse;
+            all_fresnel &= fresnel_medium(*l.medium);
+        }
+        const std::vector<double> n_out = outside_index(out, at);
+        if (all_pigments) return pigment_stack(in, layers, roughness, where, at);
+        if (!all_fresnel) not_yet(m_path, where, "a <layer> stack mixing Kubelka-Munk, diffuse and Fresnel media");
+        if (in.diffuse && !in.indices && !in.pigments) {
+            if (layers.size() != 1) not_yet(m_path, where, "several Fresnel <layer>s over a diffuse medium");
+            note(
+                fmt::format("{}:{}: a Fresnel <layer> over the diffuse medium '{}': varnished_diffuse (the layer's "
+                            "thickness does not enter a clear coat)",
+                            m_path, layers[0].at->line, in.name));
+            return varnished(out, in.name, in.reflectance, *layers[0].medium, roughness, where, at);
+        }
+        if (!fresnel_medium(in)) not_yet(m_path, where, fmt::format("a <layer> stack over the medium '{}'", in.name));
+        if (layers.size() > static_cast<size_t>(optics::kMaxFilmLayers))
+            not_yet(m_path, where,
+                    fmt::format("more than {0} <layer>s (vitrail's stacks hold {0})", optics::kMaxFilmLayers));
+        // Virtuelium solves the whole stack coherently when any layer is thinner than 4 lambda_max
+        // (lambda_max in nm read as metres' 1e-9: about 3 um); vitrail decides per layer, so every
+        // layer gets that one decision.
+        bool coherent = false;
+        for (const auto& l : layers) coherent |= l.thickness_m < 4 * m_bands.back() * 1e-9;
+        Json stack = Json::array();
+        for (const auto& l : layers)
+            stack.push_back(
+                {{"material", write_csv(l.medium->name + "_nk_absolute", {"n", "k"}, {l.medium->n, l.medium->k})},
+                 {"thickness_m", l.thickness_m},
+                 {"coherent", coherent}});
+        const bool opaque = in.opaque;
+        Json j = {{"type", "layered"},
+                  {"layers", stack},
+                  {"base",
+                   {{"type", opaque ? "conductor" : "dielectric"},
+                    {"material", write_csv(in.name + "_nk_absolute", {"n", "k"}, {in.n, in.k})}}}};
+        const double no = mean(n_out);
+        if (!(no >= 1)) not_yet(m_path, at, fmt::format("an outside index below 1 ({:.4g}) over a <layer> stack", no));
+        if (std::abs(no - 1) > 1e-12) j["outside_ior"] = no;
+        const double r = beckmann_to_vitrail(roughness, where);
+        if (r > 0 && opaque) {
+            j["roughness"] = r;
+        } else if (r > 0) {
+            note(fmt::format("{}:{}: a rough <layer> stack over the transparent medium '{}' is smooth in vitrail",
+                             m_path, where.line, in.name));
+        }
+        return add_material(fmt::format("stack_{}_over_{}", layers.size(), in.name), j);
+    }
+
+    // Kubelka-Munk <layer>s: K and S unchanged (per metre with the thickness in metres), outside
+    // first; the inside medium's `spectrum` is the substrate, an inside pigment medium an opaque
+    // last layer (R_inf). Virtuelium has no Saunderson correction, so none is given.
+    std::string pigment_stack(const Medium& in, const std::vector<StackLayer>& layers, double roughness,
+                              const XmlElement& where, const XmlElement& at) {
+        Json stack = Json::array();
+        auto km = [&](const Medium& m) {
+            return Json{{"K", write_csv(m.name + "_K", {"value"}, {m.km_k})},
+                        {"S", write_csv(m.name + "_S", {"value"}, {m.km_s})}};
+        };
+        for (const auto& l : layers) {
+            Json e = km(*l.medium);
+            e["thickness_m"] = l.thickness_m;
+            stack.push_back(e);
+        }
+        Json j = {{"type", "pigment_layer"}, {"layers", Json()}};
+        if (in.pigments && !in.diffuse && !in.indices) {
+            stack.push_back(km(in));
+        } else if (in.diffuse && !in.indices) {
+            j["substrate"] = write_csv(in.name + "_reflectance", {"value"}, {in.reflectance});
+        } else if (!in.builtin) {
+            not_yet(m_path, at, fmt::format("Kubelka-Munk layers over the medium '{}'", in.name));
+        }
+        j["layers"] = stack;
+        if (roughness > 1e-4)
+            note(fmt::format("{}:{}: Kubelka-Munk layers are Lambertian in vitrail: roughness {} not applied", m_path,
+                             where.line, roughness));
+        return add_material(fmt::format("pigments_{}_over_{}", layers.size(), in.name), j);
+    }
+
+    // The metal child of MetalB / MetalW: <metal name="<medium>"/>.
+    const Medium& metal_child(const XmlElement& m, const char* type) {
+        if (m.children.size() != 1)
+            fail(m_path, m, fmt::format("a {} material has one child naming its metal medium", type));
+        const Medium& metal = medium_ref(m.children[0], "name");
+        unread_note(m_path, m.children[0]);
+        if (!metal.indices) fail(m_path, m.children[0], fmt::format("medium '{}' has no indices", metal.name));
+        return metal;
+    }
+
+    // A metal's n + ik relative to the outside medium, as a CSV.
+    std::string relative_nk_csv(const Medium& metal, const std::vector<double>& n_out) {
+        std::vector<double> n(m_bands.size()), k(m_bands.size());
+        for (size_t i = 0; i < m_bands.size(); ++i) {
+            n[i] = metal.n[i] / n_out[i];
+            k[i] = metal.k[i] / n_out[i];
+        }
+        return write_csv(metal.name + "_nk", {"n", "k"}, {n, k});
+    }
+
+    // MetalW: anisotropic Ward (Ward 1992 eq. 5a) with `tangent` = alpha_x and `bitangent` =
+    // alpha_y -> `anisotropic_conductor` with ward_alpha_x/y the same numbers (docs/virtuelium.md,
+    // "Media and materials").
+    std::string metal_ward(const Medium& out, const Medium&, const XmlElement* m, const XmlElement& at) {
+        const double ax = number(m_path, *m, "tangent", 0.0), ay = number(m_path, *m, "bitangent", 0.0);
+        if (!(ax >= 0 && ax <= 1 && ay >= 0 && ay <= 1))
+            fail(m_path, *m, "tangent and bitangent (Ward's slopes) must be in [0, 1]");
+        if (m->has("name")) text(*m, "name");
+        const Medium& metal = metal_child(*m, "MetalW");
+        unread_note(m_path, *m);
+        if (ax != ay)
+            note(fmt::format("{}:{}: MetalW: vitrail's x axis is its shading frame's, not Virtuelium's tangent", m_path,
+                             m->line));
+        const Json j = {{"type", "anisotropic_conductor"},
+                        {"material", relative_nk_csv(metal, outside_index(out, at))},
+                        {"ward_alpha_x", ax},
+                        {"ward_alpha_y", ay}};
+        return add_material(fmt::format("{}_ward_{:.4g}_{:.4g}", metal.name, ax, ay), j);
+    }
+
+    // Alloy: two <metal name coef>, coef summing to 1, permittivities mixed linearly ->
+    // `alloy` (mixing linear, fraction = coef) with roughness sqrt(m). Both metals' n + ik are
+    // divided by the outside index: that scales both permittivities by 1/n_out^2, so it commutes
+    // with the linear mix.
+    std::string alloy(const Medium& out, const Medium&, const XmlElement* m, const XmlElement& at) {
+        const double roughness = number(m_path, *m, "roughness", 0.0);
+        if (m->has("name")) text(*m, "name");
+        if (m->children.size() != 2) fail(m_path, *m, "an Alloy has two <metal name=\"..\" coef=\"..\"/> children");
+        const std::vector<double> n_out = outside_index(out, at);
+        Json metals = Json::array();
+        double sum = 0;
+        std::string name = "alloy";
+        for (const auto& c : m->children) {
+            if (c.name != "metal") fail(m_path, c, "not an element of <material type=\"Alloy\"> (metal)");
+            const Medium& metal = medium_ref(c, "name");
+            const double coef = number(m_path, c, "coef", -1);
+            if (!(coef >= 0 && coef <= 1)) fail(m_path, c, "coef must be in [0, 1]");
+            if (!metal.indices) fail(m_path, c, fmt::format("medium '{}' has no indices", metal.name));
+            unread_note(m_path, c);
+            sum += coef;
+            metals.push_back({{"material", relative_nk_csv(metal, n_out)}, {"fraction", coef}});
+            name += fmt::format("_{}{:.4g}", metal.name, coef);
+        }
+        if (std::abs(sum - 1) > 1e-6) fail(m_path, *m, fmt::format("the two coef sum to {:.6g}, not 1", sum));
+        unread_note(m_path, *m);
+        Json j = {{"type", "alloy"}, {"metals", metals}, {"mixing", "linear"}};
+        const double r = beckmann_to_vitrail(roughness, *m);
+        if (r > 0) j["roughness"] = r;
+        return add_material(name + (r > 0 ? fmt::format("_r{:.4g}", r) : ""), j);
+    }
+
+    // Blended: child materials of `factor` f_1 .. f_n -> nested `blend`s, the k-th child over the
+    // blend of the previous ones with weight f_k / (f_1 + .. + f_k); factors summing to less than
+    // 1 blend the rest with black (docs/virtuelium.md, "Media and materials").
+    std::string blended(const Medium& out, const Medium& in, const XmlElement* m, const XmlElement& at) {
+        if (m->has("name")) text(*m, "name");
+        if (m->children.empty()) fail(m_path, *m, "a Blended material needs child <material factor=..> elements");
+        Json acc;
+        double total = 0;
+        for (const auto& c : m->children) {
+            if (c.name != "material") fail(m_path, c, "not an element of <material type=\"Blended\"> (material)");
+            const double f = number(m_path, c, "factor", -1);
+            if (!(f >= 0 && f <= 1)) fail(m_path, c, "factor must be in [0, 1]");
+            const Json child = m_materials.at(material_for(out, in, &c, at));
+            const std::string type = child.value("type", "");
+            if (type == "dielectric" || (type == "layered" && child["base"]["type"] == "dielectric"))
+                not_yet(m_path, c, "a blend of a transmitting material (vitrail's blend reflects only)");
+            if (f == 0) continue;
+            acc = total == 0 ? child : Json{{"type", "blend"}, {"a", acc}, {"b", child}, {"weight", f / (total + f)}};
+            total += f;
+        }
+        if (total > 1 + 1e-6) fail(m_path, *m, fmt::format("the factors sum to {:.6g} (more than 1)", total));
+        if (!(total > 0)) fail(m_path, *m, "the factors sum to 0");
+        if (total < 1 - 1e-9)
+            acc = {{"type", "blend"}, {"a", {{"type", "diffuse"}, {"reflectance", 0}}}, {"b", acc}, {"weight", total}};
+        unread_note(m_path, *m);
+        return add_material(fmt::format("blended_{}", m->line), acc);
+    }
+
     // Beckmann RMS slope m -> vitrail's roughness (GGX alpha = roughness^2, alpha taken as m).
     double beckmann_to_vitrail(double m, const XmlElement& e) {
         if (!(m >= 0 && m <= 1)) fail(m_path, e, fmt::format("roughness {} (a Beckmann slope) must be in [0, 1]", m));
@@ -605,14 +895,8 @@ private:
 
     std::string conductor(const Medium& out, const Medium& in, const std::vector<double>& n_out, double roughness,
                           const XmlElement& where) {
-        std::vector<double> n(m_bands.size()), k(m_bands.size());
-        for (size_t i = 0; i < m_bands.size(); ++i) {
-            n[i] = in.n[i] / n_out[i];
-            k[i] = in.k[i] / n_out[i];
-        }
         const double r = beckmann_to_vitrail(roughness, where);
-        const std::string csv = write_csv(in.name + "_nk", {"n", "k"}, {n, k});
-        Json j = {{"type", "conductor"}, {"material", csv}};
+        Json j = {{"type", "conductor"}, {"material", relative_nk_csv(in, n_out)}};
         if (r > 0) j["roughness"] = r;
         return add_material(in.name + "_metal_over_" + out.name + (r > 0 ? fmt::format("_r{:.4g}", r) : ""), j);
     }
@@ -620,11 +904,8 @@ private:
     std::string metal_beckmann(const Medium& out, const Medium&, const XmlElement* m, const XmlElement& at) {
         const double roughness = number(m_path, *m, "roughness", 0.0);
         if (m->has("name")) text(*m, "name");
-        if (m->children.size() != 1) fail(m_path, *m, "a MetalB material has one child naming its metal medium");
-        const Medium& metal = medium_ref(m->children[0], "name");
-        unread_note(m_path, m->children[0]);
+        const Medium& metal = metal_child(*m, "MetalB");
         unread_note(m_path, *m);
-        if (!metal.indices) fail(m_path, m->children[0], fmt::format("medium '{}' has no indices", metal.name));
         return conductor(out, metal, outside_index(out, at), roughness, *m);
     }
 
@@ -916,7 +1197,7 @@ private:
         static const std::vector<TypeEntry<H>> types = {
             {"Plane", &Importer::plane_source, ""},
             {"Point", &Importer::point_source, ""},
-            {"Directionnal", nullptr, "parallel beams through a rectangle"},
+            {"Directionnal", &Importer::directional_source, ""},
             {"Surface", nullptr, "one-sided Lambertian point emitters"},
         };
         (this->*lookup(types, m_path, *emitter, "source").handler)(*emitter);
@@ -987,6 +1268,37 @@ private:
         add_mesh(std::move(m), mat, fmt::format("point_source_{}", s.line));
     }
 
+    // Directionnal: a parallel beam along `direction` through the rectangle o + a u + b v whose
+    // irradiance is P / (|u| |v|) (the format notes' rule, |u| and |v| in the scene's own units as
+    // for a plane source) -> vitrail's `beam` of irradiance P s_i / (|u| |v|) at band i
+    // (docs/virtuelium.md, "Units and the mapping rules").
+    void directional_source(const XmlElement& s) {
+        no_children(s);
+        const double p = power(s);
+        const Vec3f d = vec(m_path, s, "direction", {0, 0, 0}), o = vec(m_path, s, "o", {0, 0, 0}),
+                    u = vec(m_path, s, "u", {0, 0, 0}), v = vec(m_path, s, "v", {0, 0, 0});
+        if (!(length(d) > 0)) fail(m_path, s, "the direction is zero");
+        auto norm = [&](const char* c) {
+            const double x = number(m_path, s, std::string(c) + "x", 0), y = number(m_path, s, std::string(c) + "y", 0),
+                         z = number(m_path, s, std::string(c) + "z", 0);
+            return std::sqrt(x * x + y * y + z * z);
+        };
+        const double area = norm("u") * norm("v");
+        if (!(area > 0) || !(length(cross(u, v)) > 0)) fail(m_path, s, "u and v span no area");
+        if (std::abs(dot(normalize(d), normalize(cross(u, v)))) < 1e-6f)
+            fail(m_path, s, "the direction lies in the rectangle's plane: the beam carries no light");
+        std::vector<double> e = normalised_spectrum(s);
+        for (double& x : e) x *= p / area;
+        const float sc = static_cast<float>(m_scale);
+        const Vec3f dn = normalize(d);
+        m_lights.push_back({{"type", "beam"},
+                            {"corner", {o.x * sc, o.y * sc, o.z * sc}},
+                            {"u", {u.x * sc, u.y * sc, u.z * sc}},
+                            {"v", {v.x * sc, v.y * sc, v.z * sc}},
+                            {"direction", {dn.x, dn.y, dn.z}},
+                            {"irradiance", write_csv(fmt::format("beam_{}_irradiance", s.line), {"value"}, {e})}});
+    }
+
     static double mesh_area(const TriangleMesh& m) {
         double a = 0;
         for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
@@ -1054,6 +1366,7 @@ private:
         j["render"] = m_render;
         j["materials"] = m_materials;
         j["meshes"] = meshes;
+        if (!m_lights.empty()) j["lights"] = m_lights;
         return std::move(m_out);
     }
 
@@ -1069,7 +1382,7 @@ private:
     double m_scale = 1.0;
     bool m_have_camera = false;
     int m_observer = 2;
-    Json m_camera, m_render, m_materials = Json::object();
+    Json m_camera, m_render, m_materials = Json::object(), m_lights = Json::array();
     std::map<std::string, Medium> m_media;
     std::map<std::string, TriangleMesh> m_library;
     std::vector<PendingQuad> m_pending;

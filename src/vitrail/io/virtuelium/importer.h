@@ -33,6 +33,9 @@ struct ImportOptions {
     // Folders a relative path is tried in, after the working directory and before the scene
     // file's folder and its parents (empty: none).
     std::vector<std::string> roots;
+    // Trace every sample through the pixel's top-left corner, as Virtuelium traces its one ray
+    // per pixel (camera "pixel_sampling": "corner"), for exact comparisons.
+    bool pixel_corner = false;
 };
 
 ImportedScene import_scene(const std::string& path, const ImportOptions& options = {});
