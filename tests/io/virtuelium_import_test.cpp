@@ -260,6 +260,13 @@ TEST(VirtueliumImport, DielectricDispersionAndRelativeIndex) {
     EXPECT_EQ(file_named(s, m["h_over_default"]["material"]).text,
               "wavelength_nm,n,k\n400,1,0\n500,1.02,0\n600,1.02,0\n700,1.02,0\n");
     EXPECT_EQ(m["h_over_default"]["type"], "dielectric");
+    // photondispersion alone (PrismDemo's prism): one n per band too, as vitrail's photons
+    // disperse as its camera paths do: 1.53 at 400 nm, 1.50 after (the quirk), in n = 1.
+    const auto t = import_scene(scene_file("prism.xml", scene(R"(
+  <medium name="p" indices="glass.xml" photondispersion="1"/>
+  <surface><geometry type="Sphere" radius="0.5"/><medium name="p"/></surface>)")));
+    EXPECT_EQ(file_named(t, t.scene["materials"]["p_over_default"]["material"]).text,
+              "wavelength_nm,n,k\n400,1.53,0\n500,1.5,0\n600,1.5,0\n700,1.5,0\n");
 }
 
 namespace {

@@ -483,7 +483,15 @@ private:
         }
         if (e.has("opaque")) m.opaque = boolean(e, "opaque", false) || m.diffuse;
         m.dispersion = boolean(e, "dispersion", false);
-        boolean(e, "photondispersion", false);  // vitrail's photons disperse as its camera paths do
+        // vitrail's photons disperse as its camera paths do: one n per band when either disperses
+        // (a photondispersion-only prism's rainbow is in the photons; docs/virtuelium.md).
+        if (boolean(e, "photondispersion", false) && !m.dispersion) {
+            m.dispersion = true;
+            note(
+                fmt::format("{}:{}: <medium name=\"{}\" photondispersion=\"1\">: vitrail disperses the camera "
+                            "paths too (Virtuelium's eye rays use the band of largest n)",
+                            m_path, e.line, m.name));
+        }
         if (!m.diffuse && !m.transmittance && !m.pigments && !m.indices)
             fail(m_path, e, "a <medium> needs spectrum, transmittance, indices or pigments");
         unread_note(m_path, e);
