@@ -402,8 +402,8 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
          "not supported yet: diffuse transmittance"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Concentration"/></surface>)",
          "<material type=\"Concentration\"> (concentration maps)"},
-        {R"(<surface><geometry type="Sphere" radius="1"/><material type="Mapped"/></surface>)",
-         "<material type=\"Mapped\">"},
+        {R"(<surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t"/></surface>)",
+         "<material type=\"Textured\"> (textured materials)"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Depolarized"/></surface>)",
          "<material type=\"Depolarized\">"},
         {R"(<surface><geometry type="NormalMap"/><material type="Layered"/></surface>)",
@@ -744,4 +744,29 @@ TEST(VirtueliumImport, DirectionnalIsABeamOfIrradiancePowerOverUTimesV) {
      directionx="1" ux="2" vy="1"/></source>)")));
     EXPECT_NE(grazing.find("beam_bad.xml:"), std::string::npos) << grazing;
     EXPECT_NE(grazing.find("in the rectangle's plane"), std::string::npos) << grazing;
+}
+
+TEST(VirtueliumImport, MappedIsABlendWeightedByTheSecondChildsMap) {
+    const std::string path = scene_file("mapped.xml", one_surface(kMedia, R"(<material type="Mapped">
+      <material type="Layered" map="mask.png"/>
+      <material type="MetalB" map="mask.png"><metal name="gold"/></material>
+    </material><medium name="grey"/>)"));
+    fs::copy_file(test::test_data("virtuelium/mask.png"), fs::path(path).parent_path() / "mask.png",
+                  fs::copy_options::overwrite_existing);
+    const auto s = import_scene(path);
+    const auto& m = material_of_type(s, "blend");
+    EXPECT_EQ(m["a"]["type"], "diffuse");
+    EXPECT_EQ(m["b"]["type"], "conductor");
+    const std::string tex = m["weight"]["texture"];
+    EXPECT_TRUE(fs::path(tex).is_absolute()) << tex;
+    EXPECT_EQ(fs::path(tex).filename(), "mask.png");
+    const std::string three = error_of(scene_file(
+        "mapped3.xml", one_surface(kMedia, R"(<material type="Mapped"><material type="Layered" map="mask.png"/>
+      <material type="Layered" map="mask.png"/><material type="Layered" map="mask.png"/></material><medium name="grey"/>)")));
+    EXPECT_NE(three.find("not supported yet: a Mapped material of 3 children"), std::string::npos) << three;
+    const std::string nomap = error_of(
+        scene_file("mapped_nomap.xml", one_surface(kMedia, R"(<material type="Mapped"><material type="Layered"/>
+      <material type="Layered"/></material><medium name="grey"/>)")));
+    EXPECT_NE(nomap.find("mapped_nomap.xml:"), std::string::npos) << nomap;
+    EXPECT_NE(nomap.find("needs map="), std::string::npos) << nomap;
 }

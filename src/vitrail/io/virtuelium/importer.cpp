@@ -587,7 +587,7 @@ private:
             {"MetalW", &Importer::metal_ward, ""},
             {"Alloy", &Importer::alloy, ""},
             {"Blended", &Importer::blended, ""},
-            {"Mapped", nullptr, "texture-mapped material weights"},
+            {"Mapped", &Importer::mapped, ""},
             {"Concentration", nullptr, "concentration maps"},
             {"Textured", nullptr, "textured materials"},
             {"Depolarized", nullptr, "depolarised materials (polarisation)"},
@@ -867,6 +867,15 @@ private:
         return add_material(name + (r > 0 ? fmt::format("_r{:.4g}", r) : ""), j);
     }
 
+    // The JSON entry of a child of Blended or Mapped: a reflecting material (vitrail's blend).
+    Json blend_part(const Medium& out, const Medium& in, const XmlElement& c, const XmlElement& at) {
+        Json child = m_materials.at(material_for(out, in, &c, at));
+        const std::string type = child.value("type", "");
+        if (type == "dielectric" || (type == "layered" && child["base"]["type"] == "dielectric"))
+            not_yet(m_path, c, "a blend of a transmitting material (vitrail's blend reflects only)");
+        return child;
+    }
+
     // Blended: child materials of `factor` f_1 .. f_n -> nested `blend`s, the k-th child over the
     // blend of the previous ones with weight f_k / (f_1 + .. + f_k); factors summing to less than
     // 1 blend the rest with black (docs/virtuelium.md, "Media and materials").
@@ -879,10 +888,7 @@ private:
             if (c.name != "material") fail(m_path, c, "not an element of <material type=\"Blended\"> (material)");
             const double f = number(m_path, c, "factor", -1);
             if (!(f >= 0 && f <= 1)) fail(m_path, c, "factor must be in [0, 1]");
-            const Json child = m_materials.at(material_for(out, in, &c, at));
-            const std::string type = child.value("type", "");
-            if (type == "dielectric" || (type == "layered" && child["base"]["type"] == "dielectric"))
-                not_yet(m_path, c, "a blend of a transmitting material (vitrail's blend reflects only)");
+            const Json child = blend_part(out, in, c, at);
             if (f == 0) continue;
             acc = total == 0 ? child : Json{{"type", "blend"}, {"a", acc}, {"b", child}, {"weight", f / (total + f)}};
             total += f;
@@ -893,6 +899,34 @@ private:
             acc = {{"type", "blend"}, {"a", {{"type", "diffuse"}, {"reflectance", 0}}}, {"b", acc}, {"weight", total}};
         unread_note(m_path, *m);
         return add_material(fmt::format("blended_{}", m->line), acc);
+    }
+
+    // Mapped: two child materials, each with a `map` image of its weight per texel (the two
+    // summing to 1) -> `blend` of the first and the second, weight = the second's map as a
+    // texture. vitrail decodes an 8-bit PNG as sRGB, Virtuelium reads it linearly: the weights
+    // agree for black-and-white masks only (noted).
+    std::string mapped(const Medium& out, const Medium& in, const XmlElement* m, const XmlElement& at) {
+        if (m->has("name")) text(*m, "name");
+        if (m->children.size() != 2)
+            not_yet(m_path, *m,
+                    fmt::format("a Mapped material of {} children (vitrail's blend has two)", m->children.size()));
+        Json parts[2];
+        std::string map;
+        for (int i = 0; i < 2; ++i) {
+            const XmlElement& c = m->children[i];
+            if (c.name != "material") fail(m_path, c, "not an element of <material type=\"Mapped\"> (material)");
+            if (!c.has("map")) fail(m_path, c, "a child of a Mapped material needs map=\"<image>\"");
+            const std::string f = fs::absolute(resolve(text(c, "map"), m_path, c, "map")).string();
+            if (i == 1) map = f;
+            parts[i] = blend_part(out, in, c, at);
+        }
+        unread_note(m_path, *m);
+        note(
+            fmt::format("{}:{}: Mapped: the weight is the second child's map, read as an sRGB image by vitrail "
+                        "(Virtuelium reads it linearly: equal for black-and-white masks)",
+                        m_path, m->line));
+        const Json j = {{"type", "blend"}, {"a", parts[0]}, {"b", parts[1]}, {"weight", {{"texture", map}}}};
+        return add_material(fmt::format("mapped_{}", m->line), j);
     }
 
     // Beckmann RMS slope m -> vitrail's roughness (GGX alpha = roughness^2, alpha taken as m).
