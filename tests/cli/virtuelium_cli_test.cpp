@@ -133,6 +133,47 @@ TEST(VirtueliumCli, BeamOverDiffuseFloorMatchesTheIrradianceRule) {
     }
 }
 
+// One sphere per mapped material kind (tests/data/virtuelium/materials.xml, photon mapping, a
+// plane source and a beam): the imported scene loads and renders finite, lit pixels, and its
+// converted JSON renders the same image (to rounding: see below).
+TEST(VirtueliumCli, EveryMappedMaterialKindRendersAndConvertsIdentically) {
+    const std::string scene = test::test_data("virtuelium/materials.xml");
+    const std::string dir = tmp("materials"), a = tmp("materials_direct.exr"), b = tmp("materials_json.exr");
+    auto r = run_vitrail("convert " + scene + " -o " + dir);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(test::slurp(dir + "/scene.json"));
+    std::set<std::string> types;
+    for (const auto& [name, m] : j["materials"].items()) types.insert(m["type"].get<std::string>());
+    for (const char* t : {"varnished_diffuse", "anisotropic_conductor", "alloy", "blend", "pigment_layer", "layered"})
+        EXPECT_TRUE(types.count(t)) << t;
+    ASSERT_EQ(j["lights"].size(), 1u);
+    r = run_vitrail("render " + scene + " -o " + a + " --spectral --bins 4 --threads 2 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = run_vitrail("render " + dir + "/scene.json -o " + b + " --spectral --bins 4 --threads 1 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto ea = io::read_spectral_exr(a), eb = io::read_spectral_exr(b);
+    ASSERT_EQ(ea.image.data.size(), eb.image.data.size());
+    double sum = 0, diff = 0;
+    size_t differing = 0;
+    for (size_t i = 0; i < ea.image.data.size(); ++i) {
+        const float v = ea.image.data[i];
+        ASSERT_TRUE(std::isfinite(v));
+        ASSERT_GE(v, 0.0f);
+        sum += v;
+        diff += std::abs(v - eb.image.data[i]);
+        differing += v != eb.image.data[i];
+    }
+    EXPECT_GT(sum, 0.0);
+    std::printf("[ materials] direct vs converted: %zu of %zu values differ, sum |diff| / sum = %.3g\n", differing,
+                ea.image.data.size(), diff / sum);
+    // Not bit for bit here: the converted scene's tessellated spheres come back through the OBJ
+    // reader (Assimp), which gives a few vertices back different from the in-memory mesh in the
+    // last bit (not analysed further), which the anisotropic lobe's frame shows (an exact quad
+    // renders identically). A rounding-level difference, nothing more:
+    EXPECT_LT(diff / sum, 1e-6);
+    EXPECT_LT(differing, ea.image.data.size() / 20);
+}
+
 TEST(VirtueliumCli, ConvertWritesASceneThatRendersTheSameImage) {
     const std::string dir = tmp("converted");
     auto r = run_vitrail("convert " + test::test_data("virtuelium/lamp.xml") + " -o " + dir);
