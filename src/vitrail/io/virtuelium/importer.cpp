@@ -312,7 +312,7 @@ private:
     }
 
     // origin, lookat and up of a Perspective or Orthoscopic camera, in metres (docs/virtuelium.md,
-    // "Cameras").
+    // "Units and the mapping rules").
     void camera_frame(const XmlElement& g) {
         const Vec3f o = vec(m_path, g, "origin", {0, 0, 0}), at = vec(m_path, g, "lookat", {1, 0, 0}),
                     up = vec(m_path, g, "up", {0, 0, 1});
@@ -682,7 +682,7 @@ private:
     // `spectrum` and `indices`, or one Fresnel <layer> over a diffuse medium) as
     // `varnished_diffuse`: reflectance = the body's spectrum, ior = the coat's n relative to the
     // outside (its mean over the bands: vitrail's coat has one index), roughness = sqrt(m) for
-    // the Beckmann slope m (docs/virtuelium.md, "Media and materials").
+    // the Beckmann slope m (docs/virtuelium.md, "Units and the mapping rules").
     std::string varnished(const Medium& out, const std::string& body_name, const std::vector<double>& body,
                           const Medium& coat, double roughness, const XmlElement& where, const XmlElement& at) {
         const std::vector<double> n_out = outside_index(out, at);
@@ -711,9 +711,9 @@ private:
 
     static bool fresnel_medium(const Medium& m) { return m.indices && !m.diffuse && !m.pigments && !m.transmittance; }
 
-    // A `Layered` material with <layer> children, outside first (docs/virtuelium.md, "Media and
-    // materials"): Kubelka-Munk layers -> `pigment_layer`; Fresnel layers over a Fresnel medium ->
-    // `layered`; one Fresnel layer over a diffuse medium -> `varnished_diffuse`.
+    // A `Layered` material with <layer> children, outside first (docs/virtuelium.md, "Units and the mapping rules"):
+    // Kubelka-Munk layers -> `pigment_layer`; Fresnel layers over a Fresnel medium -> `layered`; one Fresnel layer over
+    // a diffuse medium -> `varnished_diffuse`.
     std::string layer_stack(const Medium& out, const Medium& in, const std::vector<StackLayer>& layers,
                             double roughness, const XmlElement& where, const XmlElement& at) {
         bool all_pigments = true, all_fresnel = true;
@@ -818,7 +818,7 @@ private:
 
     // MetalW: anisotropic Ward (Ward 1992 eq. 5a) with `tangent` = alpha_x and `bitangent` =
     // alpha_y -> `anisotropic_conductor` with ward_alpha_x/y the same numbers (docs/virtuelium.md,
-    // "Media and materials").
+    // "Units and the mapping rules").
     std::string metal_ward(const Medium& out, const Medium&, const XmlElement* m, const XmlElement& at) {
         const double ax = number(m_path, *m, "tangent", 0.0), ay = number(m_path, *m, "bitangent", 0.0);
         if (!(ax >= 0 && ax <= 1 && ay >= 0 && ay <= 1))
@@ -878,7 +878,7 @@ private:
 
     // Blended: child materials of `factor` f_1 .. f_n -> nested `blend`s, the k-th child over the
     // blend of the previous ones with weight f_k / (f_1 + .. + f_k); factors summing to less than
-    // 1 blend the rest with black (docs/virtuelium.md, "Media and materials").
+    // 1 blend the rest with black (docs/virtuelium.md, "Units and the mapping rules").
     std::string blended(const Medium& out, const Medium& in, const XmlElement* m, const XmlElement& at) {
         if (m->has("name")) text(*m, "name");
         if (m->children.empty()) fail(m_path, *m, "a Blended material needs child <material factor=..> elements");
