@@ -422,12 +422,6 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
         EXPECT_NE(msg.find(c.needle), std::string::npos) << c.inner << "\n" << msg;
         EXPECT_NE(msg.find("nyi.xml:"), std::string::npos) << msg;
     }
-    const std::string mhdri =
-        std::string(R"(<scenery version="2" spectrum="bands4.xml"><camera><geometry type="Perspective"/>
-      <colorhandler type="Spectrum"/></camera></scenery>)");
-    EXPECT_NE(error_of(scene_file("mhdri.xml", mhdri))
-                  .find("not supported yet: <colorhandler type=\"Spectrum\"> (spectral .mhdri output) at"),
-              std::string::npos);
     const std::string env = std::string(
         R"(<scenery version="2" spectrum="bands4.xml"><renderer type="PhotonMapping"><environment type="Spectral"/></renderer></scenery>)");
     EXPECT_NE(error_of(scene_file("env.xml", env)).find("not supported yet: <environment type=\"Spectral\">"),
@@ -769,4 +763,15 @@ TEST(VirtueliumImport, MappedIsABlendWeightedByTheSecondChildsMap) {
       <material type="Layered"/></material><medium name="grey"/>)")));
     EXPECT_NE(nomap.find("mapped_nomap.xml:"), std::string::npos) << nomap;
     EXPECT_NE(nomap.find("needs map="), std::string::npos) << nomap;
+}
+
+TEST(VirtueliumImport, SpectrumColourHandlerWritesAnMhdriWithAChannelPerBand) {
+    // bands4.xml: 400, 500, 600, 700 nm. 4 film bins over 350-750 nm have their centres there.
+    const std::string body =
+        std::string(R"(<scenery version="2" spectrum="bands4.xml"><renderer type="SimpleRenderer"/>
+  <camera><geometry type="Perspective"/><colorhandler type="Spectrum"/></camera>)") +
+        kLamp + "</scenery>";
+    const auto s = import_scene(scene_file("spectral_out.xml", body));
+    EXPECT_EQ(s.render_options, (std::vector<std::string>{"-o", "spectral_out.mhdri", "--bins", "4", "--wavelengths",
+                                                          "350,750"}));
 }

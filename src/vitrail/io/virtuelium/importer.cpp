@@ -300,7 +300,7 @@ private:
         if (m_options.pixel_corner) m_camera["pixel_sampling"] = "corner";
         static const std::vector<TypeEntry<H>> handlers = {
             {"CIE", &Importer::cie_handler, ""},
-            {"Spectrum", nullptr, "spectral .mhdri output"},
+            {"Spectrum", &Importer::spectrum_handler, ""},
             {"RGB", nullptr, "the old RGB colour handler"},
             {"SimpleRGB", nullptr, "the SimpleRGB colour handler"},
             {"Polarisation", nullptr, "polarisation carried along rays"},
@@ -408,6 +408,26 @@ private:
             if (vmethod.empty()) not_yet(m_path, c, "method=\"Scale\" (XYZ scaling adaptation)");
             ro.insert(ro.end(), {"--white-balance", from, "--adaptation", vmethod});
         }
+        unread_note(m_path, c);
+    }
+
+    // Spectrum: every band a channel of a .mhdri image (docs/virtuelium.md, "Colour handlers").
+    // vitrail's spectral outputs hold the film's bins: N bins over [first - d/2, last + d/2] put
+    // their centres on N evenly spaced bands (each channel the mean over its band's interval,
+    // where Virtuelium's is the value at the band).
+    void spectrum_handler(const XmlElement& c) {
+        auto& ro = m_out.render_options;
+        ro = {"-o", fs::path(m_path).stem().string() + ".mhdri", "--bins", std::to_string(m_bands.size())};
+        const size_t n = m_bands.size();
+        bool even = n >= 2;
+        const double d = even ? (m_bands.back() - m_bands.front()) / static_cast<double>(n - 1) : 0;
+        for (size_t i = 1; even && i < n; ++i) even = std::fabs(m_bands[i] - m_bands[i - 1] - d) <= 1e-6 * d;
+        if (even && m_bands.front() - d / 2 >= 200 && m_bands.back() + d / 2 <= 2500)
+            ro.insert(ro.end(), {"--wavelengths", fmt_num(m_bands.front() - d / 2) + "," + fmt_num(m_bands.back() + d / 2)});
+        else
+            note(fmt::format("{}:{}: <colorhandler type=\"Spectrum\">: the bands are not evenly spaced: the "
+                             ".mhdri channels are {} bins over the band list's range, not at the bands",
+                             m_path, c.line, n));
         unread_note(m_path, c);
     }
 
