@@ -16,8 +16,8 @@
 //   8 bytes   magic "VTRPHOT\0"
 //   u32       version (kPhotonFileVersion), u32 0
 //   u64 H, H bytes of JSON {"fingerprint": {...}, "global": G, "caustic": C, "rejected", "rays"}
-//   u64 P = 44 (G + C), then G + C photons of 44 bytes: p[3], power[4] (float32), key (u64),
-//       wi_oct (u32), group, flags (u8), reserved (u16), sorted by key in each map
+//   u64 P = 43 (G + C), then G + C photons of 43 bytes: p[3], power[4] (float32), key (u64),
+//       wi_oct (u32), group, flags, vertex (u8), sorted by key in each map
 //   u64       FNV-1a 64 of every byte before it
 #include <string>
 #include <vector>
