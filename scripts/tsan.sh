@@ -16,3 +16,9 @@ labels='^(render|photon|ddm|cli_render_cli_test|cli_photon_cli_test|cli_ddm_cli_
 bash scripts/sanitizer_build.sh tsan "$build_dir" vitrail "${programs[@]}"
 source tests/sanitizers/env.sh
 
+# Left out: the statistical cross-checks of photon and sppm against the path tracer
+# (*MatchesPathTracer, *AgreeWithPath*): they test estimates, not threads, and under TSan each
+# runs past the tests' 600 s limit (measured 2026-12-18: seven of them, 600 s each without a
+# report). The threaded photon, map and camera passes they use run in the determinism tests
+# kept here.
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" -L "$labels" -E 'MatchesPathTracer|AgreeWithPath' "$@"
