@@ -200,6 +200,41 @@ TEST(PhotonMap, RegionWithHaloAnswersLikeTheWholeMap) {
     }
 }
 
+TEST(PhotonMap, KnnMapWithFineCellsFindsWhatTheWholeRadiusSearchFinds) {
+    // Photons on two planes 1 m apart, some equidistant pairs (ties broken by key), and a few
+    // isolated ones; queries with a 20 m cap (as Virtuelium's scenes set it) on a map whose cells
+    // were refined for k-nearest queries, against a map with one cell per cap radius.
+    std::vector<Photon> v;
+    uint64_t key = 0;
+    for (int i = 0; i < 30000; ++i) {
+        const uint64_t h = mix64(i);
+        const float x = 4 * to_unit_float(h), y = 4 * to_unit_float(mix64(h));
+        v.push_back(make_photon({x, y, (i % 2) ? 1.0f : 0.0f}, key++));
+        if (i % 1000 == 0) v.push_back(make_photon({-x, y, 0}, key++));  // mirrored: ties about x = 0
+    }
+    for (int i = 0; i < 5; ++i) v.push_back(make_photon({30.0f + i, 0, 0}, key++));
+    const float cap = 20.0f;
+    const PhotonMap coarse(v, cap), fine(v, cap, 16);
+    EXPECT_LT(fine.cell_size(), cap / 8);
+    std::vector<const Photon*> a, b;
+    float ra = 0, rb = 0;
+    for (int i = 0; i < 300; ++i) {
+        const Vec3f q{10 * to_unit_float(mix64(5000 + i)) - 3, 5 * to_unit_float(mix64(6000 + i)),
+                      1.5f * to_unit_float(mix64(7000 + i))};
+        for (int k : {1, 16, 50}) {
+            coarse.query({q, cap, k}, a, ra);
+            fine.query({q, cap, k}, b, rb);
+            ASSERT_EQ(a.size(), b.size());
+            EXPECT_EQ(ra, rb);
+            for (size_t j = 0; j < a.size(); ++j) EXPECT_EQ(a[j]->key, b[j]->key);
+        }
+    }
+    // Near the isolated photons fewer than k lie within the cap: all of them, radius the cap.
+    fine.query({{32, 0, 0}, 2.5f, 16}, b, rb);
+    EXPECT_EQ(b.size(), 5u);
+    EXPECT_EQ(rb, 2.5f * 2.5f);
+}
+
 TEST(PhotonMap, FiltersIntegrateToOneAndDirectionsRoundTrip) {
     using render::photon::Filter;
     for (Filter f : {Filter::Uniform, Filter::Cone, Filter::Epanechnikov}) {

@@ -223,7 +223,7 @@ void DomainBackend::build_maps(const render::photon::MapSettings& ms) {
         }
         const float cell = map ? ms.caustic_radius : ms.global_radius;
         for (int sd = 0; sd < domains; ++sd)
-            if (m_session->owns(sd)) (map ? m_caustic : m_global)[sd] = PhotonMap(std::move(lists[sd]), cell);
+            if (m_session->owns(sd)) (map ? m_caustic : m_global)[sd] = PhotonMap(std::move(lists[sd]), cell, ms.knn);
     }
     m_total_global = 0;
     m_total_caustic = 0;

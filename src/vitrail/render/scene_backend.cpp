@@ -151,9 +151,9 @@ uint64_t SceneBackend::occupied_cells(bool caustic, float s) {
 }
 
 void SceneBackend::build_maps(const photon::MapSettings& m) {
-    m_global_map = photon::PhotonMap(std::move(m_global), m.global_radius);
+    m_global_map = photon::PhotonMap(std::move(m_global), m.global_radius, m.knn);
     m_caustic_map =
-        photon::PhotonMap(m.caustic ? std::move(m_caustic) : std::vector<photon::Photon>{}, m.caustic_radius);
+        photon::PhotonMap(m.caustic ? std::move(m_caustic) : std::vector<photon::Photon>{}, m.caustic_radius, m.knn);
     m_global.clear();
     m_caustic.clear();
 }

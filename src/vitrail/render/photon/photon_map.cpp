@@ -83,9 +83,24 @@ uint64_t PhotonMap::cell_key(int x, int y, int z, int group) const {
            ((uint64_t(y + kCoordBias) & mask) << 20) | (uint64_t(z + kCoordBias) & mask);
 }
 
-PhotonMap::PhotonMap(std::vector<Photon> photons, float cell_size_m)
+PhotonMap::PhotonMap(std::vector<Photon> photons, float cell_size_m, int knn)
     : m_photons(std::move(photons)), m_cell(cell_size_m), m_inv_cell(1.0f / cell_size_m) {
     if (m_photons.empty()) return;
+    if (knn > 0) {
+        // Photons lie on surfaces: halving the cell about quadruples the occupied cells. Stop at
+        // about 2k photons per occupied cell (a k-nearest query then reads a few cells).
+        const double target = 2.0 * knn;
+        std::vector<uint64_t> keys;
+        for (int halvings = 0; halvings < 12; ++halvings) {
+            keys.clear();
+            append_cell_keys(m_photons, m_cell, keys);
+            std::sort(keys.begin(), keys.end());
+            const size_t cells = static_cast<size_t>(std::unique(keys.begin(), keys.end()) - keys.begin());
+            if (static_cast<double>(m_photons.size()) / static_cast<double>(cells) <= target) break;
+            m_cell *= 0.5f;
+        }
+        m_inv_cell = 1.0f / m_cell;
+    }
     auto key_of = [&](const Photon& ph) {
         return cell_key(cell_coord(ph.p[0], m_inv_cell), cell_coord(ph.p[1], m_inv_cell),
                         cell_coord(ph.p[2], m_inv_cell), ph.group);
@@ -134,13 +149,8 @@ size_t PhotonMap::memory_bytes() const {
     return m_photons.capacity() * sizeof(Photon) + m_table.capacity() * sizeof(Cell);
 }
 
-void PhotonMap::query(const PhotonQuery& q, std::vector<const Photon*>& out, float& radius2_out) const {
-    out.clear();
-    const float r = q.radius_m, r2 = r * r;
-    radius2_out = r2;
-    if (m_photons.empty() || !(r > 0)) return;
-    thread_local std::vector<std::pair<float, const Photon*>> cand;
-    cand.clear();
+void PhotonMap::gather(const PhotonQuery& q, float r, std::vector<std::pair<float, const Photon*>>& cand) const {
+    const float r2 = r * r;
     const int x0 = cell_coord(q.p.x - r, m_inv_cell), x1 = cell_coord(q.p.x + r, m_inv_cell);
     const int y0 = cell_coord(q.p.y - r, m_inv_cell), y1 = cell_coord(q.p.y + r, m_inv_cell);
     const int z0 = cell_coord(q.p.z - r, m_inv_cell), z1 = cell_coord(q.p.z + r, m_inv_cell);
@@ -157,6 +167,28 @@ void PhotonMap::query(const PhotonQuery& q, std::vector<const Photon*>& out, flo
                     if (d2 <= r2) cand.push_back({d2, &ph});
                 }
             }
+}
+
+void PhotonMap::query(const PhotonQuery& q, std::vector<const Photon*>& out, float& radius2_out) const {
+    out.clear();
+    const float r = q.radius_m, r2 = r * r;
+    radius2_out = r2;
+    if (m_photons.empty() || !(r > 0)) return;
+    thread_local std::vector<std::pair<float, const Photon*>> cand;
+    cand.clear();
+    if (q.knn > 0) {
+        // Outward: every photon within s of the point, s doubling from one cell to the cap r.
+        // Once more than k are within s, the k nearest are among them (any other is farther
+        // than s) and the search of the whole radius also finds more than k, so the set, the
+        // radius and the image are the same as its.
+        for (float s = std::min(r, m_cell);; s = std::min(r, 2.0f * s)) {
+            cand.clear();
+            gather(q, s, cand);
+            if (cand.size() > static_cast<size_t>(q.knn) || s >= r) break;
+        }
+    } else {
+        gather(q, r, cand);
+    }
     if (q.knn > 0 && cand.size() > static_cast<size_t>(q.knn)) {
         // k nearest; equal distances break by photon key (docs/ddm.md "Why the image is bit-identical").
         auto less = [](const auto& a, const auto& b) {

@@ -74,7 +74,11 @@ class PhotonMap {
 public:
     PhotonMap() = default;
     // cell_size_m: at least the largest query radius used (queries visit 3^3 cells or more).
-    PhotonMap(std::vector<Photon> photons, float cell_size_m);
+    // knn > 0: the map answers k-nearest queries of about that k; its cells are then halved
+    // (down to 1/4096 of cell_size_m) until they hold about 2 k photons on average, and a query
+    // searches outward from the point (query()), so a large radius cap (Virtuelium's 20 m)
+    // does not make every query read every photon.
+    PhotonMap(std::vector<Photon> photons, float cell_size_m, int knn = 0);
 
     size_t size() const { return m_photons.size(); }
     bool empty() const { return m_photons.empty(); }
@@ -98,6 +102,8 @@ private:
     };
     uint64_t cell_key(int x, int y, int z, int group) const;
     const Cell* find(uint64_t key) const;
+    // Appends every photon within radius r of q.p that passes q's group and flags.
+    void gather(const PhotonQuery& q, float r, std::vector<std::pair<float, const Photon*>>& cand) const;
 
     std::vector<Photon> m_photons;  // sorted by (cell key, photon key)
     std::vector<Cell> m_table;      // open addressing, power-of-two size
