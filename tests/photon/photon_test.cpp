@@ -229,6 +229,15 @@ TEST(PhotonMap, KnnMapWithFineCellsFindsWhatTheWholeRadiusSearchFinds) {
             for (size_t j = 0; j < a.size(); ++j) EXPECT_EQ(a[j]->key, b[j]->key);
         }
     }
+    // A fixed radius of many fine cells (more cells than photons: read by a scan of the map).
+    for (int i = 0; i < 5; ++i) {
+        const Vec3f q{4 * to_unit_float(mix64(8000 + i)), 4 * to_unit_float(mix64(9000 + i)), 0.5f};
+        coarse.query({q, 6.0f, 0}, a, ra);
+        fine.query({q, 6.0f, 0}, b, rb);
+        ASSERT_EQ(a.size(), b.size());
+        EXPECT_GT(a.size(), 1000u);
+        for (size_t j = 0; j < a.size(); ++j) EXPECT_EQ(a[j]->key, b[j]->key);
+    }
     // Near the isolated photons fewer than k lie within the cap: all of them, radius the cap.
     fine.query({{32, 0, 0}, 2.5f, 16}, b, rb);
     EXPECT_EQ(b.size(), 5u);

@@ -154,18 +154,27 @@ void PhotonMap::gather(const PhotonQuery& q, float r, std::vector<std::pair<floa
     const int x0 = cell_coord(q.p.x - r, m_inv_cell), x1 = cell_coord(q.p.x + r, m_inv_cell);
     const int y0 = cell_coord(q.p.y - r, m_inv_cell), y1 = cell_coord(q.p.y + r, m_inv_cell);
     const int z0 = cell_coord(q.p.z - r, m_inv_cell), z1 = cell_coord(q.p.z + r, m_inv_cell);
+    auto test = [&](const Photon& ph) {
+        if (!(ph.flags & q.flag_mask)) return;
+        const float dx = ph.p[0] - q.p.x, dy = ph.p[1] - q.p.y, dz = ph.p[2] - q.p.z;
+        const float d2 = dx * dx + dy * dy + dz * dz;
+        if (d2 <= r2) cand.push_back({d2, &ph});
+    };
+    // A radius of many cells (a k-nearest search that found too few photons nearby goes out to
+    // its cap) visits more cells than there are photons: read the photons instead. The set is
+    // the same; query() orders it.
+    const double cells = double(x1 - x0 + 1) * double(y1 - y0 + 1) * double(z1 - z0 + 1);
+    if (cells > static_cast<double>(m_photons.size())) {
+        for (const Photon& ph : m_photons)
+            if (ph.group == q.group) test(ph);
+        return;
+    }
     for (int x = x0; x <= x1; ++x)
         for (int y = y0; y <= y1; ++y)
             for (int z = z0; z <= z1; ++z) {
                 const Cell* c = find(cell_key(x, y, z, q.group));
                 if (!c) continue;
-                for (uint32_t i = c->begin; i < c->begin + c->count; ++i) {
-                    const Photon& ph = m_photons[i];
-                    if (!(ph.flags & q.flag_mask)) continue;
-                    const float dx = ph.p[0] - q.p.x, dy = ph.p[1] - q.p.y, dz = ph.p[2] - q.p.z;
-                    const float d2 = dx * dx + dy * dy + dz * dz;
-                    if (d2 <= r2) cand.push_back({d2, &ph});
-                }
+                for (uint32_t i = c->begin; i < c->begin + c->count; ++i) test(m_photons[i]);
             }
 }
 
