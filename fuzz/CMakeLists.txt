@@ -20,6 +20,7 @@ vitrail_add_fuzzer(ior_yaml fuzz_ior_yaml.cpp vitrail_optics)
 vitrail_add_fuzzer(scene_json fuzz_scene_json.cpp vitrail_scene)
 vitrail_add_fuzzer(partition fuzz_partition.cpp vitrail_ddm)
 vitrail_add_fuzzer(mhdri fuzz_mhdri.cpp vitrail_io)
+vitrail_add_fuzzer(photon_file fuzz_photon_file.cpp vitrail_render)
 # The mesh import path, one program per extension (Assimp picks its reader by extension).
 foreach(ext obj ply gltf glb stl)
   vitrail_add_fuzzer(mesh_${ext} fuzz_mesh.cpp vitrail_io)

@@ -21,11 +21,11 @@ build_dir=${ASAN_BUILD_DIR:-build-asan}
 seconds=${FUZZ_SECONDS:-}
 declare -A ci_runs=([time]=1000000 [spectrum_csv]=300000 [ior_yaml]=80000 [scene_json]=100000
                     [partition]=60000 [mesh_obj]=400 [mesh_ply]=250000 [mesh_gltf]=2000 [mesh_glb]=100000
-                    [mesh_stl]=100000 [mhdri]=200000)
+                    [mesh_stl]=100000 [mhdri]=200000 [photon_file]=200000)
 
 # The CI list: every target (mesh_ply reads through vitrail's strict PLY reader, io/ply_reader.h;
 # a .glb's chunk lengths are checked against the file size before Assimp sees it).
-ci_targets=(time spectrum_csv ior_yaml scene_json partition mesh_obj mesh_ply mesh_gltf mesh_glb mesh_stl mhdri)
+ci_targets=(time spectrum_csv ior_yaml scene_json partition mesh_obj mesh_ply mesh_gltf mesh_glb mesh_stl mhdri photon_file)
 # Targets run with VITRAIL_FUZZ_LENIENT=1 (fuzz/common.h: exceptions other than InputError and
 # broken checks tolerated, crashes and sanitizer reports still fail): none by default, every known
 # finding of issue 17 is fixed; FUZZ_LENIENT_TARGETS="t1 t2" sets the list.

@@ -77,6 +77,15 @@ TEST(Import, MalformedMeshesAreInputErrorsNamingTheFile) {
     for (uint32_t w : {2u, 28u, 0x7FFFFFF0u, 0x4E4F534Au}) glb.append(reinterpret_cast<const char*>(&w), 4);
     glb += "{}      ";
     expect(test::write_temp("huge_chunk.glb", glb), "GLB chunk 0 declares 2147483632 bytes");
+    // glTF JSON that is not JSON (invalid UTF-8 in a key, unbalanced braces: Assimp's reader
+    // overran its buffer on it) is refused before Assimp, in a .gltf and in a .glb's JSON chunk.
+    const std::string bad_json = "{\n \"asset\xcd\xcd\": {\n{{";
+    expect(test::write_temp("bad_utf8.gltf", bad_json), "the glTF file is not valid JSON (at byte");
+    std::string glb2 = "glTF";
+    const uint32_t n = static_cast<uint32_t>(bad_json.size());
+    for (uint32_t w : {2u, 20u + n, n, 0x4E4F534Au}) glb2.append(reinterpret_cast<const char*>(&w), 4);
+    glb2 += bad_json;
+    expect(test::write_temp("bad_json_chunk.glb", glb2), "the GLB's JSON chunk is not valid JSON");
     expect(test::write_temp("model.unknownext", "x"), "unsupported mesh file type");
     expect(test::temp_dir(), "a directory");
 }

@@ -12,6 +12,8 @@
 #include <fstream>
 #include <limits>
 
+#include <nlohmann/json.hpp>
+
 #include "vitrail/core/error.h"
 #include "vitrail/core/input_file.h"
 #include "vitrail/io/ply_reader.h"
@@ -30,9 +32,29 @@ uint32_t le32(const unsigned char* b) {
     return uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24;
 }
 
+// A glTF's JSON (a .gltf file, a .glb's JSON chunk) must be strict JSON, UTF-8 (glTF 2.0
+// specification, section 3.2): Assimp's glTF readers overran their buffer (ASan: strlen) on a
+// mutated .gltf with invalid UTF-8 in a key and unbalanced braces (fuzz/corpus/mesh_gltf/
+// bad_utf8_key.gltf). Checked by nlohmann-json before Assimp sees the file.
+void check_gltf_json(const std::string& path, const std::string& text, const char* what) {
+    try {
+        (void)nlohmann::json::parse(text);
+    } catch (const nlohmann::json::parse_error& e) {
+        input_error("{}: {} is not valid JSON (at byte {})", path, what, e.byte);
+    }
+}
+
+std::string read_bytes(const std::string& path, uint64_t offset, uint64_t n) {
+    std::ifstream in(path, std::ios::binary);
+    std::string s(n, '\0');
+    if (!in.seekg(static_cast<std::streamoff>(offset)) || !in.read(s.data(), static_cast<std::streamsize>(n)))
+        input_error("{}: cannot read {} bytes at offset {}", path, n, offset);
+    return s;
+}
+
 // glTF 2.0 binary container (Khronos glTF 2.0 specification, section 4.4 "GLB File Format"):
 // a 12-byte header (magic, version, length), then chunks (length, type, data). Every length is
-// checked against the file size before Assimp sees the file.
+// checked against the file size before Assimp sees the file, and the JSON chunk is strict JSON.
 void check_glb(const std::string& path, uint64_t size) {
     std::ifstream in(path, std::ios::binary);
     unsigned char h[12];
@@ -52,6 +74,12 @@ void check_glb(const std::string& path, uint64_t size) {
         if (len > total - at - 8)
             input_error("{}: GLB chunk {} declares {} bytes, more than the {} left in the file", path, chunk, len,
                         total - at - 8);
+        if (chunk == 0) {
+            if (le32(c + 4) != 0x4E4F534Au) input_error("{}: the first GLB chunk is not JSON", path);
+            if (len > kMaxTextFileBytes)
+                input_error("{}: the GLB's JSON chunk is {} bytes (at most {})", path, len, kMaxTextFileBytes);
+            check_gltf_json(path, read_bytes(path, at + 8, len), "the GLB's JSON chunk");
+        }
         at += 8 + len;
         ++chunk;
     }
@@ -122,6 +150,7 @@ ImportedModel import_model(const std::string& path) {
     const std::string ext = lower_extension(path);
     if (ext == ".ply") return import_ply(path);
     if (ext == ".glb") check_glb(path, size);
+    if (ext == ".gltf") check_gltf_json(path, read_input_file(path, "glTF file"), "the glTF file");
     Assimp::Importer importer;
     // Only the importer that claims the extension is used (otherwise Assimp tries every
     // importer's signature in turn, which is slow and lets any reader see any file).
