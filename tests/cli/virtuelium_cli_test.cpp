@@ -261,7 +261,8 @@ TEST(VirtueliumCli, DemoScenes) {
     // The scenes that import (docs/virtuelium.md, "Virtuelium's demo scenes"); the others stop at
     // a feature vitrail lacks, an old syntax or a malformed file.
     const std::set<std::string> importing = {"Beckmann.xml", "Transform.xml",   "Ward.xml",        "Bronze.xml",
-                                             "Electrum.xml", "Material_01.xml", "Material_02.xml", "Pigment.xml"};
+                                             "Electrum.xml", "Material_01.xml", "Material_02.xml", "Pigment.xml",
+                                             "Ambient.xml"};
     int imported = 0;
     for (const auto& s : scenes) {
         const std::string dir = tmp("demo_" + s.stem().string());

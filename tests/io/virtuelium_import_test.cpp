@@ -228,6 +228,32 @@ TEST(VirtueliumImport, PhotonMappingSettings) {
     EXPECT_EQ(r["photon"]["final_gather_rays"], 12);
 }
 
+TEST(VirtueliumImport, SimpleRendererAmbientTerm) {
+    // ambientpower a and ambientillum S: the ambient irradiance a S(lambda_i), S not normalised.
+    const std::string inner = R"(
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>)";
+    const auto s = import_scene(scene_file(
+        "ambient.xml", scene(inner, R"(<renderer type="SimpleRenderer" ambientpower="0.5" ambientillum="ramp_lamp.xml"/>)")));
+    const auto& r = s.scene["render"];
+    EXPECT_EQ(r["integrator"], "direct");
+    EXPECT_EQ(file_named(s, r["ambient"]["irradiance"]).text, "wavelength_nm,value\n400,0.5\n500,1\n600,1.5\n700,2\n");
+    // No ambientpower, or 0: no ambient term.
+    for (const char* rend : {R"(<renderer type="SimpleRenderer"/>)",
+                             R"(<renderer type="SimpleRenderer" ambientpower="0" ambientillum="ramp_lamp.xml"/>)"})
+        EXPECT_FALSE(import_scene(scene_file("noambient.xml", scene(inner, rend))).scene["render"].contains("ambient")) << rend;
+    // A power without its illuminant, a negative power, a missing file: one error naming them.
+    EXPECT_NE(error_of(scene_file("a1.xml", scene(inner, R"(<renderer type="SimpleRenderer" ambientpower="0.1"/>)")))
+                  .find("ambientillum"),
+              std::string::npos);
+    EXPECT_NE(error_of(scene_file("a2.xml", scene(inner, R"(<renderer type="SimpleRenderer" ambientpower="-1" ambientillum="ramp_lamp.xml"/>)")))
+                  .find("ambientpower"),
+              std::string::npos);
+    EXPECT_NE(error_of(scene_file("a3.xml", scene(inner, R"(<renderer type="SimpleRenderer" ambientpower="1" ambientillum="nothere.xml"/>)")))
+                  .find("nothere.xml"),
+              std::string::npos);
+}
+
 TEST(VirtueliumImport, IndicesKappaTimesNElseK) {
     const auto s = import_scene(scene_file("metals.xml", scene(R"(
   <medium name="a" indices="gold_kappa.xml" opaque="1"/>
@@ -427,12 +453,6 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
     EXPECT_NE(error_of(scene_file("env.xml", env)).find("not supported yet: <environment type=\"Spectral\">"),
               std::string::npos);
     EXPECT_NE(error_of(scene_file("v1.xml", "<scenery version=\"1\"/>")).find("only version 2"), std::string::npos);
-    EXPECT_NE(
-        error_of(scene_file(
-                     "amb.xml",
-                     scene("", R"(<renderer type="SimpleRenderer" ambientpower="0.1" ambientillum="ramp_lamp.xml"/>)")))
-            .find("ambient term"),
-        std::string::npos);
 }
 
 TEST(VirtueliumImport, PathsTryTheWorkingDirectoryThenTheFileAndItsParents) {

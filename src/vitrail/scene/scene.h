@@ -49,6 +49,9 @@ struct RenderSettings {
     int observer = 2;                       // CIE 1931 2 degree (2) or CIE 1964 10 degree (10)
     int rr_start_depth = 3;                 // Russian roulette from this depth on
     PhotonSettings photon;
+    // "render": {"ambient": {"irradiance": ...}} (direct only; docs/scene-format.md, "Ambient
+    // term"): the non-physical ambient term, W m^-2 nm^-1. Unset: none.
+    std::optional<spectral::DenseSpectrum> ambient_irradiance;
 };
 
 // One mesh as stored for the renderer (shared with Embree).

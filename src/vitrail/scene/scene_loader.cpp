@@ -191,7 +191,7 @@ public:
             log::note(fmt::format("{}: default materials for mesh materials not in the scene: {}", m_file, names));
         }
         if (m_scene.suns.empty() && !m_scene.sun_input && !m_scene.environment.present &&
-            m_scene.local_lights.empty()) {
+            m_scene.local_lights.empty() && !m_scene.settings.ambient_irradiance) {
             bool any_emitter = false;
             for (const auto& m : m_scene.materials) any_emitter |= m.emissive;
             if (!any_emitter) log::warning(fmt::format("{}: the scene has no light; the image will be black", m_file));
@@ -253,6 +253,7 @@ private:
                 r.fail("wavelength_range_nm", "expected 200 <= min < max <= 2500 nm");
         }
         if (r.has("photon")) read_photon(r.object("photon"));
+        if (r.has("ambient")) read_ambient(r);
         r.finish();
     }
 
@@ -266,6 +267,17 @@ private:
         s.knn = static_cast<int>(p.integer_in("knn", s.knn, 0, 10000));
         s.final_gather_rays = static_cast<int>(p.integer_in("final_gather_rays", s.final_gather_rays, 0, 4096));
         p.finish();
+    }
+
+    // "render": {"ambient": {"irradiance": E}}: the direct integrator's non-physical ambient
+    // term (docs/scene-format.md, "Ambient term"; written by the Virtuelium importer).
+    void read_ambient(JsonObject& r) {
+        if (m_scene.settings.integrator != IntegratorKind::Direct)
+            r.fail("ambient", "the ambient term is a term of the direct integrator only (\"integrator\": \"direct\")");
+        JsonObject a = r.object("ambient");
+        if (!a.has("irradiance")) a.fail("", "missing required key 'irradiance'");
+        m_scene.settings.ambient_irradiance = parse_spectrum(a, "irradiance", SpectrumUsage::Irradiance, m_base);
+        a.finish();
     }
 
     // "sun": the sun of a date, hour and place, through a clear atmosphere (docs/sun.md).

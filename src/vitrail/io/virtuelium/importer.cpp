@@ -252,17 +252,31 @@ private:
                             "estimationdistance and nbcausticsamples have no equivalent",
                             m_path, e.line, static_cast<int64_t>(caustic)));
         } else if (type == "SimpleRenderer") {
-            const double ambient = number(m_path, e, "ambientpower", -1);
-            if (e.has("ambientillum") || ambient > 0)
-                not_yet(m_path, e,
-                        "the ambient term of <renderer type=\"SimpleRenderer\"> (ambientpower, ambientillum)");
             m_render["integrator"] = "direct";
+            if (e.has("ambientpower")) ambient_term(e);
         } else if (type == "Test") {
             not_yet(m_path, e, "<renderer type=\"Test\"> (Virtuelium's debugging renderer)");
         } else {
             fail(m_path, e, fmt::format("unknown renderer type '{}' (PhotonMapping, SimpleRenderer, Test)", type));
         }
         unread_note(m_path, e);
+    }
+
+    // SimpleRenderer's ambient term: at every diffuse hit Virtuelium adds a_i rho_i / pi, with
+    // a_i = ambientpower S(lambda_i), S the illuminant file resampled onto the bands and not
+    // normalised (unlike a source's spectrum). That is vitrail's "ambient" irradiance E = a
+    // (docs/virtuelium.md, "Renderers"; docs/scene-format.md, "Ambient term").
+    void ambient_term(const XmlElement& e) {
+        const double a = number(m_path, e, "ambientpower", 0.01);
+        if (!(a >= 0) || !std::isfinite(a)) fail(m_path, e, "ambientpower must be >= 0");
+        if (!e.has("ambientillum")) fail(m_path, e, "ambientpower needs ambientillum=\"<illuminant file>\"");
+        const std::string f = resolve(text(e, "ambientillum"), m_path, e, "ambientillum");
+        std::vector<double> v = resampled_field(read_spectral_table(f), "value", m_bands, true);
+        for (double& x : v) {
+            if (!(x >= 0)) fail(m_path, e, fmt::format("{}: negative spectral power", f));
+            x *= a;
+        }
+        if (a > 0) m_render["ambient"] = {{"irradiance", write_csv("ambient_irradiance", {"value"}, {v})}};
     }
 
     // --- camera -----------------------------------------------------------------------------

@@ -58,6 +58,13 @@ void CameraVertex::next_event_estimation(bool mis) {
     });
 }
 
+void CameraVertex::deposit_ambient() {
+    const auto& E = m_scene.settings.ambient_irradiance;
+    if (!E) return;
+    const SampledSpectrum f = m_mat->eval(m_frame->wo, {0.0f, 0.0f, 1.0f}, m_w, m_sp->uv, m_frame->front);
+    if (!f.is_black()) deposit(m_beta * f * E->sample(m_w));
+}
+
 void CameraVertex::continue_path(bool roulette) {
     const ShadingFrame& v = *m_frame;
     const scene::Material& mat = *m_mat;

@@ -70,6 +70,10 @@ public:
     // A shadow ray toward each light strategy's sample; with mis, it carries the BSDF pdf of
     // its direction for the weight at arrival (Kernels::shadow_arrive).
     void next_event_estimation(bool mis);
+    // The direct integrator's ambient term, if the scene has one: E_a f_r(ω_o, n_s), the light
+    // of an unshadowed source of irradiance E_a along the shading normal (docs/scene-format.md,
+    // "Ambient term").
+    void deposit_ambient();
     // The BSDF-sampled next segment (roulette: Russian roulette from rr_start_depth on).
     void continue_path(bool roulette);
 

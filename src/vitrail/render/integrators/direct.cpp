@@ -1,7 +1,8 @@
 // The direct integrator, the paper's local illumination: at the first non-specular vertex the
 // sum over the light sources of F_r(ω_s, ω_o) L_s (n·ω_s) (next-event estimation, no MIS), plus
 // the emitters and sky the camera sees, with specular chains (glass, mirrors) followed up to
-// max_depth. No indirect light.
+// max_depth. No indirect light. Optionally the non-physical ambient term at that vertex
+// (docs/scene-format.md, "Ambient term").
 #include "vitrail/render/integrators/camera_vertex.h"
 
 namespace vitrail::render::integrators {
@@ -17,6 +18,7 @@ void shade_direct(CameraVertex& v) {
     v.deposit_emission(fully);
     if (!v.scatters()) return;
     if (!v.at_specular_surface()) {
+        v.deposit_ambient();
         v.next_event_estimation(/*mis=*/false);
         return;
     }
