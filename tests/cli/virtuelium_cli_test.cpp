@@ -262,7 +262,7 @@ TEST(VirtueliumCli, DemoScenes) {
     // a feature vitrail lacks, an old syntax or a malformed file.
     const std::set<std::string> importing = {"Beckmann.xml", "Transform.xml",   "Ward.xml",        "Bronze.xml",
                                              "Electrum.xml", "Material_01.xml", "Material_02.xml", "Pigment.xml",
-                                             "Ambient.xml"};
+                                             "Ambient.xml",  "Bump.xml"};
     int imported = 0;
     for (const auto& s : scenes) {
         const std::string dir = tmp("demo_" + s.stem().string());

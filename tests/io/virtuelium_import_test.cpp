@@ -3,12 +3,14 @@
 // (tests/data/virtuelium/) or inline.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "support/paths.h"
 #include "vitrail/core/error.h"
+#include "vitrail/io/image_io.h"
 #include "vitrail/io/virtuelium/importer.h"
 #include "vitrail/io/virtuelium/spectral_table.h"
 #include "vitrail/io/virtuelium/xml.h"
@@ -254,6 +256,36 @@ TEST(VirtueliumImport, SimpleRendererAmbientTerm) {
               std::string::npos);
 }
 
+TEST(VirtueliumImport, NormalMapBecomesTheMeshKey) {
+    // global="false": tangent space; global (the default): the geometry's own space.
+    const std::string dir = fs::path(scene_file("unused.xml", "<x/>")).parent_path().string();
+    ImageF img(2, 2, 3);
+    std::fill(img.data.begin(), img.data.end(), 0.5f);
+    io::write_png8(dir + "/bumps.png", img);
+    const auto s = import_scene(scene_file("nm.xml", scene(R"(
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface name="a"><geometry type="Translate" x="1"><geometry type="NormalMap" map="bumps.png" global="false">
+    <geometry type="Sphere" radius="0.5"/></geometry></geometry><medium name="grey"/></surface>
+  <surface name="b"><geometry type="NormalMap" map="bumps.png"><geometry type="Sphere" radius="0.5"/></geometry>
+    <medium name="grey"/></surface>
+  <surface name="c"><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>)")));
+    const auto& m = s.scene["meshes"];
+    ASSERT_EQ(m.size(), 4u);  // and the lamp
+    const std::string png = (fs::path(dir) / "bumps.png").lexically_normal().string();
+    EXPECT_EQ(m[0]["normal_map"], nlohmann::json({{"file", png}, {"space", "tangent"}}));
+    EXPECT_EQ(m[1]["normal_map"], nlohmann::json({{"file", png}, {"space", "object"}}));
+    EXPECT_FALSE(m[2].contains("normal_map"));
+    // A global map under a rotation (its normals would need turning too), a missing map file.
+    EXPECT_NE(error_of(scene_file("nm2.xml", scene(R"(
+  <surface><geometry type="Rotate" angle="30"><geometry type="NormalMap" map="bumps.png"><geometry type="Sphere" radius="0.5"/>
+  </geometry></geometry></surface>)"))).find("a global NormalMap"),
+              std::string::npos);
+    EXPECT_NE(error_of(scene_file("nm3.xml", scene(R"(
+  <surface><geometry type="NormalMap" map="none.png"><geometry type="Sphere" radius="0.5"/></geometry></surface>)")))
+                  .find("none.png"),
+              std::string::npos);
+}
+
 TEST(VirtueliumImport, IndicesKappaTimesNElseK) {
     const auto s = import_scene(scene_file("metals.xml", scene(R"(
   <medium name="a" indices="gold_kappa.xml" opaque="1"/>
@@ -432,8 +464,6 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
          "<material type=\"Textured\"> (textured materials)"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Depolarized"/></surface>)",
          "<material type=\"Depolarized\">"},
-        {R"(<surface><geometry type="NormalMap"/><material type="Layered"/></surface>)",
-         "<geometry type=\"NormalMap\"> (normal maps)"},
         {R"(<surface><geometry type="Plane" ux="1" vy="1" normalz="1"/><material type="Layered"/></surface>)",
          "infinite planes"},
         {R"(<surface><geometry type="Sphere" radius="1" backface="1"/><material type="Layered"/></surface>)",

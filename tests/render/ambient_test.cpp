@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "flat_pdf_render.h"
 #include "support/scenes.h"
 #include "vitrail/core/error.h"
 #include "vitrail/render/renderer.h"
@@ -36,17 +37,8 @@ scene::MeshMap plane_mesh() {
     return m;
 }
 
-// The mean radiance in each of `bins` bands over 300-1000 nm (the flat wavelength pdf, with
-// which a flat spectrum's estimate is exact per sample: docs/color.md §1).
-ImageF render_bands(Json j, int bins, uint64_t* checksum = nullptr) {
-    auto s = test::scene_from(j, plane_mesh());
-    s.settings.wavelengths = {300.0f, 1000.0f};
-    render::RenderOptions o;
-    o.spectral_bins = bins;
-    render::RenderStats st;
-    auto film = render::render_image(s, o, st);
-    if (checksum) *checksum = film->checksum();
-    return film->spectral(s.settings.spp);
+ImageF render_bands(const Json& j, int bins, uint64_t* checksum = nullptr) {
+    return test::render_flat_pdf(test::scene_from(j, plane_mesh()), bins, checksum);
 }
 
 }  // namespace

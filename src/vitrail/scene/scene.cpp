@@ -1,4 +1,5 @@
 #include "vitrail/scene/scene.h"
+#include "vitrail/scene/normal_map.h"
 
 #include "vitrail/spectral/observer.h"
 
@@ -147,6 +148,25 @@ SurfacePoint interpolate_surface(const float* pos, const Vec3f* normals, const V
     return sp;
 }
 
+// The mesh's normal map at sp (docs/scene-format.md, "Normal maps"): the triangle's dp/du and
+// dp/dv from its uvs (Pharr et al., PBRT 3rd ed., eq. 3.12; zero without uvs).
+static void apply_normal_map(const SceneMesh& m, uint32_t prim, SurfacePoint& sp) {
+    Vec3f dpdu, dpdv;
+    if (!m.uvs.empty()) {
+        const uint32_t i0 = m.indices[3 * prim], i1 = m.indices[3 * prim + 1], i2 = m.indices[3 * prim + 2];
+        const Vec3f e1 = m.vertex(i1) - m.vertex(i0), e2 = m.vertex(i2) - m.vertex(i0);
+        const float du1 = m.uvs[i1].x - m.uvs[i0].x, dv1 = m.uvs[i1].y - m.uvs[i0].y;
+        const float du2 = m.uvs[i2].x - m.uvs[i0].x, dv2 = m.uvs[i2].y - m.uvs[i0].y;
+        const float det = du1 * dv2 - dv1 * du2;
+        if (det != 0 && std::isfinite(1.0f / det)) {
+            const float r = 1.0f / det;
+            dpdu = (e1 * dv2 - e2 * dv1) * r;
+            dpdv = (e2 * du1 - e1 * du2) * r;
+        }
+    }
+    m.normal_map->apply(sp, dpdu, dpdv);
+}
+
 SurfacePoint Scene::surface(const geometry::Ray&, const geometry::Hit& hit) const {
     const auto& m = meshes[hit.mesh];
     SurfacePoint sp = interpolate_surface(m.positions.data(), m.normals.empty() ? nullptr : m.normals.data(),
@@ -154,6 +174,8 @@ SurfacePoint Scene::surface(const geometry::Ray&, const geometry::Hit& hit) cons
                                           m.indices[3 * hit.prim + 1], m.indices[3 * hit.prim + 2], hit.u, hit.v);
     sp.material = m.material[hit.prim];
     sp.global_prim = m.prim_offset + hit.prim;
+    if (m.normal_map) [[unlikely]]
+        apply_normal_map(m, hit.prim, sp);
     return sp;
 }
 

@@ -12,6 +12,7 @@
 #include "vitrail/core/log.h"
 #include "vitrail/color/colorspace.h"
 #include "vitrail/io/image_io.h"
+#include "vitrail/scene/normal_map.h"
 #include "vitrail/io/mesh_import.h"
 #include "vitrail/scene/material_loader.h"
 #include "vitrail/scene/nave.h"
@@ -536,6 +537,8 @@ public:
                 map[i] = m_material_index[name];
             }
         }
+        std::shared_ptr<const NormalMap> normal_map;
+        if (o.has("normal_map")) normal_map = read_normal_map(o, xf);
         o.finish();
         if (m_options.record) m_options.record->mesh_files.push_back(std::move(mf));
         if (m_options.reload) return;  // Reload::attach_geometry adds the meshes after the entries
@@ -563,7 +566,42 @@ public:
         sm.material.resize(mesh.material.size());
         for (size_t t = 0; t < mesh.material.size(); ++t) sm.material[t] = map.at(mesh.material[t]);
         if (sm.indices.empty()) o.fail("file", "the mesh is empty");
+        sm.normal_map = std::move(normal_map);
         m_scene.add_mesh(std::move(sm));
+    }
+
+    // A mesh's "normal_map": {"file": "n.png", "space": "tangent" | "object"} (docs/scene-format.md,
+    // "Normal maps"); object-space normals follow the mesh's transform xf.
+    std::shared_ptr<const NormalMap> read_normal_map(JsonObject& mesh, const Affine& xf) {
+        JsonObject n = mesh.object("normal_map");
+        fs::path p(n.string("file"));
+        if (p.is_relative()) p = fs::path(m_base) / p;
+        try {
+            check_regular_input(p.string(), "normal map");
+        } catch (const InputError& e) {
+            n.fail("file", e.what());
+        }
+        const std::string space = n.string("space", "tangent");
+        NormalMap::Space sp = NormalMap::Space::kTangent;
+        if (space == "object")
+            sp = NormalMap::Space::kObject;
+        else if (space != "tangent")
+            n.fail("space", fmt::format("unknown normal-map space '{}' (tangent, object)", space));
+        float m[9];
+        for (int c = 0; c < 3; ++c) {
+            Vec3f e;
+            e[c] = 1.0f;
+            const Vec3f col = xf.normal(e);
+            for (int r = 0; r < 3; ++r) m[3 * r + c] = col[r];
+        }
+        std::shared_ptr<const NormalMap> map;
+        try {
+            map = std::make_shared<const NormalMap>(NormalMap::load(p.string(), sp, m));
+        } catch (const InputError& e) {
+            n.fail("file", e.what());
+        }
+        n.finish();
+        return map;
     }
 
     Scene& scene() { return m_scene; }

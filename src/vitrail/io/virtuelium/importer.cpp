@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "vitrail/core/error.h"
@@ -561,7 +562,10 @@ private:
         const std::string name = text(e, "name");
         if (e.children.empty() || e.children[0].name != "geometry")
             fail(m_path, e, "a <surface>'s first child is its <geometry>");
+        m_normal_map.reset();
         TriangleMesh mesh = geometry_element(e.children[0]);
+        std::optional<NormalMapRef> normal_map = std::move(m_normal_map);
+        m_normal_map.reset();
         std::string pattern;
         std::vector<const XmlElement*> rest;
         for (size_t i = 1; i < e.children.size(); ++i) {
@@ -609,6 +613,7 @@ private:
             return;
         }
         add_mesh(std::move(mesh), mat, name);
+        if (normal_map) m_meshes.back().normal_map = std::move(normal_map);
     }
 
     // The vitrail material of the interface (outside, [material], inside); table-driven by the
@@ -1046,7 +1051,7 @@ private:
             {"Rotate", &Importer::transformed, ""},
             {"Scale", &Importer::transformed, ""},
             {"Mesh3", nullptr, "Virtuelium's Mesh3 mesh format"},
-            {"NormalMap", nullptr, "normal maps"},
+            {"NormalMap", &Importer::normal_map, ""},
         };
         TriangleMesh mesh = (this->*lookup(types, m_path, g, "geometry").handler)(g);
         unread_note(m_path, g);
@@ -1237,6 +1242,9 @@ private:
             a[i * 3 + i] = c, a[i * 3 + j] = -s, a[j * 3 + i] = s, a[j * 3 + j] = c;
         }
         TriangleMesh m = geometry_element(g.children[0]);
+        if (m_normal_map && m_normal_map->global && type != "Translate")
+            not_yet(m_path, g,
+                    fmt::format("a global NormalMap (line {}) inside a <geometry type=\"{}\">", m_normal_map->line, type));
         for (auto& p : m.positions)
             p = to_vec(a[0] * p.x + a[1] * p.y + a[2] * p.z + t[0], a[3] * p.x + a[4] * p.y + a[5] * p.z + t[1],
                        a[6] * p.x + a[7] * p.y + a[8] * p.z + t[2]);
@@ -1247,6 +1255,22 @@ private:
         for (auto& n : m.normals)
             n = normalize(to_vec(cof[0] * n.x + cof[1] * n.y + cof[2] * n.z, cof[3] * n.x + cof[4] * n.y + cof[5] * n.z,
                                  cof[6] * n.x + cof[7] * n.y + cof[8] * n.z));
+        return m;
+    }
+
+    // <geometry type="NormalMap" map="image" global="true|false">: the wrapped geometry, its
+    // shading normals from the image (2c - 1 per channel): global, the normal itself in the
+    // geometry's coordinates; else in its tangent frame (docs/virtuelium.md, "Geometry").
+    TriangleMesh normal_map(const XmlElement& g) {
+        if (g.children.size() != 1 || g.children[0].name != "geometry")
+            fail(m_path, g, "a <geometry type=\"NormalMap\"> wraps exactly one <geometry>");
+        if (!g.has("map")) fail(m_path, g, "a NormalMap needs map=\"<image of normals>\"");
+        NormalMapRef ref{fs::absolute(resolve(text(g, "map"), m_path, g, "map")).lexically_normal().string(),
+                         boolean(g, "global", true), g.line};
+        TriangleMesh m = geometry_element(g.children[0]);
+        if (m_normal_map) not_yet(m_path, g, "a NormalMap inside a NormalMap");
+        if (m.uvs.empty() && !ref.global) fail(m_path, g, "a NormalMap with global=\"false\" needs a geometry with uvs");
+        m_normal_map = std::move(ref);
         return m;
     }
 
@@ -1387,7 +1411,7 @@ private:
 
     // --- output -----------------------------------------------------------------------------
     void add_mesh(TriangleMesh m, const std::string& material, const std::string& name) {
-        m_meshes.push_back({std::move(m), material, name});
+        m_meshes.push_back({std::move(m), material, name, std::nullopt});
     }
 
     ImportedScene finish_scene() {
@@ -1416,7 +1440,7 @@ private:
         Json meshes = Json::array();
         const float s = static_cast<float>(m_scale);
         for (size_t i = 0; i < m_meshes.size(); ++i) {
-            auto& [mesh, material, name] = m_meshes[i];
+            auto& [mesh, material, name, nmap] = m_meshes[i];
             for (auto& p : mesh.positions) p = p * s;
             // Virtuelium's outside is the side the vertex normals point to; vitrail's the side of
             // the winding: turn each triangle to agree with its normals.
@@ -1431,6 +1455,8 @@ private:
             mesh.name = name;
             const std::string file = fmt::format("meshes/{:03}_{}.obj", i, sanitize(name));
             meshes.push_back({{"file", file}, {"material", material}, {"up", "z"}});
+            if (nmap)
+                meshes.back()["normal_map"] = {{"file", nmap->file}, {"space", nmap->global ? "object" : "tangent"}};
             m_out.meshes[file] = std::move(mesh);
         }
         if (meshes.empty()) input_error("{}: the scene has no surfaces or sources vitrail can import", m_path);
@@ -1446,10 +1472,17 @@ private:
         return std::move(m_out);
     }
 
+    struct NormalMapRef {
+        std::string file;  // absolute
+        bool global = true;
+        int line = 0;
+    };
     struct PendingMesh {
         TriangleMesh mesh;
         std::string material, name;
+        std::optional<NormalMapRef> normal_map;
     };
+    std::optional<NormalMapRef> m_normal_map;  // of the surface's geometry being read
 
     std::string m_path;
     const ImportOptions& m_options;
