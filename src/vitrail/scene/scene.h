@@ -49,7 +49,12 @@ struct RenderSettings {
     int observer = 2;                       // CIE 1931 2 degree (2) or CIE 1964 10 degree (10)
     int rr_start_depth = 3;                 // Russian roulette from this depth on
     PhotonSettings photon;
+    // "render": {"ambient": {"irradiance": ...}} (direct only; docs/scene-format.md, "Ambient
+    // term"): the non-physical ambient term, W m^-2 nm^-1. Unset: none.
+    std::optional<spectral::DenseSpectrum> ambient_irradiance;
 };
+
+class NormalMap;  // scene/normal_map.h
 
 // One mesh as stored for the renderer (shared with Embree).
 struct SceneMesh {
@@ -60,6 +65,7 @@ struct SceneMesh {
     std::vector<uint32_t> indices;
     std::vector<uint32_t> material;  // per triangle, index into Scene::materials
     uint32_t prim_offset = 0;        // global primitive id of triangle 0
+    std::shared_ptr<const NormalMap> normal_map;  // mesh key "normal_map"; null: none
     size_t vertex_count() const { return (positions.size() - 1) / 3; }
     size_t triangle_count() const { return indices.size() / 3; }
     Vec3f vertex(uint32_t i) const { return {positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]}; }
