@@ -45,7 +45,7 @@ ImageF render_bands(const Json& j, int bins, uint64_t* checksum = nullptr) {
 
 TEST(Ambient, DiffusePlaneUnderAmbientOnlyIsRhoEOverPi) {
     // L = E_a f_r(ω_o, n) = rho E_a / pi, in every band (no other light: the sun is dark).
-    for (const auto [rho, Ea] : {std::pair{0.6f, 2.0f}, std::pair{0.25f, 0.05f}}) {
+    for (const auto& [rho, Ea] : {std::pair{0.6f, 2.0f}, std::pair{0.25f, 0.05f}}) {
         const ImageF L = render_bands(plane(rho, 0.0f, Ea), 4);
         ASSERT_EQ(L.channels, 4);
         const double expected = rho * Ea / kPiD;
