@@ -86,6 +86,9 @@ TEST(Import, MalformedMeshesAreInputErrorsNamingTheFile) {
     for (uint32_t w : {2u, 20u + n, n, 0x4E4F534Au}) glb2.append(reinterpret_cast<const char*>(&w), 4);
     glb2 += bad_json;
     expect(test::write_temp("bad_json_chunk.glb", glb2), "the GLB's JSON chunk is not valid JSON");
+    // Valid JSON whose number overflows a double (nlohmann-json's out_of_range, not a parse error).
+    expect(test::write_temp("overflow.gltf", "{\"asset\": {\"version\": 1e99999}}"),
+           "the glTF file holds a number beyond the range of a double");
     expect(test::write_temp("model.unknownext", "x"), "unsupported mesh file type");
     expect(test::temp_dir(), "a directory");
 }

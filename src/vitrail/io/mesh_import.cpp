@@ -41,6 +41,9 @@ void check_gltf_json(const std::string& path, const std::string& text, const cha
         (void)nlohmann::json::parse(text);
     } catch (const nlohmann::json::parse_error& e) {
         input_error("{}: {} is not valid JSON (at byte {})", path, what, e.byte);
+    } catch (const nlohmann::json::exception&) {
+        // out_of_range 406: a number beyond a double (fuzz/corpus/mesh_gltf/number_overflow.gltf).
+        input_error("{}: {} holds a number beyond the range of a double", path, what);
     }
 }
 
