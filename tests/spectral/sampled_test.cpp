@@ -88,7 +88,8 @@ TEST(VisibleWavelengthPdf, SamplesFollowThePdfChiSquare) {
         const float u = to_u(i, n);
         const SampledWavelengths w = SampledWavelengths::sample(u, r);
         for (int j = 0; j < kSpectrumSamples; ++j) {
-            EXPECT_FLOAT_EQ(w.pdf[j], vis.pdf(w.lambda[j]));
+            // The sampler's pdf (1 - t^2 form) is the pdf at the wavelength (cosh form).
+            EXPECT_NEAR(w.pdf[j], vis.pdf(w.lambda[j]), 2e-6f * vis.pdf(w.lambda[j]));
             count[std::min(bins - 1, int((w.lambda[j] - r.min_nm) / r.width() * bins))] += 1;
         }
     }

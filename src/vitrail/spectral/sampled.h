@@ -49,8 +49,25 @@ struct VisibleWavelengthPdf {
     float cdf(float lambda) const { return (std::tanh(kA * (lambda - kCenter)) - t_min) / t_span; }
     // Inverse CDF, clamped into the range against rounding.
     float invert(float u) const {
-        const float l = kCenter + std::atanh(t_min + u * t_span) / kA;
+        float pdf_unused;
+        return invert(u, pdf_unused);
+    }
+    // Inverse CDF and the pdf there, without a cosh: at l = l0 + atanh(t)/a, with
+    // t = tanh(a (l - l0)) = t_min + u t_span, 1/cosh^2(a (l - l0)) = 1 - t^2 = (1 - t)(1 + t)
+    // (the product form keeps the tails accurate where t is near +-1).
+    float invert(float u, float& pdf_out) const {
+        const float t = t_min + u * t_span;
+        const float l = kCenter + std::atanh(t) / kA;
+        pdf_out = kA * ((1.0f - t) * (1.0f + t)) / t_span;
         return l < min_nm ? min_nm : (l > max_nm ? max_nm : l);
+    }
+    // The pdf of the range the renderer samples: every vertex of a path re-derives its
+    // wavelengths from the record's u (PathState::wavelengths), so the two tanh of the
+    // constructor are kept per thread for the last range seen.
+    static const VisibleWavelengthPdf& of(const WavelengthRange& r) {
+        thread_local VisibleWavelengthPdf cached{WavelengthRange{}};
+        if (cached.min_nm != r.min_nm || cached.max_nm != r.max_nm) cached = VisibleWavelengthPdf(r);
+        return cached;
     }
 };
 
@@ -137,13 +154,12 @@ struct SampledWavelengthsN {
     }
     // Hero at CDF value u in [0,1) of the visible pdf; the others rotate by j/N in CDF space.
     static SampledWavelengthsN sample_visible(float u, const WavelengthRange& range) {
-        const VisibleWavelengthPdf vis(range);
+        const VisibleWavelengthPdf& vis = VisibleWavelengthPdf::of(range);
         SampledWavelengthsN w;
         for (int j = 0; j < N; ++j) {
             float uj = u + static_cast<float>(j) / N;
             if (uj >= 1.0f) uj -= 1.0f;
-            w.lambda[j] = vis.invert(uj);
-            w.pdf[j] = vis.pdf(w.lambda[j]);
+            w.lambda[j] = vis.invert(uj, w.pdf[j]);
         }
         return w;
     }
