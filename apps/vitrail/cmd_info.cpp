@@ -49,8 +49,11 @@ void add_info_command(CLI::App& app) {
         j["camera"] = {{"eye", {s.camera.eye.x, s.camera.eye.y, s.camera.eye.z}},
                        {"look_at", {s.camera.look_at.x, s.camera.look_at.y, s.camera.look_at.z}},
                        {"fov_deg", s.camera.fov_deg},
+                       {"type", scene::to_string(s.camera.type)},
                        {"width", s.camera.width},
                        {"height", s.camera.height}};
+        // fov_deg is kept for every kind (scripts read it); an orthographic camera's field is its window.
+        if (s.camera.type == scene::CameraType::Orthographic) j["camera"]["view_height_m"] = s.camera.view_height_m;
         nlohmann::json mats = nlohmann::json::array();
         for (const auto& m : s.materials)
             mats.push_back({{"name", m.name}, {"type", material_type(m)}, {"emissive", m.emissive}});
@@ -62,6 +65,15 @@ void add_info_command(CLI::App& app) {
                               {"angular_diameter_deg", 2 * sun.half_angle_rad * 180 / kPi}});
         if (s.environment.present) lights.push_back({{"type", "environment"}});
         if (!s.area_lights.empty()) lights.push_back({{"type", "area"}, {"triangles", s.area_lights.triangles.size()}});
+        for (const auto& pl : s.local_lights.points) {
+            nlohmann::json l = {{"type", pl.spot ? "spot" : "point"}, {"position", {pl.position.x, pl.position.y, pl.position.z}}};
+            if (pl.spot) l["direction"] = {pl.axis.x, pl.axis.y, pl.axis.z};
+            lights.push_back(l);
+        }
+        for (const auto& b : s.local_lights.beams)
+            lights.push_back({{"type", "beam"},
+                              {"direction", {b.direction.x, b.direction.y, b.direction.z}},
+                              {"cross_section_m2", b.cross_section}});
         j["lights"] = lights;
         j["memory_bytes"] = {
             {"scene", s.memory_bytes()}, {"film", film_bytes}, {"total", s.memory_bytes() + film_bytes}};
@@ -74,14 +86,25 @@ void add_info_command(CLI::App& app) {
                     s.stats.vertices, s.stats.degenerate_skipped, s.stats.emissive_triangles);
         std::printf("bounds      (%.3f, %.3f, %.3f) - (%.3f, %.3f, %.3f) m\n", s.bounds.lo.x, s.bounds.lo.y,
                     s.bounds.lo.z, s.bounds.hi.x, s.bounds.hi.y, s.bounds.hi.z);
-        std::printf("camera      %d x %d, fov %.1f deg\n", s.camera.width, s.camera.height, s.camera.fov_deg);
+        std::string field;
+        if (s.camera.type == scene::CameraType::Orthographic)
+            field = fmt::format(", window {:.3g} m high", s.camera.view_height_m);
+        else if (s.camera.type != scene::CameraType::LatLong)
+            field = fmt::format(", fov {:.1f} deg", s.camera.fov_deg);
+        std::printf("camera      %s, %d x %d%s\n", scene::to_string(s.camera.type), s.camera.width, s.camera.height,
+                    field.c_str());
         std::printf("materials   %zu\n", s.materials.size());
         for (const auto& m : s.materials)
             std::printf("  %-24s %s%s\n", m.name.c_str(), material_type(m), m.emissive ? " (emissive)" : "");
+        size_t spots = 0;
+        for (const auto& pl : s.local_lights.points) spots += pl.spot;
+        std::string more;
+        if (!s.area_lights.empty()) more += fmt::format(", {} emissive triangles", s.area_lights.triangles.size());
+        if (s.local_lights.points.size() > spots) more += fmt::format(", {} point", s.local_lights.points.size() - spots);
+        if (spots) more += fmt::format(", {} spot", spots);
+        if (!s.local_lights.beams.empty()) more += fmt::format(", {} beam", s.local_lights.beams.size());
         std::printf("lights      %zu sun(s)%s%s\n", s.suns.size(), s.environment.present ? ", environment" : "",
-                    s.area_lights.empty()
-                        ? ""
-                        : fmt::format(", {} emissive triangles", s.area_lights.triangles.size()).c_str());
+                    more.c_str());
         std::printf("memory      %.1f MiB (scene %.1f, film %.1f)\n", (s.memory_bytes() + film_bytes) / 1048576.0,
                     s.memory_bytes() / 1048576.0, film_bytes / 1048576.0);
     });

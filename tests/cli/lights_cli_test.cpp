@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -189,4 +190,36 @@ TEST(LightsCli, BadInputIsOneLineExit2) {
         EXPECT_FALSE(fs::exists(out)) << c.args;
         EXPECT_FALSE(fs::exists(dir() + "/x.csv"));
     }
+}
+
+TEST(LightsCli, InfoNamesTheCameraKindAndTheLocalLights) {
+    const std::string fish = scene_file("info_fish", down_camera("fisheye"), all_lights(), "path");
+    auto r = test::run_vitrail("info --json " + fish);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_EQ(j["camera"]["type"], "fisheye");
+    EXPECT_DOUBLE_EQ(j["camera"]["fov_deg"].get<double>(), 180.0);
+    std::vector<std::string> kinds;
+    for (const auto& l : j["lights"]) kinds.push_back(l["type"]);
+    EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "point"), 1);
+    EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "spot"), 1);
+    EXPECT_EQ(std::count(kinds.begin(), kinds.end(), "beam"), 1);
+    for (const auto& l : j["lights"]) {
+        if (l["type"] == "spot") {
+            EXPECT_NEAR(l["direction"][0].get<double>(), 0.4 / std::sqrt(1.16), 1e-6);
+        }
+        // The beam's rectangle is 1 m^2, crossed at cos = 1/sqrt(1.04).
+        if (l["type"] == "beam") {
+            EXPECT_NEAR(l["cross_section_m2"].get<double>(), 1 / std::sqrt(1.04), 1e-5);
+        }
+    }
+    r = test::run_vitrail("info " + fish);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("camera      fisheye, 24 x 16, fov 180.0 deg"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("1 point, 1 spot, 1 beam"), std::string::npos) << r.out;
+    const std::string ortho = scene_file("info_ortho", down_camera("orthographic"), all_lights(), "path");
+    r = test::run_vitrail("info --json " + ortho);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(json::parse(r.out)["camera"]["type"], "orthographic");
+    EXPECT_DOUBLE_EQ(json::parse(r.out)["camera"]["view_height_m"].get<double>(), 3.0);
 }
