@@ -1,7 +1,7 @@
 // Domain decomposition figures (docs/ddm.md "Benchmark") at this machine's scale: the paper's Table 1 grid
 // (threads {1, 2} x sub-domains {1, 2, 4, 8}) in threads mode with CPU time, hand-overs per
 // path, bytes per ray, busy imbalance and resident sub-model memory per K; virtual ranks
-// {1, 2, 4} (round-robin owners) with a modelled GigE cluster time; swapping overhead under
+// {1, 2, 4} (round-robin owners and owners by cost) with a modelled GigE cluster time; swapping overhead under
 // budgets of 1/2, 1/4, 1/8 of the scene. Prints figures, asserts nothing.
 //
 //   bench_ddm [--bays N] [--segments S] [--width W] [--height H] [--spp S] [--disk-mib-s B]
@@ -41,6 +41,7 @@
 #include <benchmark/benchmark.h>
 
 #include "vitrail/ddm/ddm_renderer.h"
+#include "vitrail/ddm/owners.h"
 #include "vitrail/ddm/partition.h"
 #include "vitrail/ddm/route.h"
 #include "vitrail/render/path_state.h"
@@ -122,18 +123,19 @@ RunFigures run_in_core(const scene::Scene& s, ddm::Partition& p, int threads) {
     return run(s, src, threads);
 }
 
-void modelled_cluster(const RunFigures& f, int K, int R, int threads_per_node, double* bound_overlap,
-                      double* bound_serial, double* bytes_per_path, double* rank_imbalance) {
+// owner[k]: the rank of sub-domain k (ddm/owners.h).
+void modelled_cluster(const RunFigures& f, int K, int R, const std::vector<int>& owner, int threads_per_node,
+                      double* bound_overlap, double* bound_serial, double* bytes_per_path, double* rank_imbalance) {
     std::vector<double> cpu(R, 0.0), bytes(R, 0.0);
     const double per_query = f.queries ? f.cpu_s / f.queries : 0;
-    for (int k = 0; k < K; ++k) cpu[k % R] += f.counters.queries_per_sd[k] * per_query / threads_per_node;
+    for (int k = 0; k < K; ++k) cpu[owner[k]] += f.counters.queries_per_sd[k] * per_query / threads_per_node;
     double inter = 0;
     if (!f.counters.handover_matrix.empty())
         for (int a = 0; a < K; ++a)
             for (int b = 0; b < K; ++b)
-                if (a % R != b % R) {
+                if (owner[a] != owner[b]) {
                     const double n = f.counters.handover_matrix[size_t(a) * K + b] * sizeof(render::PathState);
-                    bytes[a % R] += n;
+                    bytes[owner[a]] += n;
                     inter += n;
                 }
     *bound_overlap = *bound_serial = 0;
@@ -200,14 +202,21 @@ void print_table1(const Args& a, const scene::Scene& s, uint64_t* ref) {
                     (unsigned long long)p.directory.duplicated_triangles());
     }
 
-    std::printf("\nVirtual ranks (round-robin owners), modelled GigE cluster time with T = 2 threads per node\n");
-    std::printf("%3s %3s %12s %12s %12s %14s\n", "R", "K", "bytes/path", "rank_imbal", "t_overlap_s", "t_no_overlap_s");
+    std::printf("\nVirtual ranks, modelled GigE cluster time with T = 2 threads per node; owners round-robin (rr)\n"
+                "or by cost (LPT over this run's BVH queries per sub-domain: the best a pilot can predict)\n");
+    std::printf("%3s %3s %6s %12s %12s %12s %14s\n", "R", "K", "owners", "bytes/path", "rank_imbal", "t_overlap_s",
+                "t_no_overlap_s");
     for (int R : {1, 2, 4})
         for (int K : {1, 2, 4, 8}) {
             if (K < R) continue;
-            double bo, bs, bpp, imb;
-            modelled_cluster(by_k[K], K, R, 2, &bo, &bs, &bpp, &imb);
-            std::printf("%3d %3d %12.1f %12.2f %12.3f %14.3f\n", R, K, bpp, imb, bo, bs);
+            const std::vector<double> cost(by_k[K].counters.queries_per_sd.begin(),
+                                           by_k[K].counters.queries_per_sd.end());
+            for (int lpt = 0; lpt < (R > 1 ? 2 : 1); ++lpt) {
+                double bo, bs, bpp, imb;
+                const std::vector<int> owner = lpt ? ddm::balanced_owners(cost, R) : ddm::round_robin_owners(K, R);
+                modelled_cluster(by_k[K], K, R, owner, 2, &bo, &bs, &bpp, &imb);
+                std::printf("%3d %3d %6s %12.1f %12.2f %12.3f %14.3f\n", R, K, lpt ? "cost" : "rr", bpp, imb, bo, bs);
+            }
         }
     std::printf("(measured MPI runs: mpirun -np R vitrail render DIR --stats F.json gives per-rank figures)\n");
 }

@@ -22,6 +22,9 @@ void add_domain_options(CLI::App& cmd, DomainArgs& a) {
         ->capture_default_str();
     cmd.add_option("--memory-budget", a.memory_budget_mib,
                    "Resident sub-model budget in MiB per process (0: all resident); sub-models are swapped");
+    cmd.add_option("--owners", a.owners,
+                   "Under mpirun: sub-domains go to ranks by predicted cost (cost) or k % ranks (round-robin)")
+        ->capture_default_str();
 }
 
 bool is_partition_folder(const std::string& arg) {
@@ -56,6 +59,8 @@ std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, con
                                                   const DomainArgs& a, render::RenderStats& stats) {
     if (a.memory_budget_mib < 0) input_error("--memory-budget: {} MiB is negative", a.memory_budget_mib);
     if (a.domains < 1 || a.domains > 4096) input_error("--domains: {} is outside [1, 4096]", a.domains);
+    if (a.owners != "cost" && a.owners != "round-robin")
+        input_error("--owners: '{}' is not cost or round-robin", a.owners);
     if (a.memory_budget_mib > 0) writable_temp_dir("--memory-budget");  // spills go there
     const bool folder = is_partition_folder(scene.source);
     if (!folder && a.domains == 1 && a.memory_budget_mib == 0 && ddm::launched_ranks() <= 1) {
@@ -65,6 +70,7 @@ std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, con
 
     ddm::DdmOptions o;
     o.memory_budget_bytes = static_cast<int64_t>(a.memory_budget_mib * 1048576.0);
+    o.balance_owners = a.owners == "cost";
     ddm::Directory dir;
     ddm::Partition part;
     ddm::SubModelSource src;

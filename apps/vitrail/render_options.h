@@ -25,6 +25,7 @@ void apply_photon_args(const PhotonArgs& args, scene::PhotonSettings& settings);
 struct DomainArgs {
     int domains = 1;
     double memory_budget_mib = 0;  // 0: no budget
+    std::string owners = "cost";   // MPI: sub-domain owners by cost or round-robin (docs/ddm.md "Owners")
 };
 void add_domain_options(CLI::App& cmd, DomainArgs& args);
 // A scene argument that is a partition folder (vitrail partition).

@@ -32,6 +32,9 @@ struct DdmOptions {
     size_t max_live_rays = size_t(1) << 20;  // camera generation throttle (G_max)
     size_t queue_memory_records = 0;         // per absent sub-domain, before spilling (0: from the budget)
     double emulated_disk_mib_s = 0;          // > 0: the loader sleeps bytes / bandwidth (overlap tests)
+    // MPI: owners by cost (a pilot run, then the runs before; docs/ddm.md "Owners"), or k % R.
+    bool balance_owners = true;
+    int pilot_stride = 8;  // the pilot traces every pilot_stride-th work item at 1 sample per pixel
 };
 
 // Where the sub-models come from: a partition in memory (all resident) or a folder.

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "vitrail/ddm/engine.h"
+#include "vitrail/ddm/owners.h"
 #include "vitrail/ddm/session.h"
 #include "vitrail/render/photon/photon_tracer.h"
 
@@ -132,13 +133,70 @@ void DomainBackend::share_film(render::Film& film) { m_comm->sum_film(film); }
 bool DomainBackend::agree(bool stop) { return m_comm->broadcast(stop); }
 void DomainBackend::guard(const std::function<void()>& render) { m_comm->run_or_abort(render); }
 
-void DomainBackend::run(Run& r, DdmCounters* also) {
+namespace {
+// The BVH queries of a run per sub-domain, summed over the ranks.
+std::vector<double> run_costs(detail::Comm& comm, const DdmCounters& c, double scale) {
+    std::vector<double> q(c.queries_per_sd.begin(), c.queries_per_sd.end());
+    comm.sum(q);
+    for (double& x : q) x *= scale;
+    return q;
+}
+}  // namespace
+
+void DomainBackend::run(Run& r, bool photons, DdmCounters* also) {
     m_session->attach(r);
     m_comm->drive(r, m_session->threads());
     m_session->detach(r);
+    m_in_flight = r.live();
     detail::accumulate(m_totals, r.counters());
     if (also) detail::accumulate(*also, r.counters());
     m_live += r.live();
+    if (m_comm->ranks() > 1 && m_opt.balance_owners)
+        (photons ? m_cost_photon : m_cost_camera) = run_costs(*m_comm, r.counters(), 1.0);
+}
+
+std::vector<double> DomainBackend::pilot(int samples) {
+    const int stride = std::max(1, m_opt.pilot_stride);
+    render::Film film(m_scene.camera.width, m_scene.camera.height, 1.0, spectral::Observer::cie1931(),
+                      m_scene.settings.wavelengths);
+    // Photon mapping's camera runs trace direct light and gathering: the direct kernels.
+    const bool direct = m_scene.settings.integrator == scene::IntegratorKind::Photon ||
+                        m_scene.settings.integrator == scene::IntegratorKind::Sppm;
+    const render::Kernels kernels(m_scene, film, direct);
+    detail::PassConfig cfg;
+    cfg.samples = 1;
+    cfg.item_stride = stride;
+    Run r(m_scene, m_session->directory(), m_opt, render::RecordKernels{&kernels}, std::move(cfg));
+    m_session->attach(r);
+    m_comm->drive(r, m_session->threads());
+    m_session->detach(r);
+    if (r.live() != 0) throw std::logic_error("DomainBackend: the pilot left records");
+    detail::accumulate(m_pilot_totals, r.counters());
+    // Its CPU time is this rank's work (rank busy seconds), its records and queries are not the render's.
+    DdmCounters busy;
+    busy.busy_s_per_thread = r.counters().busy_s_per_thread;
+    detail::accumulate(m_totals, busy);
+    return run_costs(*m_comm, r.counters(), double(stride) * samples);
+}
+
+void DomainBackend::balance_owners(int samples) {
+    const int R = m_comm->ranks();
+    if (R <= 1 || !m_opt.balance_owners) return;
+    if (m_in_flight != 0) throw std::logic_error("DomainBackend: owners may change only when no record is left");
+    if (m_cost_camera.empty()) m_cost_camera = pilot(samples);
+    std::vector<double> cost = m_cost_camera;
+    if (m_scene.settings.integrator == scene::IntegratorKind::Sppm)
+        for (size_t k = 0; k < m_cost_photon.size(); ++k) cost[k] += m_cost_photon[k];
+    const double now = owner_imbalance(cost, m_session->owners(), R);
+    std::vector<int> next = balanced_owners(cost, R);
+    const double then = owner_imbalance(cost, next, R);
+    m_predicted_imbalance = now;
+    // Hysteresis: a change reads sub-models again; LPT over slightly different costs may
+    // shuffle the owners for nothing.
+    if (then * 1.03 >= now) return;
+    m_owner_reads += m_session->set_owners(std::move(next));
+    ++m_owner_changes;
+    m_predicted_imbalance = then;
 }
 
 double DomainBackend::non_specular_area_m2() const {
@@ -156,7 +214,7 @@ render::PassPhotons DomainBackend::trace_photons(const render::photon::PhotonKer
     render::RecordKernels rk;
     rk.photons = &kernels;
     Run r(m_scene, m_session->directory(), m_opt, rk);
-    run(r, &m_photon_totals);
+    run(r, true, &m_photon_totals);
     m_stores = std::move(r.photon_stores());
     uint64_t g = 0, c = 0;
     for (const auto& s : m_stores) g += s.global.size(), c += s.caustic.size();
@@ -181,6 +239,8 @@ uint64_t DomainBackend::occupied_cells(bool caustic, float s) {
 }
 
 void DomainBackend::build_maps(const render::photon::MapSettings& ms) {
+    // The camera runs read the maps where they are built: their owners are chosen now.
+    balance_owners(1);
     const Directory& dir = m_session->directory();
     const int domains = dir.domains, ranks = m_comm->ranks();
     // A query point lies in its sub-domain's box up to rounding of the hit point: a margin.
@@ -207,7 +267,7 @@ void DomainBackend::build_maps(const render::photon::MapSettings& ms) {
                         lists[to].push_back(copy);
                     } else {
                         copy.reserved = static_cast<uint16_t>(to);  // the destination, for the exchange
-                        out[to % ranks].push_back(copy);
+                        out[m_session->owner(to)].push_back(copy);
                     }
                 }
             }
@@ -247,6 +307,8 @@ uint64_t DomainBackend::map_bytes() {
 
 void DomainBackend::camera_pass(const render::RecordKernels& kernels, int sample_begin, int samples,
                                 const render::PassProgress& progress) {
+    // Photon mapping's owners were chosen with its maps (build_maps).
+    if (!kernels.maps) balance_owners(samples);
     const int domains = m_session->directory().domains;
     detail::PassConfig cfg;
     cfg.sample_begin = sample_begin;
@@ -263,7 +325,7 @@ void DomainBackend::camera_pass(const render::RecordKernels& kernels, int sample
     }
     if (m_comm->rank() == 0) cfg.progress = progress;
     Run r(m_scene, m_session->directory(), m_opt, kernels, std::move(cfg));
-    run(r, nullptr);
+    run(r, false, nullptr);
     m_kc += r.kernel_counters();
     m_mc += r.map_counters();
 }
@@ -295,9 +357,19 @@ void DomainBackend::finish_stats(render::RenderStats& stats) {
             stats.camera_rays ? double(all_handovers - photon_handovers) / double(stats.camera_rays) : 0.0;
         j["photon_ghosts"] = m_comm->sum(m_ghosts);
     }
+    if (m_comm->ranks() > 1) {
+        j["owner_policy"] = m_opt.balance_owners ? "cost" : "round-robin";
+        j["owners"] = m_session->owners();
+        j["owner_changes"] = m_owner_changes;
+        j["owner_sub_model_reads"] = m_comm->sum(static_cast<uint64_t>(m_owner_reads));
+        j["predicted_rank_imbalance"] = m_predicted_imbalance;
+        j["pilot"] = {{"records_created", m_comm->sum(m_pilot_totals.created)},
+                      {"records_retired", m_comm->sum(m_pilot_totals.retired)},
+                      {"sd_queries", m_comm->sum(m_pilot_totals.sd_queries)}};
+    }
     stats.extra["ddm"] = j;
     stats.phase_s["sub_models"] = m_session->setup_s();
-    m_comm->job_stats(stats, m_totals, render::now_s() - m_t0, dir.domains);
+    m_comm->job_stats(stats, m_totals, render::now_s() - m_t0, m_session->owned());
 }
 
 namespace {

@@ -76,7 +76,18 @@ public:
 private:
     DomainBackend(const scene::Scene& scene, const ReplicatedFigures* figures, const SubModelSource& source,
                   const render::RenderOptions& render_options, const DdmOptions& options);
-    void run(detail::Run& run, DdmCounters* also);
+    // A run of the engine on this process's sub-domains; its counters into the totals (and
+    // `also`), its BVH queries per sub-domain (summed over ranks) into the costs of its kind.
+    void run(detail::Run& run, bool photons, DdmCounters* also);
+    // Owners (docs/ddm.md "Owners"), MPI only: before a camera run (direct, path) or the maps
+    // of photon mapping's camera runs, a new owner map when LPT over the predicted costs (the
+    // last camera run's BVH queries per sub-domain, or a pilot's; plus the last photon run's
+    // under sppm, whose next photon run keeps the map) is clearly better balanced.
+    void balance_owners(int samples);
+    // The pilot: every pilot_stride-th tile at 1 sample per pixel into a film of its own
+    // (kernels of the integrator, or direct ones under photon mapping); its BVH queries per
+    // sub-domain summed over ranks, scaled to a run of `samples` samples per pixel.
+    std::vector<double> pilot(int samples);
 
     const scene::Scene& m_scene;
     const ReplicatedFigures* m_figures = nullptr;  // null: m_scene is the full scene
@@ -89,8 +100,11 @@ private:
     bool m_photon_passes = false;
     render::KernelCounters m_kc;
     render::photon::MapCounters m_mc;
-    DdmCounters m_totals, m_photon_totals;
-    int64_t m_live = 0;
+    DdmCounters m_totals, m_photon_totals, m_pilot_totals;
+    int64_t m_live = 0, m_in_flight = 0;
+    std::vector<double> m_cost_camera, m_cost_photon;  // per sub-domain, summed over ranks
+    int m_owner_changes = 0, m_owner_reads = 0;
+    double m_predicted_imbalance = 1.0;
     double m_t0 = 0;
 };
 

@@ -71,6 +71,7 @@ struct PassConfig {
     std::vector<render::photon::MapSet> sd_maps;  // photon mapping: per sub-domain (own photons and ghosts)
     int sample_begin = 0, samples = 0;            // camera samples of each pixel (0: settings.spp)
     uint64_t photons_per_item = 4096;
+    int item_stride = 1;  // > 1: a pilot run traces every item_stride-th work item only
     render::PassProgress progress;  // fraction of the run done, BVH queries so far
 };
 
@@ -115,6 +116,7 @@ public:
                            per = std::max<uint64_t>(1, m_cfg.photons_per_item);
             m_items = static_cast<int>((n + per - 1) / per);
         }
+        if (m_cfg.item_stride > 1) m_items = (m_items + m_cfg.item_stride - 1) / m_cfg.item_stride;
         if (m_kernels.maps && m_cfg.sd_maps.size() != static_cast<size_t>(m_domains))
             throw std::logic_error("Run: one map set per sub-domain");
         m_pass_through = m_kernels.camera && m_kernels.camera->scene_has_pass_through();
@@ -134,10 +136,11 @@ public:
     std::vector<std::unique_ptr<SubModel>> release_loaded();
 
     // Round mode (MPI, bulk-synchronous): this engine owns the sub-domains k with
-    // k % ranks == rank and generates the work items with item % ranks == rank; records for
-    // other ranks' sub-domains collect in outboxes, taken by take_outgoing() between rounds.
-    void set_ranks(int rank, int ranks);
-    bool owns(int sd) const { return !m_round_mode || sd % m_ranks == m_rank; }
+    // owners[k] == rank (the session's owner map, ddm/owners.h) and generates the work items
+    // with item % ranks == rank; records for other ranks' sub-domains collect in outboxes,
+    // taken by outgoing() between rounds.
+    void set_ranks(int rank, int ranks, std::vector<int> owners);
+    bool owns(int sd) const { return !m_round_mode || m_owners[sd] == m_rank; }
     // One round: trace until every owned queue is empty and this rank's generation is done.
     void run_round(int threads);
     std::vector<std::vector<PathState>>& outgoing() { return m_remote; }
@@ -259,6 +262,7 @@ private:
     std::vector<Slot> m_slots;
     int m_next_item = 0;
     int m_rank = 0, m_ranks = 1;
+    std::vector<int> m_owners;  // round mode: sub-domain -> rank
     bool m_round_mode = false;
     std::vector<std::vector<PathState>> m_remote;
     int64_t m_live = 0;  // records on this engine (queued, in flight); hand-overs to other ranks leave it

@@ -35,7 +35,9 @@ std::FILE* open_spill_file(const fs::path& dir) {
 
 }  // namespace
 
-void Run::set_ranks(int rank, int ranks) {
+void Run::set_ranks(int rank, int ranks, std::vector<int> owners) {
+    if (owners.size() != static_cast<size_t>(m_domains)) throw std::logic_error("Run::set_ranks: one owner per sub-domain");
+    m_owners = std::move(owners);
     m_rank = rank;
     m_ranks = ranks;
     m_round_mode = ranks > 1;
@@ -59,7 +61,7 @@ void Run::receive(std::vector<PathState>&& rays) {
 void Run::push(int sd, std::vector<PathState>&& rays) {
     if (rays.empty()) return;
     if (!owns(sd)) {
-        const int to = sd % m_ranks;
+        const int to = m_owners[sd];
         m_counters.sent += rays.size();
         m_live -= rays.size();
         auto& box = m_remote[to];

@@ -68,6 +68,7 @@ void Run::onward(PathState ps, float t_exit, int from, Local& local) {
 
 Run::Item Run::item_of(int item) const {
     Item it;
+    item *= m_cfg.item_stride;
     if (m_kernels.photons) {
         const uint64_t per = std::max<uint64_t>(1, m_cfg.photons_per_item);
         it.i0 = uint64_t(item) * per;

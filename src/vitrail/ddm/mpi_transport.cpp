@@ -147,6 +147,12 @@ public:
         return out;
     }
 
+    void sum(std::vector<double>& v) override {
+        std::vector<double> all(v.size());
+        MPI_Allreduce(v.data(), all.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_SUM, m_mpi.coll);
+        v = std::move(all);
+    }
+
     void sum_film(render::Film& film) override {
         const std::vector<int64_t> raw = film.raw_accumulators();
         std::vector<int64_t> all(raw.size());
@@ -167,7 +173,7 @@ public:
         return v != 0;
     }
 
-    void job_stats(render::RenderStats& stats, const DdmCounters& totals, double render_s, int domains) override;
+    void job_stats(render::RenderStats& stats, const DdmCounters& totals, double render_s, int owned) override;
 
     uint64_t photons_sent = 0;
 
@@ -181,7 +187,7 @@ struct RankFigures {
     double rays, handovers, sent, received, loads, evictions, sub_domains, rounds, photons_sent;
 };
 
-void MpiComm::job_stats(render::RenderStats& stats, const DdmCounters& c, double render_s, int K) {
+void MpiComm::job_stats(render::RenderStats& stats, const DdmCounters& c, double render_s, int owned) {
     const int rank = m_mpi.rank, R = m_mpi.ranks;
     // Counters summed over ranks (the ray counters already are: the driver reads them through
     // the backend), per-rank figures gathered on rank 0 for --stats.
@@ -200,7 +206,7 @@ void MpiComm::job_stats(render::RenderStats& stats, const DdmCounters& c, double
                   double(c.received),
                   double(c.loads),
                   double(c.evictions),
-                  double((K - rank + R - 1) / R),
+                  double(owned),
                   double(rounds),
                   double(photons_sent)};
     std::vector<RankFigures> figs(rank == 0 ? R : 0);

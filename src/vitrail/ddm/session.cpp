@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <thread>
 
@@ -9,6 +10,7 @@
 
 #include "vitrail/core/error.h"
 #include "vitrail/ddm/engine.h"
+#include "vitrail/ddm/owners.h"
 
 namespace vitrail::ddm::detail {
 namespace fs = std::filesystem;
@@ -49,7 +51,7 @@ TempFolder& TempFolder::operator=(TempFolder&& o) noexcept {
 void Comm::drive(Run& run, int threads) { run.run(threads); }
 
 Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int threads, int rank, int ranks)
-    : m_dir(dir), m_opt(opt), m_rank(rank), m_ranks(ranks) {
+    : m_dir(dir), m_opt(opt), m_rank(rank), m_ranks(ranks), m_owners(round_robin_owners(dir.domains, ranks)) {
     const int K = m_dir.domains;
     const bool budget = opt.memory_budget_bytes > 0;
     if (budget && opt.memory_budget_bytes < m_dir.largest_resident_bytes())
@@ -89,12 +91,13 @@ Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt
             m_queue_cap = std::max<size_t>(
                 4096, static_cast<size_t>(opt.memory_budget_bytes / 4 / sizeof(render::PathState) / K));
     } else if (src.in_memory) {
-        for (int k = 0; k < K; ++k)
-            if (!owns(k)) (*src.in_memory)[k].reset();  // another rank's
+        // Every process partitioned the whole scene: under MPI each keeps every sub-model, so
+        // that any may become its own when the owners change (set_owners).
         m_models = src.in_memory;
     } else {
         m_loaded.resize(K);
-        for (int k = rank; k < K; k += ranks) m_loaded[k] = read_sub_model(m_folder, m_dir, k);
+        for (int k = 0; k < K; ++k)
+            if (owns(k)) m_loaded[k] = read_sub_model(m_folder, m_dir, k);
         m_models = &m_loaded;
     }
     m_threads = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -102,10 +105,11 @@ Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt
 }
 
 // Out of core the sub-models are read during the render (by the loader thread): a missing or
-// truncated file this process owns is found here, before rendering (under MPI, where only the
-// owner would see it, the ranks agree on it after loading: mpi_errors.h).
+// truncated file this process may own is found here, before rendering (under MPI any sub-domain
+// may become this rank's when the owners change: every file is checked; where only some ranks
+// see an error, the ranks agree on it after loading: mpi_errors.h).
 void Session::check_owned_files() const {
-    for (int k = m_rank; k < m_dir.domains; k += m_ranks) {
+    for (int k = 0; k < m_dir.domains; ++k) {
         const fs::path f = m_folder / m_dir.sub_models[k].file;
         std::error_code ec;
         if (!fs::is_regular_file(f, ec)) input_error("{}: cannot open the sub-model file", f.string());
@@ -120,8 +124,28 @@ void Session::detach(Run& run) const {
     if (m_opt.memory_budget_bytes > 0) m_kept = run.release_loaded();
 }
 
+int Session::owned() const {
+    return static_cast<int>(std::count(m_owners.begin(), m_owners.end(), m_rank));
+}
+
+int Session::set_owners(std::vector<int> owners) {
+    if (owners.size() != m_owners.size()) throw std::logic_error("Session::set_owners: one owner per sub-domain");
+    m_owners = std::move(owners);
+    int read = 0;
+    const bool budget = m_opt.memory_budget_bytes > 0;
+    for (int k = 0; k < m_dir.domains; ++k) {
+        if (budget) {
+            if (!owns(k) && k < static_cast<int>(m_kept.size())) m_kept[k].reset();
+        } else if (m_models == &m_loaded) {
+            if (owns(k) && !m_loaded[k]) m_loaded[k] = read_sub_model(m_folder, m_dir, k), ++read;
+            if (!owns(k)) m_loaded[k].reset();
+        }
+    }
+    return read;
+}
+
 void Session::attach(Run& run) const {
-    if (m_ranks > 1) run.set_ranks(m_rank, m_ranks);
+    if (m_ranks > 1) run.set_ranks(m_rank, m_ranks, m_owners);
     if (m_opt.memory_budget_bytes > 0) {
         run.enable_loading(m_folder, m_opt.memory_budget_bytes, m_spill, m_queue_cap);
         for (size_t k = 0; k < m_kept.size(); ++k)
@@ -129,8 +153,8 @@ void Session::attach(Run& run) const {
         m_kept.clear();
         return;
     }
-    for (int k = m_rank; k < m_dir.domains; k += m_ranks)
-        run.set_resident(k, (*m_models)[k].get(), (*m_models)[k]->resident_bytes());
+    for (int k = 0; k < m_dir.domains; ++k)
+        if (owns(k)) run.set_resident(k, (*m_models)[k].get(), (*m_models)[k]->resident_bytes());
 }
 
 }  // namespace vitrail::ddm::detail

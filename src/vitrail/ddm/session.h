@@ -7,7 +7,9 @@
 //    checked before rendering; the queues of absent sub-domains spill to unnamed files in the
 //    spill folder, TMPDIR by default);
 //  - Comm: the processes: one (threads mode) or the ranks of an MPI job (mpi_transport.cpp),
-//    with the few collective steps the drivers need. Rank r owns sub-domains k % R == r.
+//    with the few collective steps the drivers need. Rank r owns the sub-domains k with
+//    owners()[k] == r: the session's one owner map (ddm/owners.h; round-robin at first, then
+//    by cost, set_owners), the same on every rank.
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -37,14 +39,16 @@ public:
     // v becomes the concatenation of every rank's v (rank order).
     virtual void gather_all(std::vector<uint64_t>&) {}
     virtual uint64_t sum(uint64_t x) { return x; }
+    // v becomes the element-wise sum of every rank's v (the same size on every rank).
+    virtual void sum(std::vector<double>&) {}
     // Every rank's film becomes the sum of all ranks' films.
     virtual void sum_film(render::Film&) {}
     // Rank 0's value, on every rank.
     virtual bool broadcast(bool b) { return b; }
     // The job's figures into stats (MPI: counters summed over ranks, one entry per rank in
     // stats.extra["ddm"]["per_rank"]); `totals`: this process's engine counters, render_s its
-    // seconds since the backend was made.
-    virtual void job_stats(render::RenderStats&, const DdmCounters& /*totals*/, double /*render_s*/, int /*domains*/) {}
+    // seconds since the backend was made, `owned` the sub-domains it owns at the end.
+    virtual void job_stats(render::RenderStats&, const DdmCounters& /*totals*/, double /*render_s*/, int /*owned*/) {}
     // Runs `step` (loading) so that an error any process sees is known to all (MPI: the lowest
     // failing rank prints its line, every rank throws JobError; ddm/mpi_errors.h).
     virtual void agree_on_errors(const std::function<void()>& step) { step(); }
@@ -92,7 +96,17 @@ public:
     // Out of core: keeps what a finished run has loaded for the next one (sppm makes two runs
     // per pass; without this each would load its sub-models again).
     void detach(Run& run) const;
-    bool owns(int sd) const { return sd % m_ranks == m_rank; }
+    bool owns(int sd) const { return m_owners[sd] == m_rank; }
+    int owner(int sd) const { return m_owners[sd]; }
+    const std::vector<int>& owners() const { return m_owners; }
+    int owned() const;
+    // A new owner map, between runs only (no record anywhere: the caller checks). Resident
+    // sub-models: those this rank now owns are read from the partition folder (a partition in
+    // memory keeps every sub-model under MPI), those it no longer owns are freed; out of core
+    // the loader reads what it needs and what the last run left of another rank's is dropped.
+    // Returns the sub-models read.
+    int set_owners(std::vector<int> owners);
+    int ranks() const { return m_ranks; }
     int threads() const { return m_threads; }
     double setup_s() const { return m_setup_s; }
 
@@ -102,6 +116,7 @@ private:
     Directory m_dir;
     const DdmOptions& m_opt;
     int m_rank = 0, m_ranks = 1, m_threads = 1;
+    std::vector<int> m_owners;  // sub-domain -> rank
     std::filesystem::path m_folder, m_spill;
     TempFolder m_temp_models;  // removed by its destructor, also when the constructor throws
     std::vector<std::unique_ptr<SubModel>> m_loaded;
