@@ -123,12 +123,19 @@ RunFigures run_in_core(const scene::Scene& s, ddm::Partition& p, int threads) {
     return run(s, src, threads);
 }
 
-// owner[k]: the rank of sub-domain k (ddm/owners.h).
-void modelled_cluster(const RunFigures& f, int K, int R, const std::vector<int>& owner, int threads_per_node,
+// The ranks of the sub-domains (ddm/owners.h): a split sub-domain's work counts half on each
+// owner, its hand-overs as its first owner's (an approximation of the traffic).
+void modelled_cluster(const RunFigures& f, int K, int R, const ddm::OwnerMap& owners, int threads_per_node,
                       double* bound_overlap, double* bound_serial, double* bytes_per_path, double* rank_imbalance) {
     std::vector<double> cpu(R, 0.0), bytes(R, 0.0);
     const double per_query = f.queries ? f.cpu_s / f.queries : 0;
-    for (int k = 0; k < K; ++k) cpu[owner[k]] += f.counters.queries_per_sd[k] * per_query / threads_per_node;
+    const std::vector<int>& owner = owners.first;
+    for (int k = 0; k < K; ++k) {
+        const double c = f.counters.queries_per_sd[k] * per_query / threads_per_node;
+        const int s = owners.second[k];
+        cpu[owner[k]] += s < 0 ? c : c / 2;
+        if (s >= 0) cpu[s] += c / 2;
+    }
     double inter = 0;
     if (!f.counters.handover_matrix.empty())
         for (int a = 0; a < K; ++a)
@@ -203,7 +210,7 @@ void print_table1(const Args& a, const scene::Scene& s, uint64_t* ref) {
     }
 
     std::printf("\nVirtual ranks, modelled GigE cluster time with T = 2 threads per node; owners round-robin (rr)\n"
-                "or by cost (LPT over this run's BVH queries per sub-domain: the best a pilot can predict)\n");
+                "or by cost (LPT over this run's BVH queries per sub-domain, hot ones split: the best a pilot can predict)\n");
     std::printf("%3s %3s %6s %12s %12s %12s %14s\n", "R", "K", "owners", "bytes/path", "rank_imbal", "t_overlap_s",
                 "t_no_overlap_s");
     for (int R : {1, 2, 4})
@@ -213,7 +220,7 @@ void print_table1(const Args& a, const scene::Scene& s, uint64_t* ref) {
                                            by_k[K].counters.queries_per_sd.end());
             for (int lpt = 0; lpt < (R > 1 ? 2 : 1); ++lpt) {
                 double bo, bs, bpp, imb;
-                const std::vector<int> owner = lpt ? ddm::balanced_owners(cost, R) : ddm::round_robin_owners(K, R);
+                const ddm::OwnerMap owner = lpt ? ddm::balanced_owners(cost, R) : ddm::round_robin_owners(K, R);
                 modelled_cluster(by_k[K], K, R, owner, 2, &bo, &bs, &bpp, &imb);
                 std::printf("%3d %3d %6s %12.1f %12.2f %12.3f %14.3f\n", R, K, lpt ? "cost" : "rr", bpp, imb, bo, bs);
             }

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <numeric>
 #include <random>
 
 #include <nlohmann/json.hpp>
@@ -24,26 +25,50 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(Owners, RoundRobinIsKModuloRanks) {
-    EXPECT_EQ(ddm::round_robin_owners(5, 3), (std::vector<int>{0, 1, 2, 0, 1}));
-    EXPECT_EQ(ddm::round_robin_owners(2, 4), (std::vector<int>{0, 1}));
+    EXPECT_EQ(ddm::round_robin_owners(5, 3).first, (std::vector<int>{0, 1, 2, 0, 1}));
+    EXPECT_EQ(ddm::round_robin_owners(5, 3).second, (std::vector<int>(5, -1)));
+    EXPECT_EQ(ddm::round_robin_owners(2, 4).first, (std::vector<int>{0, 1}));
 }
 
 TEST(Owners, LptGivesKnownOwners) {
     // 10 -> r0; 9 -> r1; 8 -> r1 (9 < 10); 7 -> r0 (10 < 17); 6 -> r0 (17 = 17: lower rank);
     // 5 -> r1 (17 < 23). Loads 23 and 22.
     const std::vector<double> c{10, 9, 8, 7, 6, 5};
-    const std::vector<int> o = ddm::balanced_owners(c, 2);
-    EXPECT_EQ(o, (std::vector<int>{0, 1, 1, 0, 0, 1}));
+    const ddm::OwnerMap o = ddm::balanced_owners(c, 2);
+    EXPECT_EQ(o.first, (std::vector<int>{0, 1, 1, 0, 0, 1}));
+    EXPECT_EQ(o.second, (std::vector<int>(6, -1)));  // none costlier than a rank's share
     EXPECT_DOUBLE_EQ(ddm::owner_imbalance(c, o, 2), 23.0 / 22.5);
     // Round-robin on the same costs: 10 + 8 + 6 = 24 against 21.
     EXPECT_DOUBLE_EQ(ddm::owner_imbalance(c, ddm::round_robin_owners(6, 2), 2), 24.0 / 22.5);
     // Equal costs: by index, to the least-loaded rank with fewest sub-domains, lowest first.
-    EXPECT_EQ(ddm::balanced_owners(std::vector<double>{1, 1, 1, 1, 1}, 2), (std::vector<int>{0, 1, 0, 1, 0}));
-    // A sub-domain costlier than all others together: alone on its rank.
-    EXPECT_EQ(ddm::balanced_owners(std::vector<double>{1, 1, 100, 1}, 2), (std::vector<int>{1, 1, 0, 1}));
+    EXPECT_EQ(ddm::balanced_owners(std::vector<double>{1, 1, 1, 1, 1}, 2).first, (std::vector<int>{0, 1, 0, 1, 0}));
+    // A sub-domain costlier than all others together: without split alone on its rank; split,
+    // its halves (50 each) on ranks 0 and 1, then 1 -> r0 (50 = 50, one sub-domain each: lower
+    // rank), 1 -> r1, 1 -> r0.
+    const std::vector<double> hot{1, 1, 100, 1};
+    EXPECT_EQ(ddm::balanced_owners(hot, 2, false).first, (std::vector<int>{1, 1, 0, 1}));
+    const ddm::OwnerMap h = ddm::balanced_owners(hot, 2);
+    EXPECT_EQ(h.first, (std::vector<int>{0, 1, 0, 0}));
+    EXPECT_EQ(h.second, (std::vector<int>{-1, -1, 1, -1}));
+    EXPECT_DOUBLE_EQ(ddm::owner_imbalance(hot, h, 2), 52.0 / 51.5);
+    EXPECT_TRUE(h.owns(2, 0) && h.owns(2, 1) && !h.owns(0, 1));
+    EXPECT_EQ(h.owned(0), 3);
+    EXPECT_EQ(h.owned(1), 2);
+    // The records handed to the split sub-domain go to both owners, half each, the same way
+    // whoever asks.
+    int to_second = 0;
+    for (uint32_t p = 0; p < 4000; ++p) {
+        const int r = h.pick(2, p, p % 7, 0);
+        ASSERT_TRUE(r == 0 || r == 1);
+        ASSERT_EQ(r, h.pick(2, p, p % 7, 0));
+        to_second += r;
+        ASSERT_EQ(h.pick(0, p, 0, 0), 0);  // one owner: always it
+    }
+    EXPECT_NEAR(to_second, 2000, 200);
     // No cost known: round-robin, imbalance reads 1.
-    EXPECT_EQ(ddm::balanced_owners(std::vector<double>{0, 0, 0}, 4), (std::vector<int>{0, 1, 2}));
-    EXPECT_DOUBLE_EQ(ddm::owner_imbalance(std::vector<double>{0, 0, 0}, std::vector<int>{0, 1, 2}, 4), 1.0);
+    const ddm::OwnerMap z = ddm::balanced_owners(std::vector<double>{0, 0, 0}, 4);
+    EXPECT_EQ(z.first, (std::vector<int>{0, 1, 2}));
+    EXPECT_DOUBLE_EQ(ddm::owner_imbalance(std::vector<double>{0, 0, 0}, z, 4), 1.0);
 }
 
 TEST(Owners, LptIsWithinItsBoundAndDeterministic) {
@@ -53,19 +78,32 @@ TEST(Owners, LptIsWithinItsBoundAndDeterministic) {
         std::vector<double> c(K);
         // Skewed costs as on the nave (a hot end, a cheap far end), some equal.
         for (int k = 0; k < K; ++k) c[k] = std::floor(std::exp(std::uniform_real_distribution<double>(0, 6)(rng)));
-        const std::vector<int> o = ddm::balanced_owners(c, R);
-        ASSERT_EQ(o, ddm::balanced_owners(c, R));  // the same map on every rank
-        std::vector<double> load(R, 0.0);
-        double sum = 0;
-        for (int k = 0; k < K; ++k) {
-            ASSERT_GE(o[k], 0);
-            ASSERT_LT(o[k], R);
-            load[o[k]] += c[k];
-            sum += c[k];
+        const double sum = std::accumulate(c.begin(), c.end(), 0.0);
+        for (bool split : {false, true}) {
+            const ddm::OwnerMap o = ddm::balanced_owners(c, R, split);
+            ASSERT_EQ(o, ddm::balanced_owners(c, R, split));  // the same map on every rank
+            std::vector<double> load(R, 0.0);
+            double max_item = 0;
+            for (int k = 0; k < K; ++k) {
+                ASSERT_GE(o.first[k], 0);
+                ASSERT_LT(o.first[k], R);
+                ASSERT_LT(o.second[k], R);
+                ASSERT_NE(o.first[k], o.second[k]);
+                if (!split) {
+                    ASSERT_EQ(o.second[k], -1);
+                }
+                // Split exactly the sub-domains costlier than a rank's share.
+                ASSERT_EQ(o.second[k] >= 0, split && R > 1 && c[k] > sum / R) << k;
+                const double item = o.second[k] >= 0 ? c[k] / 2 : c[k];
+                load[o.first[k]] += item;
+                if (o.second[k] >= 0) load[o.second[k]] += item;
+                max_item = std::max(max_item, item);
+            }
+            const double max_load = *std::max_element(load.begin(), load.end());
+            EXPECT_LE(max_load, sum / R + max_item + 1e-9) << "K=" << K << " R=" << R;
+            EXPECT_NEAR(ddm::owner_imbalance(c, o, R), sum > 0 ? max_load / (sum / R) : 1.0, 1e-9);
         }
-        const double max_load = *std::max_element(load.begin(), load.end());
-        const double max_cost = *std::max_element(c.begin(), c.end());
-        EXPECT_LE(max_load, sum / R + max_cost + 1e-9) << "K=" << K << " R=" << R;
+        const ddm::OwnerMap o = ddm::balanced_owners(c, R, false);
         // LPT <= 4/3 of the best assignment, which is no worse than round-robin.
         EXPECT_LE(ddm::owner_imbalance(c, o, R), ddm::owner_imbalance(c, ddm::round_robin_owners(K, R), R) * (4.0 / 3.0) + 1e-9);
     }
@@ -98,14 +136,14 @@ TEST(Owners, CostOwnersGiveTheOneDomainImageUnderMpi) {
     auto r = test::run_vitrail("partition --bays 3 --domains 8 -o " + part);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string base = "--bays 3 --width 48 --height 32 -q";
-    for (const std::string integ : {"path", "photon", "sppm"}) {
+    for (const std::string& integ : {"path", "photon", "sppm"}) {
         const std::string opts = base + " --integrator " + integ +
                                  (integ == "path" ? " --spp 4" : " --spp 2 --photons 20000 --passes 2 --final-gather 2");
         const std::string ref = tmp("ref_" + integ + ".exr");
         r = test::run_vitrail("render " + opts + " --threads 2 -o " + ref);
         ASSERT_EQ(r.exit_code, 0) << r.err;
         for (int R : {2, 4}) {
-            for (const std::string scene : {part, std::string("--domains 8")}) {
+            for (const std::string& scene : {part, std::string("--domains 8")}) {
                 const std::string out = tmp("mpi.exr"), stats = tmp("mpi.json"), log = tmp("mpi.log");
                 fs::remove(out);
                 const int rc = shell(mpirun(R) + "render " + (scene == part ? part : std::string()) + " " + opts +
@@ -118,12 +156,14 @@ TEST(Owners, CostOwnersGiveTheOneDomainImageUnderMpi) {
                 EXPECT_EQ(d["owner_policy"], "cost") << what;
                 EXPECT_GE(d["owner_changes"].get<int>(), 1) << what;  // the owners did move
                 EXPECT_EQ(d["owners"].size(), 8u) << what;
+                EXPECT_EQ(d["second_owners"].size(), 8u) << what;
                 EXPECT_EQ(d["records_created"], d["records_retired"]) << what;
                 EXPECT_GT(d["pilot"]["records_created"].get<double>(), 0) << what;
                 EXPECT_EQ(d["pilot"]["records_created"], d["pilot"]["records_retired"]) << what;
-                int owned = 0;
+                int owned = 0, split = 0;
                 for (const auto& pr : d["per_rank"]) owned += pr["sub_domains"].get<int>();
-                EXPECT_EQ(owned, 8) << what;  // each sub-domain has one owner
+                for (const auto& s : d["second_owners"]) split += s.get<int>() >= 0 ? 1 : 0;
+                EXPECT_EQ(owned, 8 + split) << what;  // one owner each, two for a split one
             }
         }
     }

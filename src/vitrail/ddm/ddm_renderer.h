@@ -34,6 +34,7 @@ struct DdmOptions {
     double emulated_disk_mib_s = 0;          // > 0: the loader sleeps bytes / bandwidth (overlap tests)
     // MPI: owners by cost (a pilot run, then the runs before; docs/ddm.md "Owners"), or k % R.
     bool balance_owners = true;
+    bool split_hot_sub_domains = true;  // a sub-domain costlier than a rank's share: two owners
     int pilot_stride = 8;  // the pilot traces every pilot_stride-th work item at 1 sample per pixel
 };
 

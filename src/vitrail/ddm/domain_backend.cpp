@@ -188,7 +188,7 @@ void DomainBackend::balance_owners(int samples) {
     if (m_scene.settings.integrator == scene::IntegratorKind::Sppm)
         for (size_t k = 0; k < m_cost_photon.size(); ++k) cost[k] += m_cost_photon[k];
     const double now = owner_imbalance(cost, m_session->owners(), R);
-    std::vector<int> next = balanced_owners(cost, R);
+    OwnerMap next = balanced_owners(cost, R, m_opt.split_hot_sub_domains);
     const double then = owner_imbalance(cost, next, R);
     m_predicted_imbalance = now;
     // Hysteresis: a change reads sub-models again; LPT over slightly different costs may
@@ -263,12 +263,12 @@ void DomainBackend::build_maps(const render::photon::MapSettings& ms) {
                         copy.flags |= render::photon::kPhotonGhost;
                         ++m_ghosts;
                     }
-                    if (m_session->owns(to)) {
-                        lists[to].push_back(copy);
-                    } else {
-                        copy.reserved = static_cast<uint16_t>(to);  // the destination, for the exchange
-                        out[m_session->owner(to)].push_back(copy);
-                    }
+                    // To every owner of `to` (two for a split sub-domain: both read its maps).
+                    const OwnerMap& own = m_session->owners();
+                    if (m_session->owns(to)) lists[to].push_back(copy);
+                    copy.reserved = static_cast<uint16_t>(to);  // the destination, for the exchange
+                    for (int r : {own.first[to], own.second[to]})
+                        if (r >= 0 && r != m_comm->rank()) out[r].push_back(copy);
                 }
             }
             stored.clear();
@@ -288,7 +288,7 @@ void DomainBackend::build_maps(const render::photon::MapSettings& ms) {
     m_total_global = 0;
     m_total_caustic = 0;
     for (int sd = 0; sd < domains; ++sd) {
-        if (!m_session->owns(sd)) continue;
+        if (m_session->owners().first[sd] != m_comm->rank()) continue;  // each sub-domain counted once
         for (const Photon& ph : m_global[sd].photons())
             m_total_global += (ph.flags & render::photon::kPhotonGhost) ? 0 : 1;
         for (const Photon& ph : m_caustic[sd].photons())
@@ -359,7 +359,8 @@ void DomainBackend::finish_stats(render::RenderStats& stats) {
     }
     if (m_comm->ranks() > 1) {
         j["owner_policy"] = m_opt.balance_owners ? "cost" : "round-robin";
-        j["owners"] = m_session->owners();
+        j["owners"] = m_session->owners().first;
+        j["second_owners"] = m_session->owners().second;
         j["owner_changes"] = m_owner_changes;
         j["owner_sub_model_reads"] = m_comm->sum(static_cast<uint64_t>(m_owner_reads));
         j["predicted_rank_imbalance"] = m_predicted_imbalance;

@@ -24,6 +24,7 @@
 #include <fmt/format.h>
 
 #include "vitrail/ddm/ddm_renderer.h"
+#include "vitrail/ddm/owners.h"
 #include "vitrail/ddm/route.h"
 #include "vitrail/render/backend.h"
 #include "vitrail/render/kernels.h"
@@ -136,11 +137,11 @@ public:
     std::vector<std::unique_ptr<SubModel>> release_loaded();
 
     // Round mode (MPI, bulk-synchronous): this engine owns the sub-domains k with
-    // owners[k] == rank (the session's owner map, ddm/owners.h) and generates the work items
-    // with item % ranks == rank; records for other ranks' sub-domains collect in outboxes,
-    // taken by outgoing() between rounds.
-    void set_ranks(int rank, int ranks, std::vector<int> owners);
-    bool owns(int sd) const { return !m_round_mode || m_owners[sd] == m_rank; }
+    // owners.owns(k, rank) (the session's owner map, ddm/owners.h) and generates the work
+    // items with item % ranks == rank; records for other ranks' sub-domains collect in
+    // outboxes (a split sub-domain's: by OwnerMap::pick), taken by outgoing() between rounds.
+    void set_ranks(int rank, int ranks, OwnerMap owners);
+    bool owns(int sd) const { return !m_round_mode || m_owners.owns(sd, m_rank); }
     // One round: trace until every owned queue is empty and this rank's generation is done.
     void run_round(int threads);
     std::vector<std::vector<PathState>>& outgoing() { return m_remote; }
@@ -262,7 +263,7 @@ private:
     std::vector<Slot> m_slots;
     int m_next_item = 0;
     int m_rank = 0, m_ranks = 1;
-    std::vector<int> m_owners;  // round mode: sub-domain -> rank
+    OwnerMap m_owners;  // round mode
     bool m_round_mode = false;
     std::vector<std::vector<PathState>> m_remote;
     int64_t m_live = 0;  // records on this engine (queued, in flight); hand-overs to other ranks leave it

@@ -35,8 +35,8 @@ std::FILE* open_spill_file(const fs::path& dir) {
 
 }  // namespace
 
-void Run::set_ranks(int rank, int ranks, std::vector<int> owners) {
-    if (owners.size() != static_cast<size_t>(m_domains)) throw std::logic_error("Run::set_ranks: one owner per sub-domain");
+void Run::set_ranks(int rank, int ranks, OwnerMap owners) {
+    if (owners.domains() != m_domains) throw std::logic_error("Run::set_ranks: one owner per sub-domain");
     m_owners = std::move(owners);
     m_rank = rank;
     m_ranks = ranks;
@@ -61,11 +61,14 @@ void Run::receive(std::vector<PathState>&& rays) {
 void Run::push(int sd, std::vector<PathState>&& rays) {
     if (rays.empty()) return;
     if (!owns(sd)) {
-        const int to = m_owners[sd];
         m_counters.sent += rays.size();
         m_live -= rays.size();
-        auto& box = m_remote[to];
-        box.insert(box.end(), rays.begin(), rays.end());
+        if (m_owners.second[sd] < 0) {
+            auto& box = m_remote[m_owners.first[sd]];
+            box.insert(box.end(), rays.begin(), rays.end());
+        } else {
+            for (const PathState& r : rays) m_remote[m_owners.pick(sd, r.pixel, r.sample, r.branch)].push_back(r);
+        }
         rays.clear();
         return;
     }

@@ -6,37 +6,69 @@
 
 namespace vitrail::ddm {
 
-std::vector<int> round_robin_owners(int domains, int ranks) {
-    if (domains < 0 || ranks < 1) throw std::invalid_argument("round_robin_owners: bad domains or ranks");
-    std::vector<int> owners(static_cast<size_t>(domains));
-    for (int k = 0; k < domains; ++k) owners[k] = k % ranks;
-    return owners;
+int OwnerMap::owned(int rank) const {
+    int n = 0;
+    for (int k = 0; k < domains(); ++k) n += owns(k, rank) ? 1 : 0;
+    return n;
 }
 
-std::vector<int> balanced_owners(std::span<const double> costs, int ranks) {
+OwnerMap round_robin_owners(int domains, int ranks) {
+    if (domains < 0 || ranks < 1) throw std::invalid_argument("round_robin_owners: bad domains or ranks");
+    OwnerMap m;
+    m.first.resize(static_cast<size_t>(domains));
+    m.second.assign(static_cast<size_t>(domains), -1);
+    for (int k = 0; k < domains; ++k) m.first[k] = k % ranks;
+    return m;
+}
+
+OwnerMap balanced_owners(std::span<const double> costs, int ranks, bool split) {
     if (ranks < 1) throw std::invalid_argument("balanced_owners: no rank");
     const int K = static_cast<int>(costs.size());
-    std::vector<int> order(static_cast<size_t>(K));
-    std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return costs[a] > costs[b]; });
+    const double total = std::accumulate(costs.begin(), costs.end(), 0.0);
+    // Items: (cost, sub-domain, half); a split sub-domain's two halves follow each other.
+    struct Item {
+        double cost;
+        int sd, half;
+    };
+    std::vector<Item> items;
+    for (int k = 0; k < K; ++k) {
+        if (split && ranks > 1 && costs[k] > total / ranks) {
+            items.push_back({costs[k] / 2, k, 0});
+            items.push_back({costs[k] / 2, k, 1});
+        } else {
+            items.push_back({costs[k], k, 0});
+        }
+    }
+    std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.cost > b.cost; });
     std::vector<double> load(static_cast<size_t>(ranks), 0.0);
-    std::vector<int> count(static_cast<size_t>(ranks), 0), owners(static_cast<size_t>(K), 0);
-    for (int k : order) {
-        int r = 0;
-        for (int q = 1; q < ranks; ++q)
-            if (load[q] < load[r] || (load[q] == load[r] && count[q] < count[r])) r = q;
-        owners[k] = r;
-        load[r] += costs[k];
+    std::vector<int> count(static_cast<size_t>(ranks), 0);
+    OwnerMap m;
+    m.first.assign(static_cast<size_t>(K), -1);
+    m.second.assign(static_cast<size_t>(K), -1);
+    for (const Item& it : items) {
+        int r = -1;
+        for (int q = 0; q < ranks; ++q) {
+            if (it.half == 1 && m.first[it.sd] == q) continue;  // the two halves on different ranks
+            if (r < 0 || load[q] < load[r] || (load[q] == load[r] && count[q] < count[r])) r = q;
+        }
+        (it.half ? m.second : m.first)[it.sd] = r;
+        load[r] += it.cost;
         ++count[r];
     }
-    return owners;
+    return m;
 }
 
-double owner_imbalance(std::span<const double> costs, std::span<const int> owners, int ranks) {
-    if (owners.size() != costs.size()) throw std::invalid_argument("owner_imbalance: sizes differ");
+double owner_imbalance(std::span<const double> costs, const OwnerMap& owners, int ranks) {
+    if (owners.first.size() != costs.size() || owners.second.size() != costs.size())
+        throw std::invalid_argument("owner_imbalance: sizes differ");
     std::vector<double> load(static_cast<size_t>(ranks), 0.0);
     double sum = 0;
-    for (size_t k = 0; k < costs.size(); ++k) load.at(static_cast<size_t>(owners[k])) += costs[k], sum += costs[k];
+    for (size_t k = 0; k < costs.size(); ++k) {
+        const int s = owners.second[k];
+        load.at(static_cast<size_t>(owners.first[k])) += s < 0 ? costs[k] : costs[k] / 2;
+        if (s >= 0) load.at(static_cast<size_t>(s)) += costs[k] / 2;
+        sum += costs[k];
+    }
     if (sum <= 0) return 1.0;
     return *std::max_element(load.begin(), load.end()) / (sum / ranks);
 }

@@ -10,7 +10,6 @@
 
 #include "vitrail/core/error.h"
 #include "vitrail/ddm/engine.h"
-#include "vitrail/ddm/owners.h"
 
 namespace vitrail::ddm::detail {
 namespace fs = std::filesystem;
@@ -124,12 +123,8 @@ void Session::detach(Run& run) const {
     if (m_opt.memory_budget_bytes > 0) m_kept = run.release_loaded();
 }
 
-int Session::owned() const {
-    return static_cast<int>(std::count(m_owners.begin(), m_owners.end(), m_rank));
-}
-
-int Session::set_owners(std::vector<int> owners) {
-    if (owners.size() != m_owners.size()) throw std::logic_error("Session::set_owners: one owner per sub-domain");
+int Session::set_owners(OwnerMap owners) {
+    if (owners.domains() != m_owners.domains()) throw std::logic_error("Session::set_owners: one owner per sub-domain");
     m_owners = std::move(owners);
     int read = 0;
     const bool budget = m_opt.memory_budget_bytes > 0;

@@ -8,8 +8,8 @@
 //    spill folder, TMPDIR by default);
 //  - Comm: the processes: one (threads mode) or the ranks of an MPI job (mpi_transport.cpp),
 //    with the few collective steps the drivers need. Rank r owns the sub-domains k with
-//    owners()[k] == r: the session's one owner map (ddm/owners.h; round-robin at first, then
-//    by cost, set_owners), the same on every rank.
+//    owners().owns(k, r): the session's one owner map (ddm/owners.h; round-robin at first,
+//    then by cost, set_owners), the same on every rank.
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "vitrail/ddm/ddm_renderer.h"
+#include "vitrail/ddm/owners.h"
 #include "vitrail/render/photon/photon_map.h"
 #include "vitrail/render/stats.h"
 
@@ -96,16 +97,15 @@ public:
     // Out of core: keeps what a finished run has loaded for the next one (sppm makes two runs
     // per pass; without this each would load its sub-models again).
     void detach(Run& run) const;
-    bool owns(int sd) const { return m_owners[sd] == m_rank; }
-    int owner(int sd) const { return m_owners[sd]; }
-    const std::vector<int>& owners() const { return m_owners; }
-    int owned() const;
+    bool owns(int sd) const { return m_owners.owns(sd, m_rank); }
+    const OwnerMap& owners() const { return m_owners; }
+    int owned() const { return m_owners.owned(m_rank); }
     // A new owner map, between runs only (no record anywhere: the caller checks). Resident
     // sub-models: those this rank now owns are read from the partition folder (a partition in
     // memory keeps every sub-model under MPI), those it no longer owns are freed; out of core
     // the loader reads what it needs and what the last run left of another rank's is dropped.
     // Returns the sub-models read.
-    int set_owners(std::vector<int> owners);
+    int set_owners(OwnerMap owners);
     int ranks() const { return m_ranks; }
     int threads() const { return m_threads; }
     double setup_s() const { return m_setup_s; }
@@ -116,7 +116,7 @@ private:
     Directory m_dir;
     const DdmOptions& m_opt;
     int m_rank = 0, m_ranks = 1, m_threads = 1;
-    std::vector<int> m_owners;  // sub-domain -> rank
+    OwnerMap m_owners;
     std::filesystem::path m_folder, m_spill;
     TempFolder m_temp_models;  // removed by its destructor, also when the constructor throws
     std::vector<std::unique_ptr<SubModel>> m_loaded;
