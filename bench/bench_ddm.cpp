@@ -123,8 +123,8 @@ RunFigures run_in_core(const scene::Scene& s, ddm::Partition& p, int threads) {
     return run(s, src, threads);
 }
 
-// The ranks of the sub-domains (ddm/owners.h): a split sub-domain's work counts half on each
-// owner, its hand-overs as its first owner's (an approximation of the traffic).
+// The ranks of the sub-domains (ddm/owners.h): a split sub-domain's work and the records in it
+// count half on each owner.
 void modelled_cluster(const RunFigures& f, int K, int R, const ddm::OwnerMap& owners, int threads_per_node,
                       double* bound_overlap, double* bound_serial, double* bytes_per_path, double* rank_imbalance) {
     std::vector<double> cpu(R, 0.0), bytes(R, 0.0);
@@ -140,9 +140,12 @@ void modelled_cluster(const RunFigures& f, int K, int R, const ddm::OwnerMap& ow
     if (!f.counters.handover_matrix.empty())
         for (int a = 0; a < K; ++a)
             for (int b = 0; b < K; ++b)
-                if (owner[a] != owner[b]) {
-                    const double n = f.counters.handover_matrix[size_t(a) * K + b] * sizeof(render::PathState);
-                    bytes[owner[a]] += n;
+                // A record in a is on each of a's owners alike; it stays when that rank owns b.
+                for (int ra : {owners.first[a], owners.second[a]}) {
+                    if (ra < 0 || owners.owns(b, ra)) continue;
+                    const double n = f.counters.handover_matrix[size_t(a) * K + b] * sizeof(render::PathState) /
+                                     (owners.second[a] < 0 ? 1 : 2);
+                    bytes[ra] += n;
                     inter += n;
                 }
     *bound_overlap = *bound_serial = 0;
