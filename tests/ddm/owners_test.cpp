@@ -1,9 +1,9 @@
 // Owners of the sub-domains under MPI (ddm/owners.h, docs/ddm.md "Owners"): the greedy LPT map
 // (known costs give known owners, ties by index and rank, the mean + largest-cost bound, the
 // same map on every call), and end to end under mpirun with 2 and 4 ranks: owners chosen by cost
-// (they do change) give the one-domain image byte for byte for path, photon and sppm, with
-// a partition folder (a new owner reads the sub-model) and with --domains K (every rank keeps
-// every sub-model), records conserved, the pilot's records too.
+// (they do change; a hot sub-domain gets two owners) give the one-domain image byte for byte
+// for path, photon and sppm, with a partition folder (a new owner reads the sub-model) and with
+// --domains K (every rank keeps every sub-model), records conserved, the pilot's records too.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -136,6 +136,7 @@ TEST(Owners, CostOwnersGiveTheOneDomainImageUnderMpi) {
     auto r = test::run_vitrail("partition --bays 3 --domains 8 -o " + part);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::string base = "--bays 3 --width 48 --height 32 -q";
+    int split_runs = 0;  // runs where a hot sub-domain had two owners
     for (const std::string& integ : {"path", "photon", "sppm"}) {
         const std::string opts = base + " --integrator " + integ +
                                  (integ == "path" ? " --spp 4" : " --spp 2 --photons 20000 --passes 2 --final-gather 2");
@@ -164,9 +165,13 @@ TEST(Owners, CostOwnersGiveTheOneDomainImageUnderMpi) {
                 for (const auto& pr : d["per_rank"]) owned += pr["sub_domains"].get<int>();
                 for (const auto& s : d["second_owners"]) split += s.get<int>() >= 0 ? 1 : 0;
                 EXPECT_EQ(owned, 8 + split) << what;  // one owner each, two for a split one
+                split_runs += split > 0 ? 1 : 0;
             }
         }
     }
+    // The costs are counts (deterministic): at R = 4 the camera's sub-domain is split for path
+    // and photon on this nave, so the two-owner routing and maps are part of the check.
+    EXPECT_GE(split_runs, 2);
 }
 
 TEST(Owners, RoundRobinOwnersStayAndBadPolicyIsAnInputError) {
