@@ -98,3 +98,62 @@ TEST(Accel, PerTriangleGlobalIdsAndNearerFacesWin) {
 
 }  // namespace
 }  // namespace vitrail::geometry
+
+namespace vitrail::geometry {
+namespace {
+
+// A 4 x 1 mask over the unit square (uv = xy): present in columns 1 and 3 (x in [0.25, 0.5) and
+// [0.75, 1)), absent elsewhere.
+AlphaMask stripes() {
+    AlphaMask m;
+    m.width = 4;
+    m.height = 1;
+    m.present = {0, 1, 0, 1};
+    return m;
+}
+bool present_at(float x) { return (static_cast<int>(x * 4) % 2) == 1; }
+
+}  // namespace
+
+TEST(AccelAlpha, CutOutTrianglesAreAbsentForEveryQueryAndNeverWinATie) {
+    // The cut-out square (global ids 0, 1: it would win every tie) over a plain floor at the same
+    // z (ids 10, 11), and a plain floor below (ids 20, 21).
+    const Quad cut(1.0f), same(1.0f), below(0.0f);
+    const std::vector<Vec2f> uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    const AlphaMask mask = stripes();
+    std::vector<Ray> rays;
+    for (int i = 0; i < 64; ++i)
+        for (int j = 0; j < 8; ++j) rays.push_back({{(i + 0.5f) / 64, (j + 0.5f) / 8, 2.0f}, {0, 0, -1}, 0.0f, 1e30f});
+    for (const BuildQuality q : {BuildQuality::High, BuildQuality::Medium}) {
+        for (const bool with_same : {false, true}) {
+            Accel a(q);
+            AccelMeshView v = cut.view(0);
+            v.alpha = &mask;
+            v.uvs = uvs.data();
+            a.add_mesh(v);
+            a.add_mesh(with_same ? same.view(10) : below.view(20));
+            a.commit();
+            std::vector<Hit> hits(rays.size());
+            a.intersect(rays, hits);
+            for (size_t i = 0; i < rays.size(); ++i) {
+                const bool here = present_at(rays[i].org.x);
+                ASSERT_TRUE(hits[i].valid());
+                // Present: the cut-out square (lowest id at t = 1). Absent: the face behind it,
+                // at the same t (the tie goes to the other face) or at t = 2.
+                EXPECT_EQ(hits[i].mesh, here ? 0u : 1u) << i;
+                EXPECT_FLOAT_EQ(hits[i].t, here || with_same ? 1.0f : 2.0f) << i;
+                // Occlusion over [0, 1.5]: blocked exactly where something lies within it.
+                Ray r = rays[i];
+                r.t_hi = 1.5f;
+                EXPECT_EQ(a.occluded(r), here || with_same) << i;
+                EXPECT_EQ(a.occluded(r), a.intersect(r).valid()) << i;
+                ShadowHits sh;
+                const uint8_t no_panes[1] = {0};
+                a.shadow(r, 0.0f, 1.5f, no_panes, sh);
+                EXPECT_EQ(sh.blocked, here || with_same) << i;
+            }
+        }
+    }
+}
+
+}  // namespace vitrail::geometry

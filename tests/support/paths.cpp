@@ -1,5 +1,7 @@
 #include "support/paths.h"
 
+#include <gtest/gtest.h>
+
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -18,6 +20,13 @@ std::string shared_dir() {
 
 std::string vitrail_exe() { return VITRAIL_EXE; }
 std::string temp_dir() { return VITRAIL_TEST_TMP; }
+
+std::string test_case_dir(const std::string& group) {
+    const std::string p =
+        temp_dir() + "/" + group + "/" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::filesystem::create_directories(p);
+    return p;
+}
 
 std::string slurp(const std::string& path) {
     std::ifstream in(path, std::ios::binary);

@@ -8,6 +8,9 @@ std::string test_data(const std::string& relative);  // tests/data/<relative>
 std::string shared_dir();                            // ../shared beside the checkout ("" if absent)
 std::string vitrail_exe();                           // the built executable
 std::string temp_dir();                              // a scratch folder in the build tree
+// temp_dir()/group/<the running test's name>, created: one folder per test (ctest may run the
+// tests of one file in parallel processes).
+std::string test_case_dir(const std::string& group);
 
 struct RunResult {
     int exit_code = -1;

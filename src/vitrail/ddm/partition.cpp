@@ -245,6 +245,8 @@ Partition partition_scene(const scene::Scene& scene, int domains) {
     for (const auto& m : scene.meshes) {
         if (m.normal_map)  // sub-models do not carry normal maps (docs/scene-format.md, "Normal maps")
             throw InputError(fmt::format("{}: normal maps are not supported with domain decomposition yet", m.name));
+        if (m.alpha)  // nor alpha cut-outs (docs/scene-format.md, "Alpha cut-outs")
+            throw InputError(fmt::format("{}: alpha cut-outs are not supported with domain decomposition yet", m.name));
         const size_t tc = m.triangle_count();
         if (tc == 0) continue;
         const double vbytes = 12.0 + (m.normals.empty() ? 0 : 12) + (m.uvs.empty() ? 0 : 8);

@@ -23,6 +23,8 @@ struct MeshData {
     const uint32_t* global_prim;
     uint32_t prim_offset;
     const uint32_t* material;                           // per triangle (null: no panes)
+    const AlphaMask* alpha;                             // cut-out over uvs (null: none)
+    const Vec2f* uvs;                                   // per vertex, with alpha
     const std::vector<std::unique_ptr<MeshData>>* all;  // every mesh of the Accel, by geometry id
     std::vector<float> enlarged;   // Embree's copy: each triangle's own 3 vertices, pushed outwards
     std::vector<uint32_t> serial;  // 0, 1, 2, ...: Embree's index buffer of the copy
@@ -39,6 +41,14 @@ struct MeshData {
         }
     }
     void load(uint32_t prim, float (&p)[3][3]) const { std::memcpy(p, &own[9 * size_t(prim)], sizeof(p)); }
+    // The cut-out at barycentrics (u, v) of triangle prim: the uv interpolated as
+    // scene::interpolate_surface interpolates it (the same floats), then the mask's texel.
+    bool present(uint32_t prim, float u, float v) const {
+        const uint32_t* t = indices + 3 * size_t(prim);
+        const Vec2f a = uvs[t[0]], b = uvs[t[1]], c = uvs[t[2]];
+        const float w = 1.0f - u - v;
+        return alpha->at(a.x * w + b.x * u + c.x * v, a.y * w + b.y * u + c.y * v);
+    }
 };
 
 struct Accel::Impl {
@@ -163,6 +173,10 @@ inline float widen(float t) { return t + std::fabs(t) * 0x1p-12f + 0x1p-100f; }
 // Embree's triangles are enlarged copies (below), so Embree reports every triangle the
 // watertight test could accept, plus a hair more; each report is decided here by the test on
 // the original vertices. The hit kept is in the context, Embree's tfar only culls (widened).
+// kAlpha: the mesh has a cut-out, a triangle the test accepts counts only where the mask is
+// present (before the tie-break: an absent face never wins a tie); meshes without one get the
+// instance without that test.
+template <bool kAlpha>
 void filter_intersect(const RTCFilterFunctionNArguments* args) {
     auto* fc = reinterpret_cast<const FrameContext*>(args->context);
     const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
@@ -176,6 +190,7 @@ void filter_intersect(const RTCFilterFunctionNArguments* args) {
         m->load(prim, p);
         TriHit h;
         bool take = watertight(fc->frames[id], p, b.t_lo, b.hit.valid() ? b.hit.t : b.t_hi, h);
+        if constexpr (kAlpha) take = take && m->present(prim, h.u, h.v);
         // Of faces at the same t (coplanar, overlapping), the lowest global primitive id wins.
         if (take && b.hit.valid() && h.t == b.hit.t && m->global(prim) >= (*m->all)[b.hit.mesh]->global(b.hit.prim))
             take = false;
@@ -189,7 +204,9 @@ void filter_intersect(const RTCFilterFunctionNArguments* args) {
 }
 
 // The same test: occluded(r) == intersect(r).valid(). A shadow query (fc->shadow) lets the
-// ray go on through a pane (valid = 0) and notes it; any other triangle stops it.
+// ray go on through a pane (valid = 0) and notes it; any other triangle stops it (kAlpha: where
+// its cut-out is present).
+template <bool kAlpha>
 void filter_occluded(const RTCFilterFunctionNArguments* args) {
     auto* fc = reinterpret_cast<const FrameContext*>(args->context);
     const auto* m = static_cast<const MeshData*>(args->geometryUserPtr);
@@ -202,7 +219,9 @@ void filter_occluded(const RTCFilterFunctionNArguments* args) {
         float p[3][3];
         m->load(prim, p);
         TriHit h;
-        if (!watertight(fc->frames[id], p, b.t_lo, b.t_hi, h)) {
+        bool take = watertight(fc->frames[id], p, b.t_lo, b.t_hi, h);
+        if constexpr (kAlpha) take = take && m->present(prim, h.u, h.v);
+        if (!take) {
             args->valid[i] = 0;
             continue;
         }
@@ -281,8 +300,19 @@ Accel::~Accel() {
 }
 
 uint32_t Accel::add_mesh(const AccelMeshView& mesh) {
-    m_impl->meshes.push_back(std::make_unique<MeshData>(MeshData{
-        mesh.positions, mesh.indices, mesh.global_prim, mesh.prim_offset, mesh.material, &m_impl->meshes, {}, {}}));
+    m_impl->meshes.push_back(std::make_unique<MeshData>(MeshData{mesh.positions,
+                                                                 mesh.indices,
+                                                                 mesh.global_prim,
+                                                                 mesh.prim_offset,
+                                                                 mesh.material,
+                                                                 mesh.alpha,
+                                                                 mesh.uvs,
+                                                                 &m_impl->meshes,
+                                                                 {},
+                                                                 {},
+                                                                 {}}));
+    if ((mesh.alpha == nullptr) != (mesh.uvs == nullptr))
+        throw std::logic_error("Accel::add_mesh: an alpha cut-out needs the mesh's uvs");
     MeshData& md = *m_impl->meshes.back();
     const size_t n = mesh.triangle_count;
     md.enlarged.resize(9 * n + 1);  // + 1: Embree reads vertices with 16-byte loads
@@ -303,8 +333,8 @@ uint32_t Accel::add_mesh(const AccelMeshView& mesh) {
     rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, md.serial.data(), 0,
                                3 * sizeof(uint32_t), n);
     rtcSetGeometryUserData(geom, &md);
-    rtcSetGeometryIntersectFilterFunction(geom, filter_intersect);
-    rtcSetGeometryOccludedFilterFunction(geom, filter_occluded);
+    rtcSetGeometryIntersectFilterFunction(geom, mesh.alpha ? filter_intersect<true> : filter_intersect<false>);
+    rtcSetGeometryOccludedFilterFunction(geom, mesh.alpha ? filter_occluded<true> : filter_occluded<false>);
     rtcCommitGeometry(geom);
     const uint32_t id = rtcAttachGeometry(m_impl->scene, geom);
     rtcReleaseGeometry(geom);

@@ -11,7 +11,9 @@
 // faces: a block standing on a floor; a ray through a shared edge), the one with the lowest
 // global primitive id wins, whatever order the traversal meets them in. The copies cost
 // 84 bytes per triangle (the enlarged one Embree builds on, 48, and the original vertices
-// per triangle the filters read, 36; counted in memory_bytes()).
+// per triangle the filters read, 36; counted in memory_bytes()). A mesh may carry an alpha
+// cut-out (AlphaMask): its triangles are absent where the mask says so, for every query.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -21,6 +23,25 @@
 #include "vitrail/geometry/ray.h"
 
 namespace vitrail::geometry {
+
+// An alpha cut-out (docs/scene-format.md, "Alpha cut-outs"): a mask over a mesh's uvs, already
+// thresholded, that makes the surface absent where a texel is 0. The filters below apply it to
+// every triangle the watertight test accepts, at the test's own barycentrics, so a cut-out hit
+// is decided by the ray and the triangle alone, like every other hit (no BVH dependence).
+// Texel (x, y) covers uv [x/W, (x+1)/W) x (1 - (y+1)/H, 1 - y/H] (row 0 at the top, v = 1: the
+// textures' orientation, docs/materials.md "Textures"); nearest texel, uvs wrap (repeat).
+struct AlphaMask {
+    int width = 0, height = 0;
+    std::vector<uint8_t> present;  // width * height, row 0 first: 1 = the surface is there
+
+    bool at(float u, float v) const {
+        const float fx = std::floor(u * static_cast<float>(width)),
+                    fy = std::floor((1.0f - v) * static_cast<float>(height));
+        if (!(std::fabs(fx) < 0x1p40f && std::fabs(fy) < 0x1p40f)) return true;  // no texel: keep the surface
+        const int64_t x = static_cast<int64_t>(fx) % width, y = static_cast<int64_t>(fy) % height;
+        return present[static_cast<size_t>((y < 0 ? y + height : y) * width + (x < 0 ? x + width : x))] != 0;
+    }
+};
 
 // Triangle data as Embree reads it: positions with one float of padding at the end of the
 // array (Embree reads vertex buffers with 16-byte loads), 3 indices per triangle.
@@ -35,6 +56,10 @@ struct AccelMeshView {
     // Per-triangle material index, read by shadow() against its table of pane materials
     // (null: no triangle of this mesh is a pane).
     const uint32_t* material = nullptr;
+    // An alpha cut-out over the per-vertex uvs (both set, or neither: a mesh without one pays
+    // nothing, its triangles get the filters without the mask test).
+    const AlphaMask* alpha = nullptr;
+    const Vec2f* uvs = nullptr;
 };
 
 // A thin pane a shadow ray crosses (Accel::shadow): its hit, and its global primitive id.
@@ -109,6 +134,11 @@ std::unique_ptr<Accel> build_accel(const Meshes& meshes, BuildQuality quality = 
             v.prim_offset = m.prim_offset;
         if constexpr (requires { m.material; })
             if (m.material.size() == m.triangle_count()) v.material = m.material.data();
+        if constexpr (requires { m.alpha; })
+            if (m.alpha && m.uvs.size() == m.vertex_count()) {
+                v.alpha = m.alpha.get();
+                v.uvs = m.uvs.data();
+            }
         accel->add_mesh(v);
     }
     accel->commit();

@@ -66,6 +66,7 @@ struct SceneMesh {
     std::vector<uint32_t> material;  // per triangle, index into Scene::materials
     uint32_t prim_offset = 0;        // global primitive id of triangle 0
     std::shared_ptr<const NormalMap> normal_map;  // mesh key "normal_map"; null: none
+    std::shared_ptr<const geometry::AlphaMask> alpha;  // mesh key "alpha" (a cut-out over uvs); null: none
     size_t vertex_count() const { return (positions.size() - 1) / 3; }
     size_t triangle_count() const { return indices.size() / 3; }
     Vec3f vertex(uint32_t i) const { return {positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]}; }

@@ -1,5 +1,7 @@
 #include "vitrail/scene/scene_loader.h"
 
+#include <stb/stb_image.h>
+
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -539,6 +541,20 @@ public:
         }
         std::shared_ptr<const NormalMap> normal_map;
         if (o.has("normal_map")) normal_map = read_normal_map(o, xf);
+        std::shared_ptr<const geometry::AlphaMask> alpha;
+        if (o.has("alpha")) {
+            if (mesh.uvs.size() != mesh.positions.size())
+                o.fail("alpha", "an alpha cut-out needs the mesh's texture coordinates (uvs), and this mesh has none");
+            for (size_t i = 0; i < map.size(); ++i) {
+                if (!mf.used[i]) continue;
+                const Material& mat = m_scene.materials[map[i]];
+                if (mat.emissive || mat.passes_shadow_rays())
+                    o.fail("alpha", fmt::format("material '{}' {}: alpha cut-outs on emitters and thin panes are not "
+                                                "supported (lights and windows are sampled over whole triangles)",
+                                                mat.name, mat.emissive ? "emits" : "is a pane"));
+            }
+            alpha = read_alpha(o);
+        }
         o.finish();
         if (m_options.record) m_options.record->mesh_files.push_back(std::move(mf));
         if (m_options.reload) return;  // Reload::attach_geometry adds the meshes after the entries
@@ -567,7 +583,48 @@ public:
         for (size_t t = 0; t < mesh.material.size(); ++t) sm.material[t] = map.at(mesh.material[t]);
         if (sm.indices.empty()) o.fail("file", "the mesh is empty");
         sm.normal_map = std::move(normal_map);
+        sm.alpha = std::move(alpha);
         m_scene.add_mesh(std::move(sm));
+    }
+
+    // A mesh's "alpha": {"file": "mask.png", "threshold": 0.5} (docs/scene-format.md, "Alpha
+    // cut-outs"): the image's alpha channel, or its grey level (the mean of R, G, B) when it has
+    // none, as 8-bit data (no sRGB decoding); the surface is present where the value >= threshold.
+    std::shared_ptr<const geometry::AlphaMask> read_alpha(JsonObject& mesh) {
+        JsonObject a = mesh.object("alpha");
+        fs::path p(a.string("file"));
+        if (p.is_relative()) p = fs::path(m_base) / p;
+        const float threshold = static_cast<float>(a.number_in("threshold", 0.5, 0.0, 1.0));
+        if (!(threshold > 0)) a.fail("threshold", "must be > 0 (0 keeps the whole surface: give no alpha)");
+        auto mask = std::make_shared<geometry::AlphaMask>();
+        try {
+            check_regular_input(p.string(), "alpha mask");
+            if (!has_extension(p.string(), {".png", ".jpg", ".jpeg"}))
+                throw InputError(fmt::format("{}: an alpha mask must be a .png or .jpg image", p.string()));
+            int w = 0, h = 0, n = 0;
+            if (!stbi_info(p.string().c_str(), &w, &h, &n) || static_cast<int64_t>(w) * h > (int64_t{1} << 28))
+                throw InputError(
+                    fmt::format("{}: not a readable PNG or JPEG image of at most 2^28 texels", p.string()));
+            unsigned char* px = stbi_load(p.string().c_str(), &w, &h, &n, 0);
+            if (!px)
+                throw InputError(
+                    fmt::format("{}: not a readable PNG or JPEG image ({})", p.string(), stbi_failure_reason()));
+            mask->width = w;
+            mask->height = h;
+            mask->present.resize(static_cast<size_t>(w) * h);
+            for (size_t i = 0; i < mask->present.size(); ++i) {
+                const unsigned char* c = px + i * static_cast<size_t>(n);
+                const float value = (n == 2 || n == 4) ? c[n - 1] / 255.0f
+                                    : n == 3           ? (c[0] + c[1] + c[2]) / (3.0f * 255.0f)
+                                                       : c[0] / 255.0f;
+                mask->present[i] = value >= threshold ? 1 : 0;
+            }
+            stbi_image_free(px);
+        } catch (const InputError& e) {
+            a.fail("file", e.what());
+        }
+        a.finish();
+        return mask;
     }
 
     // A mesh's "normal_map": {"file": "n.png", "space": "tangent" | "object"} (docs/scene-format.md,
