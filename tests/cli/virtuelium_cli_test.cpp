@@ -262,7 +262,7 @@ TEST(VirtueliumCli, DemoScenes) {
     // a feature vitrail lacks, an old syntax or a malformed file.
     const std::set<std::string> importing = {"Beckmann.xml", "Transform.xml",   "Ward.xml",        "Bronze.xml",
                                              "Electrum.xml", "Material_01.xml", "Material_02.xml", "Pigment.xml",
-                                             "Ambient.xml",  "Bump.xml"};
+                                             "Ambient.xml",  "Bump.xml",        "Earth.xml",       "Texture.xml"};
     int imported = 0;
     for (const auto& s : scenes) {
         const std::string dir = tmp("demo_" + s.stem().string());
@@ -283,7 +283,8 @@ TEST(VirtueliumCli, DemoScenes) {
             {"Electrum.xml", {"alloy"}},
             {"Material_01.xml", {"layered", "varnished_diffuse", "rough_diffuse", "conductor", "dielectric"}},
             {"Material_02.xml", {"layered"}},
-            {"Pigment.xml", {"pigment_layer", "blend"}}};
+            {"Pigment.xml", {"pigment_layer", "blend"}},
+            {"Texture.xml", {"blend", "varnished_diffuse"}}};
         if (auto it = types.find(s.filename().string()); it != types.end()) {
             const auto j = nlohmann::json::parse(test::slurp(dir + "/scene.json"));
             for (const auto& t : it->second) {

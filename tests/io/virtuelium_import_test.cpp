@@ -456,23 +456,25 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
     const std::vector<Case> cases = {
         {R"(<medium name="p" pigments="km.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="p"/></surface>)",
          "not supported yet: Kubelka-Munk pigment media ('p') without a thickness"},
-        {R"(<medium name="t" transmittance="grey50.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="t"/></surface>)",
-         "not supported yet: diffuse transmittance"},
+        {R"(<medium name="t" transmittance="grey50.xml" indices="glass.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="t"/></surface>)",
+         "not supported yet: a diffusely transmitting medium ('t') with indices or pigments"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Concentration"/></surface>)",
          "<material type=\"Concentration\"> (concentration maps)"},
-        {R"(<surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t"/></surface>)",
-         "<material type=\"Textured\"> (textured materials)"},
+        {R"(<texture name="t" file="tex.png"/><surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t" modeU="repeat" modeV="mirror"/></surface>)",
+         "not supported yet: modeU=\"repeat\" and modeV=\"mirror\" differ"},
+        {R"(<texture name="t" file="tex.png"/><medium name="c" indices="gold_kappa.xml" opaque="1"/><surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t"/><medium name="c"/></surface>)",
+         "not supported yet: a Textured material with alpha off over a 'conductor'"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Depolarized"/></surface>)",
          "<material type=\"Depolarized\">"},
         {R"(<surface><geometry type="Plane" ux="1" vy="1" normalz="1"/><material type="Layered"/></surface>)",
          "infinite planes"},
         {R"(<surface><geometry type="Sphere" radius="1" backface="1"/><material type="Layered"/></surface>)",
          "backface"},
-        {R"(<texture name="t"/>)", "not supported yet: <texture>"},
         {R"(<include format="phanie" filename="x"/>)", "not supported yet: <include format=\"phanie\">"},
         {R"(<source><geometry type="Null"/><source type="Surface" spectrum="ramp_lamp.xml"/></source>)",
          "<source type=\"Surface\">"},
     };
+    io::write_png8((fs::path(scene_file("nyi.xml", "")).parent_path() / "tex.png").string(), ImageF(2, 2, 3));
     for (const auto& c : cases) {
         const std::string msg = error_of(scene_file("nyi.xml", scene(c.inner)));
         EXPECT_NE(msg.find(c.needle), std::string::npos) << c.inner << "\n" << msg;
@@ -553,6 +555,124 @@ TEST(VirtueliumImport, VarnishedDiffuseMediumAndFresnelLayerOverADiffuseMedium) 
     const auto& v = material_of_type(t, "varnished_diffuse");
     EXPECT_NEAR(v["ior"].get<double>(), 1.2, 1e-12);
     EXPECT_FALSE(v.contains("roughness"));
+}
+
+TEST(VirtueliumImport, DiffuseTransmittanceIsADiffuseTransmissionSheet) {
+    // A medium that reflects 0.5 and "transmits" 0.2: Virtuelium divides the transmittance by
+    // 1 - reflectance, tau = 0.2 / 0.5 = 0.4.
+    const std::string media = R"(<medium name="s" spectrum="grey50.xml" transmittance="t20.xml"/>)";
+    auto with_t20 = [](const std::string& path) {
+        std::ofstream(fs::path(path).parent_path() / "t20.xml")
+            << R"(<material><entry wavelength="350" value="0.2"/><entry wavelength="800" value="0.2"/></material>)";
+        return path;
+    };
+    const char* kSheetCsvR = "wavelength_nm,value\n400,0.5\n500,0.5\n600,0.5\n700,0.5\n";
+    const char* kSheetCsvT = "wavelength_nm,value\n400,0.4\n500,0.4\n600,0.4\n700,0.4\n";
+    // As one <layer> between default media (DemoOld/DiffuseLayerDemo.xml's separator): both faces alike.
+    const std::string layer_xml =
+        scene_file("sheet_layer.xml",
+                   one_surface(media, R"(<material type="Layered"><layer medium="s" thickness="1e-3"/></material>)"));
+    const auto a = import_scene(with_t20(layer_xml));
+    const auto& m = material_of_type(a, "diffuse_transmission");
+    EXPECT_EQ(file_named(a, m["reflectance"]).text, kSheetCsvR);
+    EXPECT_EQ(file_named(a, m["transmittance"]).text, kSheetCsvT);
+    for (const auto& n : a.notes) EXPECT_EQ(n.find("inner face"), std::string::npos) << n;
+    // As a surface's inside medium: the same sheet; Virtuelium's inner face differs (noted).
+    const auto b = import_scene(with_t20(scene_file("sheet_inside.xml", one_surface(media, R"(<medium name="s"/>)"))));
+    EXPECT_EQ(file_named(b, material_of_type(b, "diffuse_transmission")["transmittance"]).text, kSheetCsvT);
+    EXPECT_TRUE(std::any_of(b.notes.begin(), b.notes.end(),
+                            [](const std::string& n) { return n.find("inner face") != std::string::npos; }));
+    // Transmittance alone: rho 0.
+    const auto c = import_scene(with_t20(scene_file(
+        "sheet_t.xml", one_surface(R"(<medium name="s" transmittance="t20.xml"/>)", R"(<medium name="s"/>)"))));
+    EXPECT_EQ(file_named(c, material_of_type(c, "diffuse_transmission")["reflectance"]).text,
+              "wavelength_nm,value\n400,0\n500,0\n600,0\n700,0\n");
+    // opaque="1": Virtuelium clears T, a diffuse reflector; rough: Oren-Nayar reflection only (noted).
+    const auto d = import_scene(with_t20(
+        scene_file("sheet_opaque.xml",
+                   one_surface(R"(<medium name="s" spectrum="grey50.xml" transmittance="t20.xml" opaque="1"/>)",
+                               R"(<medium name="s"/>)"))));
+    EXPECT_EQ(file_named(d, d.scene["materials"]["s"]["reflectance"]).text, kSheetCsvR);
+    EXPECT_EQ(d.scene["materials"]["s"]["type"], "diffuse");
+    const auto e = import_scene(with_t20(scene_file(
+        "sheet_rough.xml",
+        one_surface(media,
+                    R"(<material type="Layered" roughness="0.3"><layer medium="s" thickness="1e-3"/></material>)"))));
+    EXPECT_NEAR(material_of_type(e, "rough_diffuse")["sigma_deg"].get<double>(), 0.3 * 180 / kPiD, 1e-9);
+    // rho + tau > 1 after Virtuelium's division: 0.5 + 0.5 / 0.5 = 1.5, one line naming the file and line.
+    const std::string bad = error_of(scene_file(
+        "sheet_bad.xml", one_surface(R"(<medium name="s" spectrum="grey50.xml" transmittance="grey50.xml"/>)",
+                                     R"(<medium name="s"/>)")));
+    EXPECT_NE(bad.find("sheet_bad.xml:"), std::string::npos) << bad;
+    EXPECT_NE(bad.find("reflectance 0.5 + transmittance 1 at 400 nm exceeds 1"), std::string::npos) << bad;
+    // Not mapped: a transmitting layer over another medium.
+    EXPECT_NE(
+        error_of(
+            with_t20(scene_file(
+                "sheet_over.xml",
+                one_surface(
+                    media + R"(<medium name="g" spectrum="grey50.xml"/>)",
+                    R"(<material type="Layered"><layer medium="s" thickness="1e-3"/></material><medium name="g"/>)"))))
+            .find("not supported yet: a diffusely transmitting <layer>"),
+        std::string::npos);
+}
+
+TEST(VirtueliumImport, TexturedIsALinearTextureOrAnAlphaBlendWithTiledUvs) {
+    // alpha off over a diffuse medium: the texture alone, its 8-bit values linear, times amount;
+    // tileU 2 in mirror mode: the sphere's u doubled, v unchanged (tileV 1), wrap mirror.
+    auto with_png = [](const std::string& path) {
+        ImageF img(4, 2, 3);
+        for (size_t i = 0; i < img.data.size(); ++i) img.data[i] = static_cast<float>(i % 3) / 2.0f;
+        io::write_png8((fs::path(path).parent_path() / "tex.png").string(), img);
+        return path;
+    };
+    const std::string tex = R"(<texture name="t" file="tex.png"/>)";
+    const auto a = import_scene(with_png(scene_file(
+        "tex_off.xml",
+        one_surface(
+            tex + kMedia,
+            R"(<material type="Textured" texture="t" amount="0.8" tileU="2" tileV="1" modeU="mirror" modeV="mirror" alpha="off"/><medium name="grey"/>)"))));
+    const nlohmann::json* m = nullptr;
+    for (const auto& [name, v] : a.scene["materials"].items())
+        if (name.rfind("textured_", 0) == 0) m = &v;
+    ASSERT_NE(m, nullptr) << a.scene.dump();
+    EXPECT_EQ((*m)["type"], "diffuse");
+    const auto& r = (*m)["reflectance"];
+    EXPECT_EQ(r["encoding"], "linear");
+    EXPECT_EQ(r["wrap"], "mirror");
+    EXPECT_DOUBLE_EQ(r["scale"].get<double>(), 0.8);
+    EXPECT_TRUE(fs::path(r["texture"].get<std::string>()).is_absolute());
+    EXPECT_TRUE(std::any_of(a.notes.begin(), a.notes.end(),
+                            [](const std::string& n) { return n.find("Jakob & Hanika") != std::string::npos; }));
+    // The sphere's uvs: u doubled, v kept (1 - tileV (1 - v) with tileV 1).
+    const auto& sphere = a.meshes.begin()->second;
+    float max_u = 0;
+    for (const Vec2f& uv : sphere.uvs) max_u = std::max(max_u, uv.x);
+    EXPECT_FLOAT_EQ(max_u, 2.0f);
+    // alpha on over the varnish: a blend of the child (1 - a) and the texture (a = its red channel).
+    const auto b = import_scene(with_png(scene_file(
+        "tex_on.xml",
+        one_surface(
+            tex + R"(<medium name="v" spectrum="grey50.xml" indices="coat15.xml"/>)",
+            R"(<material type="Textured" texture="t" modeU="repeat" modeV="repeat" alpha="on"/><medium name="v"/>)"))));
+    const auto& blend = material_of_type(b, "blend");
+    EXPECT_EQ(blend["a"]["type"], "varnished_diffuse");
+    EXPECT_EQ(blend["b"]["type"], "diffuse");
+    EXPECT_EQ(blend["weight"]["channel"], "r");
+    EXPECT_EQ(blend["weight"]["wrap"], "repeat");
+    EXPECT_TRUE(std::any_of(b.notes.begin(), b.notes.end(),
+                            [](const std::string& n) { return n.find("specular directions") != std::string::npos; }));
+    // Errors: an undeclared texture, a <texture> without its file, a missing image: file:line.
+    EXPECT_NE(
+        error_of(scene_file("tex_undeclared.xml",
+                            one_surface(kMedia, R"(<material type="Textured" texture="nope"/><medium name="grey"/>)")))
+            .find("texture 'nope' is not declared"),
+        std::string::npos);
+    EXPECT_NE(error_of(scene_file("tex_nofile.xml", scene(R"(<texture name="t"/>)"))).find("tex_nofile.xml:"),
+              std::string::npos);
+    EXPECT_NE(error_of(scene_file("tex_missing.xml", scene(R"(<texture name="t" file="none.png"/>)")))
+                  .find("none.png\": file not found"),
+              std::string::npos);
 }
 
 TEST(VirtueliumImport, MetalWardIsAnAnisotropicConductorOfWardsSlopes) {

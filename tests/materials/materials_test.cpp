@@ -9,6 +9,7 @@
 
 #include "support/chi2.h"
 #include "support/paths.h"
+#include "support/scenes.h"
 #include "vitrail/color/colorspace.h"
 #include "vitrail/color/rgb_to_spectrum.h"
 #include "vitrail/core/error.h"
@@ -21,6 +22,7 @@
 #include "vitrail/optics/kubelka_munk.h"
 #include "vitrail/optics/thin_film.h"
 #include "vitrail/optics/thin_slab.h"
+#include "vitrail/render/renderer.h"
 #include "vitrail/scene/material_loader.h"
 #include "vitrail/scene/materials/registry.h"
 
@@ -407,6 +409,56 @@ TEST(MaterialTexture, RgbPngLookupAtKnownUvs) {
     EXPECT_LE(mb.max_albedo(), 1.0f);
 }
 
+TEST(MaterialTexture, LinearEncodingOneChannelAndMirrorWrap) {
+    // 4 x 1 texels, grey levels 0.2, 0.4, 0.6, 0.8 in R (G, B half of that).
+    ImageF img(4, 1, 3);
+    for (int x = 0; x < 4; ++x) {
+        img.pixel(x, 0)[0] = 0.2f * (x + 1);
+        img.pixel(x, 0)[1] = img.pixel(x, 0)[2] = 0.1f * (x + 1);
+    }
+    io::write_png8(test::temp_dir() + "/ramp.png", img);
+    const auto w = at(450, 530, 610, 680);
+    const Vec3f wo{0, 0, 1}, wi = direction(30, 0);
+    auto texel_value = [](int x) { return std::lround(0.2f * (x + 1) * 255) / 255.0f; };
+    // "channel": "r": the red value as data, flat over the wavelengths.
+    const Material r = parse(
+        {{"type", "diffuse"}, {"reflectance", {{"texture", "ramp.png"}, {"channel", "r"}, {"filter", "nearest"}}}});
+    for (int x = 0; x < 4; ++x) {
+        const SampledSpectrum f = r.eval(wo, wi, w, {(x + 0.5f) / 4, 0.5f}) * kPi;
+        for (int j = 0; j < 4; ++j) EXPECT_NEAR(f[j], texel_value(x), 1e-6f) << x << " " << j;
+    }
+    // Mirror: u in [1, 2) reads 2 - u (texel 3 at u = 1.125, texel 0 at u = 1.875); repeat reads u - 1.
+    const Material mirror = parse(
+        {{"type", "diffuse"},
+         {"reflectance", {{"texture", "ramp.png"}, {"channel", "r"}, {"filter", "nearest"}, {"wrap", "mirror"}}}});
+    EXPECT_NEAR(mirror.eval(wo, wi, w, {1.125f, 0.5f})[0] * kPi, texel_value(3), 1e-6f);
+    EXPECT_NEAR(mirror.eval(wo, wi, w, {1.875f, 0.5f})[0] * kPi, texel_value(0), 1e-6f);
+    EXPECT_NEAR(mirror.eval(wo, wi, w, {-0.125f, 0.5f})[0] * kPi, texel_value(0), 1e-6f);
+    EXPECT_NEAR(r.eval(wo, wi, w, {1.125f, 0.5f})[0] * kPi, texel_value(0), 1e-6f);
+    // Bilinear at the mirrored edge repeats the edge texel (no wrap-around to the other side).
+    const Material mirror_bl =
+        parse({{"type", "diffuse"}, {"reflectance", {{"texture", "ramp.png"}, {"channel", "r"}, {"wrap", "mirror"}}}});
+    EXPECT_NEAR(mirror_bl.eval(wo, wi, w, {0.99f, 0.5f})[0] * kPi, texel_value(3), 1e-6f);
+    // "encoding": "linear": the 8-bit values are the linear RGB (no sRGB decoding).
+    const Material lin =
+        parse({{"type", "diffuse"},
+               {"reflectance", {{"texture", "ramp.png"}, {"encoding", "linear"}, {"filter", "nearest"}}}});
+    const float lr = texel_value(1), lg = std::lround(0.2f * 255) / 255.0f;
+    const auto expect = color::rgb_reflectance(lr, lg, lg).sample(w);
+    const SampledSpectrum f = lin.eval(wo, wi, w, {0.375f, 0.5f}) * kPi;
+    for (int j = 0; j < 4; ++j) EXPECT_NEAR(f[j], expect[j], 2e-3f) << j;
+    // Bad values: one line naming the key.
+    EXPECT_NE(parse_error({{"type", "diffuse"}, {"reflectance", {{"texture", "ramp.png"}, {"channel", "x"}}}})
+                  .find("/reflectance/channel"),
+              std::string::npos);
+    EXPECT_NE(parse_error({{"type", "diffuse"}, {"reflectance", {{"texture", "ramp.png"}, {"encoding", "gamma"}}}})
+                  .find("/reflectance/encoding"),
+              std::string::npos);
+    EXPECT_NE(parse_error({{"type", "diffuse"}, {"reflectance", {{"texture", "ramp.png"}, {"wrap", "mirrored"}}}})
+                  .find("(repeat, clamp, mirror)"),
+              std::string::npos);
+}
+
 TEST(MaterialTexture, SpectralExrReflectance) {
     io::SpectralImage im(1, 2, {400, 700});
     im.pixel(0, 0)[0] = 0.1f, im.pixel(0, 0)[1] = 0.7f;  // top
@@ -436,6 +488,7 @@ TEST(MaterialEnergy, NoSampleWeightExceedsOne) {
     const std::vector<Json> specs = {
         {{"type", "diffuse"}, {"reflectance", 1.0}},
         {{"type", "diffuse"}, {"reflectance", {{"texture", "white.png"}}}},
+        {{"type", "diffuse_transmission"}, {"reflectance", 0.45}, {"transmittance", 0.55}},
         {{"type", "thin_glass"}, {"transmittance", 0.9}, {"reflectance", 0.1}},
         {{"type", "thin_glass"}, {"material", "glass/BK7"}, {"thickness_mm", 0.001}},
         {{"type", "thin_glass"}, {"material", "glass/soda-lime"}, {"transmittance", "pane.csv"}},
@@ -512,6 +565,7 @@ TEST(MaterialRegistry, EveryTypeParsesUnderItsOwnName) {
         {"blend",
          {{"type", "blend"}, {"a", {{"type", "diffuse"}}}, {"b", {{"type", "conductor"}, {"material", "gold"}}}}},
         {"anisotropic_conductor", {{"type", "anisotropic_conductor"}, {"material", "gold"}}},
+        {"diffuse_transmission", {{"type", "diffuse_transmission"}}},
         {"alloy",
          {{"type", "alloy"},
           {"metals", {{{"material", "gold"}, {"fraction", 0.5}}, {{"material", "silver"}, {"fraction", 0.5}}}}}},
@@ -1257,4 +1311,211 @@ TEST(MaterialLayered, RoughOverMetalIsConductorWithTheStackAsFresnel) {
                         {"base", {{"type", "dielectric"}, {"ior", 1.5}}},
                         {"roughness", 0.2}},
                        "/materials/m/roughness", "conductor base");
+}
+
+// --- Diffuse transmission (scene/materials/diffuse_transmission.cpp) ----------------------------
+// Its lobes and reciprocity, the hemispherical albedo rho + tau (quadrature and the sampler's
+// estimate), chi-square of the sampler from both sides, the load check rho + tau <= 1, and
+// renders: a sheet under the sun seen from below (L = tau E cos / pi) and from above
+// (rho E cos / pi), with the direct and the path integrator, and a white furnace (a sheet of
+// albedo 1 vanishes in a uniformly lit room: next-event estimation through the sheet and MIS).
+
+namespace {
+
+// A reflectance falling and a transmittance rising with the wavelength, summing to 0.9 at most.
+Json sheet() {
+    test::write_temp("dt_r.csv", "wavelength_nm,value\n400,0.6\n700,0.1\n");
+    test::write_temp("dt_t.csv", "wavelength_nm,value\n400,0.2\n700,0.8\n");
+    return {{"type", "diffuse_transmission"}, {"reflectance", "dt_r.csv"}, {"transmittance", "dt_t.csv"}};
+}
+
+}  // namespace
+
+TEST(MaterialDiffuseTransmission, LobesAreRhoAndTauOverPiAndReciprocal) {
+    const Material m = parse(sheet());
+    EXPECT_FALSE(m.is_specular());
+    EXPECT_FALSE(m.passes_shadow_rays());
+    EXPECT_FALSE(m.transmission_changes_medium());
+    EXPECT_TRUE(m.transmits_diffusely());
+    const auto w = at(400, 500, 600, 700);
+    const float rho[4] = {0.6f, 0.6f - 0.5f / 3.0f, 0.1f + 0.5f / 3.0f, 0.1f};
+    const float tau[4] = {0.2f, 0.4f, 0.6f, 0.8f};
+    KeyedRng rng{KeyedRng::make_stream(41, 0, 0)};
+    for (int i = 0; i < 2000; ++i) {
+        const Vec3f wo = direction(179.0f * rng.next() + 0.5f, 360.0f * rng.next());
+        const Vec3f wi = direction(179.0f * rng.next() + 0.5f, 360.0f * rng.next());
+        const SampledSpectrum a = m.eval(wo, wi, w), b = m.eval(wi, wo, w);
+        const bool same = (wo.z > 0) == (wi.z > 0);
+        for (int j = 0; j < 4; ++j) {
+            EXPECT_EQ(a[j], b[j]) << "reciprocity, sample " << i;
+            EXPECT_NEAR(a[j], (same ? rho[j] : tau[j]) / kPiD, 1e-6) << i << " band " << j;
+        }
+    }
+    // The importance mode is the same function (no refraction, nothing to scale).
+    const Vec3f wo = direction(30, 10), wi = direction(140, 200);
+    EXPECT_EQ(m.eval(wo, wi, w, {}, true, TransportMode::kImportance)[2], m.eval(wo, wi, w)[2]);
+}
+
+TEST(MaterialDiffuseTransmission, AlbedoIsRhoPlusTauFromBothSides) {
+    const Material m = parse(sheet());
+    const auto w = at(400, 500, 600, 700);
+    for (const float theta : {0.0f, 50.0f, 85.0f, 130.0f, 175.0f}) {
+        const Vec3f wo = direction(theta, 70);
+        // Quadrature of f |cos| over the sphere (midpoint in cos theta and phi).
+        const int n = 256;
+        double quad[4] = {0, 0, 0, 0};
+        for (int a = 0; a < n; ++a)
+            for (int b = 0; b < n; ++b) {
+                const float z = -1.0f + 2.0f * (a + 0.5f) / n, phi = 2.0f * kPi * (b + 0.5f) / n;
+                const float s = std::sqrt(std::max(0.0f, 1.0f - z * z));
+                const SampledSpectrum f = m.eval(wo, {s * std::cos(phi), s * std::sin(phi), z}, w);
+                for (int j = 0; j < 4; ++j) quad[j] += f[j] * std::fabs(z) * (2.0 / n) * (2.0 * kPiD / n);
+            }
+        // The sampler's estimate: every weight is rho / P_r or tau / P_t.
+        double mc[4] = {0, 0, 0, 0};
+        const int samples = 100000;
+        for (int i = 0; i < samples; ++i) {
+            KeyedRng rng{KeyedRng::make_stream(42, static_cast<uint64_t>(i), 0)};
+            const float ul = rng.next();
+            const BsdfSample s = m.sample(wo, ul, {rng.next(), rng.next()}, w);
+            if (!s.valid()) continue;
+            EXPECT_EQ(s.is_transmission(), (s.wi.z > 0) != (wo.z > 0));
+            for (int j = 0; j < 4; ++j) mc[j] += s.f[j] * std::fabs(s.wi.z) / s.pdf;
+        }
+        const float rho[4] = {0.6f, 0.6f - 0.5f / 3.0f, 0.1f + 0.5f / 3.0f, 0.1f};
+        const float tau[4] = {0.2f, 0.4f, 0.6f, 0.8f};
+        for (int j = 0; j < 4; ++j) {
+            EXPECT_NEAR(quad[j], rho[j] + tau[j], 2e-3) << "theta " << theta << " band " << j;
+            EXPECT_NEAR(mc[j] / samples, rho[j] + tau[j], 1e-2) << "theta " << theta << " band " << j;
+        }
+    }
+    // White furnace: rho + tau = 1 returns all of it, at any angle.
+    const Material white = parse({{"type", "diffuse_transmission"}, {"reflectance", 0.35}, {"transmittance", 0.65}});
+    EXPECT_FLOAT_EQ(white.max_albedo(), 1.0f);
+    for (int i = 0; i < 1000; ++i) {
+        KeyedRng rng{KeyedRng::make_stream(43, static_cast<uint64_t>(i), 0)};
+        const Vec3f wo = direction(179.0f * rng.next(), 360.0f * rng.next());
+        const BsdfSample s = white.sample(wo, rng.next(), {rng.next(), rng.next()}, w);
+        if (!s.valid()) continue;
+        // One lobe at a time: weight rho / P_r = tau / P_t = rho + tau = 1.
+        EXPECT_NEAR((s.f * (std::fabs(s.wi.z) / s.pdf))[1], 1.0f, 1e-5f);
+    }
+}
+
+TEST(MaterialDiffuseTransmission, SamplingMatchesPdfChi2FromBothSides) {
+    const Material m = parse(sheet());
+    const auto w = at(450, 520, 610, 690);
+    for (const float theta : {20.0f, 80.0f, 120.0f}) {
+        const Vec3f wo = direction(theta, 30);
+        const auto r = chi2_material(m, wo, w, 44);
+        EXPECT_TRUE(r.passed) << "theta " << theta << ": " << r.to_string();
+        EXPECT_NEAR(r.pdf_integral, 1.0, 2e-3);
+        for (int i = 0; i < 100; ++i) {
+            const BsdfSample s =
+                m.sample(wo, (i + 0.5f) / 100, {(i * 37 % 100 + 0.5f) / 100, (i * 61 % 100 + 0.5f) / 100}, w);
+            ASSERT_TRUE(s.valid());
+            EXPECT_EQ(s.f[0], m.eval(wo, s.wi, w)[0]);
+            EXPECT_EQ(s.pdf, m.pdf(wo, s.wi, w));
+        }
+    }
+    // Nothing to return: no sample, pdf 0.
+    const Material black = parse({{"type", "diffuse_transmission"}, {"transmittance", 0}});
+    EXPECT_FALSE(black.sample({0, 0, 1}, 0.5f, {0.3f, 0.6f}, w).valid());
+    EXPECT_EQ(black.pdf({0, 0, 1}, {0, 0, -1}, w), 0.0f);
+}
+
+TEST(MaterialDiffuseTransmission, ParseErrors) {
+    // Defaults: tau 0.5, rho 0.
+    EXPECT_EQ(parse_error({{"type", "diffuse_transmission"}}), "");
+    std::string e = parse_error({{"type", "diffuse_transmission"}, {"reflectance", 0.5}, {"transmittance", 0.6}});
+    EXPECT_NE(e.find("/materials/m/transmittance"), std::string::npos) << e;
+    EXPECT_NE(e.find("reflectance + transmittance = 1.1"), std::string::npos) << e;
+    // Exceeding 1 in one band only (around 600 nm) is found and named.
+    test::write_temp("dt_bump.csv", "wavelength_nm,value\n200,0.2\n590,0.2\n600,0.7\n610,0.2\n2500,0.2\n");
+    e = parse_error({{"type", "diffuse_transmission"}, {"reflectance", 0.4}, {"transmittance", "dt_bump.csv"}});
+    EXPECT_NE(e.find("nm > 1"), std::string::npos) << e;
+    EXPECT_NE(e.find(" at 59"), std::string::npos) << e;  // the first wavelength past 1: 59x nm
+    // Values outside [0, 1] and unknown keys, as for every reflectance.
+    EXPECT_NE(parse_error({{"type", "diffuse_transmission"}, {"transmittance", 1.2}}), "");
+    EXPECT_NE(parse_error({{"type", "diffuse_transmission"}, {"transmitance", 0.2}}).find("transmittance"),
+              std::string::npos);
+}
+
+namespace {
+
+// A 200 m square sheet at z = 0 under a sun of irradiance E at `elevation`, seen by a camera
+// 5 m below (below = true) or above.
+scene::Scene sheet_under_sun(const char* integrator, bool below, float rho, float tau, float E, float elevation_deg) {
+    const float el = degrees_to_radians(elevation_deg);
+    Json j;
+    j["camera"] = {{"eye", {0, 0, below ? -5 : 5}},
+                   {"look_at", {0, 0, 0}},
+                   {"up", {0, 1, 0}},
+                   {"fov_deg", 20},
+                   {"width", 8},
+                   {"height", 8}};
+    j["render"] = {{"spp", 4}, {"integrator", integrator}, {"max_depth", 8}};
+    j["materials"] = {{"sheet", {{"type", "diffuse_transmission"}, {"reflectance", rho}, {"transmittance", tau}}}};
+    j["meshes"] = Json::array({{{"file", "plane"}}});
+    j["lights"] = Json::array({{{"type", "sun"},
+                                {"direction", {std::cos(el), 0.0f, std::sin(el)}},
+                                {"irradiance", E},
+                                {"angular_diameter_deg", 0}}});
+    scene::MeshMap m;
+    m["plane"] = test::quad_mesh({-100, -100, 0}, {200, 0, 0}, {0, 200, 0}, "sheet");
+    auto s = test::scene_from(j, m);
+    // Beyond 360-830 nm the wavelength pdf is flat: each sample's estimate of a flat spectrum is
+    // exact (as in tests/render/analytic_test.cpp).
+    s.settings.wavelengths = {300.0f, 1000.0f};
+    return s;
+}
+
+ImageF render_spectral(const scene::Scene& s) {
+    render::RenderOptions o;
+    o.spectral_bins = 1;
+    render::RenderStats st;
+    auto film = render::render_image(s, o, st);
+    return film->spectral(s.settings.spp);
+}
+
+}  // namespace
+
+TEST(MaterialDiffuseTransmission, SheetUnderTheSunTransmitsTauEOverPi) {
+    const float rho = 0.3f, tau = 0.5f, E = 2.0f, elevation = 60.0f;
+    const double cos_i = std::sin(degrees_to_radians(elevation));
+    for (const char* integrator : {"direct", "path"}) {
+        for (const bool below : {true, false}) {
+            const ImageF L = render_spectral(sheet_under_sun(integrator, below, rho, tau, E, elevation));
+            const double expected = (below ? tau : rho) * E * cos_i / kPiD;
+            for (float v : L.data) EXPECT_NEAR(v, expected, 1e-5 * expected) << integrator << " below=" << below;
+        }
+    }
+}
+
+TEST(MaterialDiffuseTransmission, WhiteSheetVanishesInAFurnace) {
+    // A closed room of emission 1 and albedo 0.5 has L = 1 / (1 - 0.5) = 2 everywhere; a sheet of
+    // albedo 1 (rho + tau = 1) across it changes nothing, seen from either side. Lights behind
+    // the sheet are reached by next-event estimation through it and by BSDF samples, weighted
+    // by MIS: a missing or doubled strategy shows as a sheet darker or brighter than 2.
+    for (const float rho : {0.2f, 0.7f}) {
+        for (const float eye_z : {0.25f, 0.75f}) {
+            Json j;
+            j["camera"] = {{"eye", {0.5, 0.5, eye_z}},
+                           {"look_at", {0.5, 0.5, 0.5}},
+                           {"up", {0, 1, 0}},
+                           {"fov_deg", 60},
+                           {"width", 12},
+                           {"height", 12}};
+            j["render"] = {{"spp", 64}, {"integrator", "path"}, {"max_depth", 1000}, {"seed", 5}};
+            j["materials"] = {
+                {"wall", {{"type", "diffuse"}, {"reflectance", 0.5}, {"emission", 1.0}}},
+                {"sheet", {{"type", "diffuse_transmission"}, {"reflectance", rho}, {"transmittance", 1 - rho}}}};
+            j["meshes"] = Json::array({{{"file", "room"}}, {{"file", "sheet"}}});
+            scene::MeshMap m;
+            m["room"] = test::box_mesh({0, 0, 0}, {1, 1, 1}, true, "wall");
+            m["sheet"] = test::quad_mesh({0, 0, 0.5f}, {1, 0, 0}, {0, 1, 0}, "sheet");
+            const ImageF L = render_spectral(test::scene_from(j, m));
+            EXPECT_NEAR(test::channel_mean(L, 0), 2.0, 0.02) << "rho " << rho << " eye z " << eye_z;
+        }
+    }
 }

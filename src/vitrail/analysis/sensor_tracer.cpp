@@ -205,9 +205,12 @@ void SensorTracer::trace(Path& path) const {
             path.transport->sun_vertices.push_back(sv);
         }
         if (!transport && !mat.is_specular()) {
-            const Vec3f o = geometry::offset_ray_origin(sp.p, v.ng);
+            // Lights on the far side only through a diffusely transmitting sheet (as camera_vertex.cpp).
+            const bool both_sides = mat.transmits_diffusely();
             lights.sample_all(sp.p, u, [&](LightSample& ls) {
-                if (dot(ls.wi, v.ng) <= 0) return;
+                const bool front_side = dot(ls.wi, v.ng) > 0;
+                if (!both_sides && !front_side) return;
+                const Vec3f o = geometry::offset_ray_origin(sp.p, front_side ? v.ng : -v.ng);
                 const Vec3f wl = v.frame.to_local(ls.wi);
                 const SampledSpectrum f = mat.eval(v.wo, wl, w, sp.uv, v.front);
                 if (f.is_black()) return;

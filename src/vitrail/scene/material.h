@@ -14,6 +14,7 @@
 // |               | thickness_mm, transmittance_map (physical)      | (optics/thin_glass.h)                    |
 // | conductor     | material or eta + k, roughness                  | metal, smooth or GGX (optics/conductor.h)|
 // | dielectric    | material or ior, roughness                      | glass interface (optics/dielectric.h)    |
+// | diffuse_transmission | transmittance, reflectance               | Lambertian sheet, both faces             |
 // Any material may carry "emission" (a radiance spectrum, W m^-2 sr^-1 nm^-1): an area light.
 //
 // Sides. The kernels flip the shading frame so that wo.z > 0 on the side the ray arrives from
@@ -69,6 +70,10 @@ public:
     virtual bool transmission_changes_medium() const { return false; }
     virtual bool has_interior() const { return false; }
     virtual SampledSpectrum medium_transmittance(float distance_m, const SampledWavelengths& w) const;
+
+    // Thin sheets with a non-delta transmission lobe (diffuse_transmission): next-event
+    // estimation samples the lights on both sides of the surface, not only the side wo is on.
+    virtual bool transmits_diffusely() const { return false; }
 };
 
 using MaterialModelPtr = std::shared_ptr<const MaterialModel>;
@@ -95,6 +100,9 @@ struct Material {
     // A transmitted path enters (front) or leaves (back) this material's medium: the kernels
     // track the medium a path is in across such surfaces (dielectrics; not thin sheets).
     bool transmission_changes_medium() const { return model->transmission_changes_medium(); }
+    // Lights behind the surface reach it too (diffuse transmission): next-event estimation
+    // samples both sides.
+    bool transmits_diffusely() const { return model->transmits_diffusely(); }
 
     // uv: the surface's texture coordinates (for textured and mapped materials).
     // front: the ray arrives on the geometric front face (only dielectrics use it, see above).

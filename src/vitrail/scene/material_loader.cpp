@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <iterator>
 
 #include "vitrail/core/error.h"
 #include "vitrail/core/log.h"
@@ -36,7 +37,22 @@ std::shared_ptr<const SpectralTexture> parse_reflectance_texture(JsonObject& t, 
                 t.fail("texture", fmt::format("a reflectance texture must stay within [0, 1] (max {:g} after scale)",
                                               tex->max_value()));
         } else if (has_extension(file, {".png", ".jpg", ".jpeg"})) {
-            tex = std::make_shared<SpectralTexture>(load_rgb_texture(path, scale, filter, wrap));
+            // "channel": one channel as a grey weight (data); else RGB upsampled, its 8-bit values
+            // sRGB-encoded (default) or, "encoding": "linear", linear already.
+            const std::string channel = t.string("channel", "rgb");
+            static const char* kChannels[] = {"r", "g", "b", "a"};
+            const auto c = std::find(std::begin(kChannels), std::end(kChannels), channel);
+            if (c != std::end(kChannels)) {
+                tex = std::make_shared<SpectralTexture>(
+                    load_channel_texture(path, static_cast<int>(c - std::begin(kChannels)), scale, filter, wrap));
+            } else if (channel == "rgb") {
+                const std::string enc = t.string("encoding", "srgb");
+                if (enc != "srgb" && enc != "linear")
+                    t.fail("encoding", fmt::format("unknown encoding '{}' (srgb, linear)", enc));
+                tex = std::make_shared<SpectralTexture>(load_rgb_texture(path, scale, filter, wrap, enc == "srgb"));
+            } else {
+                t.fail("channel", fmt::format("unknown channel '{}' (rgb, r, g, b, a)", channel));
+            }
         } else {
             t.fail("texture", "expected a .png or .jpg (sRGB) or an .exr or .mhdri (spectral) texture");
         }
@@ -139,7 +155,8 @@ TextureWrap parse_wrap(JsonObject& o, TextureWrap fallback) {
     const std::string w = o.string("wrap", fallback == TextureWrap::kRepeat ? "repeat" : "clamp");
     if (w == "repeat") return TextureWrap::kRepeat;
     if (w == "clamp") return TextureWrap::kClamp;
-    o.fail("wrap", fmt::format("unknown wrap '{}' (repeat, clamp)", w));
+    if (w == "mirror") return TextureWrap::kMirror;
+    o.fail("wrap", fmt::format("unknown wrap '{}' (repeat, clamp, mirror)", w));
 }
 Reflectance parse_reflectance(JsonObject& m, const std::string& key, const std::string& base_dir, float fallback) {
     Reflectance r;

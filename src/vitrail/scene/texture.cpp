@@ -67,6 +67,11 @@ void SpectralTexture::update_max() {
 
 int SpectralTexture::wrap_index(int i, int n) const {
     if (m_wrap == TextureWrap::kClamp) return std::clamp(i, 0, n - 1);
+    if (m_wrap == TextureWrap::kMirror) {  // ..., 1, 0 | 0, 1, ..., n - 1 | n - 1, n - 2, ...
+        i %= 2 * n;
+        if (i < 0) i += 2 * n;
+        return i < n ? i : 2 * n - 1 - i;
+    }
     i %= n;
     return i < 0 ? i + n : i;
 }
@@ -87,6 +92,10 @@ SampledSpectrum SpectralTexture::lookup(Vec2f uv, const SampledWavelengths& w) c
     // Into [0, 1] first (keeps the float -> int conversions in range; NaN -> 0).
     auto fold = [this](float x) {
         if (!std::isfinite(x)) return 0.0f;
+        if (m_wrap == TextureWrap::kMirror) {
+            const float m = x - 2.0f * std::floor(0.5f * x);  // [0, 2)
+            return m <= 1.0f ? m : 2.0f - m;
+        }
         return m_wrap == TextureWrap::kRepeat ? x - std::floor(x) : std::clamp(x, 0.0f, 1.0f);
     };
     uv = {fold(uv.x), fold(uv.y)};
@@ -147,18 +156,38 @@ float SpectralTexture::lookup(Vec2f uv, float lambda_nm) const {
     return lookup(uv, w)[0];
 }
 
-SpectralTexture load_rgb_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap) {
+namespace {
+// An 8-bit PNG or JPEG with `channels` channels per texel (stb_image; freed by the caller).
+unsigned char* load_8bit(const std::string& path, int channels, int& w, int& h) {
     check_regular_input(path, "texture file");
-    int w = 0, h = 0, n = 0;
+    int n = 0;
     if (!stbi_info(path.c_str(), &w, &h, &n))
         input_error("{}: not a readable PNG or JPEG image ({})", path, stbi_failure_reason());
     if (static_cast<int64_t>(w) * h > kMaxTexels)
         input_error("{}: {} x {} texels is more than the limit of {} texels", path, w, h, kMaxTexels);
-    unsigned char* px = stbi_load(path.c_str(), &w, &h, &n, 3);
+    unsigned char* px = stbi_load(path.c_str(), &w, &h, &n, channels);
     if (!px) input_error("{}: not a readable PNG or JPEG image ({})", path, stbi_failure_reason());
-    // sRGB decode through a 256-entry table, then one fit per distinct texel value.
+    return px;
+}
+}  // namespace
+
+SpectralTexture load_channel_texture(const std::string& path, int channel, float scale, TextureFilter filter,
+                                     TextureWrap wrap) {
+    int w = 0, h = 0;
+    unsigned char* px = load_8bit(path, 4, w, h);
+    std::vector<float> values(static_cast<size_t>(w) * h);
+    for (size_t i = 0; i < values.size(); ++i) values[i] = std::min(px[4 * i + channel] / 255.0f * scale, 1.0f);
+    stbi_image_free(px);
+    return SpectralTexture::tabulated(w, h, 360.0f, 1.0f, 1, std::move(values), filter, wrap, path);
+}
+
+SpectralTexture load_rgb_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap,
+                                 bool srgb) {
+    int w = 0, h = 0;
+    unsigned char* px = load_8bit(path, 3, w, h);
+    // sRGB decode (or not) through a 256-entry table, then one fit per distinct texel value.
     float lut[256];
-    for (int i = 0; i < 256; ++i) lut[i] = static_cast<float>(color::srgb_decode(i / 255.0));
+    for (int i = 0; i < 256; ++i) lut[i] = srgb ? static_cast<float>(color::srgb_decode(i / 255.0)) : i / 255.0f;
     const auto& up = color::RgbToSpectrum::srgb();
     std::vector<color::SigmoidPolynomial> coeffs(static_cast<size_t>(w) * h);
     for (size_t i = 0; i < coeffs.size(); ++i) {

@@ -29,7 +29,8 @@ using spectral::SampledSpectrum;
 using spectral::SampledWavelengths;
 
 enum class TextureFilter : uint8_t { kNearest, kBilinear };
-enum class TextureWrap : uint8_t { kRepeat, kClamp };
+// kMirror: mirrored repeat (period 2: u in [1, 2) reads 2 - u; Virtuelium's "mirror" mode).
+enum class TextureWrap : uint8_t { kRepeat, kClamp, kMirror };
 
 class SpectralTexture {
 public:
@@ -101,7 +102,14 @@ struct Reflectance {
 // An 8-bit sRGB PNG or JPEG (stb_image): sRGB-decoded to linear, scaled by `scale` (the result
 // clamped to [0, 1]), each texel fitted to a sigmoid polynomial. InputError naming the file if it
 // is missing or not a readable image.
-SpectralTexture load_rgb_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap);
+// srgb = false: the 8-bit values are linear RGB already (no sRGB decoding; Virtuelium's reading).
+SpectralTexture load_rgb_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap,
+                                 bool srgb = true);
+// One channel (0 R, 1 G, 2 B, 3 A: 255 where the image has no alpha) of an 8-bit PNG or JPEG as
+// data, value / 255 times scale (clamped to [0, 1]), the same at every wavelength: a weight or
+// mask (Virtuelium's Textured `alpha`, which reads the red channel).
+SpectralTexture load_channel_texture(const std::string& path, int channel, float scale, TextureFilter filter,
+                                     TextureWrap wrap);
 // A spectral EXR (io/spectral_exr.h layout) or a Virtuelium .mhdri (io/mhdri.h) times `scale`, resampled onto a regular wavelength grid
 // (its smallest bin spacing, at least 1 nm).
 SpectralTexture load_spectral_texture(const std::string& path, float scale, TextureFilter filter, TextureWrap wrap);

@@ -28,9 +28,10 @@ struct Medium {
     std::string name, file;
     int line = 0;
     bool builtin = false;  // the implicit `default` (n = 1)
-    bool diffuse = false, transmittance = false, indices = false, pigments = false;
+    bool diffuse = false, transmits = false, indices = false, pigments = false;
     bool opaque = false, dispersion = false;
     std::vector<double> reflectance, n, k;  // k: the extinction coefficient (n kappa)
+    std::vector<double> transmittance;      // diffuse tau, already divided by 1 - reflectance
     std::vector<double> km_k, km_s;         // Kubelka-Munk K and S (the pigment file's k and s)
     std::string indices_file;
 };
@@ -206,8 +207,15 @@ private:
         fail(m_path, c, "not an element of <scenery> (camera, renderer, medium, texture, source, surface, include)");
     }
 
+    // <texture name file>: an image a `Textured` material names (its file resolved now, read by
+    // the scene loader).
     void texture_element(const XmlElement& e) {
-        not_yet(m_path, e, "<texture> (textured and mapped materials, sphere-map environments)");
+        if (!e.children.empty()) fail(m_path, e.children[0], "a <texture> has no children");
+        const std::string name = text(e, "name");
+        if (name.empty()) fail(m_path, e, "a <texture> needs name=\"..\"");
+        if (!e.has("file")) fail(m_path, e, "a <texture> needs file=\"<image>\"");
+        m_textures[name] = fs::absolute(resolve(text(e, "file"), m_path, e, "file")).lexically_normal().string();
+        unread_note(m_path, e);
     }
     void include_element(const XmlElement& e) {
         not_yet(m_path, e, fmt::format("<include format=\"{}\"> (Phanie lighting files)", text(e, "format")));
@@ -496,8 +504,26 @@ private:
             m.diffuse = m.opaque = true;
         }
         if (e.has("transmittance")) {
-            resolve(text(e, "transmittance"), m_path, e, "transmittance");
-            m.transmittance = true;
+            // Lambertian transmission (Virtuelium's LambertianBRDF T): the table divided by
+            // 1 - reflectance where the medium also reflects, as Virtuelium's parser does; the
+            // medium is then not opaque (unless opaque="1" says so).
+            const std::string f = resolve(text(e, "transmittance"), m_path, e, "transmittance");
+            m.transmittance = resampled_field(read_spectral_table(f), "value", m_bands, true);
+            m.reflectance.resize(m_bands.size(), 0.0);
+            for (size_t i = 0; i < m_bands.size(); ++i) {
+                double& t = m.transmittance[i];
+                const double r = m.reflectance[i];
+                if (!(t >= 0 && t <= 1))
+                    fail(m_path, e, fmt::format("{}: transmittance {} at {} nm is outside [0, 1]", f, t, m_bands[i]));
+                if (r > 0 && t > 0) t /= 1 - r;
+                if (!(r + t <= 1 + 1e-9))
+                    fail(m_path, e,
+                         fmt::format("reflectance {:.4g} + transmittance {:.4g} at {} nm exceeds 1 (Virtuelium divides "
+                                     "a medium's transmittance by 1 - its reflectance: {})",
+                                     r, t, m_bands[i], f));
+            }
+            m.transmits = true;
+            m.opaque = false;
         }
         if (e.has("pigments")) {
             // A pigment file's `k` is Kubelka-Munk's K, not an extinction coefficient
@@ -516,7 +542,8 @@ private:
             read_indices(m, e);
             m.indices = true;
         }
-        if (e.has("opaque")) m.opaque = boolean(e, "opaque", false) || m.diffuse;
+        // Virtuelium: opaque="1" makes any medium opaque; opaque="0" changes nothing.
+        if (e.has("opaque")) m.opaque = boolean(e, "opaque", false) || m.opaque;
         m.dispersion = boolean(e, "dispersion", false);
         // vitrail's photons disperse as its camera paths do: one n per band when either disperses
         // (a photondispersion-only prism's rainbow is in the photons; docs/virtuelium.md).
@@ -527,7 +554,7 @@ private:
                             "paths too (Virtuelium's eye rays use the band of largest n)",
                             m_path, e.line, m.name));
         }
-        if (!m.diffuse && !m.transmittance && !m.pigments && !m.indices)
+        if (!m.diffuse && !m.transmits && !m.pigments && !m.indices)
             fail(m_path, e, "a <medium> needs spectrum, transmittance, indices or pigments");
         unread_note(m_path, e);
         m_media[m.name] = std::move(m);
@@ -563,7 +590,10 @@ private:
         if (e.children.empty() || e.children[0].name != "geometry")
             fail(m_path, e, "a <surface>'s first child is its <geometry>");
         m_normal_map.reset();
+        m_sphere_uvs = false;
+        m_uv_tile.reset();
         TriangleMesh mesh = geometry_element(e.children[0]);
+        const bool sphere_uvs = m_sphere_uvs;
         std::optional<NormalMapRef> normal_map = std::move(m_normal_map);
         m_normal_map.reset();
         std::string pattern;
@@ -607,6 +637,7 @@ private:
                              pattern.empty() ? "" : ", " + pattern));
         }
         const std::string mat = material_for(*outside, *inside, material, e);
+        if (m_uv_tile) tile_uvs(mesh, *m_uv_tile, sphere_uvs, normal_map.has_value(), e);
         unread_note(m_path, e);
         if (mesh.indices.empty()) {
             note(fmt::format("{}:{}: <surface name=\"{}\"> has no geometry", m_path, e.line, name));
@@ -614,6 +645,23 @@ private:
         }
         add_mesh(std::move(mesh), mat, name);
         if (normal_map) m_meshes.back().normal_map = std::move(normal_map);
+    }
+
+    // A Textured material's tiling on the surface's uvs: u' = tile_u u, v' = 1 - tile_v v_V, with
+    // v_V Virtuelium's surface coordinate (1 - v on the importer's spheres, v elsewhere), so that
+    // vitrail's texel row (1 - v') H, wrapped, is Virtuelium's wrap(tile_v v_V) H, in repeat and
+    // mirror modes alike.
+    void tile_uvs(TriangleMesh& mesh, Vec2f tile, bool sphere, bool normal_map, const XmlElement& at) {
+        const bool identity = tile.x == 1 && tile.y == 1 && sphere;
+        if (identity) return;
+        if (normal_map)
+            not_yet(m_path, at, "a Textured material's tiling on a surface with a NormalMap (both read the uvs)");
+        if (mesh.uvs.size() != mesh.positions.size())
+            fail(m_path, at, "a Textured material needs a geometry with texture coordinates");
+        for (Vec2f& uv : mesh.uvs) {
+            const float v_v = sphere ? 1.0f - uv.y : uv.y;
+            uv = {tile.x * uv.x, 1.0f - tile.y * v_v};
+        }
     }
 
     // The vitrail material of the interface (outside, [material], inside); table-driven by the
@@ -628,7 +676,7 @@ private:
             {"Blended", &Importer::blended, ""},
             {"Mapped", &Importer::mapped, ""},
             {"Concentration", nullptr, "concentration maps"},
-            {"Textured", nullptr, "textured materials"},
+            {"Textured", &Importer::textured, ""},
             {"Depolarized", nullptr, "depolarised materials (polarisation)"},
         };
         if (!material) return layered(out, in, nullptr, at);
@@ -638,7 +686,7 @@ private:
 
     // The outside medium's real index (a transparent, non-absorbing medium), per band.
     std::vector<double> outside_index(const Medium& out, const XmlElement& at) {
-        if (!out.indices || out.opaque || out.diffuse || out.pigments || out.transmittance)
+        if (!out.indices || out.opaque || out.diffuse || out.pigments || out.transmits)
             not_yet(m_path, at, fmt::format("a surface whose outside medium '{}' is not a clear dielectric", out.name));
         for (double k : out.k)
             if (k != 0) not_yet(m_path, at, fmt::format("an absorbing outside medium '{}'", out.name));
@@ -677,7 +725,14 @@ private:
                     fmt::format("Kubelka-Munk pigment media ('{}') without a thickness "
                                 "(<layer medium thickness>)",
                                 in.name));
-        if (in.transmittance) not_yet(m_path, at, fmt::format("diffuse transmittance (medium '{}')", in.name));
+        if (in.transmits) {
+            note(
+                fmt::format("{}:{}: the diffusely transmitting medium '{}' as a surface's inside: vitrail's sheet "
+                            "reflects and transmits alike from both faces (Virtuelium's inner face transmits all "
+                            "and reflects nothing)",
+                            m_path, at.line, in.name));
+            return diffuse_sheet(in, roughness, where);
+        }
         if (in.diffuse && in.indices) return varnished(out, in.name, in.reflectance, in, roughness, where, at);
         if (in.diffuse) {
             Json j;
@@ -709,6 +764,32 @@ private:
         Json j = {{"type", "dielectric"}, {"material", csv}};
         if (r > 0) j["roughness"] = r;
         return add_material(in.name + "_over_" + out.name + (r > 0 ? fmt::format("_r{:.4g}", r) : ""), j);
+    }
+
+    // A Lambertian medium that transmits (`transmittance`): `diffuse_transmission` of its
+    // reflectance and transmittance (docs/virtuelium.md, "Units and the mapping rules"). Opaque
+    // (opaque="1"), Virtuelium clears T: a `diffuse` reflector. Rough (Oren-Nayar), Virtuelium's
+    // RoughLambertianBRDF keeps R only: `rough_diffuse`, noted.
+    std::string diffuse_sheet(const Medium& m, double roughness, const XmlElement& where) {
+        if (m.indices || m.pigments)
+            not_yet(m_path, where,
+                    fmt::format("a diffusely transmitting medium ('{}') with indices or pigments", m.name));
+        const std::string r_csv = write_csv(m.name + "_reflectance", {"value"}, {m.reflectance});
+        if (roughness > 1e-4) {
+            const double sigma_deg = roughness * 180.0 / kPiD;
+            if (sigma_deg > 90) fail(m_path, where, "an Oren-Nayar roughness above pi/2 radians");
+            note(
+                fmt::format("{}:{}: a rough diffusely transmitting medium '{}': Oren-Nayar reflection only, as "
+                            "Virtuelium renders it (its rough model has no transmission)",
+                            m_path, where.line, m.name));
+            return add_material(m.name + "_rough",
+                                {{"type", "rough_diffuse"}, {"reflectance", r_csv}, {"sigma_deg", sigma_deg}});
+        }
+        if (m.opaque) return add_material(m.name, {{"type", "diffuse"}, {"reflectance", r_csv}});
+        const Json j = {{"type", "diffuse_transmission"},
+                        {"reflectance", r_csv},
+                        {"transmittance", write_csv(m.name + "_transmittance", {"value"}, {m.transmittance})}};
+        return add_material(m.name + "_sheet", j);
     }
 
     static double mean(const std::vector<double>& v) {
@@ -748,7 +829,7 @@ private:
         return add_material(body_name + "_varnished_" + coat.name + (r > 0 ? fmt::format("_r{:.4g}", r) : ""), j);
     }
 
-    static bool fresnel_medium(const Medium& m) { return m.indices && !m.diffuse && !m.pigments && !m.transmittance; }
+    static bool fresnel_medium(const Medium& m) { return m.indices && !m.diffuse && !m.pigments && !m.transmits; }
 
     // A `Layered` material with <layer> children, outside first (docs/virtuelium.md, "Units and the mapping rules"):
     // Kubelka-Munk layers -> `pigment_layer`; Fresnel layers over a Fresnel medium -> `layered`; one Fresnel layer over
@@ -762,6 +843,19 @@ private:
         }
         const std::vector<double> n_out = outside_index(out, at);
         if (all_pigments) return pigment_stack(in, layers, roughness, where, at);
+        // One diffusely transmitting layer between default media (a diffusing sheet, both faces
+        // alike: Virtuelium's stack gives R = rho, T = tau from either side).
+        if (layers.size() == 1 && layers[0].medium->transmits && !layers[0].medium->indices &&
+            !layers[0].medium->pigments) {
+            if (!in.builtin || !out.builtin)
+                not_yet(m_path, where,
+                        fmt::format("a diffusely transmitting <layer> ('{}') with other media than `default` on its "
+                                    "sides",
+                                    layers[0].medium->name));
+            return diffuse_sheet(*layers[0].medium, roughness, where);
+        }
+        if (in.transmits)
+            not_yet(m_path, where, fmt::format("a <layer> stack over the diffusely transmitting medium '{}'", in.name));
         if (!all_fresnel) not_yet(m_path, where, "a <layer> stack mixing Kubelka-Munk, diffuse and Fresnel media");
         if (in.diffuse && !in.indices && !in.pigments) {
             if (layers.size() != 1) not_yet(m_path, where, "several Fresnel <layer>s over a diffuse medium");
@@ -821,6 +915,9 @@ private:
             stack.push_back(e);
         }
         Json j = {{"type", "pigment_layer"}, {"layers", Json()}};
+        if (in.transmits)  // Virtuelium's stack would pass the substrate's T through the paint unchanged
+            not_yet(m_path, at,
+                    fmt::format("Kubelka-Munk layers over the diffusely transmitting medium '{}'", in.name));
         if (in.pigments && !in.diffuse && !in.indices) {
             stack.push_back(km(in));
         } else if (in.diffuse && !in.indices) {
@@ -910,7 +1007,8 @@ private:
     Json blend_part(const Medium& out, const Medium& in, const XmlElement& c, const XmlElement& at) {
         Json child = m_materials.at(material_for(out, in, &c, at));
         const std::string type = child.value("type", "");
-        if (type == "dielectric" || (type == "layered" && child["base"]["type"] == "dielectric"))
+        if (type == "dielectric" || type == "diffuse_transmission" ||
+            (type == "layered" && child["base"]["type"] == "dielectric"))
             not_yet(m_path, c, "a blend of a transmitting material (vitrail's blend reflects only)");
         return child;
     }
@@ -966,6 +1064,79 @@ private:
                         m_path, m->line));
         const Json j = {{"type", "blend"}, {"a", parts[0]}, {"b", parts[1]}, {"weight", {{"texture", map}}}};
         return add_material(fmt::format("mapped_{}", m->line), j);
+    }
+
+    // Textured (Virtuelium's TextureBRDF): `texture` (a declared <texture>) times `amount` as a
+    // Lambertian reflectance, the image's 8-bit values read as linear RGB (as Virtuelium reads
+    // them; upsampled by vitrail's Jakob-Hanika fit where Virtuelium blends seven reference
+    // spectra: noted), tiled by tileU / tileV with modeU / modeV (repeat, mirror; else off: clamp)
+    // -> the surface mesh's uvs scaled (u' = tileU u, v' = 1 - tileV v_V, v_V Virtuelium's surface
+    // coordinate) and the texture's wrap. alpha="off": the texture alone (over a diffuse child,
+    // whose directions Virtuelium samples); alpha="on": blend of the child (weight 1 - a) and the
+    // texture (a), a = the texture's red channel (Virtuelium reads channel 0 as the alpha value).
+    std::string textured(const Medium& out, const Medium& in, const XmlElement* m, const XmlElement& at) {
+        if (m->has("name")) text(*m, "name");
+        const std::string tex_name = text(*m, "texture");
+        const auto t = m_textures.find(tex_name);
+        if (t == m_textures.end())
+            fail(m_path, *m, fmt::format("texture '{}' is not declared (before this line)", tex_name));
+        const double amount = number(m_path, *m, "amount", 1.0);
+        if (!(amount >= 0 && amount <= 1)) fail(m_path, *m, "amount must be in [0, 1]");
+        const double tile_u = number(m_path, *m, "tileU", 1.0), tile_v = number(m_path, *m, "tileV", 1.0);
+        if (!(tile_u > 0 && tile_v > 0 && tile_u <= 1e4 && tile_v <= 1e4))
+            fail(m_path, *m, "tileU and tileV must be in (0, 10000]");
+        auto mode = [&](const char* key) {
+            const std::string v = text(*m, key);
+            return v == "repeat" || v == "mirror" ? v : std::string("off");
+        };
+        const std::string mode_u = mode("modeU"), mode_v = mode("modeV");
+        if (mode_u != mode_v)
+            not_yet(m_path, *m,
+                    fmt::format("modeU=\"{}\" and modeV=\"{}\" differ (a vitrail texture wraps both axes alike)",
+                                mode_u, mode_v));
+        if (mode_u == "off" && (tile_u > 1 || tile_v > 1))
+            not_yet(m_path, *m, "tiling (tileU, tileV > 1) without repeat or mirror");
+        const bool alpha = text(*m, "alpha") == "on";
+        if (m->children.size() > 1) fail(m_path, *m, "a Textured material has at most one child <material>");
+        if (m->children.size() == 1 && m->children[0].name != "material")
+            fail(m_path, m->children[0], "not an element of <material type=\"Textured\"> (material)");
+        const Json child = m->children.empty() ? m_materials.at(layered(out, in, nullptr, at))
+                                               : m_materials.at(material_for(out, in, &m->children[0], at));
+        unread_note(m_path, *m);
+        const Vec2f tile{static_cast<float>(tile_u), static_cast<float>(tile_v)};
+        if (m_uv_tile && (m_uv_tile->x != tile.x || m_uv_tile->y != tile.y))
+            not_yet(m_path, *m, "two Textured materials of different tiling on one surface");
+        m_uv_tile = tile;
+        const std::string wrap = mode_u == "off" ? "clamp" : mode_u;
+        const Json texture = {
+            {"type", "diffuse"},
+            {"reflectance", {{"texture", t->second}, {"encoding", "linear"}, {"scale", amount}, {"wrap", wrap}}}};
+        note(
+            fmt::format("{}:{}: Textured: the texture's linear RGB upsampled by vitrail's fit (Jakob & Hanika 2019; "
+                        "Virtuelium blends seven reference spectra)",
+                        m_path, m->line));
+        const std::string child_type = child.value("type", "");
+        const bool diffuse_child =
+            child_type == "diffuse" || child_type == "rough_diffuse" || child_type == "pigment_layer";
+        if (!alpha) {
+            if (!diffuse_child)
+                not_yet(m_path, *m,
+                        fmt::format("a Textured material with alpha off over a '{}' (Virtuelium then gives the "
+                                    "texture's Lambert value to the child's specular directions)",
+                                    child_type));
+            return add_material(fmt::format("textured_{}", m->line), texture);
+        }
+        if (child_type == "dielectric" || child_type == "diffuse_transmission" ||
+            (child_type == "layered" && child["base"]["type"] == "dielectric"))
+            not_yet(m_path, *m, "a Textured alpha blend over a transmitting material (vitrail's blend reflects only)");
+        if (!diffuse_child)
+            note(
+                fmt::format("{}:{}: Textured alpha=\"on\" over a specular '{}': Virtuelium also adds the texture's "
+                            "Lambert value along the child's specular directions (not reproduced)",
+                            m_path, m->line, child_type));
+        const Json weight = {{"texture", t->second}, {"channel", "r"}, {"wrap", wrap}};
+        return add_material(fmt::format("textured_{}", m->line),
+                            {{"type", "blend"}, {"a", child}, {"b", texture}, {"weight", weight}});
     }
 
     // Beckmann RMS slope m -> vitrail's roughness (GGX alpha = roughness^2, alpha taken as m).
@@ -1077,6 +1248,7 @@ private:
         backface(g);
         const double r = number(m_path, g, "radius", 0);
         if (!(r > 0)) fail(m_path, g, "radius must be > 0");
+        m_sphere_uvs = true;  // v = 1 - Virtuelium's acos(z / r) / pi (tile_uvs)
         return sphere_mesh(vec(m_path, g, "center", {0, 0, 0}), static_cast<float>(r));
     }
 
@@ -1483,6 +1655,9 @@ private:
         std::optional<NormalMapRef> normal_map;
     };
     std::optional<NormalMapRef> m_normal_map;  // of the surface's geometry being read
+    bool m_sphere_uvs = false;                 // that geometry is a Sphere (its v is 1 - Virtuelium's)
+    std::optional<Vec2f> m_uv_tile;            // a Textured material's tiling of that surface's uvs
+    std::map<std::string, std::string> m_textures;  // <texture> name -> absolute image path
 
     std::string m_path;
     const ImportOptions& m_options;

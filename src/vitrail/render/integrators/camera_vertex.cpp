@@ -28,7 +28,8 @@ CameraVertex::CameraVertex(const Kernels& kernels, const lights::LightSampler& l
 
 void CameraVertex::push_shadow(const lights::LightSample& ls, const SampledSpectrum& contrib, float bsdf_pdf) const {
     PathState s = m_ps;
-    s.org = geometry::offset_ray_origin(m_sp->p, m_frame->ng);
+    // A light behind a diffusely transmitting sheet: the ray leaves from the far side.
+    s.org = geometry::offset_ray_origin(m_sp->p, dot(ls.wi, m_frame->ng) > 0 ? m_frame->ng : -m_frame->ng);
     s.dir = ls.wi;
     s.t_lo = 0.0f;
     s.t_hi = ls.t_max;
@@ -46,8 +47,11 @@ void CameraVertex::push_shadow(const lights::LightSample& ls, const SampledSpect
 void CameraVertex::next_event_estimation(bool mis) {
     const ShadingFrame& v = *m_frame;
     const scene::Material& mat = *m_mat;
+    // Lights on the far side count only through a diffusely transmitting sheet (its f is tau/pi
+    // there); other materials' transmission is delta or enters a medium, which NEE does not follow.
+    const bool both_sides = mat.transmits_diffusely();
     m_lights.sample_all(m_sp->p, m_u, [&](lights::LightSample& ls) {
-        if (dot(ls.wi, v.ng) <= 0) return;
+        if (!both_sides && dot(ls.wi, v.ng) <= 0) return;
         const Vec3f wl = v.frame.to_local(ls.wi);
         const SampledSpectrum f = mat.eval(v.wo, wl, m_w, m_sp->uv, v.front);
         if (f.is_black()) return;

@@ -66,7 +66,7 @@ MaterialModelPtr parse_component(JsonObject& m, const std::string& key, const ma
     JsonObject o = m.object(key);
     const Material component = parse_material(o, c.name + "." + key, c.base_dir);  // rejects unknown keys
     if (component.emissive) o.fail("emission", "a blend's component cannot emit (give the blend the emission)");
-    if (component.transmission_changes_medium() || component.passes_shadow_rays())
+    if (component.transmission_changes_medium() || component.passes_shadow_rays() || component.transmits_diffusely())
         o.fail("type", fmt::format("a blend's components reflect only ('{}' transmits)", component.type_name()));
     return component.model;
 }

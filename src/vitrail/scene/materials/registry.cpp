@@ -16,7 +16,8 @@ namespace vitrail::scene::materials {
     X(varnished_diffuse)          \
     X(anisotropic_conductor)      \
     X(alloy)                      \
-    X(blend)
+    X(blend)                      \
+    X(diffuse_transmission)
 
 #define VITRAIL_DECLARE_PARSER(type) MaterialModelPtr parse_##type(JsonObject&, const ParseContext&);
 VITRAIL_MATERIAL_TYPES(VITRAIL_DECLARE_PARSER)
