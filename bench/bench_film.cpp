@@ -63,7 +63,7 @@ void BM_FilmAdd(benchmark::State& state) {
     spectral::SampledSpectrum L(0.3f);
     for (auto _ : state) {
         const uint32_t p = static_cast<uint32_t>(rng.next() * (kW * kH - 1));
-        film.add(p, L, w);
+        film.add(p, 0, L, w);
     }
     state.SetItemsProcessed(state.iterations());
 }

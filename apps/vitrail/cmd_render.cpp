@@ -17,6 +17,7 @@
 #include "sequence.h"
 #include "vitrail/core/error.h"
 #include "vitrail/core/log.h"
+#include "vitrail/io/image_io.h"
 #include "vitrail/render/renderer.h"
 #include "vitrail/sun/time.h"
 
@@ -34,6 +35,7 @@ struct RenderArgs {
     std::optional<float> fov;
     bool quiet = false;
     std::string stats_file;
+    std::string error_map;  // --error-map FILE.exr (render/noise.h error_map)
     std::string up_axis = "y";
     int bays = 6;
     std::string wavelengths;
@@ -110,6 +112,11 @@ int run_render(const RenderArgs& a) {
     const OutputKind kind = output_kind(a.output);
     check_output_path(a.output, "-o");
     if (!a.stats_file.empty()) check_output_path(a.stats_file, "--stats");
+    if (!a.error_map.empty()) {
+        if (output_kind(a.error_map, "--error-map") != OutputKind::Exr)
+            input_error("--error-map {}: must be an .exr file", a.error_map);
+        check_output_path(a.error_map, "--error-map");
+    }
     validate_output_args(a.out, kind);
     validate_sequence_args(a.sequence, a.out, a.output, !a.time_range.empty());
     if (a.up_axis != "y" && a.up_axis != "z") input_error("--up: expected y or z, got '{}'", a.up_axis);
@@ -135,6 +142,11 @@ int run_render(const RenderArgs& a) {
     if (!a.integrator.empty() && !scene::integrator_from_string(a.integrator, st.integrator))
         input_error("--integrator: unknown integrator '{}' (direct, path, photon, sppm)", a.integrator);
     apply_photon_args(a.photon, st.photon);
+    // A stopping rule without --spp: direct, path and photon render up to kRuleMaxSpp samples
+    // per pixel (at most 1e12 samples in all); --spp sets the maximum (docs/architecture.md,
+    // "Noise and adaptive sampling"). sppm's passes do not depend on spp then.
+    constexpr int kRuleMaxSpp = 65536;
+    const bool stopping_rule = st.photon.time_limit_s > 0 || st.photon.noise_target > 0;
     if (!a.wavelengths.empty()) {
         float lo = 0, hi = 0;
         if (std::sscanf(a.wavelengths.c_str(), "%f,%f", &lo, &hi) != 2 || !(lo >= 200 && hi <= 2500 && lo < hi))
@@ -158,6 +170,12 @@ int run_render(const RenderArgs& a) {
     if (a.fov) cam.fov_deg = *a.fov;
     if (const char* why = cam.prepare(); *why) input_error("camera: {}", why);
     apply_crop(a.region, cam);
+    if (stopping_rule && !a.spp)
+        st.spp = static_cast<int>(std::clamp(1e12 / (double(cam.width) * cam.height), 1.0, double(kRuleMaxSpp)));
+    if (!a.error_map.empty() && st.spp < 2 && st.integrator != scene::IntegratorKind::Sppm)
+        input_error("--error-map: the estimate compares two halves of each pixel's samples: needs --spp 2 or more");
+    if (!a.error_map.empty() && !a.time_range.empty())
+        input_error("--error-map: not with an image sequence (--time-range)");
     if (static_cast<double>(st.spp) * cam.width * cam.height > 1e12)
         input_error("--spp: {} samples per pixel at {} x {} is more than 1e12 samples", st.spp, cam.width, cam.height);
 
@@ -222,6 +240,8 @@ int run_render(const RenderArgs& a) {
             write_outputs(path, kind, f, scene, a.out);
         };
     }
+    if (!a.error_map.empty())
+        ro.on_error_map = [&](const ImageF& map) { io::write_exr(a.error_map, map, {"error", "spp"}); };
     auto checkpoint_written = std::make_shared<std::string>();
     setup_checkpoints(ro, a.checkpoint, checkpoint_every_s, a.scene, scene, a.output, checkpoint_written);
     render::RenderStats stats;
@@ -286,6 +306,9 @@ void add_render_command(CLI::App& app) {
         ->capture_default_str()
         ->check(CLI::Range(1, 100000));
     cmd->add_option("--stats", a->stats_file, "Write render statistics (JSON)");
+    cmd->add_option("--error-map", a->error_map,
+                    "Write the noise estimate to this EXR: channel error (standard error of each pixel's luminance "
+                    "over the image's mean) and spp (its samples; sppm: passes)");
     cmd->add_option("--time", a->time, "Time of the scene's sun entry, ISO 8601 with UTC offset");
     cmd->add_option("--time-range", a->time_range,
                     "START END STEP: an image sequence OUT_0000.png ... (STEP e.g. 30m, 1h, 90s)")

@@ -13,8 +13,10 @@ void add_photon_options(CLI::App& cmd, PhotonArgs& a) {
     cmd.add_option("--final-gather", a.final_gather, "Final-gathering rays per camera hit (photon)");
     cmd.add_option("--alpha", a.alpha, "SPPM radius reduction alpha in (0,1)");
     cmd.add_option("--passes", a.passes, "SPPM: stop after N passes");
-    cmd.add_option("--time-limit", a.time_limit, "SPPM: stop after S seconds");
-    cmd.add_option("--noise-target", a.noise_target, "SPPM: stop when the relative standard error falls below X");
+    cmd.add_option("--time-limit", a.time_limit, "Stop after the round (sppm: pass) during which S seconds elapsed");
+    cmd.add_option("--noise-target", a.noise_target,
+                   "Stop when the image's relative standard error falls below X (path, photon, direct: "
+                   "adaptive per 8x8 tile up to --spp; sppm: passes)");
     cmd.add_option("--write-every", a.write_every, "SPPM: write an intermediate image every K passes");
 }
 

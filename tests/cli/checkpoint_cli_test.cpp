@@ -56,6 +56,10 @@ const std::map<std::string, std::string> kIntegrators = {
     {"path", "--integrator path --spp 24"},
     {"photon", "--integrator photon --photons 3000 --final-gather 2 --spp 32"},
     {"sppm", "--integrator sppm --photons 1000 --spp 48"},
+    // Adaptive sampling (docs/architecture.md, "Noise and adaptive sampling"): the decisions
+    // depend on the round size, so the reference has the interrupted renders' rounds of one.
+    {"path_adaptive", "--integrator path --spp 48 --noise-target 0.1"},
+    {"photon_adaptive", "--integrator photon --photons 3000 --final-gather 2 --spp 64 --noise-target 0.15"},
 };
 
 // The uninterrupted image of an integrator (one domain, automatic rounds), made once.
@@ -63,7 +67,8 @@ std::string reference(const std::string& integrator) {
     static std::map<std::string, std::string> made;
     if (auto it = made.find(integrator); it != made.end()) return it->second;
     const std::string out = tmp("ref_" + integrator + ".exr");
-    const auto r = test::run_vitrail("render " + kFrame + " " + kIntegrators.at(integrator) + " -o " + out);
+    const std::string rounds = integrator.find("adaptive") != std::string::npos ? " --round-samples 1" : "";
+    const auto r = test::run_vitrail("render " + kFrame + " " + kIntegrators.at(integrator) + rounds + " -o " + out);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return made[integrator] = out;
 }
@@ -170,7 +175,9 @@ INSTANTIATE_TEST_SUITE_P(Modes, CheckpointCli,
                          ::testing::Values(Case{"path", "one"}, Case{"photon", "one"}, Case{"sppm", "one"},
                                            Case{"path", "domains3"}, Case{"photon", "domains3"},
                                            Case{"sppm", "domains3"}, Case{"path", "mpi2"}, Case{"photon", "mpi2"},
-                                           Case{"sppm", "mpi2"}),
+                                           Case{"sppm", "mpi2"}, Case{"path_adaptive", "one"},
+                                           Case{"photon_adaptive", "one"}, Case{"path_adaptive", "domains3"},
+                                           Case{"path_adaptive", "mpi2"}),
                          [](const auto& info) { return info.param.integrator + "_" + info.param.mode; });
 
 // Round boundaries do not change the image: 1, 5 and the automatic samples per round.

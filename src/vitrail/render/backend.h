@@ -15,6 +15,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/render/film.h"
 #include "vitrail/render/kernels.h"
+#include "vitrail/render/noise.h"
 #include "vitrail/render/path_state.h"
 #include "vitrail/render/photon/map_kernels.h"
 #include "vitrail/render/photon/photon_tracer.h"
@@ -22,16 +23,36 @@
 
 namespace vitrail::render {
 
+// The samples of an adaptive camera pass (render/noise.h): pass sample s of a pixel of tile t
+// (tiles of kNoiseTile pixels, tiles_x a row) is the pixel's sample first[t] + s, taken when
+// s < count[t].
+struct TileSamples {
+    int tiles_x = 0;
+    std::vector<uint32_t> first, count;
+};
+
 // The kernels a pass runs; the record's kind picks among them (step_record, the one place
 // where that is decided).
 struct RecordKernels {
     const Kernels* camera = nullptr;                 // camera paths, continuations, shadow rays
     const photon::MapKernels* maps = nullptr;        // photon mapping: map reads and gathering
     const photon::PhotonKernels* photons = nullptr;  // a photon pass
+    const TileSamples* tiles = nullptr;              // an adaptive pass (nullptr: every pixel alike)
 
     // Camera sample `sample` of pixel (x, y) (under photon mapping with the pass's wavelengths).
     PathState camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
         return maps ? maps->camera_path(x, y, sample) : camera->camera_path(x, y, sample);
+    }
+    // The pixel's sample index of the pass's sample s (camera_pass: sample_begin + i), or false
+    // when an adaptive pass does not take it.
+    bool sample_index(uint32_t x, uint32_t y, uint32_t s, uint32_t& index) const {
+        if (!tiles) {
+            index = s;
+            return true;
+        }
+        const size_t t = size_t(y / kNoiseTile) * size_t(tiles->tiles_x) + x / kNoiseTile;
+        index = tiles->first[t] + s;
+        return s < tiles->count[t];
     }
 };
 
@@ -72,7 +93,8 @@ public:
     virtual ~Backend() = default;
 
     // Camera samples [sample_begin, sample_begin + samples) of every pixel through `kernels`
-    // (camera, and maps under photon mapping) into their film; progress from time to time.
+    // (camera, and maps under photon mapping) into their film (an adaptive pass, kernels.tiles:
+    // those RecordKernels::sample_index takes); progress from time to time.
     virtual void camera_pass(const RecordKernels& kernels, int sample_begin, int samples,
                              const PassProgress& progress) = 0;
     // Kernel and map counters of every camera pass so far (MPI: summed over the ranks).

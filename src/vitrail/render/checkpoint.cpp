@@ -15,9 +15,10 @@ namespace vitrail::render {
 //   u32       version (kCheckpointVersion)
 //   u32       0 (reserved)
 //   u64       H, the length of the header
-//   H bytes   header: JSON {"job": ..., "state": {scalars, "film_values", "sppm_pixels"}}
+//   H bytes   header: JSON {"job": ..., "state": {scalars, "film_values", "sppm_pixels", "tiles"}}
 //   u64       P, the length of the payload
-//   P bytes   payload: the film's int64 accumulators, then sppm's s1 and s2 (double each)
+//   P bytes   payload: the film's int64 accumulators, then sppm's s1 and s2 (double each), then
+//             the adaptive render's samples per tile (u32 each; "tiles" of them, 0 when absent)
 //   u64       FNV-1a 64 of every byte before it
 static_assert(std::endian::native == std::endian::little, "checkpoints are written little-endian");
 
@@ -48,17 +49,20 @@ std::string encode_checkpoint(const nlohmann::json& job, const CheckpointState& 
     st["photons_stored"] = s.photons_stored;
     st["photon_rays"] = s.photon_rays;
     st["elapsed_s"] = s.elapsed_s;
+    st["tiles"] = s.tile_samples.size();
     nlohmann::json h;
     h["job"] = job;
     h["state"] = st;
     const std::string header = h.dump();
 
     std::string out;
-    out.reserve(64 + header.size() + (s.film.size() + 2 * s.s1.size()) * 8);
-    begin_framed(out, kMagic, kCheckpointVersion, header, (s.film.size() + s.s1.size() + s.s2.size()) * 8);
+    const size_t payload = (s.film.size() + s.s1.size() + s.s2.size()) * 8 + s.tile_samples.size() * 4;
+    out.reserve(64 + header.size() + payload);
+    begin_framed(out, kMagic, kCheckpointVersion, header, payload);
     put_array(out, s.film);
     put_array(out, s.s1);
     put_array(out, s.s2);
+    put_array(out, s.tile_samples);
     end_framed(out);
     return out;
 }
@@ -74,7 +78,7 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& path) 
 
     Checkpoint c;
     auto& s = c.state;
-    uint64_t film_values = 0, pixels = 0;
+    uint64_t film_values = 0, pixels = 0, tiles = 0;
     try {
         const auto h = nlohmann::json::parse(header);
         c.job = h.at("job");
@@ -92,17 +96,19 @@ Checkpoint decode_checkpoint(const std::string& bytes, const std::string& path) 
         s.photons_stored = st.at("photons_stored").get<uint64_t>();
         s.photon_rays = st.at("photon_rays").get<uint64_t>();
         s.elapsed_s = st.at("elapsed_s").get<double>();
+        tiles = st.value("tiles", uint64_t(0));  // absent before adaptive sampling: none
     } catch (const nlohmann::json::exception& e) {
         input_error("{}: checkpoint header is malformed: {}", path, e.what());
     }
     const uint64_t px = uint64_t(std::max(s.width, 0)) * uint64_t(std::max(s.height, 0));
     if (s.width < 1 || s.height < 1 || s.spectral_bins < 0 || s.spp < 1 || s.samples_done < 0 ||
-        film_values != px * (3 + uint64_t(s.spectral_bins)) || (pixels != 0 && pixels != px) ||
-        payload_len != (film_values + 2 * pixels) * 8)
+        (film_values != px * (3 + uint64_t(s.spectral_bins)) && film_values != px * (4 + uint64_t(s.spectral_bins))) ||
+        (pixels != 0 && pixels != px) || tiles > px || payload_len != (film_values + 2 * pixels) * 8 + tiles * 4)
         input_error("{}: checkpoint is inconsistent (its sizes and counts do not agree)", path);
     s.film = r.get_array<int64_t>(film_values);
     s.s1 = r.get_array<double>(pixels);
     s.s2 = r.get_array<double>(pixels);
+    s.tile_samples = r.get_array<uint32_t>(tiles);
     return c;
 }
 

@@ -27,7 +27,11 @@ struct CheckpointState {
     std::vector<double> s1, s2;
     double initial_radius_m = 0;
     uint64_t photons_shot = 0, photons_stored = 0, photon_rays = 0;
+    // The time spent so far (the time limits of every integrator).
     double elapsed_s = 0;
+    // An adaptive camera render (--noise-target): the samples per pixel of each noise tile
+    // (render/noise.h); empty: every pixel has samples_done.
+    std::vector<uint32_t> tile_samples;
 };
 
 // A checkpoint file: the job (free JSON of the executable's) and the driver's state.
@@ -37,7 +41,7 @@ struct Checkpoint {
 };
 
 // The format's version; a file of another version is refused.
-inline constexpr uint32_t kCheckpointVersion = 1;
+inline constexpr uint32_t kCheckpointVersion = 2;
 
 // The bytes of a checkpoint (the format is in docs/architecture.md, "Checkpoints").
 std::string encode_checkpoint(const nlohmann::json& job, const CheckpointState& state);

@@ -27,12 +27,6 @@ private:
 // rank; a collective call); sets stats.interrupted and stats.signal.
 bool poll_interrupt(Backend& backend, RenderStats& stats);
 
-// Camera rounds of round_samples(spp) samples over `backend` until spp samples per pixel are
-// done or an interruption stops them between rounds; returns the samples per pixel done.
-// Progress fractions are of the spp samples; rays_before is added to the rays reported.
-int camera_rounds(Backend& backend, const RecordKernels& kernels, int spp, ProgressReporter& progress,
-                  uint64_t rays_before, RenderStats& stats);
-
 // Checkpoints at round boundaries (RenderOptions::on_checkpoint, render/checkpoint.h).
 class CheckpointClock {
 public:
@@ -49,10 +43,15 @@ private:
     double m_every_s = 0, m_last = 0;
 };
 
-// The camera rounds of direct, path and photon with checkpoints: from the checkpoint's samples
-// (options.resume: its film sums are added on the process that writes the image, so the final
-// share_film sums them once) to spp, a checkpoint when due and when interrupted. `film` is
-// shared (share_film) on return; returns the samples per pixel done.
+// The camera rounds of direct, path and photon, with their stopping rules, adaptive sampling
+// and checkpoints (docs/architecture.md, "Noise and adaptive sampling"): from the checkpoint's
+// samples (options.resume: its film sums are added on the process that writes the image, so the
+// final share_film sums them once) to spp per pixel, or until --time-limit or --noise-target
+// (settings.photon) stops them; a checkpoint when due and when interrupted. `film` is shared
+// (share_film) and normalised (each pixel the mean of its samples) on return; stats gets the
+// samples taken (samples, samples_done, samples_planned, extra mean_spp, noise_estimate,
+// noise_tiles, noise_tiles_converged) and opt.on_error_map the error map. Returns the fewest
+// samples per pixel of any tile.
 int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& options, Backend& backend,
                                const RecordKernels& kernels, Film& film, ProgressReporter& progress,
                                uint64_t rays_before, RenderStats& stats);

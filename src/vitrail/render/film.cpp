@@ -7,8 +7,13 @@
 namespace vitrail::render {
 
 Film::Film(int width, int height, double reference_luminance, const spectral::Observer& observer,
-           spectral::WavelengthRange range, int spectral_bins)
-    : m_width(width), m_height(height), m_bins(spectral_bins), m_range(range), m_observer(observer) {
+           spectral::WavelengthRange range, int spectral_bins, bool halves)
+    : m_width(width),
+      m_height(height),
+      m_bins(spectral_bins),
+      m_range(range),
+      m_observer(observer),
+      m_reference_luminance(reference_luminance) {
     m_quantum_xyz = reference_luminance * 0x1p-32;
     m_inv_quantum_xyz = 1.0 / m_quantum_xyz;
     // Spectral radiance of the reference: luminance / (683 lm/W x ~107 nm of ybar).
@@ -21,6 +26,19 @@ Film::Film(int width, int height, double reference_luminance, const spectral::Ob
         m_spec = std::make_unique<std::atomic<int64_t>[]>(m_bins * n);
         for (size_t i = 0; i < m_bins * n; ++i) m_spec[i].store(0, std::memory_order_relaxed);
     }
+    if (halves) {
+        m_half = std::make_unique<std::atomic<int64_t>[]>(n);
+        for (size_t i = 0; i < n; ++i) m_half[i].store(0, std::memory_order_relaxed);
+    }
+}
+
+std::unique_ptr<Film> Film::luminance_copy() const {
+    auto f = std::make_unique<Film>(m_width, m_height, m_reference_luminance, m_observer, m_range, 0, has_halves());
+    const size_t n = size_t(m_width) * m_height;
+    for (size_t i = 0; i < 3 * n; ++i) f->m_xyz[i].store(m_xyz[i].load(), std::memory_order_relaxed);
+    for (size_t i = 0; m_half && i < n; ++i) f->m_half[i].store(m_half[i].load(), std::memory_order_relaxed);
+    if (overflowed()) f->set_overflowed();
+    return f;
 }
 
 void Film::add_fixed(std::atomic<int64_t>& cell, double value, double inv_quantum) {
@@ -37,12 +55,15 @@ void Film::add_fixed(std::atomic<int64_t>& cell, double value, double inv_quantu
     if (__builtin_add_overflow(old, v, &sum)) m_overflow = true;
 }
 
-void Film::add(uint32_t pixel, const spectral::SampledSpectrum& L, const spectral::SampledWavelengths& w) {
+void Film::add(uint32_t pixel, uint32_t sample, const spectral::SampledSpectrum& L,
+               const spectral::SampledWavelengths& w) {
     const spectral::Xyz c = m_observer.to_xyz(L, w);
     std::atomic<int64_t>* cell = &m_xyz[3 * size_t(pixel)];
     add_fixed(cell[0], c.x, m_inv_quantum_xyz);
     add_fixed(cell[1], c.y, m_inv_quantum_xyz);
     add_fixed(cell[2], c.z, m_inv_quantum_xyz);
+    // The same rounding as cell[1]: the even half's sum is the total minus this, exactly.
+    if (m_half && (sample & 1u)) add_fixed(m_half[pixel], c.y, m_inv_quantum_xyz);
     if (m_bins > 0) {
         // E[sum_j L_j/(N pdf_j) 1{lambda_j in bin}] / width = mean radiance over the bin.
         const float bin_width = m_range.width() / m_bins;
@@ -59,21 +80,37 @@ void Film::add(uint32_t pixel, const spectral::SampledSpectrum& L, const spectra
 void Film::set_samples_done(int done, int nominal) {
     if (done < 1 || nominal < 1) throw std::invalid_argument("Film::set_samples_done: counts must be >= 1");
     m_read_scale = done == nominal ? 1.0 : double(nominal) / double(done);
+    m_pixel_scale.clear();
 }
 
-ImageF Film::xyz(int spp) const {
-    ImageF img(m_width, m_height, 3);
-    const double k = m_quantum_xyz / spp * m_read_scale;
-    for (size_t i = 0; i < img.data.size(); ++i) img.data[i] = static_cast<float>(m_xyz[i].load() * k);
+void Film::set_samples_per_pixel(std::vector<uint32_t> samples, int nominal) {
+    if (samples.size() != size_t(m_width) * m_height || nominal < 1)
+        throw std::invalid_argument("Film::set_samples_per_pixel: one count per pixel, nominal >= 1");
+    m_pixel_scale.resize(samples.size());
+    for (size_t i = 0; i < samples.size(); ++i) m_pixel_scale[i] = samples[i] ? double(nominal) / samples[i] : 0.0;
+    m_read_scale = 1.0;
+}
+
+// Accumulators of `channels` per pixel read as means over spp samples (per pixel when set).
+ImageF Film::read(const std::atomic<int64_t>* cells, int channels, double quantum, int spp) const {
+    ImageF img(m_width, m_height, channels);
+    const double k = quantum / spp * m_read_scale;
+    const size_t n = size_t(m_width) * m_height;
+    for (size_t p = 0; p < n; ++p) {
+        const double kp = m_pixel_scale.empty() ? k : k * m_pixel_scale[p];
+        for (int c = 0; c < channels; ++c) {
+            const size_t i = p * channels + c;
+            img.data[i] = static_cast<float>(cells[i].load() * kp);
+        }
+    }
     return img;
 }
+
+ImageF Film::xyz(int spp) const { return read(m_xyz.get(), 3, m_quantum_xyz, spp); }
 
 ImageF Film::spectral(int spp) const {
-    ImageF img(m_width, m_height, std::max(m_bins, 1));
-    if (m_bins == 0) return img;
-    const double k = m_quantum_spec / spp * m_read_scale;
-    for (size_t i = 0; i < img.data.size(); ++i) img.data[i] = static_cast<float>(m_spec[i].load() * k);
-    return img;
+    if (m_bins == 0) return ImageF(m_width, m_height, 1);
+    return read(m_spec.get(), m_bins, m_quantum_spec, spp);
 }
 
 std::vector<float> Film::bin_centers_nm() const {
@@ -88,6 +125,7 @@ uint64_t Film::checksum() const {
     for (size_t i = 0; i < 3 * n; ++i) h = h * 1099511628211ull + static_cast<uint64_t>(m_xyz[i].load());
     for (size_t i = 0; m_spec && i < m_bins * n; ++i)
         h = h * 1099511628211ull + static_cast<uint64_t>(m_spec[i].load());
+    for (size_t i = 0; m_half && i < n; ++i) h = h * 1099511628211ull + static_cast<uint64_t>(m_half[i].load());
     return h;
 }
 
@@ -96,24 +134,31 @@ void Film::merge(const Film& o) {
     for (size_t i = 0; i < 3 * n; ++i) m_xyz[i].fetch_add(o.m_xyz[i].load(), std::memory_order_relaxed);
     for (size_t i = 0; m_spec && o.m_spec && i < m_bins * n; ++i)
         m_spec[i].fetch_add(o.m_spec[i].load(), std::memory_order_relaxed);
+    for (size_t i = 0; m_half && o.m_half && i < n; ++i)
+        m_half[i].fetch_add(o.m_half[i].load(), std::memory_order_relaxed);
     if (o.overflowed()) m_overflow = true;
 }
 
 std::vector<int64_t> Film::raw_accumulators() const {
     const size_t n = size_t(m_width) * m_height;
-    std::vector<int64_t> raw((3 + m_bins) * n);
+    std::vector<int64_t> raw((3 + m_bins + (m_half ? 1 : 0)) * n);
     for (size_t i = 0; i < 3 * n; ++i) raw[i] = m_xyz[i].load(std::memory_order_relaxed);
     for (size_t i = 0; m_spec && i < m_bins * n; ++i) raw[3 * n + i] = m_spec[i].load(std::memory_order_relaxed);
+    for (size_t i = 0; m_half && i < n; ++i) raw[(3 + m_bins) * n + i] = m_half[i].load(std::memory_order_relaxed);
     return raw;
 }
 
 void Film::add_raw_accumulators(const std::vector<int64_t>& raw) {
     const size_t n = size_t(m_width) * m_height;
-    if (raw.size() != (3 + m_bins) * n) throw std::invalid_argument("Film::add_raw_accumulators: size mismatch");
+    if (raw.size() != (3 + m_bins + (m_half ? 1 : 0)) * n)
+        throw std::invalid_argument("Film::add_raw_accumulators: size mismatch");
     for (size_t i = 0; i < 3 * n; ++i) m_xyz[i].fetch_add(raw[i], std::memory_order_relaxed);
     for (size_t i = 0; m_spec && i < m_bins * n; ++i) m_spec[i].fetch_add(raw[3 * n + i], std::memory_order_relaxed);
+    for (size_t i = 0; m_half && i < n; ++i) m_half[i].fetch_add(raw[(3 + m_bins) * n + i], std::memory_order_relaxed);
 }
 
-size_t Film::memory_bytes() const { return size_t(m_width) * m_height * (3 + m_bins) * sizeof(int64_t); }
+size_t Film::memory_bytes() const {
+    return size_t(m_width) * m_height * (3 + m_bins + (m_half ? 1 : 0)) * sizeof(int64_t);
+}
 
 }  // namespace vitrail::render

@@ -7,6 +7,18 @@
 
 namespace vitrail::render {
 
+namespace {
+// The base-2 radical inverse of i (van der Corput), in [0, 1).
+float radical_inverse2(uint32_t i) {
+    i = (i << 16) | (i >> 16);
+    i = ((i & 0x00ff00ffu) << 8) | ((i & 0xff00ff00u) >> 8);
+    i = ((i & 0x0f0f0f0fu) << 4) | ((i & 0xf0f0f0f0u) >> 4);
+    i = ((i & 0x33333333u) << 2) | ((i & 0xccccccccu) >> 2);
+    i = ((i & 0x55555555u) << 1) | ((i & 0xaaaaaaaau) >> 1);
+    return std::min(static_cast<float>(i >> 8) * 0x1p-24f, 0x1.fffffep-1f);
+}
+}  // namespace
+
 Kernels::Kernels(const scene::Scene& scene, Film& film)
     : Kernels(scene, film, scene.settings.integrator == scene::IntegratorKind::Direct) {}
 
@@ -39,10 +51,16 @@ PathState Kernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
     ps.sample = sample;
     ps.branch = 0;
     ps.prev_prim = geometry::kInvalidId;
-    // Hero wavelengths stratified over the pixel's samples: sample i takes the i-th slice of
-    // [0,1), jittered (far less colour noise than independent draws, same expectation).
-    const float spp = static_cast<float>(std::max(1, m_scene.settings.spp));
-    ps.lambda_u = std::min((static_cast<float>(sample) + sample_1d(stream, kDimLambda)) / spp, 0x1.fffffep-1f);
+    // Hero wavelengths stratified over the pixel's samples (far less colour noise than
+    // independent draws, same expectation), so that every prefix of them is stratified: an
+    // adaptive render, a time limit or an interruption stops a pixel at any count
+    // (render/noise.h). The even and the odd samples each take the base-2 radical inverse of
+    // their index within their half, each half rotated by its own random offset per pixel
+    // (Cranley & Patterson 1976): the two halves are independent, identically distributed
+    // estimates of the pixel, which the noise estimate compares.
+    const uint64_t rotation = sample_stream(m_scene.settings.seed, pixel, sample & 1u, 0);
+    const float u = radical_inverse2(sample >> 1) + sample_1d(rotation, kDimLambda);
+    ps.lambda_u = std::min(u < 1.0f ? u : u - 1.0f, 0x1.fffffep-1f);
     ps.bsdf_pdf = 0.0f;
     ps.set_portal_pdf(0.0f);
     ps.kind = static_cast<uint8_t>(RayKind::Camera);
@@ -59,7 +77,7 @@ void Kernels::deposit(const PathState& ps, const spectral::SampledSpectrum& L, K
         return;
     }
     if (L.is_black()) return;
-    m_film.add(m_scene.camera.image_pixel(ps.pixel), L, ps.wavelengths(m_scene.settings.wavelengths));
+    m_film.add(m_scene.camera.image_pixel(ps.pixel), ps.sample, L, ps.wavelengths(m_scene.settings.wavelengths));
     ++c.deposits;
 }
 

@@ -20,8 +20,9 @@ struct Progress {
     double fraction = 0;  // of the whole render (sppm with a time limit or a noise target: of the passes allowed)
     double elapsed_s = 0;
     uint64_t rays = 0;
-    // sppm: passes done, photons shot, the current radius (m) and the noise estimate (NaN: none
-    // yet); pass = 0 for the other integrators.
+    // sppm: passes done, photons shot, the current radius (m); pass = 0 for the other
+    // integrators. The noise estimate of every integrator but direct's (render/noise.h;
+    // sppm: docs/photon-mapping.md), NaN or 0: none yet.
     int pass = 0;
     uint64_t photons = 0;
     double radius_m = 0;
@@ -55,6 +56,9 @@ struct RenderOptions {
     std::function<void(const CheckpointState&)> on_checkpoint;
     // The state to continue from (a checkpoint of the same scene and options), or nullptr.
     const CheckpointState* resume = nullptr;
+    // Direct, path, photon: called at the end (on the process that writes the image) with the
+    // noise estimate's error map (render/noise.h error_map: channels "error" and "spp").
+    std::function<void(const ImageF&)> on_error_map;
     // The `photon` integrator's photon pass written to save_photons after it, or read from
     // load_photons instead of it (render/photon/photon_file.h); photon_scene_id: the caller's
     // fingerprint of the scene's files, kept in the file and compared when loading.

@@ -76,7 +76,7 @@ void MapKernels::deposit(const PathState& ps, const SampledSpectrum& L, const Sa
         return;
     }
     if (L.is_black()) return;
-    m_film.add(m_scene.camera.image_pixel(ps.pixel), L, w);
+    m_film.add(m_scene.camera.image_pixel(ps.pixel), ps.sample, L, w);
     ++c.deposits;
 }
 

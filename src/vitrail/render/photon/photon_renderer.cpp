@@ -6,6 +6,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/render/driver.h"
 #include "vitrail/render/kernels.h"
+#include "vitrail/render/noise.h"
 #include "vitrail/render/photon/photon_file.h"
 #include "vitrail/render/photon/photon_map.h"
 #include "vitrail/render/photon/photon_tracer.h"
@@ -60,7 +61,6 @@ std::unique_ptr<Film> render_photon(const scene::Scene& scene, const RenderOptio
                                     Backend& backend) {
     check_photon_settings(scene);
     const auto& ps = scene.settings.photon;
-    const int spp = scene.settings.spp;
     ProgressReporter progress(opt, backend);
     auto film = make_film(scene, opt, scene.reference_luminance());
     const Kernels kernels(scene, *film, /*direct=*/true);
@@ -101,15 +101,11 @@ std::unique_ptr<Film> render_photon(const scene::Scene& scene, const RenderOptio
     const double tc = now_s();
     // Resumed from a checkpoint: the photons and maps above are traced again from the seed (the
     // same bit for bit), the camera rounds go on from the checkpoint's samples.
-    const int done = camera_rounds_checkpointed(scene, opt, backend, RecordKernels{&kernels, &mk}, *film, progress,
-                                                tr.rays, stats);
-    film->set_samples_done(done, spp);
+    // (The film comes back normalised, the samples taken in stats.)
+    camera_rounds_checkpointed(scene, opt, backend, RecordKernels{&kernels, &mk}, *film, progress, tr.rays, stats);
     const double camera_s = now_s() - tc;
     uint64_t lookups = 0;
     record_pass_counters(backend, stats, tr.rays, &lookups);
-    stats.samples = uint64_t(scene.camera.width) * scene.camera.height * done;
-    stats.samples_done = done;
-    stats.samples_planned = spp;
     stats.phase_s["photons"] = tr.trace_s;
     stats.phase_s["photon_map"] = build_s;
     stats.phase_s["trace"] = camera_s;
@@ -283,6 +279,17 @@ std::unique_ptr<Film> render_sppm(const scene::Scene& scene, const RenderOptions
     x["alpha"] = ps.alpha;
     x["photon_lookups"] = lookups;
     if (std::isfinite(noise)) x["noise_estimate"] = noise;
+    if (opt.on_error_map && writes) {
+        // The pass variance of each pixel's mean, as the noise estimate above (0: one pass).
+        std::vector<double> var(npx, 0.0);
+        double mean = 0;
+        for (size_t i = 0; i < npx && pass > 0; ++i) {
+            const double m = s1[i] / pass;
+            if (pass > 1) var[i] = std::max(0.0, (s2[i] - pass * m * m) / (pass - 1)) / pass;
+            mean += m / double(npx);
+        }
+        opt.on_error_map(error_map(var, mean, std::vector<uint32_t>(npx, uint32_t(pass)), cam.width, cam.height));
+    }
     return acc;
 }
 
