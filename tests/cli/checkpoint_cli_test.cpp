@@ -59,7 +59,7 @@ const std::map<std::string, std::string> kIntegrators = {
     // Adaptive sampling (docs/architecture.md, "Noise and adaptive sampling"): the decisions
     // depend on the round size, so the reference has the interrupted renders' rounds of one.
     {"path_adaptive", "--integrator path --spp 48 --noise-target 0.1"},
-    {"photon_adaptive", "--integrator photon --photons 3000 --final-gather 2 --spp 64 --noise-target 0.15"},
+    {"photon_adaptive", "--integrator photon --photons 3000 --final-gather 2 --spp 128 --noise-target 0.08"},
 };
 
 // The uninterrupted image of an integrator (one domain, automatic rounds), made once.
