@@ -369,7 +369,8 @@ TEST(DdmRender, RawFilmAccumulatorsSumLikeTheFilm) {
     render::RenderStats st;
     auto a = render::render_image(s, ro, st);
     render::Film b(a->width(), a->height(), s.reference_luminance(), spectral::Observer::cie1931(),
-                   s.settings.wavelengths);
+                   s.settings.wavelengths, a->spectral_bins(), a->has_halves());
+    ASSERT_TRUE(a->has_halves());  // a camera render's film keeps the noise estimate's odd half
     b.add_raw_accumulators(a->raw_accumulators());
     EXPECT_EQ(b.checksum(), a->checksum());
 }

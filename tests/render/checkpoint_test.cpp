@@ -72,14 +72,35 @@ TEST(Checkpoint, EveryTruncationAndEveryFlippedByteIsRefused) {
     }
 }
 
+// An adaptive path render's state: the film with its odd halves (3 + bins + 1 values per pixel)
+// and each noise tile's samples come back as they were.
+TEST(Checkpoint, AdaptiveStateRoundTrips) {
+    CheckpointState s = sample_state();
+    s.integrator = "path";
+    s.s1.clear();
+    s.s2.clear();
+    s.film.clear();
+    for (int i = 0; i < 6 * 5; ++i) s.film.push_back(int64_t(i) * 977 - 3);
+    s.tile_samples = {8, 24};
+    s.elapsed_s = 12.5;
+    const Checkpoint c = decode_checkpoint(encode_checkpoint({}, s), "t.ckpt");
+    EXPECT_EQ(c.state.film, s.film);
+    EXPECT_EQ(c.state.tile_samples, s.tile_samples);
+    EXPECT_EQ(c.state.elapsed_s, 12.5);
+    // A film of a size that is neither (3 + bins) nor (3 + bins + 1) values per pixel: refused.
+    s.film.resize(6 * 6);
+    EXPECT_THROW(decode_checkpoint(encode_checkpoint({}, s), "t.ckpt"), InputError);
+}
+
 TEST(Checkpoint, AnotherVersionIsNamed) {
     std::string b = encode_checkpoint({}, sample_state());
-    b[8] = 2;
+    b[8] = static_cast<char>(kCheckpointVersion + 1);
     try {
         decode_checkpoint(b, "t.ckpt");
         FAIL();
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("version 2"), std::string::npos) << e.what();
+        const std::string v = "version " + std::to_string(kCheckpointVersion + 1);
+        EXPECT_NE(std::string(e.what()).find(v), std::string::npos) << e.what();
     }
 }
 

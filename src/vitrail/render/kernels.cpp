@@ -2,20 +2,22 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "vitrail/render/integrators/camera_vertex.h"
 
 namespace vitrail::render {
 
 namespace {
-// The base-2 radical inverse of i (van der Corput), in [0, 1).
-float radical_inverse2(uint32_t i) {
-    i = (i << 16) | (i >> 16);
-    i = ((i & 0x00ff00ffu) << 8) | ((i & 0xff00ff00u) >> 8);
-    i = ((i & 0x0f0f0f0fu) << 4) | ((i & 0xf0f0f0f0u) >> 4);
-    i = ((i & 0x33333333u) << 2) | ((i & 0xccccccccu) >> 2);
-    i = ((i & 0x55555555u) << 1) | ((i & 0xaaaaaaaau) >> 1);
-    return std::min(static_cast<float>(i >> 8) * 0x1p-24f, 0x1.fffffep-1f);
+// The step a coprime to n closest to n / golden ratio: i -> (i a) mod n visits every residue
+// once, and its first k values are spread like the golden-ratio (Kronecker) sequence k / phi.
+uint32_t golden_step(uint32_t n) {
+    const auto target = static_cast<uint32_t>(std::lround(n * 0.6180339887498949));
+    for (uint32_t d = 0; d < n; ++d) {
+        if (target > d && std::gcd(target - d, n) == 1) return target - d;
+        if (target + d < n && std::gcd(target + d, n) == 1) return target + d;
+    }
+    return 1;
 }
 }  // namespace
 
@@ -29,6 +31,7 @@ Kernels::Kernels(const scene::Scene& scene, Film& film, bool direct)
         m_pane_material.push_back(m.passes_shadow_rays() ? 1 : 0);
     }
     if (m_pane_material.empty()) m_pane_material.push_back(0);
+    m_lambda_step = golden_step(static_cast<uint32_t>(std::max(1, scene.settings.spp)));
 }
 
 PathState Kernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
@@ -51,16 +54,15 @@ PathState Kernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
     ps.sample = sample;
     ps.branch = 0;
     ps.prev_prim = geometry::kInvalidId;
-    // Hero wavelengths stratified over the pixel's samples (far less colour noise than
-    // independent draws, same expectation), so that every prefix of them is stratified: an
-    // adaptive render, a time limit or an interruption stops a pixel at any count
-    // (render/noise.h). The even and the odd samples each take the base-2 radical inverse of
-    // their index within their half, each half rotated by its own random offset per pixel
-    // (Cranley & Patterson 1976): the two halves are independent, identically distributed
-    // estimates of the pixel, which the noise estimate compares.
-    const uint64_t rotation = sample_stream(m_scene.settings.seed, pixel, sample & 1u, 0);
-    const float u = radical_inverse2(sample >> 1) + sample_1d(rotation, kDimLambda);
-    ps.lambda_u = std::min(u < 1.0f ? u : u - 1.0f, 0x1.fffffep-1f);
+    // Hero wavelengths stratified over the pixel's spp samples (far less colour noise than
+    // independent draws, same expectation): sample i takes stratum (i a) mod spp of [0,1),
+    // jittered, with a the golden step (golden_step), so that every prefix of a pixel's
+    // samples is spread over the whole range too: an adaptive render, a time limit or an
+    // interruption stops a pixel at any count (render/noise.h); before, sample i took stratum
+    // i and a pixel stopped early lacked the long wavelengths.
+    const float spp = static_cast<float>(std::max(1, m_scene.settings.spp));
+    const auto stratum = static_cast<float>(uint64_t(sample) * m_lambda_step % uint64_t(std::max(1, m_scene.settings.spp)));
+    ps.lambda_u = std::min((stratum + sample_1d(stream, kDimLambda)) / spp, 0x1.fffffep-1f);
     ps.bsdf_pdf = 0.0f;
     ps.set_portal_pdf(0.0f);
     ps.kind = static_cast<uint8_t>(RayKind::Camera);

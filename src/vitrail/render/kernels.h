@@ -99,6 +99,7 @@ private:
     Film& m_film;
     bool m_direct;
     bool m_pass_through = false;
+    uint32_t m_lambda_step = 1;  // the wavelength strata's order (camera_path)
     std::vector<uint8_t> m_pane_material;
     lights::LightSampler m_lights;
 };

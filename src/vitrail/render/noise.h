@@ -1,9 +1,9 @@
 #pragma once
 // The noise of a camera render and adaptive sampling (docs/architecture.md, "Noise and adaptive
 // sampling"). Each pixel's samples are split in two halves, the even- and the odd-numbered ones
-// (Film keeps the luminance of the odd half; the hero wavelengths of each half are stratified
-// on their own, render/kernels.cpp): two independent estimates Y_a, Y_b of the pixel, whose
-// difference gives an unbiased estimate of the variance of the pixel's mean,
+// (Film keeps the luminance of the odd half): two estimates Y_a, Y_b of the pixel, independent
+// but for the wavelength strata they share out (render/kernels.cpp; the estimate then errs on
+// the high side), whose difference estimates the variance of the pixel's mean,
 //   v_p = (Y_a - Y_b)^2 (1/n) / (1/n_a + 1/n_b)          (Var Y_a - Y_b = s^2 (1/n_a + 1/n_b)),
 // with n = n_a + n_b the pixel's samples. The image's noise is sppm's (docs/photon-mapping.md,
 // "Stopping rules"): the relative standard error of the mean image,

@@ -34,8 +34,10 @@ struct PhotonSettings {
     float caustic_radius_m = 0.0f;  // 0: same as gather radius
     float alpha = 2.0f / 3.0f;      // sppm radius reduction (Hachisuka & Jensen 2009)
     int passes = 0;                 // sppm stopping rules: passes, time, noise (any that is set)
+    // Stopping rules of every integrator (direct, path and photon: camera rounds, adaptive
+    // per tile with a noise target; docs/architecture.md "Noise and adaptive sampling").
     double time_limit_s = 0.0;
-    double noise_target = 0.0;  // relative standard error over the image
+    double noise_target = 0.0;  // relative standard error of the mean image
     int write_every = 0;        // sppm: write an intermediate image every K passes
 };
 
