@@ -2,10 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "vitrail/render/integrators/camera_vertex.h"
 
 namespace vitrail::render {
+
+namespace {
+// The step a coprime to n closest to n / golden ratio: i -> (i a) mod n visits every residue
+// once, and its first k values are spread like the golden-ratio (Kronecker) sequence k / phi.
+uint32_t golden_step(uint32_t n) {
+    const auto target = static_cast<uint32_t>(std::lround(n * 0.6180339887498949));
+    for (uint32_t d = 0; d < n; ++d) {
+        if (target > d && std::gcd(target - d, n) == 1) return target - d;
+        if (target + d < n && std::gcd(target + d, n) == 1) return target + d;
+    }
+    return 1;
+}
+}  // namespace
 
 Kernels::Kernels(const scene::Scene& scene, Film& film)
     : Kernels(scene, film, scene.settings.integrator == scene::IntegratorKind::Direct) {}
@@ -17,6 +31,7 @@ Kernels::Kernels(const scene::Scene& scene, Film& film, bool direct)
         m_pane_material.push_back(m.passes_shadow_rays() ? 1 : 0);
     }
     if (m_pane_material.empty()) m_pane_material.push_back(0);
+    m_lambda_step = golden_step(static_cast<uint32_t>(std::max(1, scene.settings.spp)));
 }
 
 PathState Kernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
@@ -39,10 +54,15 @@ PathState Kernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
     ps.sample = sample;
     ps.branch = 0;
     ps.prev_prim = geometry::kInvalidId;
-    // Hero wavelengths stratified over the pixel's samples: sample i takes the i-th slice of
-    // [0,1), jittered (far less colour noise than independent draws, same expectation).
+    // Hero wavelengths stratified over the pixel's spp samples (far less colour noise than
+    // independent draws, same expectation): sample i takes stratum (i a) mod spp of [0,1),
+    // jittered, with a the golden step (golden_step), so that every prefix of a pixel's
+    // samples is spread over the whole range too: an adaptive render, a time limit or an
+    // interruption stops a pixel at any count (render/noise.h); before, sample i took stratum
+    // i and a pixel stopped early lacked the long wavelengths.
     const float spp = static_cast<float>(std::max(1, m_scene.settings.spp));
-    ps.lambda_u = std::min((static_cast<float>(sample) + sample_1d(stream, kDimLambda)) / spp, 0x1.fffffep-1f);
+    const auto stratum = static_cast<float>(uint64_t(sample) * m_lambda_step % uint64_t(std::max(1, m_scene.settings.spp)));
+    ps.lambda_u = std::min((stratum + sample_1d(stream, kDimLambda)) / spp, 0x1.fffffep-1f);
     ps.bsdf_pdf = 0.0f;
     ps.set_portal_pdf(0.0f);
     ps.kind = static_cast<uint8_t>(RayKind::Camera);
@@ -59,7 +79,7 @@ void Kernels::deposit(const PathState& ps, const spectral::SampledSpectrum& L, K
         return;
     }
     if (L.is_black()) return;
-    m_film.add(m_scene.camera.image_pixel(ps.pixel), L, ps.wavelengths(m_scene.settings.wavelengths));
+    m_film.add(m_scene.camera.image_pixel(ps.pixel), ps.sample, L, ps.wavelengths(m_scene.settings.wavelengths));
     ++c.deposits;
 }
 
