@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <map>
 
 #include "support/scenes.h"
 #include "vitrail/core/error.h"
@@ -133,14 +135,16 @@ TEST(PhotonEmission, SharesSumToTotalAndTracingIsDeterministic) {
     EXPECT_EQ(0, std::memcmp(ma.photons().data(), mb.photons().data(), ma.size() * sizeof(Photon)));
 }
 
-Photon make_photon(Vec3f p, uint64_t key, float power = 1.0f) {
+// A photon arriving along -n onto a surface of normal n.
+Photon make_photon(Vec3f p, uint64_t key, float power = 1.0f, Vec3f n = {0, 0, 1}) {
     Photon ph{};
     ph.p[0] = p.x;
     ph.p[1] = p.y;
     ph.p[2] = p.z;
     for (float& x : ph.power) x = power;
     ph.key = key;
-    ph.wi_oct = render::photon::encode_direction({0, 0, 1});
+    ph.wi_oct = render::photon::encode_direction(n);
+    ph.n_oct = render::photon::encode_normal(n);
     ph.flags = render::photon::kPhotonIndirect;
     return ph;
 }
@@ -259,6 +263,118 @@ TEST(PhotonMap, FiltersIntegrateToOneAndDirectionsRoundTrip) {
     for (Vec3f d : {Vec3f{0, 0, 1}, Vec3f{0, 0, -1}, normalize(Vec3f{1, -2, 3}), normalize(Vec3f{-1, 2, -0.5f})}) {
         const Vec3f e = render::photon::decode_direction(render::photon::encode_direction(d));
         EXPECT_GT(dot(d, e), 0.99999f);
+    }
+}
+
+TEST(PhotonMap, NormalTestKeepsTheFacesOfAThinWallApart) {
+    // A wall 2 cm thick (faces x = 0, normal -x, and x = 0.02, normal +x) meeting a floor
+    // (z = 0, +z): a query on the inner face reads only photons whose normal is on its side.
+    std::vector<Photon> v;
+    uint64_t key = 0;
+    for (int i = 0; i < 3000; ++i) {
+        const float a = to_unit_float(mix64(i)), b = to_unit_float(mix64(i + 77777));
+        v.push_back(make_photon({0, a, b}, key++, 1.0f, {-1, 0, 0}));
+        v.push_back(make_photon({0.02f, a, b}, key++, 1.0f, {1, 0, 0}));
+        v.push_back(make_photon({-a, b, 0}, key++, 1.0f, {0, 0, 1}));
+    }
+    const PhotonMap m(v, 0.1f);
+    std::vector<const Photon*> out;
+    float r2 = 0;
+    render::photon::PhotonQuery q{{0, 0.5f, 0.5f}, 0.1f, 0};
+    m.query(q, out, r2);
+    size_t inner = 0;
+    for (const Photon* ph : out) inner += ph->p[0] == 0.0f;
+    EXPECT_GT(inner, 20u);
+    EXPECT_GT(out.size(), inner + 20);  // without the test: both faces
+    q.n = {-1, 0, 0};
+    q.min_cos = 0.0f;
+    m.query(q, out, r2);
+    EXPECT_EQ(out.size(), inner);
+    for (const Photon* ph : out) EXPECT_EQ(ph->p[0], 0.0f);
+    // At the foot of the wall the floor (perpendicular) is not read either, with k nearest too.
+    q.p = {-0.001f, 0.5f, 0.001f};
+    q.knn = 30;
+    m.query(q, out, r2);
+    ASSERT_EQ(out.size(), 30u);
+    for (const Photon* ph : out) EXPECT_EQ(ph->p[0], 0.0f);
+    // Normals round trip within about a degree (8 bits per coordinate, codes 0 ... 254).
+    for (int i = 0; i < 1000; ++i) {
+        const Vec3f d = normalize(Vec3f{to_unit_float(mix64(3 * i)) - 0.5f, to_unit_float(mix64(3 * i + 1)) - 0.5f,
+                                        to_unit_float(mix64(3 * i + 2)) - 0.5f});
+        EXPECT_GT(dot(d, render::photon::decode_normal(render::photon::encode_normal(d))), 0.9997f);
+    }
+}
+
+// Photons on a 1 m square floor (+z) and on its two faces of a thin wall above it (x = 0.5),
+// powers varying with the position; one wavelength group in four.
+std::vector<Photon> floor_and_wall_photons(int n) {
+    std::vector<Photon> v;
+    uint64_t key = 0;
+    for (int i = 0; i < n; ++i) {
+        const float a = to_unit_float(mix64(i)), b = to_unit_float(mix64(i + 99991));
+        Photon f = make_photon({a, b, 0}, key++, 1.0f + a, {0, 0, 1});
+        Photon w = make_photon({0.5f, a, b}, key++, 2.0f, {(i / 4) % 2 ? 1.0f : -1.0f, 0, 0});
+        f.group = w.group = static_cast<uint8_t>(i % 4);
+        v.push_back(f);
+        v.push_back(w);
+    }
+    return v;
+}
+
+TEST(PhotonMap, PrecomputedIrradianceIsTheEstimateAtEveryFourthPhoton) {
+    // Christensen 1999: E at a photon = sum of the selected photons' power x kernel, with the
+    // normal test against the photon's own normal; records at a quarter of the photons.
+    using render::photon::Filter;
+    const std::vector<Photon> v = floor_and_wall_photons(40000);
+    const float r = 0.05f;
+    for (int k : {0, 20}) {
+        PhotonMap m(v, r, k);
+        render::photon::PhotonQuery q{{0, 0, 0}, r, k};
+        q.min_cos = 0.0f;
+        m.precompute_irradiance(q, Filter::Epanechnikov, 4);
+        ASSERT_NE(m.irradiance(), nullptr);
+        const PhotonMap& irr = *m.irradiance();
+        EXPECT_NEAR(double(irr.size()) / v.size(), 0.25, 0.01) << k;
+        EXPECT_GT(m.memory_bytes(), irr.memory_bytes());
+        // Floor records away from the edges and the wall: E(x) = (1 + x) x 10000 per group (10000
+        // photons of power 1 + x on 1 m^2; the kernel's bias is second order, E being linear in
+        // x). Wall records read their own face only: 5000 photons of power 2 per group.
+        double floor_sum = 0, floor_expect = 0, wall_sum = 0;
+        int walls = 0;
+        for (const Photon& rec : irr.photons()) {
+            const Vec3f n = render::photon::decode_normal(rec.n_oct);
+            const bool inside = rec.p[1] > 0.1f && rec.p[1] < 0.9f;
+            if (n.z > 0.99f && inside && rec.p[0] > 0.1f && rec.p[0] < 0.4f) {
+                floor_sum += rec.power[0];
+                floor_expect += (1.0 + rec.p[0]) * 10000.0;
+            }
+            if (std::fabs(n.x) > 0.99f && inside && rec.p[2] > 0.1f && rec.p[2] < 0.9f) {
+                wall_sum += rec.power[0];
+                ++walls;
+            }
+        }
+        EXPECT_NEAR(floor_sum / floor_expect, 1.0, 0.03) << k;
+        ASSERT_GT(walls, 1000);
+        EXPECT_NEAR(wall_sum / walls / 10000.0, 1.0, 0.03) << k;  // both faces: 2
+        // A region whose halo is twice the radius holds, within one radius of its box, the
+        // same records bit for bit (what a sub-domain's final gather reads, docs/ddm.md).
+        Bounds3f box;
+        box.extend(Vec3f{0, 0, -0.1f});
+        box.extend(Vec3f{0.45f, 1, 1});
+        PhotonMap part = PhotonMap(v, r, k).region(box, 2 * r);
+        part.precompute_irradiance(q, Filter::Epanechnikov, 4);
+        std::map<uint64_t, const Photon*> whole;
+        for (const Photon& rec : irr.photons()) whole[rec.key] = &rec;
+        size_t compared = 0;
+        for (const Photon& rec : part.irradiance()->photons()) {
+            const Vec3f p = rec.position();
+            const Vec3f d = vmax(vmax(box.lo - p, p - box.hi), Vec3f{0, 0, 0});
+            if (dot(d, d) > r * r) continue;
+            ASSERT_TRUE(whole.count(rec.key));
+            EXPECT_EQ(0, std::memcmp(rec.power, whole[rec.key]->power, sizeof rec.power));
+            ++compared;
+        }
+        EXPECT_GT(compared, 1000u);
     }
 }
 
@@ -617,6 +733,20 @@ TEST(SppmIntegrator, MaxDepthBoundsTheWholePathBehindGlass) {
     const double y = mean_y(render_room(slab.make("sppm")).xyz);
     ASSERT_GT(yr, 0.0);
     EXPECT_NEAR(y / yr, 1.0, 0.05);  // measured 1.031; without the rule 1.081
+}
+
+TEST(PhotonIntegrator, MaxDepthBoundsTheGatherBehindGlass) {
+    // Camera vertex c = 3 on the floor under the slab; a gather ray reflected by the slab's
+    // underside back to the floor ends at vertex 5, where only photons of max_depth - 4 vertices
+    // may count (the camera depth is carried in the gather ray's branch).
+    const SlabUnderSky slab{{{"type", "dielectric"}, {"ior", 1.5}}, 6};
+    const double yr = mean_y(render_room(slab.make("path")).xyz);
+    scene::Scene s = slab.make("photon");
+    s.settings.spp = 64;
+    const double y = mean_y(render_room(s).xyz);
+    ASSERT_GT(yr, 0.0);
+    std::printf("slab: photon/path %.4f\n", y / yr);
+    EXPECT_NEAR(y / yr, 1.0, 0.05);
 }
 
 }  // namespace

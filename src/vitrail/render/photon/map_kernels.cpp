@@ -14,9 +14,6 @@ using spectral::SampledWavelengths;
 namespace {
 constexpr Filter kFilter = Filter::Epanechnikov;
 constexpr uint32_t kGatherBranch = 0x40000000u;
-// A gathering ray's photons are not limited by path length: its PathState keeps no camera depth
-// (an open difference of the photon integrator, docs/photon-mapping.md "Agreement").
-constexpr int kAnyVertex = 255;
 }  // namespace
 
 int camera_group(uint32_t pixel, uint32_t sample) {
@@ -143,11 +140,17 @@ void MapKernels::gather_step(const PathState& ps, const scene::SurfacePoint* sp,
     if (ps.medium != kNoMedium) weight *= m_scene.materials[ps.medium].medium_transmittance(t_hit, w);
     const scene::Material& my = m_scene.materials[sp->material];
     if (!my.is_specular()) {
-        if (maps.global)
-            deposit(ps,
-                    weight * estimate(*maps.global, m_set.global_radius, m_set.global_mask,
-                                      camera_group(ps.pixel, ps.sample), *sp, my, -ps.dir, w, kAnyVertex, c),
-                    w, c);
+        if (!maps.global) return;
+        // Path length (docs/photon-mapping.md, "Agreement"): the camera vertex c = camera depth
+        // + 1 (kept in the branch), then ps.depth specular vertices of this ray, then this hit;
+        // with a photon's m-th vertex here the path has c + depth + m scattering vertices.
+        const int camera_depth = static_cast<int>((ps.branch >> 16) & 0x3fffu);
+        const int max_vertex = m_scene.settings.max_depth - camera_depth - 1 - static_cast<int>(ps.depth);
+        if (max_vertex < 1) return;
+        deposit(ps,
+                weight * estimate(*maps.global, m_set.global_radius, m_set.global_mask,
+                                  camera_group(ps.pixel, ps.sample), *sp, my, -ps.dir, w, max_vertex, c),
+                w, c);
         return;
     }
     const int d = ps.depth;

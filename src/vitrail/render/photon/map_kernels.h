@@ -9,8 +9,9 @@
 //
 // A Gather record: beta = camera throughput x BSDF weight / rays (Jensen 2001, §9.3.4: the
 // mean over the gathering rays, each deposited on its own); branch = 0x40000000 |
-// camera depth << 16 | ray index (its random stream with pixel and sample); depth = specular
-// bounces so far; medium, prev_prim and lambda_u / kFlagSecondaryDropped as for camera paths.
+// camera depth << 16 | ray index (its random stream with pixel and sample, and the camera depth
+// for the path-length rule); depth = specular bounces so far; medium, prev_prim and lambda_u /
+// kFlagSecondaryDropped as for camera paths.
 #include <cstdint>
 #include <vector>
 

@@ -31,6 +31,7 @@ void put_photon(std::string& out, const Photon& ph) {
     put(out, ph.group);
     put(out, ph.flags);
     put(out, ph.vertex);
+    put(out, ph.n_oct);
 }
 
 Photon get_photon(ByteReader& r) {
@@ -42,6 +43,7 @@ Photon get_photon(ByteReader& r) {
     ph.group = r.get<uint8_t>();
     ph.flags = r.get<uint8_t>();
     ph.vertex = r.get<uint8_t>();
+    ph.n_oct = r.get<uint16_t>();  // every value is a unit normal
     bool ok = ph.group < kWavelengthGroups && (ph.flags & ~kKnownFlags) == 0 && ph.vertex >= 1;
     for (float v : ph.p) ok = ok && std::isfinite(v);
     for (float v : ph.power) ok = ok && std::isfinite(v);

@@ -16,8 +16,9 @@
 //   8 bytes   magic "VTRPHOT\0"
 //   u32       version (kPhotonFileVersion), u32 0
 //   u64 H, H bytes of JSON {"fingerprint": {...}, "global": G, "caustic": C, "rejected", "rays"}
-//   u64 P = 43 (G + C), then G + C photons of 43 bytes: p[3], power[4] (float32), key (u64),
-//       wi_oct (u32), group, flags, vertex (u8), sorted by key in each map
+//   u64 P = 45 (G + C), then G + C photons of 45 bytes: p[3], power[4] (float32), key (u64),
+//       wi_oct (u32), group, flags, vertex (u8), n_oct (u16), sorted by key in each map
+//   (version 1: 43-byte records without n_oct, refused: its photons have no normal)
 //   u64       FNV-1a 64 of every byte before it
 #include <string>
 #include <vector>
@@ -32,8 +33,8 @@
 
 namespace vitrail::render::photon {
 
-inline constexpr uint32_t kPhotonFileVersion = 1;
-inline constexpr size_t kPhotonFileRecordBytes = 43;
+inline constexpr uint32_t kPhotonFileVersion = 2;
+inline constexpr size_t kPhotonFileRecordBytes = 45;
 
 struct PhotonFile {
     nlohmann::json fingerprint;

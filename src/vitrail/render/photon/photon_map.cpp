@@ -1,5 +1,6 @@
 #include "vitrail/render/photon/photon_map.h"
 
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
@@ -22,41 +23,64 @@ int cell_coord(float x, float inv_cell) {
 
 float sign_not_zero(float v) { return v >= 0 ? 1.0f : -1.0f; }
 
+constexpr uint32_t kNormalMax = 254;
+
 }  // namespace
 
 uint64_t photon_key(uint32_t pass, uint64_t index, uint32_t bounce) {
     return (uint64_t(pass) << 44) | ((index & ((1ull << 39) - 1)) << 5) | (bounce & 31u);
 }
 
-// Octahedral encoding (Cigolle et al. 2014, "A Survey of Efficient Representations for
-// Independent Unit Vectors", JCGT 3(2), listing 1), 16 bits per coordinate.
-uint32_t encode_direction(Vec3f d) {
-    const float l1 = std::fabs(d.x) + std::fabs(d.y) + std::fabs(d.z);
-    float u = d.x / l1, v = d.y / l1;
-    if (d.z < 0) {
-        const float pu = (1.0f - std::fabs(v)) * sign_not_zero(u);
-        const float pv = (1.0f - std::fabs(u)) * sign_not_zero(v);
-        u = pu;
-        v = pv;
-    }
-    auto q = [](float x) {
-        return static_cast<uint32_t>(std::lround((std::clamp(x, -1.0f, 1.0f) * 0.5f + 0.5f) * 65535.0f));
-    };
-    return q(u) | (q(v) << 16);
+namespace {
+
+// The octahedron's lower half folded over the upper one (and back: the map is its own inverse).
+void fold(float& u, float& v) {
+    const float pu = (1.0f - std::fabs(v)) * sign_not_zero(u);
+    const float pv = (1.0f - std::fabs(u)) * sign_not_zero(v);
+    u = pu;
+    v = pv;
 }
 
-Vec3f decode_direction(uint32_t oct) {
-    float u = (oct & 0xffffu) / 65535.0f * 2.0f - 1.0f;
-    float v = (oct >> 16) / 65535.0f * 2.0f - 1.0f;
-    const float z = 1.0f - std::fabs(u) - std::fabs(v);
-    if (z < 0) {
-        const float pu = (1.0f - std::fabs(v)) * sign_not_zero(u);
-        const float pv = (1.0f - std::fabs(u)) * sign_not_zero(v);
-        u = pu;
-        v = pv;
-    }
-    return normalize(Vec3f{u, v, z});
+// Octahedral encoding (Cigolle et al. 2014, "A Survey of Efficient Representations for
+// Independent Unit Vectors", JCGT 3(2), listing 1), `bits` per coordinate, codes 0 ... kMax.
+// Normals use an even kMax (254 of 8 bits), so that 0 is a code: an axis-aligned normal is
+// exact, and the normal test rejects a perpendicular surface's photons on both sides alike.
+template <int bits, uint32_t kMax>
+uint32_t encode_octahedral(Vec3f d) {
+    const float l1 = std::fabs(d.x) + std::fabs(d.y) + std::fabs(d.z);
+    float u = d.x / l1, v = d.y / l1;
+    if (d.z < 0) fold(u, v);
+    auto q = [](float x) {
+        return static_cast<uint32_t>(std::lround((std::clamp(x, -1.0f, 1.0f) * 0.5f + 0.5f) * float(kMax)));
+    };
+    return q(u) | (q(v) << bits);
 }
+
+// The decoded direction, not normalised.
+template <int bits, uint32_t kMax>
+Vec3f unfold_octahedral(uint32_t oct) {
+    constexpr uint32_t kMask = (1u << bits) - 1;
+    float u = (oct & kMask) / float(kMax) * 2.0f - 1.0f;
+    float v = ((oct >> bits) & kMask) / float(kMax) * 2.0f - 1.0f;
+    const float z = 1.0f - std::fabs(u) - std::fabs(v);
+    if (z < 0) fold(u, v);
+    return {u, v, z};
+}
+
+// n . q > c for the normal of an encode_normal() code and a unit q, without normalising n:
+// n . q > c |n|, squared on the side where the sign allows it.
+bool normal_within(uint16_t oct, Vec3f q, float c) {
+    const Vec3f n = unfold_octahedral<8, kNormalMax>(oct);
+    const float d = dot(n, q), cc_len2 = c * c * dot(n, n);
+    return c >= 0 ? (d > 0 && d * d > cc_len2) : (d >= 0 || d * d < cc_len2);
+}
+
+}  // namespace
+
+uint32_t encode_direction(Vec3f d) { return encode_octahedral<16, 65535>(d); }
+Vec3f decode_direction(uint32_t oct) { return normalize(unfold_octahedral<16, 65535>(oct)); }
+uint16_t encode_normal(Vec3f n) { return static_cast<uint16_t>(encode_octahedral<8, kNormalMax>(n)); }
+Vec3f decode_normal(uint16_t oct) { return normalize(unfold_octahedral<8, kNormalMax>(oct)); }
 
 void append_cell_keys(std::span<const Photon> v, float s, std::vector<uint64_t>& keys) {
     const float inv = 1.0f / s;
@@ -146,7 +170,8 @@ const PhotonMap::Cell* PhotonMap::find(uint64_t key) const {
 }
 
 size_t PhotonMap::memory_bytes() const {
-    return m_photons.capacity() * sizeof(Photon) + m_table.capacity() * sizeof(Cell);
+    return m_photons.capacity() * sizeof(Photon) + m_table.capacity() * sizeof(Cell) +
+           (m_irradiance ? m_irradiance->memory_bytes() : 0);
 }
 
 void PhotonMap::gather(const PhotonQuery& q, float r, std::vector<std::pair<float, const Photon*>>& cand) const {
@@ -154,11 +179,14 @@ void PhotonMap::gather(const PhotonQuery& q, float r, std::vector<std::pair<floa
     const int x0 = cell_coord(q.p.x - r, m_inv_cell), x1 = cell_coord(q.p.x + r, m_inv_cell);
     const int y0 = cell_coord(q.p.y - r, m_inv_cell), y1 = cell_coord(q.p.y + r, m_inv_cell);
     const int z0 = cell_coord(q.p.z - r, m_inv_cell), z1 = cell_coord(q.p.z + r, m_inv_cell);
+    const bool normal_test = q.min_cos >= -1.0f;
     auto test = [&](const Photon& ph) {
         if (!(ph.flags & q.flag_mask)) return;
         const float dx = ph.p[0] - q.p.x, dy = ph.p[1] - q.p.y, dz = ph.p[2] - q.p.z;
         const float d2 = dx * dx + dy * dy + dz * dz;
-        if (d2 <= r2) cand.push_back({d2, &ph});
+        if (!(d2 <= r2)) return;
+        if (normal_test && !normal_within(ph.n_oct, q.n, q.min_cos)) return;
+        cand.push_back({d2, &ph});
     };
     // A radius of many cells (a k-nearest search that found too few photons nearby goes out to
     // its cap) visits more cells than there are photons: read the photons instead. The set is
@@ -211,6 +239,45 @@ void PhotonMap::query(const PhotonQuery& q, std::vector<const Photon*>& out, flo
     out.reserve(cand.size());
     for (const auto& c : cand) out.push_back(c.second);
     std::sort(out.begin(), out.end(), [](const Photon* a, const Photon* b) { return a->key < b->key; });
+}
+
+void PhotonMap::precompute_irradiance(const PhotonQuery& q0, Filter filter, int stride) {
+    // Irradiance records are meant for a nearest search (k = 1): cells of about
+    // 2 x kCellRecords records.
+    constexpr int kCellRecords = 2;
+    std::vector<uint32_t> at;
+    const uint64_t n = static_cast<uint64_t>(std::max(1, stride));
+    for (size_t i = 0; i < m_photons.size(); ++i)
+        if (mix64(m_photons[i].key) % n == 0) at.push_back(static_cast<uint32_t>(i));
+    std::vector<Photon> records(at.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, at.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+        std::vector<const Photon*> found;
+        for (size_t k = range.begin(); k != range.end(); ++k) {
+            Photon rec = m_photons[at[k]];
+            PhotonQuery q = q0;
+            q.p = rec.position();
+            q.n = decode_normal(rec.n_oct);
+            q.group = rec.group;
+            // Leave the photon itself out (and take one more neighbour): at a photon the estimate
+            // that counts it is biased up by its own power at the kernel's peak (+1.5 % on the
+            // built-in nave, +5 % at k = 20).
+            if (q.knn > 0) ++q.knn;
+            float r2 = 0;
+            query(q, found, r2);
+            float e[4] = {0, 0, 0, 0};
+            for (const Photon* ph : found) {  // key order (query)
+                if (ph->key == rec.key) continue;
+                // Photons that arrived from the other side of the surface add no irradiance.
+                if (!(dot(decode_direction(ph->wi_oct), q.n) > 0)) continue;
+                const float dx = ph->p[0] - q.p.x, dy = ph->p[1] - q.p.y, dz = ph->p[2] - q.p.z;
+                const float w = filter_weight(filter, dx * dx + dy * dy + dz * dz, r2);
+                for (int j = 0; j < 4; ++j) e[j] += ph->power[j] * w;
+            }
+            for (int j = 0; j < 4; ++j) rec.power[j] = e[j];
+            records[k] = rec;
+        }
+    });
+    m_irradiance = std::make_shared<const PhotonMap>(std::move(records), m_cell, kCellRecords);
 }
 
 PhotonMap PhotonMap::region(const Bounds3f& box, float halo_m) const {

@@ -11,6 +11,7 @@
 // never depend on the order the photons were traced in: ties in k-nearest searches break by
 // photon key and the selected photons are summed in key order (docs/ddm.md "Why the image is bit-identical").
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <type_traits>
 #include <vector>
@@ -36,7 +37,8 @@ struct Photon {
     float p[3];       // position, m
     float power[4];   // W per nm at the group's 4 wavelengths (already divided by photons emitted)
     uint8_t vertex;   // this hit's number among the photon's scattering vertices (1 = the first)
-    uint8_t unused[3];
+    uint8_t unused;
+    uint16_t n_oct;   // surface normal on the side the photon arrived from, octahedral 2 x 8 bit
     uint64_t key;     // (pass << 44) | (photon index << 5) | bounce: unique, orders sums
     uint32_t wi_oct;  // unit direction toward where the photon came from, octahedral 2 x 16 bit
     uint8_t group;    // wavelength group
@@ -53,6 +55,9 @@ uint64_t photon_key(uint32_t pass, uint64_t index, uint32_t bounce);
 void append_cell_keys(std::span<const Photon> photons, float s, std::vector<uint64_t>& keys);
 uint32_t encode_direction(Vec3f d);
 Vec3f decode_direction(uint32_t oct);
+// The same at 8 bits per coordinate (surface normals: about 1 degree, enough for a normal test).
+uint16_t encode_normal(Vec3f n);
+Vec3f decode_normal(uint16_t oct);
 
 enum class Filter {
     Uniform,       // K = 1 / (pi r^2)
@@ -68,6 +73,10 @@ struct PhotonQuery {
     int knn = 0;     // 0: every photon within radius_m
     uint8_t group = 0;
     uint8_t flag_mask = 0xff;  // only photons with (flags & mask) != 0
+    // Only photons whose surface normal n' has n . n' > min_cos (the photon-map normal test,
+    // Jensen 2001 §7.3: the far face of a thin wall is not read); min_cos < -1: no test.
+    Vec3f n{0, 0, 0};
+    float min_cos = -2.0f;
 };
 
 class PhotonMap {
@@ -95,6 +104,18 @@ public:
     // up to halo_m (docs/ddm.md "Photon mapping").
     PhotonMap region(const Bounds3f& box, float halo_m) const;
 
+    // Precomputed irradiance (Christensen 1999, "Faster Photon Map Global Illumination", JGT
+    // 4(3)): at every `stride`-th photon (chosen by a hash of its key, so the subset is the same
+    // in every sub-domain), the irradiance E = sum_p Phi_p K(d_p) of the photons the query `q`
+    // selects around it (q.p, q.n and q.group are the photon's own; the normal test with the
+    // photon's normal), stored as a record of the same photon with power = E (W m^-2 nm^-1 at
+    // its group's 4 wavelengths) in a map of its own (irradiance()). Each estimate reads only
+    // this map, so the result is a pure function of its photons: computed in parallel, the
+    // same for any thread count and in a sub-domain whose halo covers the estimates.
+    void precompute_irradiance(const PhotonQuery& q, Filter filter, int stride);
+    // The precomputed irradiance records (nullptr: none).
+    const PhotonMap* irradiance() const { return m_irradiance.get(); }
+
 private:
     struct Cell {
         uint64_t key = ~0ull;  // hash-grid key, ~0: empty slot
@@ -108,6 +129,7 @@ private:
     std::vector<Photon> m_photons;  // sorted by (cell key, photon key)
     std::vector<Cell> m_table;      // open addressing, power-of-two size
     float m_cell = 1.0f, m_inv_cell = 1.0f;
+    std::shared_ptr<const PhotonMap> m_irradiance;
 };
 
 }  // namespace vitrail::render::photon

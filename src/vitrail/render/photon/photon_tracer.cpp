@@ -406,6 +406,7 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
             for (int j = 0; j < 4; ++j) ph.power[j] = beta[j];
             ph.key = photon_key(m_opt.pass, index, depth);
             ph.wi_oct = encode_direction(wo_world);
+            ph.n_oct = encode_normal(dot(sp->ng, wo_world) >= 0 ? sp->ng : -sp->ng);
             ph.group = static_cast<uint8_t>(index % kWavelengthGroups);
             ph.flags = flags | (w.secondary_terminated() ? kPhotonHeroOnly : 0);
             ph.vertex = static_cast<uint8_t>(std::min(vertex, 255));
