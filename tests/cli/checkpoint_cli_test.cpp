@@ -50,16 +50,19 @@ bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 
 const std::string kMpirun = "mpirun --allow-run-as-root --oversubscribe --bind-to none -np 2";
 const std::string kMpiEnv = "export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;";
 
-// Small renders of the built-in nave, one thread per process.
+// Small renders of the built-in nave, one thread per process. Long enough (rounds of one
+// sample, over 0.5 s on an idle machine of this kind) that a kill up to 150 ms after the first
+// checkpoint lands inside the render (at 24 spp an idle machine finished path and sppm first);
+// the adaptive cases reach their targets after several rounds, below --spp.
 const std::string kFrame = "--bays 1 --width 64 --height 48 --threads 1 -q";
 const std::map<std::string, std::string> kIntegrators = {
-    {"path", "--integrator path --spp 24"},
-    {"photon", "--integrator photon --photons 3000 --final-gather 2 --spp 32"},
-    {"sppm", "--integrator sppm --photons 1000 --spp 48"},
+    {"path", "--integrator path --spp 96"},
+    {"photon", "--integrator photon --photons 3000 --final-gather 2 --spp 96"},
+    {"sppm", "--integrator sppm --photons 1000 --spp 192"},
     // Adaptive sampling (docs/architecture.md, "Noise and adaptive sampling"): the decisions
     // depend on the round size, so the reference has the interrupted renders' rounds of one.
-    {"path_adaptive", "--integrator path --spp 48 --noise-target 0.1"},
-    {"photon_adaptive", "--integrator photon --photons 3000 --final-gather 2 --spp 128 --noise-target 0.08"},
+    {"path_adaptive", "--integrator path --spp 128 --noise-target 0.07"},
+    {"photon_adaptive", "--integrator photon --photons 3000 --final-gather 2 --spp 256 --noise-target 0.055"},
 };
 
 // The uninterrupted image of an integrator (one domain, automatic rounds), made once.
