@@ -3,12 +3,14 @@
 # ranks, each in its own network namespace, joined through a bridge by veth links shaped with
 # netem (latency and rate, both directions), OpenMPI's TCP transport over those links only.
 # For every R x K it renders the built-in nave and reports, from the render's --stats: wall
-# time, records and bytes between ranks, bulk-synchronous rounds, and per-rank message and
-# I/O stall seconds, beside the cluster model of bench/bench_ddm.cpp (64 KiB messages,
-# bytes / rate, plus the link latency per round and peer).
+# time, records, bytes and messages between ranks, bulk-synchronous rounds or asynchronous
+# termination waves, and per-rank message and I/O stall seconds, beside the cluster model of
+# bench/bench_ddm.cpp (64 KiB messages, bytes / rate, plus the link latency per round and
+# peer), for each exchange mode asked (--exchange, docs/ddm.md "Exchange between ranks").
 #
 #   bench/mpi_netns.sh [--delay 0.1ms] [--rate 1gbit] [--ranks "1 2 4"] [--domains "1 2 4 8 16"]
-#                      [--spp 4] [--size 320x180] [--bays 6] [--vitrail build/bin/vitrail]
+#                      [--spp 4] [--size 320x180] [--bays 6] [--exchange "async bulk"]
+#                      [--vitrail build/bin/vitrail]
 #
 # Needs root (ip netns, tc), OpenMPI and iproute2; netem for the latency (without it, tbf
 # shapes the rate alone, and the script says so). It creates only names carrying its own
@@ -18,7 +20,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-delay=0.1ms rate=1gbit ranks="1 2 4" domains="1 2 4 8 16" spp=4 size=320x180 bays=6
+delay=0.1ms rate=1gbit ranks="1 2 4" domains="1 2 4 8 16" spp=4 size=320x180 bays=6 modes="async bulk"
 vitrail=build/bin/vitrail
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -29,6 +31,7 @@ while [ $# -gt 0 ]; do
     --spp) spp=$2; shift 2 ;;
     --size) size=$2; shift 2 ;;
     --bays) bays=$2; shift 2 ;;
+    --exchange) modes=$2; shift 2 ;;
     --vitrail) vitrail=$2; shift 2 ;;
     *) echo "mpi_netns: unknown option $1" >&2; exit 2 ;;
   esac
@@ -118,27 +121,31 @@ import re
 m=re.fullmatch(r'([0-9.]+)(us|ms|s)','$delay'); print(float(m.group(1))*{'us':1e-6,'ms':1e-3,'s':1}[m.group(2)])")
 
 echo "mpi_netns: nave of $bays bays, ${width}x${height}, $spp spp, 1 thread per rank; link $rate, $delay each way"
-printf "%3s %3s %8s %10s %12s %7s %14s %14s %12s\n" R K wall_s records bytes rounds message_s_max io_stall_s_max model_comm_s
+printf "%3s %3s %5s %8s %10s %12s %9s %7s %14s %14s %12s\n" R K mode wall_s records bytes messages rounds \
+  message_s_max io_stall_s_max model_comm_s
 for R in $ranks; do
   for K in $domains; do
     [ "$K" -ge "$R" ] || continue
-    out=$work/r${R}_k$K
-    if [ "$R" -eq 1 ]; then
-      ip netns exec "vtn${id}_1" "$vitrail" "${scene[@]}" --domains "$K" --stats "$out.json" -o "$out.exr"
-    else
-      hosts=$(for i in $(seq 1 "$R"); do printf "%s.%d:1," "$net" $((10 + i)); done)
-      "${mpi[@]}" -np "$R" --host "${hosts%,}" "$vitrail" "${scene[@]}" --domains "$K" \
-        --stats "$out.json" -o "$out.exr" </dev/null
-    fi
-    python3 - "$out.json" "$R" "$K" "$rate_bps" "$delay_s" <<'PY'
+    for mode in $modes; do
+      [ "$R" -gt 1 ] || [ "$mode" = "${modes%% *}" ] || continue  # one process: no exchange
+      out=$work/r${R}_k${K}_$mode
+      if [ "$R" -eq 1 ]; then
+        ip netns exec "vtn${id}_1" "$vitrail" "${scene[@]}" --domains "$K" --stats "$out.json" -o "$out.exr"
+      else
+        hosts=$(for i in $(seq 1 "$R"); do printf "%s.%d:1," "$net" $((10 + i)); done)
+        timeout 600 "${mpi[@]}" -np "$R" --host "${hosts%,}" "$vitrail" "${scene[@]}" --domains "$K" --exchange "$mode" \
+          --stats "$out.json" -o "$out.exr" </dev/null
+      fi
+      python3 - "$out.json" "$R" "$K" "$rate_bps" "$delay_s" "$mode" <<'PY'
 import json, math, sys
 j = json.load(open(sys.argv[1])); R, K = int(sys.argv[2]), int(sys.argv[3])
-rate, delay = float(sys.argv[4]), float(sys.argv[5])
+rate, delay, mode = float(sys.argv[4]), float(sys.argv[5]), sys.argv[6] if int(sys.argv[2]) > 1 else "-"
 d = j.get("ddm", {})
 per = d.get("per_rank", [])
 records = sum(p.get("records_sent", 0) for p in per)
 nbytes = sum(p.get("bytes_sent", 0) for p in per)
-rounds = d.get("rounds", 0)
+messages = sum(p.get("messages_sent", 0) for p in per)
+rounds = d.get("rounds", d.get("termination_waves", 0))  # asynchronous: waves
 msg = max((p.get("message_s", 0) for p in per), default=0.0)
 io = max((p.get("io_stall_s", 0) for p in per), default=0.0)
 # bench_ddm's model per rank: 64 KiB messages, bytes / rate; plus, bulk-synchronous, one
@@ -146,14 +153,15 @@ io = max((p.get("io_stall_s", 0) for p in per), default=0.0)
 model = 0.0
 for p in per:
     b = p.get("bytes_sent", 0)
-    model = max(model, math.ceil(b / 65536) * 50e-6 + b / rate + rounds * (R - 1) * 2 * delay)
-print(f"{R:3d} {K:3d} {j['wall_s']:8.2f} {records:10.0f} {nbytes:12.0f} {rounds:7d} {msg:14.3f} {io:14.3f} {model:12.3f}")
+    model = max(model, math.ceil(b / 65536) * 50e-6 + b / rate + (rounds * (R - 1) * 2 * delay if mode == "bulk" else 0))
+print(f"{R:3d} {K:3d} {mode:>5s} {j['wall_s']:8.2f} {records:10.0f} {nbytes:12.0f} {messages:9.0f} {rounds:7d} {msg:14.3f} {io:14.3f} {model:12.3f}")
 PY
+    done
   done
 done
 # The images are the same whatever R and K (the film sums in integers): check it here too.
 ref=""
-for f in "$work"/r*_k*.exr; do
+for f in "$work"/r*_k*_*.exr; do
   if [ -z "$ref" ]; then ref=$f; elif ! cmp -s "$ref" "$f"; then echo "mpi_netns: $f differs from $ref" >&2; exit 1; fi
 done
 echo "mpi_netns: every image identical"

@@ -25,6 +25,13 @@ void add_domain_options(CLI::App& cmd, DomainArgs& a) {
     cmd.add_option("--owners", a.owners,
                    "Under mpirun: sub-domains go to ranks by predicted cost (cost) or k % ranks (round-robin)")
         ->capture_default_str();
+    cmd.add_option("--exchange", a.exchange,
+                   "Under mpirun: records sent in batches as they fill, the end detected by counter waves (async), "
+                   "or rounds of all-to-all exchange (bulk); the same image")
+        ->capture_default_str();
+    cmd.add_option("--exchange-window", a.exchange_window_kib,
+                   "Under mpirun, async: KiB of records in flight to one rank at most (at least one record)")
+        ->capture_default_str();
 }
 
 bool is_partition_folder(const std::string& arg) {
@@ -61,6 +68,9 @@ std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, con
     if (a.domains < 1 || a.domains > 4096) input_error("--domains: {} is outside [1, 4096]", a.domains);
     if (a.owners != "cost" && a.owners != "round-robin")
         input_error("--owners: '{}' is not cost or round-robin", a.owners);
+    if (a.exchange != "async" && a.exchange != "bulk") input_error("--exchange: '{}' is not async or bulk", a.exchange);
+    if (!(a.exchange_window_kib > 0) || a.exchange_window_kib > 16777216)
+        input_error("--exchange-window: {} KiB is outside (0, 16777216]", a.exchange_window_kib);
     if (a.memory_budget_mib > 0) writable_temp_dir("--memory-budget");  // spills go there
     const bool folder = is_partition_folder(scene.source);
     if (!folder && a.domains == 1 && a.memory_budget_mib == 0 && ddm::launched_ranks() <= 1) {
@@ -71,6 +81,8 @@ std::unique_ptr<render::Film> render_with_domains(const scene::Scene& scene, con
     ddm::DdmOptions o;
     o.memory_budget_bytes = static_cast<int64_t>(a.memory_budget_mib * 1048576.0);
     o.balance_owners = a.owners == "cost";
+    o.async_exchange = a.exchange == "async";
+    o.exchange_window_bytes = static_cast<size_t>(a.exchange_window_kib * 1024.0);
     ddm::Directory dir;
     ddm::Partition part;
     ddm::SubModelSource src;

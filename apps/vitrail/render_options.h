@@ -26,6 +26,8 @@ struct DomainArgs {
     int domains = 1;
     double memory_budget_mib = 0;  // 0: no budget
     std::string owners = "cost";   // MPI: sub-domain owners by cost or round-robin (docs/ddm.md "Owners")
+    std::string exchange = "async";  // MPI: asynchronous or bulk-synchronous record exchange
+    double exchange_window_kib = 16384;  // MPI, asynchronous: KiB in flight to one rank at most
 };
 void add_domain_options(CLI::App& cmd, DomainArgs& args);
 // A scene argument that is a partition folder (vitrail partition).

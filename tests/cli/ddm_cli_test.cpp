@@ -254,34 +254,38 @@ TEST(DdmCli, CausticsUnderAGlassBlockAreIdenticalUnderMpi) {
 
 TEST(DdmCli, RankKilledMidRenderEndsTheJobQuickly) {
     if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
-    const std::string log = tmp("kill.log");
-    // A render long enough to be killed in the middle; rank 1 (a child of mpirun) gets SIGKILL.
-    const std::string script =
-        mpirun(2) + "render " + partition_dir() + " --width 200 --height 150 --spp 512 -q --threads 1 -o " +
-        tmp("killed.exr") + " >" + log +
-        " 2>&1 & MP=$!; sleep 2; "
-        "K=$(pgrep -P $MP | while read p; do pgrep -P $p; echo $p; done | xargs -r ps -o pid=,comm= -p | "
-        "awk '$2==\"vitrail\"{print $1}' | tail -1); "
-        "[ -n \"$K\" ] || { echo no-rank-found >>" +
-        log +
-        "; kill $MP; exit 3; }; "
-        "kill -9 $K; T0=$(date +%s%N); wait $MP; RC=$?; T1=$(date +%s%N); "
-        "echo \"rc=$RC ms=$(( (T1 - T0) / 1000000 ))\" >>" +
-        log;
-    const int rc = shell("bash -c '" + [&] {
-        std::string s;
-        for (char c : script) s += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-        return s;
-    }() + "'");
-    const std::string text = slurp(log);
-    ASSERT_EQ(rc, 0) << text;
-    const auto pos = text.find("rc=");
-    ASSERT_NE(pos, std::string::npos) << text;
-    int job_rc = -1, ms = -1;
-    std::sscanf(text.c_str() + pos, "rc=%d ms=%d", &job_rc, &ms);
-    EXPECT_NE(job_rc, 0) << text;
-    EXPECT_LT(ms, 10000) << text;
-    EXPECT_NE(text.find("signal 9"), std::string::npos) << text;  // mpirun names the dead rank
+    // In both exchange modes (docs/ddm.md "Exchange between ranks"): the asynchronous ranks
+    // poll non-blocking messages and termination waves, the bulk ones wait in collectives.
+    for (const std::string mode : {"async", "bulk"}) {
+        const std::string log = tmp("kill_" + mode + ".log");
+        // A render long enough to be killed in the middle; rank 1 (a child of mpirun) gets SIGKILL.
+        const std::string script =
+            mpirun(2) + "render " + partition_dir() + " --width 200 --height 150 --spp 512 -q --threads 1 --exchange " +
+            mode + " -o " + tmp("killed.exr") + " >" + log +
+            " 2>&1 & MP=$!; sleep 2; "
+            "K=$(pgrep -P $MP | while read p; do pgrep -P $p; echo $p; done | xargs -r ps -o pid=,comm= -p | "
+            "awk '$2==\"vitrail\"{print $1}' | tail -1); "
+            "[ -n \"$K\" ] || { echo no-rank-found >>" +
+            log +
+            "; kill $MP; exit 3; }; "
+            "kill -9 $K; T0=$(date +%s%N); wait $MP; RC=$?; T1=$(date +%s%N); "
+            "echo \"rc=$RC ms=$(( (T1 - T0) / 1000000 ))\" >>" +
+            log;
+        const int rc = shell("bash -c '" + [&] {
+            std::string s;
+            for (char c : script) s += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+            return s;
+        }() + "'");
+        const std::string text = slurp(log);
+        ASSERT_EQ(rc, 0) << mode << "\n" << text;
+        const auto pos = text.find("rc=");
+        ASSERT_NE(pos, std::string::npos) << mode << "\n" << text;
+        int job_rc = -1, ms = -1;
+        std::sscanf(text.c_str() + pos, "rc=%d ms=%d", &job_rc, &ms);
+        EXPECT_NE(job_rc, 0) << mode << "\n" << text;
+        EXPECT_LT(ms, 10000) << mode << "\n" << text;
+        EXPECT_NE(text.find("signal 9"), std::string::npos) << mode << "\n" << text;  // mpirun names the dead rank
+    }
 }
 
 }  // namespace

@@ -40,7 +40,9 @@ scene::Scene lit_room(const char* camera, const char* integrator, bool crop) {
     scene::Scene s = test::scene_from(j, m);
     s.settings.photon.photons = 3000;
     s.settings.photon.final_gather_rays = 2;
-    if (crop) EXPECT_STREQ(s.camera.set_crop(3, 2, 13, 9), "");
+    if (crop) {
+        EXPECT_STREQ(s.camera.set_crop(3, 2, 13, 9), "");
+    }
     return s;
 }
 

@@ -36,6 +36,11 @@ struct DdmOptions {
     bool balance_owners = true;
     bool split_hot_sub_domains = true;  // a sub-domain costlier than a rank's share: two owners
     int pilot_stride = 8;  // the pilot traces every pilot_stride-th work item at 1 sample per pixel
+    // MPI: records sent in batches as they fill, with non-blocking messages and a termination
+    // detection (asynchronous), or rounds of all-to-all exchange (bulk-synchronous; docs/ddm.md).
+    bool async_exchange = true;
+    size_t exchange_window_bytes = size_t(16) << 20;  // asynchronous: bytes in flight to one rank at most
+    size_t exchange_batch_records = 4096;             // asynchronous: records per message at most
 };
 
 // Where the sub-models come from: a partition in memory (all resident) or a folder.

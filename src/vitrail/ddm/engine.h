@@ -124,6 +124,16 @@ public:
         m_counters.queries_per_sd.assign(m_domains, 0);
     }
     ~Run() {
+        if (!m_pool.empty()) {  // an asynchronous run left by an exception: end its threads
+            {
+                std::lock_guard<std::mutex> lk(m_mutex);
+                m_finished = m_done = true;
+            }
+            m_cv.notify_all();
+            m_loader_cv.notify_all();
+            for (auto& th : m_pool) th.join();
+            if (m_loader.joinable()) m_loader.join();
+        }
         for (auto& q : m_queues)
             if (q.spill) std::fclose(q.spill);
     }
@@ -147,6 +157,23 @@ public:
     std::vector<std::vector<PathState>>& outgoing() { return m_remote; }
     void receive(std::vector<PathState>&& rays);
     bool generation_left() const { return m_next_item < m_items; }
+
+    // Asynchronous mode (MPI, ddm/mpi_transport.cpp; docs/ddm.md "Asynchronous exchange"): the
+    // workers trace while the calling thread exchanges records with the other ranks; a worker
+    // with no work waits instead of ending, until stop_async (the job's termination detected).
+    // The calls in between are thread-safe.
+    void start_async(int threads);
+    // Ends the workers; rethrows a worker's error.
+    void stop_async();
+    // Moves every outbox holding at least min_records records into into[rank] (appended).
+    void take_outgoing(std::vector<std::vector<PathState>>& into, size_t min_records);
+    void receive_async(std::vector<PathState>&& rays);
+    // No work here: generation done, no record on this engine, the outboxes empty.
+    bool idle();
+    bool failed();
+    // Waits until a worker signals (an outbox filled, this engine ran out of work) or `seconds`.
+    void wait_activity(double seconds);
+    const DdmOptions& options() const { return m_opt; }
 
     void run(int threads);
 
@@ -216,6 +243,8 @@ private:
     void report_progress(std::unique_lock<std::mutex>&);
 
     void worker(int tid);
+    void start_threads(int threads);
+    void join_threads();  // rethrows a worker's error
 
     // ---- loader (budget mode; docs/ddm.md) ----
     // Rays k is predicted to receive soon: the rays queued and in flight in the other resident
@@ -270,6 +299,10 @@ private:
     int m_active = -1;
     uint64_t m_clock = 0;
     bool m_finished = false, m_done = false;
+    bool m_continuous = false;  // asynchronous mode: idle workers wait for records or the end
+    std::condition_variable m_comm_cv;
+    std::vector<std::thread> m_pool;
+    std::thread m_loader;
     std::exception_ptr m_error;
     render::KernelCounters m_kc;
     render::photon::PhotonCounters m_pc;

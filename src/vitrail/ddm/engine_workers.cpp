@@ -13,22 +13,88 @@ void Run::run_round(int threads) {
 }
 
 void Run::run(int threads) {
+    start_threads(threads);
+    join_threads();
+}
+
+void Run::start_threads(int threads) {
     m_t0 = render::now_s();
     m_last_report = m_t0;
-    std::vector<std::thread> pool;
     if (m_counters.busy_s_per_thread.size() != static_cast<size_t>(threads))
         m_counters.busy_s_per_thread.assign(threads, 0.0);
-    std::thread loader;
-    if (m_budget > 0) loader = std::thread([this] { loader_loop(); });
-    for (int t = 0; t < threads; ++t) pool.emplace_back([this, t] { worker(t); });
-    for (auto& th : pool) th.join();
+    if (m_budget > 0) m_loader = std::thread([this] { loader_loop(); });
+    for (int t = 0; t < threads; ++t) m_pool.emplace_back([this, t] { worker(t); });
+}
+
+void Run::join_threads() {
+    for (auto& th : m_pool) th.join();
+    m_pool.clear();
     {
         std::lock_guard<std::mutex> lk(m_mutex);
         m_done = true;
     }
     m_loader_cv.notify_all();
-    if (loader.joinable()) loader.join();
+    if (m_loader.joinable()) m_loader.join();
     if (m_error) std::rethrow_exception(m_error);
+}
+
+void Run::start_async(int threads) {
+    m_finished = false;
+    m_done = false;
+    m_continuous = true;
+    start_threads(threads);
+}
+
+void Run::stop_async() {
+    {
+        std::lock_guard<std::mutex> lk(m_mutex);
+        m_finished = true;
+        m_continuous = false;
+    }
+    m_cv.notify_all();
+    m_loader_cv.notify_all();
+    join_threads();
+}
+
+void Run::take_outgoing(std::vector<std::vector<PathState>>& into, size_t min_records) {
+    std::lock_guard<std::mutex> lk(m_mutex);
+    into.resize(m_remote.size());
+    for (size_t r = 0; r < m_remote.size(); ++r) {
+        auto& box = m_remote[r];
+        if (box.empty() || box.size() < min_records) continue;
+        if (into[r].empty())
+            into[r].swap(box);
+        else
+            into[r].insert(into[r].end(), box.begin(), box.end());
+        box.clear();
+    }
+}
+
+void Run::receive_async(std::vector<PathState>&& rays) {
+    {
+        std::lock_guard<std::mutex> lk(m_mutex);
+        receive(std::move(rays));
+    }
+    m_cv.notify_all();
+    m_loader_cv.notify_all();
+}
+
+bool Run::idle() {
+    std::lock_guard<std::mutex> lk(m_mutex);
+    if (m_next_item < m_items || m_live != 0) return false;
+    for (const auto& box : m_remote)
+        if (!box.empty()) return false;
+    return true;
+}
+
+bool Run::failed() {
+    std::lock_guard<std::mutex> lk(m_mutex);
+    return m_error != nullptr;
+}
+
+void Run::wait_activity(double seconds) {
+    std::unique_lock<std::mutex> lk(m_mutex);
+    m_comm_cv.wait_for(lk, std::chrono::duration<double>(seconds));
 }
 
 bool Run::absent_has_rays() const {
@@ -70,6 +136,7 @@ void Run::worker(int tid) {
                 flush(local);
                 m_cv.notify_all();
                 m_loader_cv.notify_all();
+                if (m_continuous) m_comm_cv.notify_one();
                 continue;
             }
             const int sd = pick();
@@ -87,9 +154,10 @@ void Run::worker(int tid) {
                 report_progress(lk);
                 m_cv.notify_all();
                 m_loader_cv.notify_all();
+                if (m_continuous) m_comm_cv.notify_one();  // records for other ranks, or no work left
                 continue;
             }
-            if (m_next_item >= m_items && m_live == 0) {
+            if (m_next_item >= m_items && m_live == 0 && !m_continuous) {
                 m_finished = true;
                 m_cv.notify_all();
                 m_loader_cv.notify_all();
@@ -106,6 +174,7 @@ void Run::worker(int tid) {
         if (!m_error) m_error = std::current_exception();
         m_cv.notify_all();
         m_loader_cv.notify_all();
+        m_comm_cv.notify_all();
     }
     m_counters.busy_s_per_thread[tid] += thread_cpu_s() - cpu0;
 }
