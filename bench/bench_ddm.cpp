@@ -1,7 +1,8 @@
 // Domain decomposition figures (docs/ddm.md "Benchmark") at this machine's scale: the paper's Table 1 grid
 // (threads {1, 2} x sub-domains {1, 2, 4, 8}) in threads mode with CPU time, hand-overs per
 // path, bytes per ray, busy imbalance and resident sub-model memory per K; virtual ranks
-// {1, 2, 4} (round-robin owners and owners by cost) with a modelled GigE cluster time; swapping overhead under
+// {1, 2, 4} (round-robin owners and owners by cost) with a modelled GigE cluster time at 2, 16, 64 and 128
+// threads per node; swapping overhead under
 // budgets of 1/2, 1/4, 1/8 of the scene. Prints figures, asserts nothing.
 //
 //   bench_ddm [--bays N] [--segments S] [--width W] [--height H] [--spp S] [--disk-mib-s B]
@@ -36,6 +37,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <iterator>
 #include <string>
 
 #include <benchmark/benchmark.h>
@@ -212,20 +214,28 @@ void print_table1(const Args& a, const scene::Scene& s, uint64_t* ref) {
                     (unsigned long long)p.directory.duplicated_triangles());
     }
 
-    std::printf("\nVirtual ranks, modelled GigE cluster time with T = 2 threads per node; owners round-robin (rr)\n"
+    // The cluster time at several cores per node (the paper's nodes had 16-128 threads): the
+    // same measured work divided by T, the same bytes; at large T the wire bounds it.
+    const int node_threads[] = {2, 16, 64, 128};
+    std::printf("\nVirtual ranks, modelled GigE cluster time with T threads per node; owners round-robin (rr)\n"
                 "or by cost (LPT over this run's BVH queries per sub-domain, hot ones split: the best a pilot can predict)\n");
-    std::printf("%3s %3s %6s %12s %12s %12s %14s\n", "R", "K", "owners", "bytes/path", "rank_imbal", "t_overlap_s",
-                "t_no_overlap_s");
+    std::printf("%3s %3s %6s %12s %12s", "R", "K", "owners", "bytes/path", "rank_imbal");
+    for (int T : node_threads) std::printf("  T=%-3d overlap_s no_overlap_s", T);
+    std::printf("\n");
     for (int R : {1, 2, 4})
         for (int K : {1, 2, 4, 8}) {
             if (K < R) continue;
             const std::vector<double> cost(by_k[K].counters.queries_per_sd.begin(),
                                            by_k[K].counters.queries_per_sd.end());
             for (int lpt = 0; lpt < (R > 1 ? 2 : 1); ++lpt) {
-                double bo, bs, bpp, imb;
                 const ddm::OwnerMap owner = lpt ? ddm::balanced_owners(cost, R) : ddm::round_robin_owners(K, R);
-                modelled_cluster(by_k[K], K, R, owner, 2, &bo, &bs, &bpp, &imb);
-                std::printf("%3d %3d %6s %12.1f %12.2f %12.3f %14.3f\n", R, K, lpt ? "cost" : "rr", bpp, imb, bo, bs);
+                for (size_t t = 0; t < std::size(node_threads); ++t) {
+                    double bo, bs, bpp, imb;
+                    modelled_cluster(by_k[K], K, R, owner, node_threads[t], &bo, &bs, &bpp, &imb);
+                    if (t == 0) std::printf("%3d %3d %6s %12.1f %12.2f", R, K, lpt ? "cost" : "rr", bpp, imb);
+                    std::printf("  %15.4f %12.4f", bo, bs);
+                }
+                std::printf("\n");
             }
         }
     std::printf("(measured MPI runs: mpirun -np R vitrail render DIR --stats F.json gives per-rank figures)\n");

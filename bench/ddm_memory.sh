@@ -48,7 +48,7 @@ fi
 mkdir -p "$work"
 mpi=(mpirun --oversubscribe -np)
 [[ $(id -u) == 0 ]] && mpi=(mpirun --allow-run-as-root --oversubscribe -np)
-tiny=(--width 16 --height 16 --spp 1 --threads 1 -q)
+tiny=(--width 16 --height 16 --spp 1 --threads 1 -q --owners round-robin)  # owned = k % R below
 
 # The partition.
 part="$work/part"
