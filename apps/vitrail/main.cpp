@@ -36,15 +36,16 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "vitrail: error: %s (see --help)\n", e.what());
+        if (vitrail::ddm::prints_error()) std::fprintf(stderr, "vitrail: error: %s (see --help)\n", e.what());
         return vitrail::kExitBadInput;
     } catch (const vitrail::ddm::JobError& e) {
         return e.exit_code();  // an MPI job's error, printed once by the rank that saw it
     } catch (const vitrail::core::Interrupted& e) {
-        std::fprintf(stderr, "vitrail: %s\n", e.what());
+        if (vitrail::ddm::prints_error()) std::fprintf(stderr, "vitrail: %s\n", e.what());
         return e.exit_code();
     } catch (const vitrail::InputError& e) {
-        std::fprintf(stderr, "vitrail: error: %s\n", e.what());
+        // Under mpirun, an error every rank met before MPI started: printed once, by rank 0.
+        if (vitrail::ddm::prints_error()) std::fprintf(stderr, "vitrail: error: %s\n", e.what());
         return vitrail::kExitBadInput;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vitrail: internal error: %s\n", e.what());

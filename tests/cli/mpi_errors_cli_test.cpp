@@ -8,34 +8,31 @@
 //    owner prints its line and ends the job with MPI_Abort(2).
 // Rank r owns the sub-domains k with k % R == r (ddm/session.h): with K = 4, sd_0000 is rank
 // 0's, sd_0001 rank 1's, sd_0003 rank 3's at R = 4 (rank 1's at R = 2).
+// And the opposite case: an error every rank meets before MPI starts (a bad option, a missing
+// scene file) is printed once, by rank 0, and every rank exits 2.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <utility>
 
+#include "support/cli.h"
 #include "support/paths.h"
 
 namespace vitrail {
 namespace {
 
 namespace fs = std::filesystem;
+using test::have_mpirun;
+using test::lines_with;
 using test::run_vitrail;
 using test::slurp;
 
 const std::string kImage = "--bays 2 --width 40 --height 30 --spp 2 -q --threads 1";
 
-std::string tmp(const std::string& name) {
-    return test::temp_dir() + "/mpierr_" + std::to_string(::getpid()) + "_" + name;
-}
-
-bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
+std::string tmp(const std::string& name) { return test::scratch("mpierr", name); }
 
 const std::string& partition_dir() {
     static const std::string dir = [] {
@@ -78,28 +75,15 @@ struct JobResult {
 JobResult mpirun_render(int ranks, const std::string& dir, const std::string& extra) {
     const std::string out = tmp("out.exr"), log = tmp("job.log");
     fs::remove(out);
-    const std::string cmd =
-        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-        "timeout 60 mpirun --allow-run-as-root --oversubscribe --bind-to none -np " +
-        std::to_string(ranks) + " '" + test::vitrail_exe() + "' render " + dir + " " + kImage + " " + extra + " -o " +
-        out + " >/dev/null 2>" + log;
+    const std::string cmd = test::mpirun_vitrail(ranks, 60) + "render " + dir + " " + kImage + " " + extra + " -o " +
+                            out + " >/dev/null 2>" + log;
     const auto t0 = std::chrono::steady_clock::now();
-    const int st = std::system(cmd.c_str());
     JobResult r;
+    r.exit_code = test::shell(cmd);
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     r.err = slurp(log);
     EXPECT_FALSE(fs::exists(out)) << "an image was written";
     return r;
-}
-
-// Lines of `text` that contain `needle`.
-int lines_with(const std::string& text, const std::string& needle) {
-    std::istringstream in(text);
-    int n = 0;
-    for (std::string line; std::getline(in, line);)
-        if (line.find(needle) != std::string::npos) ++n;
-    return n;
 }
 
 void expect_one_line_exit_2(int ranks, int sd, Damage how, const std::string& extra, const char* why) {
@@ -146,6 +130,42 @@ TEST(MpiErrorsCli, OutOfCoreSubModelErrorsEndTheJobWithOneLine) {
 TEST(MpiErrorsCli, CorruptResidentSubModelIsAgreedAfterLoading) {
     if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
     expect_one_line_exit_2(4, 1, Damage::Corrupt, "", "corrupt");
+}
+
+// An input error every rank meets before MPI is initialised (the command line, the scene file:
+// the same on every rank) is one line for the job, printed by rank 0, and every rank exits 2
+// (ddm::prints_error). Each rank runs under a shell that records its own exit code and then
+// exits 0, so that mpirun does not end the other rank before it has recorded its code; mpirun's
+// own exit code is checked by a second, plain job.
+TEST(MpiErrorsCli, ErrorEveryRankSeesIsPrintedOnceAndEveryRankExits2) {
+    if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
+    const std::string out = tmp("every.png");
+    const std::pair<std::string, std::string> cases[] = {
+        {"render --spp -1", "--spp: -1 is outside"},
+        {"render --no-such-option 3", "--no-such-option"},
+        {"render '" + tmp("missing.json") + "'", "missing.json"},
+        {"render --integrator bogus", "unknown integrator 'bogus'"},
+    };
+    for (const auto& [args, needle] : cases) {
+        const std::string cmd = args + " --bays 2 --width 40 --height 30 -q --threads 1 -o '" + out + "'";
+        const std::string log = tmp("every.log"), codes = tmp("codes");
+        fs::remove(codes);
+        const int rc = test::shell(test::mpirun(2, 60) + " bash -c \"'" + test::vitrail_exe() + "' " + cmd +
+                                   "; echo \\$OMPI_COMM_WORLD_RANK:\\$? >>'" + codes + "'\" >/dev/null 2>'" + log +
+                                   "'");
+        const std::string err = slurp(log);
+        EXPECT_NE(rc, 124) << args << ": the job hung\n" << err;
+        EXPECT_EQ(lines_with(err, "vitrail: error: "), 1) << args << ": one line for the job\n" << err;
+        EXPECT_EQ(lines_with(err, needle), 1) << args << "\n" << err;
+        const std::string c = slurp(codes);
+        EXPECT_EQ(lines_with(c, ":2"), 2) << args << ": every rank exits 2, got\n" << c;
+        EXPECT_EQ(lines_with(c, "0:2"), 1) << c;
+        EXPECT_EQ(lines_with(c, "1:2"), 1) << c;
+        const int plain = test::shell(test::mpirun_vitrail(2, 60) + cmd + " >/dev/null 2>'" + log + "'");
+        EXPECT_EQ(plain, 2) << args << "\n" << slurp(log);
+        EXPECT_EQ(lines_with(slurp(log), "vitrail: error: "), 1) << args << "\n" << slurp(log);
+        EXPECT_FALSE(fs::exists(out)) << args << ": an image was written";
+    }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <string_view>
 
 #include "vitrail/core/error.h"
 #include "vitrail/core/interrupt.h"
@@ -12,6 +13,21 @@
 #ifdef VITRAIL_HAVE_MPI
 #include <mpi.h>
 #endif
+
+namespace vitrail::ddm {
+
+bool prints_error() {
+    // Open MPI's rank variable, as core/interrupt.cpp and launched_ranks (mpi_transport.h).
+    const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+    if (!rank || std::string_view(rank) == "0") return true;
+    int initialised = 0;
+#ifdef VITRAIL_HAVE_MPI
+    MPI_Initialized(&initialised);  // allowed before MPI_Init, and true after MPI_Finalize
+#endif
+    return initialised != 0;
+}
+
+}  // namespace vitrail::ddm
 
 namespace vitrail::ddm::detail {
 

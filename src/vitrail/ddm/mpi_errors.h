@@ -30,6 +30,15 @@ private:
     int m_code;
 };
 
+// Whether this process prints the line of an error that reached the executable's main (any but
+// JobError, which was printed already). Before MPI is initialised (the MPI session starts in
+// ddm::render_domains), every rank of an mpirun job has parsed the same command line and read
+// the same files (one file system), so every rank meets the same error: rank 0 alone prints it,
+// every rank still exits with its code (mpirun ends the job). Once MPI is initialised, an
+// error that reaches main is this rank's own (the others were agreed or aborted): printed.
+// Outside mpirun: true.
+bool prints_error();
+
 namespace detail {
 
 // The line the executable prints for an exception ("vitrail: error: ..." for InputError, exit
