@@ -1,12 +1,11 @@
 // End to end: the new cameras and lights from scene JSON, --crop (the crop's pixels equal the
-// full render's, with one domain, 3 sub-domains or 2 MPI ranks), the spectrophotometer CSV of a
-// uniform patch (the known spectrum), and bad input (one line, exit 2, nothing left behind).
+// full render's, with one domain, 3 sub-domains or 2 MPI ranks), a fisheye traces no ray outside
+// its image circle, the spectrophotometer CSV of a uniform patch (the known spectrum), and bad
+// input (one line, exit 2, nothing left behind).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 #include "vitrail/core/image.h"
 #include "vitrail/io/image_io.h"
@@ -24,14 +24,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string dir() {
-    static const std::string d = [] {
-        const std::string p = test::temp_dir() + "/lights_cli_" + std::to_string(::getpid());
-        fs::create_directories(p);
-        return p;
-    }();
-    return d;
-}
+std::string dir() { return test::scratch("lights_cli"); }
 
 // A floor 4 m x 4 m (reflectance 0.5) with a block on it, written as OBJ beside the scene.
 std::string scene_file(const std::string& name, const json& camera, const json& lights, const std::string& integ) {
@@ -88,19 +81,13 @@ TEST(LightsCli, CropEqualsTheFullRenderInEveryMode) {
     auto r = test::run_vitrail("render " + scene + " -q --threads 2 -o " + full);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const ImageF F = read_exr(full);
-    const bool mpirun = std::system("command -v mpirun >/dev/null 2>&1") == 0;
     for (const std::string mode : {"", "--domains 3", "mpi"}) {
-        if (mode == "mpi" && !mpirun) continue;  // the MPI column needs mpirun (installed with the build's MPI)
+        if (mode == "mpi" && !test::have_mpirun()) continue;  // the MPI column needs mpirun (the build's MPI)
         const std::string crop = dir() + "/crop" + std::to_string(mode.size()) + ".exr";
         const std::string args = "render " + scene + " -q --crop 4:3:19:12 -o " + crop;
         if (mode == "mpi") {
             const std::string log = dir() + "/mpi.log";
-            const int rc =
-                std::system(("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
-                             "OMPI_MCA_rmaps_base_oversubscribe=1 timeout 120 mpirun --oversubscribe "
-                             "--bind-to none -np 2 '" +
-                             test::vitrail_exe() + "' " + args + " --domains 3 --threads 1 >" + log + " 2>&1")
-                                .c_str());
+            const int rc = test::shell(test::mpirun_vitrail(2, 120) + args + " --domains 3 --threads 1 >" + log + " 2>&1");
             ASSERT_EQ(rc, 0) << test::slurp(log);
         } else {
             r = test::run_vitrail(args + " --threads 2 " + mode);
@@ -114,6 +101,55 @@ TEST(LightsCli, CropEqualsTheFullRenderInEveryMode) {
                 for (int c = 0; c < 3; ++c)
                     ASSERT_EQ(C.pixel(x, y)[c], F.pixel(x + 4, y + 3)[c]) << mode << " " << x << "," << y;
     }
+}
+
+// A fisheye's pixels outside its image circle have no camera ray (scene::Camera::ray): they are
+// not traced (render::RecordKernels::camera_sample), where they were traced with zero weight
+// before. The image is the same bit for bit: with 1 and 2 threads, and with 3 sub-domains, whose
+// engine still generates the outside rays (ddm/engine_trace.cpp) as one domain did before. The
+// camera rays of one domain are those of the samples inside the circle: between spp times the
+// pixels wholly inside it and spp times those that reach into it.
+TEST(LightsCli, FisheyeTracesNoRayOutsideItsCircle) {
+    const int W = 48, H = 32, spp = 4;
+    json cam = down_camera("fisheye");
+    cam["width"] = W;
+    cam["height"] = H;
+    const std::string scene = scene_file("fisheye_circle", cam, all_lights(), "path");
+    std::string image;
+    uint64_t one_domain_rays = 0;
+    for (const std::string mode : {"--threads 1", "--threads 2", "--domains 1 --threads 2", "--domains 3 --threads 2"}) {
+        const std::string out = dir() + "/fish" + std::to_string(mode.size()) + ".exr", stats = out + ".json";
+        const auto r = test::run_vitrail("render " + scene + " -q --spp " + std::to_string(spp) + " " + mode +
+                                         " --stats " + stats + " -o " + out);
+        ASSERT_EQ(r.exit_code, 0) << mode << "\n" << r.err;
+        const std::string bytes = test::slurp(out);
+        ASSERT_FALSE(bytes.empty()) << mode;
+        if (image.empty()) image = bytes;
+        EXPECT_TRUE(bytes == image) << mode << ": not the --threads 1 image";
+        const auto rays = json::parse(test::slurp(stats)).at("camera_rays").get<uint64_t>();
+        if (mode == "--domains 3 --threads 2") {
+            EXPECT_GT(rays, one_domain_rays) << "the sub-domains' engine traced the outside rays: the image before";
+            continue;
+        }
+        if (one_domain_rays == 0) one_domain_rays = rays;
+        EXPECT_EQ(rays, one_domain_rays) << mode;
+    }
+    // Pixel (x, y) is the square [x, x+1] x [y, y+1]; the circle has its centre at the frame's and
+    // the radius min(W, H) / 2 (scene/camera.cpp).
+    const double cx = 0.5 * W, cy = 0.5 * H, R = 0.5 * std::min(W, H);
+    uint64_t inside = 0, reaching = 0;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) {
+            const double far_x = std::max(std::abs(x - cx), std::abs(x + 1 - cx)),
+                         far_y = std::max(std::abs(y - cy), std::abs(y + 1 - cy));
+            const double near_x = std::clamp(cx, double(x), double(x + 1)) - cx,
+                         near_y = std::clamp(cy, double(y), double(y + 1)) - cy;
+            inside += far_x * far_x + far_y * far_y <= R * R;
+            reaching += near_x * near_x + near_y * near_y <= R * R;
+        }
+    EXPECT_GE(one_domain_rays, inside * spp);
+    EXPECT_LE(one_domain_rays, reaching * spp);
+    EXPECT_LT(reaching * spp, uint64_t(W) * H * spp);  // the corners are outside the circle
 }
 
 TEST(LightsCli, SpectrophotometerOfUniformPatch) {

@@ -26,7 +26,7 @@ std::string scratch(const std::string& group, const std::string& name) {
         fs::create_directories(d);
         it = made.emplace(group, d).first;
     }
-    return it->second + "/" + name;
+    return name.empty() ? it->second : it->second + "/" + name;
 }
 
 int shell(const std::string& cmd) {

@@ -5,10 +5,10 @@
 
 namespace vitrail::test {
 
-// temp_dir()/GROUP_<pid>/name, the folder created (and emptied of a run of the same pid) when
-// first asked for in this process: ctest runs each test case as its own process, several at
-// once, so each has its own folder.
-std::string scratch(const std::string& group, const std::string& name);
+// temp_dir()/GROUP_<pid>/name (name "": the folder), the folder created (and emptied of a run
+// of the same pid) when first asked for in this process: ctest runs each test case as its own
+// process, several at once, so each has its own folder.
+std::string scratch(const std::string& group, const std::string& name = "");
 
 // Runs `cmd` with the shell (std::system) and returns its exit code (-1: it did not exit).
 int shell(const std::string& cmd);

@@ -54,6 +54,17 @@ struct RecordKernels {
         index = tiles->first[t] + s;
         return s < tiles->count[t];
     }
+    // Pass sample s of pixel (x, y) (sample_index, then camera_path) into ps, or false when it
+    // is not traced: an adaptive pass does not take it, or the camera has no ray there (outside a
+    // fisheye's circle, scene::Camera::ray). Such a path starts black (Kernels::camera_path: beta
+    // 0, every other camera path starts at 1) and could only deposit black, which the film never
+    // receives (Kernels::deposit): skipping it leaves the image bit for bit as it was.
+    bool camera_sample(uint32_t x, uint32_t y, uint32_t s, PathState& ps) const {
+        uint32_t index = 0;
+        if (!sample_index(x, y, s, index)) return false;
+        ps = camera_path(x, y, index);
+        return ps.beta[0] != 0.0f;
+    }
 };
 
 // Where a step's output goes.

@@ -84,10 +84,10 @@ void SceneBackend::run_tile(const RecordKernels& k, const photon::MapSet& maps, 
     for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x)
             for (int i = 0; i < samples; ++i) {
-                const auto ux = static_cast<uint32_t>(x), uy = static_cast<uint32_t>(y);
-                uint32_t index = 0;
-                if (k.sample_index(ux, uy, static_cast<uint32_t>(sample_begin + i), index))
-                    s.paths.push_back(k.camera_path(ux, uy, index));
+                PathState ps;
+                if (k.camera_sample(static_cast<uint32_t>(x), static_cast<uint32_t>(y),
+                                    static_cast<uint32_t>(sample_begin + i), ps))
+                    s.paths.push_back(ps);
             }
     s.kernel_counters.camera_rays += s.paths.size();
     trace_wavefront(k, maps, s);
