@@ -3,17 +3,15 @@
 // --error-map file, the statistics, bit-identity of an adaptive render across threads,
 // sub-domains and MPI ranks, and bad values (one line, exit 2, nothing written).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 #include "vitrail/io/image_io.h"
 
@@ -22,29 +20,15 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
+using test::have_mpirun;
 using test::run_vitrail;
 using test::slurp;
 
-std::string tmp(const std::string& name) {
-    static const std::string dir = [] {
-        const std::string d = test::temp_dir() + "/adaptive_" + std::to_string(::getpid());
-        fs::remove_all(d);
-        fs::create_directories(d);
-        return d;
-    }();
-    return dir + "/" + name;
-}
+std::string tmp(const std::string& name) { return test::scratch("adaptive", name); }
 
 Json read_json(const std::string& path) {
     std::ifstream f(path);
     return Json::parse(f);
-}
-
-bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
-
-int shell(const std::string& cmd) {
-    const int st = std::system(cmd.c_str());
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
 // A small nave whose tiles differ in noise: 8 x 6 tiles of 8 x 8 pixels.
@@ -58,10 +42,7 @@ std::string render(const std::string& args, const std::string& out, const std::s
     const std::string cmd = "render " + kFrame + " " + args + " -o " + out;
     if (mode == "mpi") {
         const std::string log = out + ".log";
-        const int rc = shell(
-            "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-            "timeout 180 mpirun --oversubscribe --bind-to none -np 2 '" +
-            test::vitrail_exe() + "' " + cmd + " --domains 3 --threads 1 >" + log + " 2>&1");
+        const int rc = test::shell(test::mpirun_vitrail(2, 180) + cmd + " --domains 3 --threads 1 >" + log + " 2>&1");
         EXPECT_EQ(rc, 0) << slurp(log);
     } else {
         const auto r = run_vitrail(cmd + (mode.empty() ? " --threads 2" : " " + mode));

@@ -7,8 +7,6 @@
 // the comparison also shows that round boundaries do not change the image. Bad checkpoints and
 // conflicting options: one line naming them, exit 2, nothing left behind.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -19,36 +17,22 @@
 
 #include <fmt/format.h>
 
+#include "support/cli.h"
 #include "support/paths.h"
 
 namespace vitrail {
 namespace {
 
 namespace fs = std::filesystem;
+using test::bash;
+using test::have_mpirun;
 using test::slurp;
 
-std::string tmp(const std::string& name) {
-    static const std::string dir = [] {
-        const std::string d = test::temp_dir() + "/ckpt_" + std::to_string(::getpid());
-        fs::remove_all(d);
-        fs::create_directories(d);
-        return d;
-    }();
-    return dir + "/" + name;
-}
+std::string tmp(const std::string& name) { return test::scratch("ckpt", name); }
 
-// Runs `bash -c script` and returns its exit code.
-int bash(const std::string& script) {
-    std::string q;
-    for (char c : script) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-    const int st = std::system(("bash -c '" + q + "'").c_str());
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
-
-const std::string kMpirun = "mpirun --allow-run-as-root --oversubscribe --bind-to none -np 2";
-const std::string kMpiEnv = "export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;";
+// What starts the executable in the scripts below: `prefix` (mpirun, under its timeout) or,
+// for one process (""), timeout 120.
+std::string launcher(const std::string& prefix) { return prefix.empty() ? "timeout 120" : prefix; }
 
 // Small renders of the built-in nave, one thread per process. Long enough (rounds of one
 // sample, over 0.5 s on an idle machine of this kind) that a kill up to 150 ms after the first
@@ -97,12 +81,12 @@ Stopped start_and_signal(const std::string& prefix, const std::string& args, con
     fs::remove(out);
     fs::remove(rc);
     const std::string script = fmt::format(
-        "{} timeout 120 {} '{}' render {} --round-samples 1 --checkpoint '{}' --checkpoint-every 0 -o '{}' "
+        "{} '{}' render {} --round-samples 1 --checkpoint '{}' --checkpoint-every 0 -o '{}' "
         "2>'{}' >/dev/null & P=$!; "
         "for i in $(seq 3000); do [ -e '{}' ] && break; sleep 0.02; done; sleep {}; "
         "K=$(pgrep -f -- '{}' | while read p; do [ \"$(ps -o comm= -p $p)\" = vitrail ] && echo $p; done); "
         "[ -n \"$K\" ] && kill -{} $K; wait $P; echo $? >'{}'",
-        kMpiEnv, prefix, test::vitrail_exe(), args, ckpt, out, log, ckpt, delay_ms / 1000.0, out, signal, rc);
+        launcher(prefix), test::vitrail_exe(), args, ckpt, out, log, ckpt, delay_ms / 1000.0, out, signal, rc);
     bash(script);
     return {std::atoi(slurp(rc).c_str()), slurp(log)};
 }
@@ -110,7 +94,7 @@ Stopped start_and_signal(const std::string& prefix, const std::string& args, con
 test::RunResult resume(const std::string& prefix, const std::string& ckpt) {
     if (prefix.empty()) return test::run_vitrail("render --resume " + ckpt);
     const std::string err = ckpt + ".resume.log";
-    const int code = bash(fmt::format("{} timeout 120 {} '{}' render --resume '{}' >/dev/null 2>'{}'", kMpiEnv, prefix,
+    const int code = bash(fmt::format("{} '{}' render --resume '{}' >/dev/null 2>'{}'", launcher(prefix),
                                       test::vitrail_exe(), ckpt, err));
     return {code, "", slurp(err)};
 }
@@ -120,7 +104,7 @@ struct Case {
     std::string mode;  // one, domains3, mpi2
 };
 
-std::string prefix_of(const Case& c) { return c.mode == "mpi2" ? kMpirun : ""; }
+std::string prefix_of(const Case& c) { return c.mode == "mpi2" ? test::mpirun(2, 120) : ""; }
 std::string args_of(const Case& c) {
     return kFrame + " " + kIntegrators.at(c.integrator) + (c.mode == "domains3" ? " --domains 3" : "");
 }

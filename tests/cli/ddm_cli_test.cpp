@@ -4,49 +4,34 @@
 // and 4 ranks the image is the same, for every integrator, on the nave and on a glass block's
 // caustics; a rank killed with SIGKILL ends the job quickly.
 #include <gtest/gtest.h>
-#include <unistd.h>
-#include <sys/wait.h>
 
-#include <chrono>
-#include <cstdlib>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 
 namespace vitrail {
 namespace {
 
 namespace fs = std::filesystem;
+using test::have_mpirun;
 using test::run_vitrail;
+using test::shell;
+using test::slurp;
 
 const std::string kImageBase = "--bays 2 --width 40 --height 30 --spp 2 -q";
 const std::string kImage = kImageBase + " --threads 2";
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 // Per process: ctest runs each test case as its own process, several at once.
-std::string tmp(const std::string& name) {
-    return test::temp_dir() + "/ddmcli_" + std::to_string(::getpid()) + "_" + name;
-}
+std::string tmp(const std::string& name) { return test::scratch("ddmcli", name); }
 
 // The partition every test uses (made once per test program run).
 const std::string& partition_dir() {
-    static const std::string dir = [] {
-        const std::string d = tmp("part3");
-        fs::remove_all(d);
-        const auto r = run_vitrail("partition --bays 2 --domains 3 -o " + d);
-        EXPECT_EQ(r.exit_code, 0) << r.err;
-        return d;
-    }();
+    static const std::string dir = test::make_partition(tmp("part3"), 2, 3);
     return dir;
 }
 
@@ -86,17 +71,10 @@ TEST(DdmCli, FolderDomainsAndBudgetRendersAreIdenticalToOneDomain) {
         EXPECT_TRUE(slurp(tmp("k.exr")) == ref) << "K=" << K;
     }
     // A budget of a quarter of the partition: sub-models are swapped, same image.
-    const std::string d8 = tmp("part8");
-    fs::remove_all(d8);
-    ASSERT_EQ(run_vitrail("partition --bays 2 --domains 8 -q -o " + d8).exit_code, 0);
-    const auto j = nlohmann::json::parse(slurp(d8 + "/partition.json"));
-    double total = 0, largest = 0;
-    for (const auto& s : j["sub_models"]) {
-        total += s["resident_bytes"].get<double>();
-        largest = std::max(largest, s["resident_bytes"].get<double>());
-    }
-    const double quarter_mib = total / 4 / 1048576.0;
-    ASSERT_GE(quarter_mib * 1048576.0, largest);
+    const std::string d8 = test::make_partition(tmp("part8"), 2, 8);
+    const test::PartitionBytes bytes = test::partition_bytes(d8);
+    const double quarter_mib = bytes.total / 4 / 1048576.0;
+    ASSERT_GE(quarter_mib * 1048576.0, bytes.largest);
     const auto c = run_vitrail("render " + d8 + " " + kImage + " --memory-budget " + std::to_string(quarter_mib) +
                                " --stats " + tmp("budget.json") + " -o " + tmp("budget.exr"));
     ASSERT_EQ(c.exit_code, 0) << c.err;
@@ -150,18 +128,7 @@ TEST(DdmCli, TruncatedOrForeignPartitionFilesAreClearErrors) {
 
 // ---------------------------------------------------------------- MPI
 
-bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
-
-std::string mpirun(int ranks) {
-    return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-           "timeout 120 mpirun --oversubscribe --bind-to none -np " +
-           std::to_string(ranks) + " '" + test::vitrail_exe() + "' ";
-}
-
-int shell(const std::string& cmd) {
-    const int st = std::system(cmd.c_str());
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+std::string mpirun(int ranks) { return test::mpirun_vitrail(ranks, 120); }
 
 TEST(DdmCli, MpiRanksGiveTheSameImage) {
     if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
@@ -268,11 +235,7 @@ TEST(DdmCli, RankKilledMidRenderEndsTheJobQuickly) {
         "kill -9 $K; T0=$(date +%s%N); wait $MP; RC=$?; T1=$(date +%s%N); "
         "echo \"rc=$RC ms=$(( (T1 - T0) / 1000000 ))\" >>" +
         log;
-    const int rc = shell("bash -c '" + [&] {
-        std::string s;
-        for (char c : script) s += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-        return s;
-    }() + "'");
+    const int rc = test::bash(script);
     const std::string text = slurp(log);
     ASSERT_EQ(rc, 0) << text;
     const auto pos = text.find("rc=");

@@ -4,11 +4,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 #include "vitrail/io/image_io.h"
 
@@ -19,12 +21,10 @@ namespace fs = std::filesystem;
 
 namespace {
 std::string make_scene(const std::string& name) {
-    const std::string dir = test::temp_dir() + "/" + name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    test::write_temp(name + "/floor.obj",
-                     "v -20 -20 0\nv 20 -20 0\nv 20 20 0\nv -20 20 0\nusemtl grey\nf 1 2 3\nf 1 3 4\n"
-                     "v -5 0 0\nv 5 0 0\nv 5 0 4\nv -5 0 4\nf 5 6 7\nf 5 7 8\n");
+    const std::string dir = test::fresh_scratch_dir("exposure_cli", name);
+    std::ofstream(dir + "/floor.obj")
+        << "v -20 -20 0\nv 20 -20 0\nv 20 20 0\nv -20 20 0\nusemtl grey\nf 1 2 3\nf 1 3 4\n"
+           "v -5 0 0\nv 5 0 0\nv 5 0 4\nv -5 0 4\nf 5 6 7\nf 5 7 8\n";
     Json j;
     j["vitrail"] = 1;
     j["camera"] = {{"eye", {0, -6, 4}}, {"look_at", {0, 0, 0}}, {"width", 8}, {"height", 8}};
@@ -33,7 +33,7 @@ std::string make_scene(const std::string& name) {
     j["sun"] = {{"latitude", 48.85}, {"longitude", 2.35}, {"time", "2025-06-21T12:00:00+02:00"}};
     j["sensors"] = Json::array({{{"name", "north"}, {"position", {0, 1, 0}}, {"normal", {0, 0, 1}}},
                                 {{"name", "south"}, {"position", {0, -1, 0}}, {"normal", {0, 0, 1}}}});
-    test::write_temp(name + "/scene.json", j.dump());
+    std::ofstream(dir + "/scene.json") << j.dump();
     return dir;
 }
 }  // namespace

@@ -3,8 +3,6 @@
 // files are unnamed), under mpirun too (the job ends, nothing left) — and the progress display
 // writes a few plain lines into a log file.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -17,18 +15,19 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 
 namespace vitrail {
 namespace {
 
 namespace fs = std::filesystem;
+using test::bash;
+using test::have_mpirun;
 using test::run_vitrail;
 using test::slurp;
 
-std::string tmp(const std::string& name) {
-    return test::temp_dir() + "/intr_" + std::to_string(::getpid()) + "_" + name;
-}
+std::string tmp(const std::string& name) { return test::scratch("intr", name); }
 
 // vitrail's entries in a folder (under mpirun, Open MPI keeps its own session folder there).
 int count_vitrail_entries(const fs::path& dir) {
@@ -39,27 +38,11 @@ int count_vitrail_entries(const fs::path& dir) {
     return n;
 }
 
-// Runs `bash -c script` and returns its exit code.
-int bash(const std::string& script) {
-    std::string q;
-    for (char c : script) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-    const int st = std::system(("bash -c '" + q + "'").c_str());
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
 // A budget (MiB) of a quarter of the nave's sub-models at K = 8 (at least the largest one):
 // the render swaps sub-models and spills queues.
 double quarter_budget_mib() {
-    const std::string d = tmp("part8");
-    fs::remove_all(d);
-    EXPECT_EQ(run_vitrail("partition --bays 2 --domains 8 -q -o " + d).exit_code, 0);
-    const auto j = nlohmann::json::parse(slurp(d + "/partition.json"));
-    double total = 0, largest = 0;
-    for (const auto& s : j["sub_models"]) {
-        total += s["resident_bytes"].get<double>();
-        largest = std::max(largest, s["resident_bytes"].get<double>());
-    }
-    return std::max(total / 4, largest * 1.01) / 1048576.0;
+    const test::PartitionBytes b = test::partition_bytes(test::make_partition(tmp("part8"), 2, 8));
+    return std::max(b.total / 4, b.largest * 1.01) / 1048576.0;
 }
 
 struct Stopped {
@@ -72,9 +55,8 @@ struct Stopped {
 // Starts `prefix vitrail ARGS` in the background with TMPDIR a fresh folder, waits for its
 // first progress line (at most 30 s), sends `signal` to it, waits for it (under timeout 60).
 Stopped start_and_signal(const std::string& prefix, const std::string& args, const std::string& signal) {
-    const std::string t = tmp("tmpdir"), log = tmp("run.log"), rc = tmp("rc"), seen = tmp("seen");
-    fs::remove_all(t);
-    fs::create_directories(t);
+    const std::string t = test::fresh_scratch_dir("intr", "tmpdir"), log = tmp("run.log"), rc = tmp("rc"),
+                      seen = tmp("seen");
     fs::remove(rc);
     const std::string script = "export TMPDIR='" + t + "'; " + prefix + " '" + test::vitrail_exe() + "' " + args +
                                " 2>'" + log +
@@ -121,8 +103,6 @@ TEST(InterruptCli, SigintStopsAOneDomainRender) {
     EXPECT_NE(s.err.find("interrupted"), std::string::npos) << s.err;
 }
 
-bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
-
 // mpirun sends SIGTERM to every rank and SIGKILL about a second later: the ranks stop at their
 // next poll; what they spill is unnamed, so nothing is left even when the SIGKILL comes first.
 TEST(InterruptCli, SigintToMpirunEndsTheJobAndLeavesNothingInTmpdir) {
@@ -130,13 +110,11 @@ TEST(InterruptCli, SigintToMpirunEndsTheJobAndLeavesNothingInTmpdir) {
     const std::string d = tmp("part8");
     const double budget = quarter_budget_mib();  // makes the partition folder
     const std::string out = tmp("mpi.exr");
-    const Stopped s = start_and_signal(
-        "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 60 mpirun --allow-run-as-root "
-        "--oversubscribe "
-        "--bind-to none -np 2",
-        "render " + d + " --width 200 --height 150 --spp 256 --threads 1 --memory-budget " + std::to_string(budget) +
-            " -o " + out,
-        "INT");
+    const Stopped s =
+        start_and_signal(test::mpirun(2, 60),
+                         "render " + d + " --width 200 --height 150 --spp 256 --threads 1 --memory-budget " +
+                             std::to_string(budget) + " -o " + out,
+                         "INT");
     EXPECT_NE(s.exit_code, 124) << "the job hung\n" << s.err;
     EXPECT_NE(s.exit_code, 0) << s.err;
     EXPECT_EQ(s.folders_running, 0) << "spill files are unnamed\n" << s.err;
@@ -151,23 +129,17 @@ TEST(InterruptCli, SigtermToEveryRankStopsTheJobTogether) {
     if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
     const std::string d = tmp("part8");
     const double budget = quarter_budget_mib();  // makes the partition folder
-    const std::string t = tmp("tmpdir_ranks"), log = tmp("ranks.log"), rc = tmp("ranks.rc");
-    fs::remove_all(t);
-    fs::create_directories(t);
+    const std::string t = test::fresh_scratch_dir("intr", "tmpdir_ranks"), log = tmp("ranks.log"), rc = tmp("ranks.rc");
     const std::string script = fmt::format(
-        "export TMPDIR='{}' OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; "
-        "timeout 120 mpirun --allow-run-as-root --oversubscribe --bind-to none -np 2 '{}' render {} --width 120 "
+        "export TMPDIR='{}'; {}render {} --width 120 "
         "--height 90 --spp 64 --threads 1 --memory-budget {} -o '{}' >/dev/null 2>'{}' & MP=$!; sleep 4; "
         "K=$(pgrep -P $MP | while read p; do pgrep -P $p; echo $p; done | xargs -r ps -o pid=,comm= -p | "
         "awk '$2==\"vitrail\"{{print $1}}'); [ -n \"$K\" ] && kill -TERM $K; wait $MP; echo $? >'{}'",
-        t, test::vitrail_exe(), d, budget, tmp("ranks.exr"), log, rc);
+        t, test::mpirun_vitrail(2, 120), d, budget, tmp("ranks.exr"), log, rc);
     bash(script);
     const std::string err = slurp(log);
     EXPECT_EQ(std::atoi(slurp(rc).c_str()), 143) << err;
-    int said = 0;
-    std::istringstream in(err);
-    for (std::string line; std::getline(in, line);) said += line.find("interrupted by signal 15") != std::string::npos;
-    EXPECT_EQ(said, 1) << err;
+    EXPECT_EQ(test::lines_with(err, "interrupted by signal 15"), 1) << err;
     EXPECT_EQ(count_vitrail_entries(t), 0) << err;
 }
 

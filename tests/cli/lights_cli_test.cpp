@@ -87,7 +87,8 @@ TEST(LightsCli, CropEqualsTheFullRenderInEveryMode) {
         const std::string args = "render " + scene + " -q --crop 4:3:19:12 -o " + crop;
         if (mode == "mpi") {
             const std::string log = dir() + "/mpi.log";
-            const int rc = test::shell(test::mpirun_vitrail(2, 120) + args + " --domains 3 --threads 1 >" + log + " 2>&1");
+            const int rc =
+                test::shell(test::mpirun_vitrail(2, 120) + args + " --domains 3 --threads 1 >" + log + " 2>&1");
             ASSERT_EQ(rc, 0) << test::slurp(log);
         } else {
             r = test::run_vitrail(args + " --threads 2 " + mode);
@@ -117,7 +118,8 @@ TEST(LightsCli, FisheyeTracesNoRayOutsideItsCircle) {
     const std::string scene = scene_file("fisheye_circle", cam, all_lights(), "path");
     std::string image;
     uint64_t one_domain_rays = 0;
-    for (const std::string mode : {"--threads 1", "--threads 2", "--domains 1 --threads 2", "--domains 3 --threads 2"}) {
+    for (const std::string mode :
+         {"--threads 1", "--threads 2", "--domains 1 --threads 2", "--domains 3 --threads 2"}) {
         const std::string out = dir() + "/fish" + std::to_string(mode.size()) + ".exr", stats = out + ".json";
         const auto r = test::run_vitrail("render " + scene + " -q --spp " + std::to_string(spp) + " " + mode +
                                          " --stats " + stats + " -o " + out);

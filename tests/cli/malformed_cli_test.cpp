@@ -21,6 +21,7 @@
 using namespace vitrail;
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::slurp;
 
 namespace {
 
@@ -52,13 +53,6 @@ std::string put(const std::string& name, const std::string& bytes) {
     fs::create_directories(fs::path(p).parent_path());
     std::ofstream(p, std::ios::binary) << bytes;
     return p;
-}
-
-std::string slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
 }
 
 std::string replace_all(std::string s, const std::string& from, const std::string& to) {

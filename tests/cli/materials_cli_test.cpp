@@ -25,12 +25,7 @@ nlohmann::json example(const std::string& name) {
     return j;
 }
 
-std::string folder() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const fs::path p = fs::path(test::temp_dir()) / (std::string("materials_cli_") + info->name());
-    fs::create_directories(p);
-    return p.string();
-}
+std::string folder() { return test::test_case_dir("materials_cli"); }
 
 }  // namespace
 

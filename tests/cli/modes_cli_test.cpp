@@ -4,41 +4,23 @@
 // each must be byte-identical (EXR) in every mode: the one render driver builds the film, with
 // the observer, whatever the backend (docs/architecture.md).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
+#include "support/cli.h"
 #include "support/paths.h"
 
 namespace vitrail {
 namespace {
 
 namespace fs = std::filesystem;
+using test::have_mpirun;
 using test::run_vitrail;
+using test::slurp;
 
 const std::string kImage = "--bays 2 --width 32 --height 24 --spp 2 -q --photons 4000 --passes 2 --final-gather 2";
 
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-std::string tmp(const std::string& name) {
-    return test::temp_dir() + "/modes_" + std::to_string(::getpid()) + "_" + name;
-}
-
-bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
-
-int shell(const std::string& cmd) {
-    const int st = std::system(cmd.c_str());
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+std::string tmp(const std::string& name) { return test::scratch("modes", name); }
 
 // The image of `integrator` with `observer` rendered with `mode` ("" one domain, "--domains 3",
 // or "mpi": --domains 3 over 2 ranks).
@@ -50,10 +32,7 @@ std::string render(const std::string& integrator, int observer, const std::strin
         "render " + kImage + " --integrator " + integrator + " --observer " + std::to_string(observer) + " -o " + out;
     if (mode == "mpi") {
         const std::string log = tmp("mpi.log");
-        const int rc = shell(
-            "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-            "timeout 120 mpirun --oversubscribe --bind-to none -np 2 '" +
-            test::vitrail_exe() + "' " + args + " --domains 3 --threads 1 >" + log + " 2>&1");
+        const int rc = test::shell(test::mpirun_vitrail(2, 120) + args + " --domains 3 --threads 1 >" + log + " 2>&1");
         EXPECT_EQ(rc, 0) << slurp(log);
     } else {
         const auto r = run_vitrail(args + " --threads 2 " + mode);

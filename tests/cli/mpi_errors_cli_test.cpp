@@ -35,13 +35,7 @@ const std::string kImage = "--bays 2 --width 40 --height 30 --spp 2 -q --threads
 std::string tmp(const std::string& name) { return test::scratch("mpierr", name); }
 
 const std::string& partition_dir() {
-    static const std::string dir = [] {
-        const std::string d = tmp("part4");
-        fs::remove_all(d);
-        const auto r = run_vitrail("partition --bays 2 --domains 4 -q -o " + d);
-        EXPECT_EQ(r.exit_code, 0) << r.err;
-        return d;
-    }();
+    static const std::string dir = test::make_partition(tmp("part4"), 2, 4);
     return dir;
 }
 
@@ -150,9 +144,9 @@ TEST(MpiErrorsCli, ErrorEveryRankSeesIsPrintedOnceAndEveryRankExits2) {
         const std::string cmd = args + " --bays 2 --width 40 --height 30 -q --threads 1 -o '" + out + "'";
         const std::string log = tmp("every.log"), codes = tmp("codes");
         fs::remove(codes);
-        const int rc = test::shell(test::mpirun(2, 60) + " bash -c \"'" + test::vitrail_exe() + "' " + cmd +
-                                   "; echo \\$OMPI_COMM_WORLD_RANK:\\$? >>'" + codes + "'\" >/dev/null 2>'" + log +
-                                   "'");
+        const int rc =
+            test::shell(test::mpirun(2, 60) + " bash -c \"'" + test::vitrail_exe() + "' " + cmd +
+                        "; echo \\$OMPI_COMM_WORLD_RANK:\\$? >>'" + codes + "'\" >/dev/null 2>'" + log + "'");
         const std::string err = slurp(log);
         EXPECT_NE(rc, 124) << args << ": the job hung\n" << err;
         EXPECT_EQ(lines_with(err, "vitrail: error: "), 1) << args << ": one line for the job\n" << err;

@@ -18,13 +18,7 @@ using nlohmann::json;
 
 namespace {
 
-// One folder per test (ctest may run the tests of this file in parallel processes).
-std::string dir() {
-    const std::string p =
-        test::temp_dir() + "/normal_map_cli/" + ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::create_directories(p);
-    return p;
-}
+std::string dir() { return test::test_case_dir("normal_map_cli"); }
 
 // A floor with uvs under a sun; its normal map named map_file.
 std::string scene_file(const std::string& name, const std::string& map_file) {

@@ -5,16 +5,18 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 
 using vitrail::test::run_vitrail;
-using vitrail::test::temp_dir;
 using Json = nlohmann::json;
 
 namespace {
 
+std::string tmp(const std::string& name) { return vitrail::test::scratch("photon_cli", name); }
+
 void expect_bad_setting(const std::string& options, const std::string& needle) {
-    const std::string out = temp_dir() + "/photon_bad.png";
+    const std::string out = tmp("bad.png");
     const auto r = run_vitrail("render -q --width 8 --height 6 -o " + out + " " + options);
     EXPECT_EQ(r.exit_code, 2) << options << "\n" << r.err;
     EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
@@ -33,7 +35,7 @@ TEST(PhotonCli, BadSettingsExitWithCode2) {
 }
 
 TEST(PhotonCli, SppmOnTheNaveWritesImageAndStatistics) {
-    const std::string out = temp_dir() + "/photon_sppm.png", stats = temp_dir() + "/photon_sppm.json";
+    const std::string out = tmp("sppm.png"), stats = tmp("sppm.json");
     const auto r =
         run_vitrail("render -q --bays 2 --width 16 --height 12 --integrator sppm --photons 4000 --passes 2 -o " + out +
                     " --stats " + stats);
@@ -48,7 +50,7 @@ TEST(PhotonCli, SppmOnTheNaveWritesImageAndStatistics) {
 }
 
 TEST(PhotonCli, PhotonIntegratorRuns) {
-    const std::string out = temp_dir() + "/photon_photon.png", stats = temp_dir() + "/photon_photon.json";
+    const std::string out = tmp("photon.png"), stats = tmp("photon.json");
     const auto r = run_vitrail(
         "render -q --bays 2 --width 12 --height 8 --spp 2 --integrator photon --photons 5000 "
         "--final-gather 4 -o " +

@@ -8,13 +8,13 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 #include "vitrail/io/mhdri.h"
 #include "vitrail/io/spectral_exr.h"
 
 using vitrail::test::run_vitrail;
 using vitrail::test::slurp;
-using vitrail::test::temp_dir;
 namespace fs = std::filesystem;
 
 namespace {
@@ -31,12 +31,7 @@ std::string photon_render(const std::string& changed = {}) {
 }
 const std::string kRender = photon_render();
 
-std::string dir_for(const std::string& name) {
-    const std::string d = temp_dir() + "/" + name;
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
+std::string dir_for(const std::string& name) { return vitrail::test::fresh_scratch_dir("photon_file_cli", name); }
 
 void expect_refused(const std::string& args, const std::string& needle, const std::string& file = {}) {
     const auto r = run_vitrail(args);

@@ -9,27 +9,18 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 #include "vitrail/io/image_io.h"
 
 using namespace vitrail;
 using vitrail::test::run_vitrail;
+using vitrail::test::slurp;
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string tmp(const std::string& name) {
-    const std::string p = test::temp_dir() + "/" + name;
-    fs::remove_all(p);
-    return p;
-}
-
-std::string slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
+std::string tmp(const std::string& name) { return test::fresh_scratch("render_cli", name); }
 
 void expect_bad_input(const std::string& args, const std::string& needle, const std::string& output = "") {
     const auto r = run_vitrail(args);

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 #include "vitrail/io/image_io.h"
 
@@ -19,11 +21,9 @@ namespace fs = std::filesystem;
 namespace {
 // A folder of its own with a floor OBJ and a scene around it (sensors as given).
 std::string make_scene(const std::string& name, const Json& sensors, const std::string& sky = "clear") {
-    const std::string dir = test::temp_dir() + "/" + name;
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    test::write_temp(name + "/floor.obj",
-                     "v -20 -20 0\nv 20 -20 0\nv 20 20 0\nv -20 20 0\nusemtl grey\nf 1 2 3\nf 1 3 4\n");
+    const std::string dir = test::fresh_scratch_dir("sensors_cli", name);
+    std::ofstream(dir + "/floor.obj")
+        << "v -20 -20 0\nv 20 -20 0\nv 20 20 0\nv -20 20 0\nusemtl grey\nf 1 2 3\nf 1 3 4\n";
     Json j;
     j["vitrail"] = 1;
     j["camera"] = {{"eye", {0, -6, 4}}, {"look_at", {0, 0, 0}}, {"width", 24}, {"height", 16}};
@@ -32,7 +32,7 @@ std::string make_scene(const std::string& name, const Json& sensors, const std::
     j["meshes"] = Json::array({{{"file", "floor.obj"}, {"up", "z"}}});
     j["sun"] = {{"latitude", 48.85}, {"longitude", 2.35}, {"time", "2025-06-21T13:50:00+02:00"}, {"sky", sky}};
     j["sensors"] = sensors;
-    test::write_temp(name + "/scene.json", j.dump());
+    std::ofstream(dir + "/scene.json") << j.dump();
     return dir;
 }
 Json two_sensors() {

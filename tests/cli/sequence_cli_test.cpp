@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "support/cli.h"
 #include "support/paths.h"
 #include "vitrail/io/image_io.h"
 #include "vitrail/io/video.h"
@@ -17,12 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string fresh_dir(const std::string& name) {
-    const std::string p = test::temp_dir() + "/" + name;
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-}
+std::string fresh_dir(const std::string& name) { return test::fresh_scratch_dir("sequence_cli", name); }
 
 double mean_of(const std::string& png) {
     const ImageF img = io::read_png(png);

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 #include "vitrail/io/spectral_exr.h"
 
@@ -26,11 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string tmp(const std::string& name) {
-    const std::string p = test::temp_dir() + "/virtuelium_cli_" + name;
-    fs::remove_all(p);
-    return p;
-}
+std::string tmp(const std::string& name) { return test::fresh_scratch("virtuelium_cli", name); }
 
 std::string virtuelium_dir() {
     if (const char* env = std::getenv("VITRAIL_SHARED"); env && fs::is_directory(fs::path(env) / "virtuelium"))

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 
 #include "support/chi2.h"
@@ -15,6 +16,7 @@
 #include "vitrail/core/error.h"
 #include "vitrail/core/rng.h"
 #include "vitrail/io/image_io.h"
+#include "vitrail/io/mhdri.h"
 #include "vitrail/io/spectral_exr.h"
 #include "vitrail/optics/conductor.h"
 #include "vitrail/optics/fresnel.h"
@@ -459,23 +461,38 @@ TEST(MaterialTexture, LinearEncodingOneChannelAndMirrorWrap) {
               std::string::npos);
 }
 
-TEST(MaterialTexture, SpectralExrReflectance) {
+// A 1 x 2 spectral image of the bands 400 and 700 nm (top row 0.1 and 0.7, bottom row 0.5 and
+// 0.5) written as `file` by `write`, the reflectance texture of a diffuse material: the texel
+// spectra come back, interpolated between the bands (material_loader picks a spectral EXR and
+// a Virtuelium .mhdri alike).
+void expect_two_band_reflectance(const std::string& file,
+                                 const std::function<void(const std::string&, const io::SpectralImage&)>& write) {
     io::SpectralImage im(1, 2, {400, 700});
     im.pixel(0, 0)[0] = 0.1f, im.pixel(0, 0)[1] = 0.7f;  // top
     im.pixel(0, 1)[0] = 0.5f, im.pixel(0, 1)[1] = 0.5f;  // bottom
-    io::write_spectral_exr(test::temp_dir() + "/refl.exr", im);
-    const Material m = parse({{"type", "diffuse"}, {"reflectance", {{"texture", "refl.exr"}, {"filter", "nearest"}}}});
+    write(test::temp_dir() + "/" + file, im);
+    const Material m = parse({{"type", "diffuse"}, {"reflectance", {{"texture", file}, {"filter", "nearest"}}}});
     const auto w = at(400, 550, 700, 700);
     const SampledSpectrum top = m.eval({0, 0, 1}, {0, 0, 1}, w, {0.5f, 0.9f}) * kPi;
     const SampledSpectrum bottom = m.eval({0, 0, 1}, {0, 0, 1}, w, {0.5f, 0.1f}) * kPi;
-    EXPECT_NEAR(top[0], 0.1f, 1e-5f);
-    EXPECT_NEAR(top[1], 0.4f, 1e-5f);
-    EXPECT_NEAR(top[2], 0.7f, 1e-5f);
-    EXPECT_NEAR(bottom[1], 0.5f, 1e-5f);
+    EXPECT_NEAR(top[0], 0.1f, 1e-5f) << file;
+    EXPECT_NEAR(top[1], 0.4f, 1e-5f) << file;
+    EXPECT_NEAR(top[2], 0.7f, 1e-5f) << file;
+    EXPECT_NEAR(bottom[1], 0.5f, 1e-5f) << file;
+}
+
+TEST(MaterialTexture, SpectralExrReflectance) {
+    expect_two_band_reflectance(
+        "refl.exr", [](const std::string& p, const io::SpectralImage& im) { io::write_spectral_exr(p, im); });
     // Above 1 after scale: an error.
     EXPECT_NE(
         parse_error({{"type", "diffuse"}, {"reflectance", {{"texture", "refl.exr"}, {"scale", 2}}}}).find("[0, 1]"),
         std::string::npos);
+}
+
+TEST(MaterialTexture, MhdriReflectance) {
+    expect_two_band_reflectance("refl.mhdri",
+                                [](const std::string& p, const io::SpectralImage& im) { io::write_mhdri(p, im); });
 }
 
 // --- Energy: no sample weight exceeds 1 ----------------------------------------------------------

@@ -1,13 +1,18 @@
 #include "support/cli.h"
 
+#include <gtest/gtest.h>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "support/paths.h"
 
@@ -27,6 +32,18 @@ std::string scratch(const std::string& group, const std::string& name) {
         it = made.emplace(group, d).first;
     }
     return name.empty() ? it->second : it->second + "/" + name;
+}
+
+std::string fresh_scratch(const std::string& group, const std::string& name) {
+    const std::string p = scratch(group, name);
+    fs::remove_all(p);
+    return p;
+}
+
+std::string fresh_scratch_dir(const std::string& group, const std::string& name) {
+    const std::string p = fresh_scratch(group, name);
+    fs::create_directories(p);
+    return p;
 }
 
 int shell(const std::string& cmd) {
@@ -53,8 +70,24 @@ std::string mpirun(int ranks, int timeout_s) {
            std::to_string(ranks);
 }
 
-std::string mpirun_vitrail(int ranks, int timeout_s) {
-    return mpirun(ranks, timeout_s) + " '" + vitrail_exe() + "' ";
+std::string mpirun_vitrail(int ranks, int timeout_s) { return mpirun(ranks, timeout_s) + " '" + vitrail_exe() + "' "; }
+
+std::string make_partition(const std::string& dir, int bays, int domains) {
+    fs::remove_all(dir);
+    const auto r = run_vitrail("partition --bays " + std::to_string(bays) + " --domains " + std::to_string(domains) +
+                               " -q -o '" + dir + "'");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return dir;
+}
+
+PartitionBytes partition_bytes(const std::string& dir) {
+    const auto j = nlohmann::json::parse(slurp(dir + "/partition.json"));
+    PartitionBytes b;
+    for (const auto& s : j.at("sub_models")) {
+        b.total += s.at("resident_bytes").get<double>();
+        b.largest = std::max(b.largest, s.at("resident_bytes").get<double>());
+    }
+    return b;
 }
 
 int lines_with(const std::string& text, const std::string& needle) {

@@ -9,6 +9,10 @@ namespace vitrail::test {
 // of the same pid) when first asked for in this process: ctest runs each test case as its own
 // process, several at once, so each has its own folder.
 std::string scratch(const std::string& group, const std::string& name = "");
+// scratch(group, name) with whatever stood there removed (an output a test checks is new).
+std::string fresh_scratch(const std::string& group, const std::string& name);
+// fresh_scratch(group, name) made an empty folder.
+std::string fresh_scratch_dir(const std::string& group, const std::string& name);
 
 // Runs `cmd` with the shell (std::system) and returns its exit code (-1: it did not exit).
 int shell(const std::string& cmd);
@@ -26,6 +30,15 @@ const std::string& mpi_env();
 std::string mpirun(int ranks, int timeout_s);
 // mpirun(ranks, timeout_s) + " 'vitrail' ": append the arguments of the executable.
 std::string mpirun_vitrail(int ranks, int timeout_s);
+
+// `vitrail partition --bays BAYS --domains K -q` into the folder `dir`, emptied first (a
+// failure of the running test if it fails); returns dir.
+std::string make_partition(const std::string& dir, int bays, int domains);
+// The sum and the largest of the sub-models' resident bytes in a partition folder.
+struct PartitionBytes {
+    double total = 0, largest = 0;
+};
+PartitionBytes partition_bytes(const std::string& dir);
 
 // Lines of `text` that contain `needle`.
 int lines_with(const std::string& text, const std::string& needle);
