@@ -5,14 +5,11 @@
 // window lets one record at a time be in flight to a rank (then every message is one record);
 // ranks that own no sub-domain and generate no work still end; bad values are one line, exit 2.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
 
+#include "support/cli.h"
 #include "support/paths.h"
 
 namespace vitrail {
@@ -20,18 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool have_mpirun() { return std::system("command -v mpirun >/dev/null 2>&1") == 0; }
-
-int shell(const std::string& cmd) {
-    const int st = std::system(cmd.c_str());
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-std::string mpirun(int ranks) {
-    return "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
-           "timeout 120 mpirun --allow-run-as-root --oversubscribe --bind-to none -np " +
-           std::to_string(ranks) + " '" + test::vitrail_exe() + "' ";
-}
+using test::have_mpirun;
 
 struct Job {
     int rc = -1;
@@ -45,7 +31,7 @@ Job mpi_render(const std::string& dir, int R, const std::string& opts) {
     fs::remove(out);
     fs::remove(stats);
     Job j;
-    j.rc = shell(mpirun(R) + "render " + opts + " --threads 1 --stats " + stats + " -o " + out + " >" + log + " 2>&1");
+    j.rc = test::shell(test::mpirun_vitrail(R, 120) + "render " + opts + " --threads 1 --stats " + stats + " -o " + out + " >" + log + " 2>&1");
     j.log = test::slurp(log);
     j.image = test::slurp(out);
     if (j.rc == 0) j.ddm = nlohmann::json::parse(test::slurp(stats))["ddm"];
