@@ -32,6 +32,17 @@ std::string tmp(const std::string& name) {
     return p;
 }
 
+// A fresh folder holding the band list, lamp spectrum, grey medium and sRGB profile of
+// tests/data/virtuelium (and `more`), for scene variants written by the tests.
+std::string data_dir(const std::string& name, const std::vector<std::string>& more = {}) {
+    const std::string dir = tmp(name);
+    fs::create_directories(dir);
+    std::vector<std::string> files = {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt"};
+    files.insert(files.end(), more.begin(), more.end());
+    for (const auto& f : files) fs::copy_file(test::test_data("virtuelium/" + f), fs::path(dir) / f);
+    return dir;
+}
+
 std::string virtuelium_dir() {
     if (const char* env = std::getenv("VITRAIL_SHARED"); env && fs::is_directory(fs::path(env) / "virtuelium"))
         return (fs::path(env) / "virtuelium").string();
@@ -90,10 +101,7 @@ TEST(VirtueliumCli, LampOverDiffuseFloorMatchesThePowerUnitRule) {
 // and by an orthographic one (Virtuelium's Orthoscopic), band by band within 2 %. The fisheye and
 // lat-long cameras render the same scene.
 TEST(VirtueliumCli, BeamOverDiffuseFloorMatchesTheIrradianceRule) {
-    const std::string dir = tmp("beam");
-    fs::create_directories(dir);
-    for (const char* f : {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt"})
-        fs::copy_file(test::test_data(std::string("virtuelium/") + f), fs::path(dir) / f);
+    const std::string dir = data_dir("beam");
     const std::string text = test::slurp(test::test_data("virtuelium/beam.xml"));
     const std::string persp = R"(<geometry type="Perspective" fov="1.0" originx="0" originy="0" originz="0.5")";
     ASSERT_NE(text.find(persp), std::string::npos);
@@ -196,11 +204,110 @@ TEST(VirtueliumCli, ConvertWritesASceneThatRendersTheSameImage) {
     EXPECT_NE(r.err.find("already holds a scene.json"), std::string::npos) << r.err;
 }
 
+// An infinite Plane (docs/virtuelium.md, "Geometry") under the lamp of lamp.xml renders the
+// lamp rule's floor as the finite one does (the same formula, within 2 %; the two images within
+// rounding), bit for bit across threads and sub-domains; seen toward the horizon under
+// Virtuelium's ambient term, every pixel row below the horizon is floor, none above it.
+TEST(VirtueliumCli, InfinitePlaneFloorRendersLikeTheFiniteOneAndReachesTheHorizon) {
+    const std::string dir = data_dir("infinite");
+    const std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string finite = R"(<geometry type="Plane" finite="1" originx="-5" originy="-5" originz="0")";
+    ASSERT_NE(text.find(finite), std::string::npos);
+    auto variant = [&](const std::string& name, std::string t) {
+        const std::string p = (fs::path(dir) / name).string();
+        std::ofstream(p) << t;
+        return p;
+    };
+    std::string inf = text;
+    inf.replace(inf.find(finite), finite.size(), R"(<geometry type="Plane" originx="3" originy="-2" originz="0")");
+    const std::string inf_scene = variant("infinite.xml", inf);
+    auto render = [&](const std::string& scene, const std::string& opts) {
+        const std::string out = tmp("infinite_out.exr");
+        const auto r = run_vitrail("render " + scene + " -o " + out + " --spectral --bins 3 -q " + opts);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return io::read_spectral_exr(out).image;
+    };
+    const auto a = render(inf_scene, "--spp 64 --threads 2");
+    const auto b = render(test::test_data("virtuelium/lamp.xml"), "--spp 64 --threads 2");
+    const auto ma = mean_spectrum(a), mb = mean_spectrum(b);
+    const double F = view_factor_centre(0.2, 1.0);
+    for (int i = 0; i < 3; ++i) {
+        const double s = (a.wavelengths_nm[i] - 300) / 1000, expected = 0.5 * F * 100 * s / (M_PI * 0.04);
+        EXPECT_NEAR(ma[i], expected, 0.02 * expected) << i;
+        EXPECT_NEAR(ma[i], mb[i], 1e-4 * mb[i]) << i;
+    }
+    EXPECT_EQ(render(inf_scene, "--spp 4 --threads 1").data, render(inf_scene, "--spp 4 --threads 2").data);
+    EXPECT_EQ(render(inf_scene, "--spp 4 --domains 1").data, render(inf_scene, "--spp 4 --domains 3").data);
+
+    // Toward the horizon: a camera 0.5 unit up looking along +x (fov 40, 64 x 48), the lamp off and
+    // the SimpleRenderer's ambient term on: the floor is a * S * rho / pi everywhere it is seen.
+    std::string hz = inf;
+    hz.replace(hz.find(R"(<renderer type="SimpleRenderer" maxdepth="2" scale="1.0"/>)"),
+               std::string(R"(<renderer type="SimpleRenderer" maxdepth="2" scale="1.0"/>)").size(),
+               R"(<renderer type="SimpleRenderer" ambientpower="0.5" ambientillum="ramp_lamp.xml"/>)");
+    const std::string cam = R"(<camera resx="8" resy="8">
+    <geometry type="Perspective" fov="1.0" originx="0" originy="0" originz="0.5"
+              lookatx="0" lookaty="0" lookatz="0" upx="1" upy="0" upz="0"/>)";
+    ASSERT_NE(hz.find(cam), std::string::npos);
+    hz.replace(hz.find(cam), cam.size(), R"(<camera resx="64" resy="48">
+    <geometry type="Perspective" fov="40" originx="0" originy="0" originz="0.5" lookatx="1" lookaty="0" lookatz="0.5"/>)");
+    hz.replace(hz.find(R"(power="100")"), 11, R"(power="0")");
+    const auto h = render(variant("horizon.xml", hz), "--spp 16");
+    ASSERT_EQ(h.height, 48);
+    // a S rho / pi over the first bin (400-500 nm, S from 1 to 2: mean 1.5), a = 0.5, rho = 0.5.
+    const double floor = 0.5 * 1.5 * 0.5 / M_PI;
+    for (int y = 0; y < h.height; ++y) {
+        double row = 0;
+        for (int x = 0; x < h.width; ++x) row += h.pixel(x, y)[0];
+        row /= h.width;
+        if (y < h.height / 2)
+            EXPECT_EQ(row, 0.0) << "row " << y << " is above the horizon";
+        else if (y > h.height / 2)
+            EXPECT_NEAR(row, floor, 0.01 * floor) << "row " << y << " is floor";
+    }
+}
+
+// backface="true" (docs/virtuelium.md, "Geometry"): a floor of two Triangles whose normals point
+// down, away from the lamp and the camera, is lit and seen as the outer interface on its upper
+// face too (Virtuelium turns the normal toward the ray): the lamp rule's radiance, as the floor
+// whose normals point up.
+TEST(VirtueliumCli, BackfaceFloorIsLitOnTheFaceItsNormalsTurnFrom) {
+    const std::string dir = data_dir("backface");
+    std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string plane_start = R"(<geometry type="Plane" finite="1")";
+    const size_t a = text.find(plane_start), b = text.find("/>", a);
+    ASSERT_NE(a, std::string::npos);
+    auto floor = [&](const std::string& name, const char* nz, const char* backface) {
+        std::string t = text;
+        const std::string tri = R"(<geometry type="Triangle" %BF% vertex1x="-5" vertex1y="-5" vertex2x="5" vertex2y="-5"
+            vertex3x="5" vertex3y="5" normal1z="%N%" normal2z="%N%" normal3z="%N%"/>)";
+        const std::string tri2 = R"(<geometry type="Triangle" %BF% vertex1x="-5" vertex1y="-5" vertex2x="5" vertex2y="5"
+            vertex3x="-5" vertex3y="5" normal1z="%N%" normal2z="%N%" normal3z="%N%"/>)";
+        std::string both = tri + R"(<medium name="grey"/></surface><surface name="floor2">)" + tri2;
+        for (size_t p; (p = both.find("%N%")) != std::string::npos;) both.replace(p, 3, nz);
+        for (size_t p; (p = both.find("%BF%")) != std::string::npos;) both.replace(p, 4, backface);
+        t.replace(a, b + 2 - a, both);
+        const std::string p = (fs::path(dir) / name).string();
+        std::ofstream(p) << t;
+        return p;
+    };
+    std::vector<std::vector<double>> means;
+    for (const auto& sc : {floor("up.xml", "1", ""), floor("down.xml", "-1", "backface=\"true\"")}) {
+        const std::string out = tmp("backface.exr");
+        const auto r = run_vitrail("render " + sc + " -o " + out + " --spectral --bins 3 --spp 64 -q");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        means.push_back(mean_spectrum(io::read_spectral_exr(out).image));
+    }
+    const double F = view_factor_centre(0.2, 1.0);
+    for (int i = 0; i < 3; ++i) {
+        const double s = (450.0 + 100 * i - 300) / 1000, expected = 0.5 * F * 100 * s / (M_PI * 0.04);
+        EXPECT_NEAR(means[1][i], expected, 0.02 * expected) << i;
+        EXPECT_NEAR(means[1][i], means[0][i], 1e-4 * means[0][i]) << i;
+    }
+}
+
 TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
-    const std::string dir = tmp("bad");
-    fs::create_directories(dir);
-    for (const char* f : {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt"})
-        fs::copy_file(test::test_data(std::string("virtuelium/") + f), fs::path(dir) / f);
+    const std::string dir = data_dir("bad", {"glass.xml"});
     auto write = [&](const std::string& name, const std::string& inner) {
         std::ofstream(fs::path(dir) / name)
             << "<scenery version=\"2\" spectrum=\"bands4.xml\">\n<renderer type=\"SimpleRenderer\"/>\n"
@@ -230,6 +337,14 @@ TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
          dir + "/badgeo.xml:6: <geometry>: unknown geometry type 'Cone'"},
         {"missing.xml", "<surface><geometry type=\"OBJ\"\nfile=\"nothere.obj\"/><medium name=\"grey\"/></surface>",
          "nothere.obj\": file not found"},
+        {"backface.xml",
+         "<medium name=\"glass\" indices=\"glass.xml\"/><surface>\n<geometry type=\"Sphere\" radius=\"1\" "
+         "backface=\"1\"/><medium name=\"glass\"/></surface>",
+         "not supported yet: backface=\"true\" (line 6) on a surface of the transmitting material 'dielectric' "
+         "(Virtuelium then enters it from both sides) at " +
+             dir + "/backface.xml:5"},
+        {"instance.xml", "<surface><geometry type=\"Sphere\" radius=\"1\"/>\n<material name=\"later\"/></surface>",
+         dir + "/instance.xml:6: <material>: material 'later' has no type and no material of that name comes before it"},
         {"broken.xml", "<surface><geometry type='Sphere'/></surface>",
          dir + "/broken.xml:5: <geometry>: the value of 'type' must be in double quotes"},
     };

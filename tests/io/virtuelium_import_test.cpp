@@ -256,6 +256,10 @@ TEST(VirtueliumImport, SimpleRendererAmbientTerm) {
               std::string::npos);
 }
 
+namespace {
+const geometry::TriangleMesh& mesh_named(const ImportedScene& s, const std::string& name);
+}  // namespace
+
 TEST(VirtueliumImport, NormalMapBecomesTheMeshKey) {
     // global="false": tangent space; global (the default): the geometry's own space.
     const std::string dir = fs::path(scene_file("unused.xml", "<x/>")).parent_path().string();
@@ -268,13 +272,20 @@ TEST(VirtueliumImport, NormalMapBecomesTheMeshKey) {
     <geometry type="Sphere" radius="0.5"/></geometry></geometry><medium name="grey"/></surface>
   <surface name="b"><geometry type="NormalMap" map="bumps.png"><geometry type="Sphere" radius="0.5"/></geometry>
     <medium name="grey"/></surface>
-  <surface name="c"><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>)")));
+  <surface name="c"><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>
+  <surface name="d"><geometry type="Translate" x="3"><geometry name="bumpy" type="NormalMap" map="bumps.png" global="false">
+    <geometry type="Sphere" radius="0.5"/></geometry></geometry><medium name="grey"/></surface>
+  <surface name="e"><geometry name="bumpy"/><medium name="grey"/></surface>)")));
     const auto& m = s.scene["meshes"];
-    ASSERT_EQ(m.size(), 4u);  // and the lamp
+    ASSERT_EQ(m.size(), 6u);  // and the lamp
     const std::string png = (fs::path(dir) / "bumps.png").lexically_normal().string();
     EXPECT_EQ(m[0]["normal_map"], nlohmann::json({{"file", png}, {"space", "tangent"}}));
     EXPECT_EQ(m[1]["normal_map"], nlohmann::json({{"file", png}, {"space", "object"}}));
     EXPECT_FALSE(m[2].contains("normal_map"));
+    // An instance of a named NormalMap geometry keeps its map (and not the Translate around the
+    // original).
+    EXPECT_EQ(m[3]["normal_map"], m[4]["normal_map"]);
+    EXPECT_NEAR(mesh_named(s, "e").bounds().center().x, 0, 1e-6);
     // A global map under a rotation (its normals would need turning too), a missing map file.
     EXPECT_NE(error_of(scene_file("nm2.xml", scene(R"(
   <surface><geometry type="Rotate" angle="30"><geometry type="NormalMap" map="bumps.png"><geometry type="Sphere" radius="0.5"/>
@@ -466,10 +477,8 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
          "not supported yet: a Textured material with alpha off over a 'conductor'"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Depolarized"/></surface>)",
          "<material type=\"Depolarized\">"},
-        {R"(<surface><geometry type="Plane" ux="1" vy="1" normalz="1"/><material type="Layered"/></surface>)",
-         "infinite planes"},
-        {R"(<surface><geometry type="Sphere" radius="1" backface="1"/><material type="Layered"/></surface>)",
-         "backface"},
+        {R"(<medium name="g" indices="glass.xml"/><surface><geometry type="Sphere" radius="1" backface="1"/><medium name="g"/></surface>)",
+         "not supported yet: backface=\"true\""},
         {R"(<include format="phanie" filename="x"/>)", "not supported yet: <include format=\"phanie\">"},
         {R"(<source><geometry type="Null"/><source type="Surface" spectrum="ramp_lamp.xml"/></source>)",
          "<source type=\"Surface\">"},
@@ -944,4 +953,190 @@ TEST(VirtueliumImport, SpectrumColourHandlerWritesAnMhdriWithAChannelPerBand) {
     const auto s = import_scene(scene_file("spectral_out.xml", body));
     EXPECT_EQ(s.render_options, (std::vector<std::string>{"-o", "spectral_out.mhdri", "--bins", "4", "--wavelengths",
                                                           "350,750"}));
+}
+
+// --- named materials, backface, infinite planes ------------------------------------------------
+
+TEST(VirtueliumImport, NamedMaterialsAreReusedByName) {
+    // Virtuelium keeps a named material in a library: a later <material> of that name is an
+    // instance of it whatever its type and the media around it (V2MaterialParser::create).
+    const auto s = import_scene(scene_file("named.xml", scene(std::string(kMedia) + R"(
+  <medium name="air" indices="air125.xml"/>
+  <surface name="first"><geometry type="Sphere" radius="0.5"/>
+    <material name="shiny" type="MetalB" roughness="0.25"><metal name="gold"/></material></surface>
+  <surface name="second"><geometry type="Sphere" radius="0.2" centerz="1"/>
+    <medium name="air"/><material name="shiny"/></surface>
+  <surface name="third"><geometry type="Sphere" radius="0.2" centerz="2"/>
+    <material name="shiny" type="Layered" roughness="0.5"/><medium name="grey"/></surface>
+  <surface name="mix"><geometry type="Sphere" radius="0.2" centerz="3"/>
+    <material type="Blended"><material name="shiny" factor="0.5"/><material factor="0.5" type="Layered"/></material>
+    <medium name="grey"/></surface>)")));
+    std::map<std::string, std::string> material;
+    for (const auto& m : s.scene["meshes"]) material[m["file"].get<std::string>()] = m["material"];
+    auto of = [&](const std::string& mesh) {
+        for (const auto& [file, m] : s.meshes)
+            if (m.name == mesh) return material.at(file);
+        throw std::runtime_error("no mesh " + mesh);
+    };
+    const std::string shiny = of("first");
+    EXPECT_EQ(s.scene["materials"][shiny]["type"], "conductor");
+    EXPECT_DOUBLE_EQ(s.scene["materials"][shiny]["roughness"].get<double>(), 0.5);
+    // The instance keeps the first surface's outside (default, n = 1), not this one's air (1.25):
+    // the same vitrail material; a type given with the name changes nothing either.
+    EXPECT_EQ(of("second"), shiny);
+    EXPECT_EQ(of("third"), shiny);
+    // An instance as a Blended child: the conductor is one half of the blend.
+    const auto& mix = s.scene["materials"][of("mix")];
+    EXPECT_EQ(mix["type"], "blend");
+    EXPECT_EQ(mix["a"], s.scene["materials"][shiny]);
+    EXPECT_EQ(std::count_if(s.notes.begin(), s.notes.end(),
+                            [](const std::string& n) { return n.find("an instance of the material") != std::string::npos; }),
+              3);
+    // The instance's own attributes are ignored, as by Virtuelium, and said so.
+    EXPECT_TRUE(std::any_of(s.notes.begin(), s.notes.end(), [](const std::string& n) {
+        return n.find("named.xml:") != std::string::npos && n.find("ignored attributes") != std::string::npos &&
+               n.find("roughness") != std::string::npos;
+    }));
+    // A name with no type and no material of that name before it: file:line, element.
+    const std::string err = error_of(scene_file(
+        "named_bad.xml", one_surface(kMedia, R"(
+<material name="later"/><medium name="grey"/>)")));
+    EXPECT_NE(err.find("named_bad.xml:"), std::string::npos) << err;
+    EXPECT_NE(err.find("<material>: material 'later' has no type and no material of that name comes before it"),
+              std::string::npos)
+        << err;
+}
+
+TEST(VirtueliumImport, NamedTexturedMaterialTilesTheInstancesSurfaceToo) {
+    ImageF img(2, 2, 3);
+    const std::string path = scene_file("named_tex.xml", scene(std::string(kMedia) + R"(
+  <texture name="t" file="tex.png"/>
+  <surface name="a"><geometry type="Sphere" radius="0.5"/>
+    <material name="tiled" type="Textured" texture="t" tileU="3" modeU="repeat" modeV="repeat"/><medium name="grey"/></surface>
+  <surface name="b"><geometry type="Sphere" radius="0.5" centerz="2"/><material name="tiled"/><medium name="grey"/></surface>
+  <surface name="c"><geometry type="Sphere" radius="0.5" centerz="4"/>
+    <material type="Textured" texture="t" tileU="2" modeU="repeat" modeV="repeat">
+      <material name="tiled"/></material><medium name="grey"/></surface>)"));
+    io::write_png8((fs::path(path).parent_path() / "tex.png").string(), img);
+    // Surface c's two tilings (2 and the instance's 3) cannot both be its uvs.
+    EXPECT_NE(error_of(path).find("two Textured materials of different tiling on one surface"), std::string::npos);
+    std::string text;
+    {
+        std::ifstream in(path);
+        text.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    text = text.substr(0, text.find("<surface name=\"c\">")) + text.substr(text.find("</surface>", text.find("<surface name=\"c\">")) + 10);
+    std::ofstream(path) << text;
+    const auto s = import_scene(path);
+    for (const char* name : {"a", "b"}) {
+        float max_u = 0;
+        for (const Vec2f& uv : mesh_named(s, name).uvs) max_u = std::max(max_u, uv.x);
+        EXPECT_FLOAT_EQ(max_u, 3.0f) << name;
+    }
+}
+
+TEST(VirtueliumImport, BackfaceIsBothFacesTheOuterInterface) {
+    // Virtuelium's backface="true" turns the shading normal toward the ray (Sphere, Triangle, OBJ):
+    // a reflecting material is then the same on both faces, as vitrail's reflecting materials are;
+    // the import is the one without backface.
+    const std::string surfaces = R"(
+  <surface name="tri"><geometry type="Triangle" %B% vertex1x="0" vertex2x="1" vertex3y="1"
+      normal1z="1" normal2z="1" normal3z="1"/><medium name="grey"/></surface>
+  <surface name="obj"><geometry type="OBJ" file="tri.obj" %B%/><material type="MetalB"><metal name="gold"/></material></surface>
+  <surface name="ball"><geometry type="Translate" z="2"><geometry type="Sphere" radius="0.5" %B%/></geometry>
+    <medium name="grey"/></surface>)";
+    auto with = [&](const std::string& b) {
+        std::string t = surfaces;
+        for (size_t p; (p = t.find("%B%")) != std::string::npos;) t.replace(p, 3, b);
+        return import_scene(scene_file("backface" + std::to_string(b.size()) + ".xml", scene(kMedia + t)));
+    };
+    const auto plain = with(""), two = with("backface=\"true\"");
+    EXPECT_EQ(plain.scene, two.scene);
+    ASSERT_EQ(plain.meshes.size(), two.meshes.size());
+    for (const auto& [file, m] : plain.meshes) {
+        EXPECT_EQ(m.positions, two.meshes.at(file).positions) << file;
+        EXPECT_EQ(m.indices, two.meshes.at(file).indices) << file;
+    }
+    // A Plane ignores it in Virtuelium (its normal is set after the flip): noted.
+    const auto p = import_scene(scene_file(
+        "backface_plane.xml",
+        scene(std::string(kMedia) +
+              R"(<surface><geometry type="Plane" finite="1" backface="1" ux="1" vy="1" normalz="1"/><medium name="grey"/></surface>)")));
+    EXPECT_TRUE(std::any_of(p.notes.begin(), p.notes.end(),
+                            [](const std::string& n) { return n.find("no effect on a Plane") != std::string::npos; }));
+    // A transmitting material would be entered from both sides: refused, naming the surface's
+    // line and the geometry's; likewise under a NormalMap (whose normal replaces the flip).
+    const std::string glass = error_of(scene_file("backface_glass.xml", scene(std::string(kMedia) + R"(
+  <surface>
+    <geometry type="Sphere" radius="0.5" backface="TRUE"/><medium name="glass"/></surface>)")));
+    EXPECT_NE(glass.find("not supported yet: backface=\"true\" (line 14) on a surface of the transmitting material "
+                         "'dielectric'"),
+              std::string::npos)
+        << glass;
+    EXPECT_NE(glass.find("backface_glass.xml:13"), std::string::npos) << glass;
+    const std::string nmap = error_of(scene_file("backface_nmap.xml", scene(std::string(kMedia) + R"(
+  <surface><geometry type="NormalMap" map="tri.obj" global="true"><geometry type="Sphere" radius="0.5" backface="1"/></geometry>
+    <medium name="grey"/></surface>)")));
+    EXPECT_NE(nmap.find("under a NormalMap"), std::string::npos) << nmap;
+    // "false" and any other value than Virtuelium's true spellings are no backface.
+    EXPECT_NO_THROW(import_scene(scene_file("backface_no.xml", scene(std::string(kMedia) + R"(
+  <surface><geometry type="Sphere" radius="0.5" backface="yes"/><medium name="glass"/></surface>)"))));
+}
+
+TEST(VirtueliumImport, InfinitePlaneCoversTheSceneWithAThousandfoldMargin) {
+    // An infinite Plane: the plane's parallelogram (of its own u, v) containing every point of it
+    // within 1000 R of the point nearest the centre of the rest of the scene, R that scene's
+    // half-diagonal; uvs Virtuelium's (OM.u/|u|^2, OM.v/|v|^2).
+    const auto s = import_scene(scene_file("infinite.xml", scene(std::string(kMedia) + R"(
+  <surface name="ball"><geometry type="Sphere" radius="0.5" centerx="0" centery="0" centerz="0.5"/><medium name="grey"/></surface>
+  <surface name="floor"><geometry type="Plane" originx="1" originy="2" ux="2" vx="1" vy="1" normalz="1"/>
+    <medium name="grey"/></surface>
+  <surface name="wall"><geometry type="Translate" x="-3"><geometry type="Rotate" axis="y" angle="90">
+    <geometry type="Plane" ux="1" vy="1" normalz="1" finite="false"/></geometry></geometry>
+    <medium name="grey"/></surface>)")));
+    const auto& floor = mesh_named(s, "floor");
+    ASSERT_EQ(floor.triangle_count(), 2u);
+    ASSERT_EQ(floor.positions.size(), 4u);
+    for (size_t i = 0; i < 4; ++i) {
+        const Vec3f p = floor.positions[i];
+        EXPECT_EQ(p.z, 0.0f);
+        EXPECT_EQ(floor.normals[i], (Vec3f{0, 0, 1}));
+        // OM = (x - 1, y - 2); u = (2, 0), v = (1, 1): s = OM.u/4, t = OM.v/2.
+        const double ox = p.x - 1.0, oy = p.y - 2.0;
+        EXPECT_NEAR(floor.uvs[i].x, ox * 2 / 4, 1e-3 * std::abs(ox) + 1e-3);
+        EXPECT_NEAR(floor.uvs[i].y, (ox + oy) / 2, 1e-3 * (std::abs(ox) + std::abs(oy)) + 1e-3);
+    }
+    EXPECT_GT(winding_normal(floor, 0).z, 0);  // wound to its normal
+    // The rest of the scene: the ball, the lamp (z up to 2), the camera at (3, 0, 1): centre
+    // (0.5, 0, 1), half-diagonal R = |(3.5, 1, 2)| / 2... the floor reaches 1000 R from (0.5, 0).
+    Bounds3f rest;
+    rest.extend(mesh_named(s, "ball").bounds());
+    rest.extend(Vec3f{3, 0, 1});
+    rest.extend(Vec3f{-0.1f, -0.1f, 2});
+    rest.extend(Vec3f{0.1f, 0.1f, 2});
+    const float r = 0.5f * length(rest.diagonal());
+    const Bounds3f fb = floor.bounds();
+    const Vec3f c = rest.center();
+    // The parallelogram holds the disc of radius 1000 R about (c.x, c.y): its inscribed circle.
+    for (float dir : {0.0f, 0.7f, 1.6f, 2.5f, 3.9f, 5.2f}) {
+        const float x = c.x + 999.0f * r * std::cos(dir), y = c.y + 999.0f * r * std::sin(dir);
+        // Point in the parallelogram p0 + a U + b V, a, b in [0, 1].
+        const Vec3f p0 = floor.positions[0], U = floor.positions[1] - p0, V = floor.positions[3] - p0;
+        const float det = U.x * V.y - U.y * V.x;
+        const float a = ((x - p0.x) * V.y - (y - p0.y) * V.x) / det, b = (U.x * (y - p0.y) - U.y * (x - p0.x)) / det;
+        EXPECT_TRUE(a > 0 && a < 1 && b > 0 && b < 1) << dir << ": " << a << ", " << b;
+    }
+    EXPECT_LT(fb.hi.x - fb.lo.x, 6000 * r);  // and not much more
+    // The wall: the plane z = 0 rotated 90 degrees about y (normal +x) and moved to x = -3.
+    const auto& wall = mesh_named(s, "wall");
+    for (size_t i = 0; i < 4; ++i) {
+        EXPECT_NEAR(wall.positions[i].x, -3, 1e-3);
+        EXPECT_NEAR(wall.normals[i].x, 1, 1e-6);
+    }
+    EXPECT_GT(wall.bounds().hi.z - wall.bounds().lo.z, 1900 * r);
+    // Bad input stays bad: no area.
+    EXPECT_NE(error_of(scene_file("infinite_bad.xml", scene(std::string(kMedia) + R"(
+  <surface><geometry type="Plane" ux="1" vx="2" normalz="1"/><medium name="grey"/></surface>)")))
+                  .find("infinite_bad.xml:13: <geometry>: u and v span no area"),
+              std::string::npos);
 }

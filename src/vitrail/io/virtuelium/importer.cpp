@@ -60,6 +60,18 @@ Vec3f to_vec(double x, double y, double z) {
     return {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)};
 }
 
+// A double-precision vector for the few constructions that want it (infinite planes).
+struct Vec3d {
+    double x, y, z;
+    Vec3d operator+(Vec3d o) const { return {x + o.x, y + o.y, z + o.z}; }
+    Vec3d operator-(Vec3d o) const { return {x - o.x, y - o.y, z - o.z}; }
+    Vec3d operator*(double s) const { return {x * s, y * s, z * s}; }
+};
+Vec3d to_d(Vec3f v) { return {v.x, v.y, v.z}; }
+double dot(Vec3d a, Vec3d b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+Vec3d cross(Vec3d a, Vec3d b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+double length(Vec3d a) { return std::sqrt(dot(a, a)); }
+
 class Importer;
 template <class H>
 struct TypeEntry {
@@ -112,6 +124,36 @@ public:
     }
 
 private:
+    struct NormalMapRef {
+        std::string file;  // absolute
+        bool global = true;
+        int line = 0;
+    };
+    // An infinite Plane (docs/virtuelium.md, "Geometry"): u.u, v.v and u.v of its own u and v,
+    // for Virtuelium's surface coordinate (OM.u/|u|^2, OM.v/|v|^2); a Textured tiling of its uvs.
+    struct InfinitePlane {
+        double uu, vv, uv;
+        std::optional<Vec2f> tile;
+    };
+    // What the geometry of the surface being read brings besides its mesh.
+    struct GeoState {
+        std::optional<NormalMapRef> normal_map;
+        bool sphere_uvs = false;  // a Sphere (its v is 1 - Virtuelium's)
+        int backface_line = 0;    // a backface="true" geometry's line, 0 if none
+        std::optional<InfinitePlane> infinite;
+    };
+    struct PendingMesh {
+        TriangleMesh mesh;
+        std::string material, name;
+        std::optional<NormalMapRef> normal_map;
+        std::optional<InfinitePlane> infinite;
+    };
+    struct NamedMaterial {
+        std::string material;       // the vitrail material's name
+        std::optional<Vec2f> tile;  // the Textured tiling it sets on its surface
+        int line = 0;
+    };
+
     // --- errors and attributes ------------------------------------------------------------
     [[noreturn]] void fail(const std::string& file, const XmlElement& e, const std::string& what) const {
         input_error("{}:{}: <{}>: {}", file, e.line, e.name, what);
@@ -343,6 +385,7 @@ private:
         if (!(length(cross(normalize(at - o), up)) > 1e-6f)) fail(m_path, g, "up is parallel to the view direction");
         const float s = static_cast<float>(m_scale);
         m_camera["eye"] = {o.x * s, o.y * s, o.z * s};
+        m_eye = o;
         m_camera["look_at"] = {at.x * s, at.y * s, at.z * s};
         m_camera["up"] = {up.x, up.y, up.z};
     }
@@ -371,6 +414,7 @@ private:
         const float s = static_cast<float>(m_scale);
         m_camera["type"] = type;
         m_camera["eye"] = {o.x * s, o.y * s, o.z * s};
+        m_eye = o;
         m_camera["look_at"] = {(o.x + 1) * s, o.y * s, o.z * s};
         m_camera["up"] = {0.0f, 0.0f, 1.0f};
         unread_note(m_path, g);
@@ -589,13 +633,13 @@ private:
         const std::string name = text(e, "name");
         if (e.children.empty() || e.children[0].name != "geometry")
             fail(m_path, e, "a <surface>'s first child is its <geometry>");
-        m_normal_map.reset();
-        m_sphere_uvs = false;
+        m_geo = {};
         m_uv_tile.reset();
         TriangleMesh mesh = geometry_element(e.children[0]);
-        const bool sphere_uvs = m_sphere_uvs;
-        std::optional<NormalMapRef> normal_map = std::move(m_normal_map);
-        m_normal_map.reset();
+        const GeoState geo = std::move(m_geo);
+        m_geo = {};
+        const bool sphere_uvs = geo.sphere_uvs;
+        const std::optional<NormalMapRef>& normal_map = geo.normal_map;
         std::string pattern;
         std::vector<const XmlElement*> rest;
         for (size_t i = 1; i < e.children.size(); ++i) {
@@ -637,14 +681,43 @@ private:
                              pattern.empty() ? "" : ", " + pattern));
         }
         const std::string mat = material_for(*outside, *inside, material, e);
-        if (m_uv_tile) tile_uvs(mesh, *m_uv_tile, sphere_uvs, normal_map.has_value(), e);
+        // backface="true" (Sphere, Triangle, OBJ): Virtuelium turns the shading normal toward the
+        // ray, so both faces are the outer interface. vitrail's reflecting materials are the same
+        // on both faces already; a transmitting one would refract as if entering from either side.
+        if (geo.backface_line > 0) {
+            if (transmits(m_materials.at(mat)))
+                not_yet(m_path, e,
+                        fmt::format("backface=\"true\" (line {}) on a surface of the transmitting material '{}' "
+                                    "(Virtuelium then enters it from both sides)",
+                                    geo.backface_line, m_materials.at(mat).value("type", "")));
+            if (normal_map)
+                not_yet(m_path, e,
+                        fmt::format("backface=\"true\" (line {}) under a NormalMap (line {})", geo.backface_line,
+                                    normal_map->line));
+        }
+        std::optional<InfinitePlane> infinite = geo.infinite;
+        if (m_uv_tile && infinite) {
+            if (normal_map)
+                not_yet(m_path, e, "a Textured material's tiling on a surface with a NormalMap (both read the uvs)");
+            infinite->tile = *m_uv_tile;  // applied to the plane's uvs once it is extended
+        } else if (m_uv_tile) {
+            tile_uvs(mesh, *m_uv_tile, sphere_uvs, normal_map.has_value(), e);
+        }
         unread_note(m_path, e);
         if (mesh.indices.empty()) {
             note(fmt::format("{}:{}: <surface name=\"{}\"> has no geometry", m_path, e.line, name));
             return;
         }
         add_mesh(std::move(mesh), mat, name);
-        if (normal_map) m_meshes.back().normal_map = std::move(normal_map);
+        m_meshes.back().normal_map = normal_map;
+        m_meshes.back().infinite = infinite;
+    }
+
+    // A material that transmits (a dielectric, a diffusing sheet, a stack over glass).
+    static bool transmits(const Json& m) {
+        const std::string type = m.value("type", "");
+        return type == "dielectric" || type == "diffuse_transmission" || type == "thin_glass" ||
+               (type == "layered" && m["base"]["type"] == "dielectric");
     }
 
     // A Textured material's tiling on the surface's uvs: u' = tile_u u, v' = 1 - tile_v v_V, with
@@ -680,8 +753,42 @@ private:
             {"Depolarized", nullptr, "depolarised materials (polarisation)"},
         };
         if (!material) return layered(out, in, nullptr, at);
-        if (material->has("name") && !material->has("type")) not_yet(m_path, *material, "material instances by name");
-        return (this->*lookup(materials, m_path, *material, "material").handler)(out, in, material, at);
+        // Virtuelium keeps a material with a `name` in a library: a later <material> of that name
+        // is an instance of it, whatever its type, attributes, children and the media around it
+        // (V2MaterialParser::create). The vitrail material is the same entry; a Textured tiling
+        // the original set applies to the instance's surface too.
+        const std::string name = text(*material, "name");
+        if (!name.empty()) {
+            if (auto it = m_named_materials.find(name); it != m_named_materials.end()) {
+                note(fmt::format("{}:{}: <material name=\"{}\">: an instance of the material of that name (line {})",
+                                 m_path, material->line, name, it->second.line));
+                if (!material->children.empty())
+                    note(fmt::format("{}:{}: <material name=\"{}\">: its children are ignored (an instance), as "
+                                     "by Virtuelium",
+                                     m_path, material->line, name));
+                if (it->second.tile) set_uv_tile(*it->second.tile, *material);
+                unread_note(m_path, *material);
+                return it->second.material;
+            }
+            if (!material->has("type"))
+                fail(m_path, *material,
+                     fmt::format("material '{}' has no type and no material of that name comes before it", name));
+        }
+        const std::optional<Vec2f> outer_tile = m_uv_tile;
+        m_uv_tile.reset();
+        const std::string made = (this->*lookup(materials, m_path, *material, "material").handler)(out, in, material, at);
+        const std::optional<Vec2f> tile = m_uv_tile;
+        m_uv_tile = outer_tile;
+        if (tile) set_uv_tile(*tile, *material);
+        if (!name.empty()) m_named_materials[name] = {made, tile, material->line};
+        return made;
+    }
+
+    // The one tiling of a surface's uvs (two different ones cannot be given to one mesh).
+    void set_uv_tile(Vec2f tile, const XmlElement& at) {
+        if (m_uv_tile && (m_uv_tile->x != tile.x || m_uv_tile->y != tile.y))
+            not_yet(m_path, at, "two Textured materials of different tiling on one surface");
+        m_uv_tile = tile;
     }
 
     // The outside medium's real index (a transparent, non-absorbing medium), per band.
@@ -1006,9 +1113,7 @@ private:
     // The JSON entry of a child of Blended or Mapped: a reflecting material (vitrail's blend).
     Json blend_part(const Medium& out, const Medium& in, const XmlElement& c, const XmlElement& at) {
         Json child = m_materials.at(material_for(out, in, &c, at));
-        const std::string type = child.value("type", "");
-        if (type == "dielectric" || type == "diffuse_transmission" ||
-            (type == "layered" && child["base"]["type"] == "dielectric"))
+        if (transmits(child))
             not_yet(m_path, c, "a blend of a transmitting material (vitrail's blend reflects only)");
         return child;
     }
@@ -1103,10 +1208,7 @@ private:
         const Json child = m->children.empty() ? m_materials.at(layered(out, in, nullptr, at))
                                                : m_materials.at(material_for(out, in, &m->children[0], at));
         unread_note(m_path, *m);
-        const Vec2f tile{static_cast<float>(tile_u), static_cast<float>(tile_v)};
-        if (m_uv_tile && (m_uv_tile->x != tile.x || m_uv_tile->y != tile.y))
-            not_yet(m_path, *m, "two Textured materials of different tiling on one surface");
-        m_uv_tile = tile;
+        set_uv_tile({static_cast<float>(tile_u), static_cast<float>(tile_v)}, *m);
         const std::string wrap = mode_u == "off" ? "clamp" : mode_u;
         const Json texture = {
             {"type", "diffuse"},
@@ -1126,8 +1228,7 @@ private:
                                     child_type));
             return add_material(fmt::format("textured_{}", m->line), texture);
         }
-        if (child_type == "dielectric" || child_type == "diffuse_transmission" ||
-            (child_type == "layered" && child["base"]["type"] == "dielectric"))
+        if (transmits(child))
             not_yet(m_path, *m, "a Textured alpha blend over a transmitting material (vitrail's blend reflects only)");
         if (!diffuse_child)
             note(
@@ -1208,7 +1309,8 @@ private:
             if (auto it = m_library.find(name); it != m_library.end()) {
                 note(fmt::format("{}:{}: <geometry name=\"{}\">: an instance of the geometry of that name", m_path,
                                  g.line, name));
-                return it->second;
+                merge_geo(it->second.second, g);
+                return it->second.first;
             }
         }
         using H = TriangleMesh (Importer::*)(const XmlElement&);
@@ -1226,7 +1328,7 @@ private:
         };
         TriangleMesh mesh = (this->*lookup(types, m_path, g, "geometry").handler)(g);
         unread_note(m_path, g);
-        if (!name.empty()) m_library[name] = mesh;
+        if (!name.empty()) m_library[name] = {mesh, m_geo};
         return mesh;
     }
 
@@ -1234,8 +1336,18 @@ private:
         if (!g.children.empty())
             fail(m_path, g.children[0], fmt::format("a <geometry type=\"{}\"> has no children", text(g, "type")));
     }
+    // backface="true": Virtuelium's Sphere, Triangle and OBJ turn their shading normal toward the
+    // ray (both faces are the outer interface; checked against the material in surface_element).
     void backface(const XmlElement& g) {
-        if (boolean(g, "backface", false)) not_yet(m_path, g, "backface=\"true\" (back-face handling of Virtuelium)");
+        if (boolean(g, "backface", false) && m_geo.backface_line == 0) m_geo.backface_line = g.line;
+    }
+    // An instance brings the state of the geometry it copies.
+    void merge_geo(const GeoState& from, const XmlElement& g) {
+        if (from.normal_map && m_geo.normal_map) not_yet(m_path, g, "a NormalMap inside a NormalMap");
+        if (from.normal_map) m_geo.normal_map = from.normal_map;
+        m_geo.sphere_uvs |= from.sphere_uvs;
+        if (m_geo.backface_line == 0) m_geo.backface_line = from.backface_line;
+        if (from.infinite) m_geo.infinite = from.infinite;
     }
 
     TriangleMesh null_geometry(const XmlElement& g) {
@@ -1248,7 +1360,7 @@ private:
         backface(g);
         const double r = number(m_path, g, "radius", 0);
         if (!(r > 0)) fail(m_path, g, "radius must be > 0");
-        m_sphere_uvs = true;  // v = 1 - Virtuelium's acos(z / r) / pi (tile_uvs)
+        m_geo.sphere_uvs = true;  // v = 1 - Virtuelium's acos(z / r) / pi (tile_uvs)
         return sphere_mesh(vec(m_path, g, "center", {0, 0, 0}), static_cast<float>(r));
     }
 
@@ -1285,14 +1397,24 @@ private:
         return m;
     }
 
+    // A Plane: finite, the parallelogram o + [0, 1] u + [0, 1] v; infinite (the default), that
+    // parallelogram as a placeholder, extended in finish_scene once the scene's extent is known
+    // (extend_infinite_plane). Virtuelium's Plane ignores `backface` (its getLocalBasis sets the
+    // normal after the flip), so does vitrail.
     TriangleMesh plane(const XmlElement& g) {
         no_children(g);
-        backface(g);
+        if (boolean(g, "backface", false))
+            note(fmt::format("{}:{}: <geometry type=\"Plane\" backface=\"true\">: no effect on a Plane, as in "
+                             "Virtuelium",
+                             m_path, g.line));
         const Vec3f o = vec(m_path, g, "origin", {0, 0, 0}), n = vec(m_path, g, "normal", {0, 0, 0}),
                     u = vec(m_path, g, "u", {0, 0, 0}), v = vec(m_path, g, "v", {0, 0, 0});
-        if (!boolean(g, "finite", false)) not_yet(m_path, g, "infinite planes (finite=\"false\")");
         if (!(length(cross(u, v)) > 0)) fail(m_path, g, "u and v span no area");
         if (!(length(n) > 0)) fail(m_path, g, "the normal is zero");
+        if (!boolean(g, "finite", false)) {
+            m_geo.infinite = InfinitePlane{static_cast<double>(dot(u, u)), static_cast<double>(dot(v, v)),
+                                           static_cast<double>(dot(u, v)), std::nullopt};
+        }
         return quad(o, u, v, n);
     }
 
@@ -1414,9 +1536,10 @@ private:
             a[i * 3 + i] = c, a[i * 3 + j] = -s, a[j * 3 + i] = s, a[j * 3 + j] = c;
         }
         TriangleMesh m = geometry_element(g.children[0]);
-        if (m_normal_map && m_normal_map->global && type != "Translate")
+        if (m_geo.normal_map && m_geo.normal_map->global && type != "Translate")
             not_yet(m_path, g,
-                    fmt::format("a global NormalMap (line {}) inside a <geometry type=\"{}\">", m_normal_map->line, type));
+                    fmt::format("a global NormalMap (line {}) inside a <geometry type=\"{}\">", m_geo.normal_map->line,
+                                type));
         for (auto& p : m.positions)
             p = to_vec(a[0] * p.x + a[1] * p.y + a[2] * p.z + t[0], a[3] * p.x + a[4] * p.y + a[5] * p.z + t[1],
                        a[6] * p.x + a[7] * p.y + a[8] * p.z + t[2]);
@@ -1440,9 +1563,9 @@ private:
         NormalMapRef ref{fs::absolute(resolve(text(g, "map"), m_path, g, "map")).lexically_normal().string(),
                          boolean(g, "global", true), g.line};
         TriangleMesh m = geometry_element(g.children[0]);
-        if (m_normal_map) not_yet(m_path, g, "a NormalMap inside a NormalMap");
+        if (m_geo.normal_map) not_yet(m_path, g, "a NormalMap inside a NormalMap");
         if (m.uvs.empty() && !ref.global) fail(m_path, g, "a NormalMap with global=\"false\" needs a geometry with uvs");
-        m_normal_map = std::move(ref);
+        m_geo.normal_map = std::move(ref);
         return m;
     }
 
@@ -1459,7 +1582,9 @@ private:
                 fail(m_path, c, "a <source> has exactly two children, <geometry> and <source type=...>");
         }
         if (!geo || !emitter) fail(m_path, e, "a <source> needs a <geometry> and an inner <source type=...>");
+        m_geo = {};
         const TriangleMesh shape = geometry_element(*geo);
+        m_geo = {};
         if (!shape.indices.empty())
             note(
                 fmt::format("{}:{}: the source's visible <geometry> is not imported: in vitrail the emitter itself "
@@ -1571,6 +1696,44 @@ private:
                             {"irradiance", write_csv(fmt::format("beam_{}_irradiance", s.line), {"value"}, {e})}});
     }
 
+    // An infinite Plane, placeholder quad p0, p0 + U, p0 + U + V, p0 + V (U, V its u and v after
+    // the transforms), becomes the parallelogram of the same plane that contains every point of it
+    // within H = 1000 R of c', c' the point of the plane nearest the centre of the scene's other
+    // bounds (finite surfaces, plane and point sources, camera) and R the larger of their half-diagonal, |U| and |V|
+    // (scene units). Virtuelium's plane is unbounded for every ray that crosses its octree's box;
+    // vitrail's misses what lies beyond 1000 R, at most R/(1000 R) = 1e-3 rad below the horizon
+    // seen from inside the scene (docs/virtuelium.md, "Geometry"). Its uvs are Virtuelium's
+    // surface coordinate (OM.u/|u|^2, OM.v/|v|^2) of its own u and v, linear in the position.
+    static void extend_infinite_plane(TriangleMesh& m, const InfinitePlane& ip, const Bounds3f& scene) {
+        const Vec3d p0 = to_d(m.positions[0]), U = to_d(m.positions[1]) - p0, V = to_d(m.positions[3]) - p0;
+        const double lu = length(U), lv = length(V), area = length(cross(U, V));
+        double r = std::max(lu, lv);
+        Vec3d c = p0;
+        if (!scene.empty()) {
+            c = to_d(scene.center());
+            r = std::max(r, 0.5 * static_cast<double>(length(scene.diagonal())));
+        }
+        // c - p0 = a U + b V + (normal part): the Gram system of U, V.
+        const Vec3d d = c - p0;
+        const double uu = dot(U, U), vv = dot(V, V), uv = dot(U, V), det = uu * vv - uv * uv;
+        const double ac = (dot(d, U) * vv - dot(d, V) * uv) / det, bc = (dot(d, V) * uu - dot(d, U) * uv) / det;
+        // The edges along V lie |a - ac| |U| sin(theta) = |a - ac| area / |V| from c'.
+        const double h = 1000 * r, da = h * lv / area, db = h * lu / area;
+        const Vec3f n = m.normals[0];
+        m.positions.clear();
+        m.uvs.clear();
+        m.normals.assign(4, n);
+        for (const auto& [a, b] : {std::pair{ac - da, bc - db}, {ac + da, bc - db}, {ac + da, bc + db}, {ac - da, bc + db}}) {
+            const Vec3d p = p0 + U * a + V * b;
+            m.positions.push_back(to_vec(p.x, p.y, p.z));
+            // OM = a u + b v in the plane's own frame: (a + b u.v/u.u, a u.v/v.v + b).
+            const double s = a + b * ip.uv / ip.uu, t = a * ip.uv / ip.vv + b;
+            m.uvs.push_back(ip.tile ? Vec2f{static_cast<float>(ip.tile->x * s), static_cast<float>(1 - ip.tile->y * t)}
+                                    : Vec2f{static_cast<float>(s), static_cast<float>(t)});
+        }
+        m.indices = {0, 1, 2, 0, 2, 3};
+    }
+
     static double mesh_area(const TriangleMesh& m) {
         double a = 0;
         for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
@@ -1583,13 +1746,14 @@ private:
 
     // --- output -----------------------------------------------------------------------------
     void add_mesh(TriangleMesh m, const std::string& material, const std::string& name) {
-        m_meshes.push_back({std::move(m), material, name, std::nullopt});
+        m_meshes.push_back({std::move(m), material, name, std::nullopt, std::nullopt});
     }
 
     ImportedScene finish_scene() {
         // Plane sources: the emitting side is the side of u x v the given normal leans to.
         Bounds3f b;
-        for (const auto& s : m_meshes) b.extend(s.mesh.bounds());
+        for (const auto& s : m_meshes)
+            if (!s.infinite) b.extend(s.mesh.bounds());
         for (const auto& q : m_pending) {
             const Vec3f w = normalize(cross(q.u, q.v));
             const float c = dot(normalize(q.normal), w);
@@ -1609,10 +1773,17 @@ private:
             }
             add_mesh(quad(q.o, q.u, q.v, side), q.material, "plane_source");
         }
+        // Infinite planes reach 1000 times the extent of the rest: surfaces, sources, camera.
+        Bounds3f extent;
+        for (const auto& s : m_meshes)
+            if (!s.infinite) extent.extend(s.mesh.bounds());
+        if (m_eye) extent.extend(*m_eye);
+        for (auto& pm : m_meshes)
+            if (pm.infinite) extend_infinite_plane(pm.mesh, *pm.infinite, extent);
         Json meshes = Json::array();
         const float s = static_cast<float>(m_scale);
         for (size_t i = 0; i < m_meshes.size(); ++i) {
-            auto& [mesh, material, name, nmap] = m_meshes[i];
+            auto& [mesh, material, name, nmap, infinite] = m_meshes[i];
             for (auto& p : mesh.positions) p = p * s;
             // Virtuelium's outside is the side the vertex normals point to; vitrail's the side of
             // the winding: turn each triangle to agree with its normals.
@@ -1644,20 +1815,10 @@ private:
         return std::move(m_out);
     }
 
-    struct NormalMapRef {
-        std::string file;  // absolute
-        bool global = true;
-        int line = 0;
-    };
-    struct PendingMesh {
-        TriangleMesh mesh;
-        std::string material, name;
-        std::optional<NormalMapRef> normal_map;
-    };
-    std::optional<NormalMapRef> m_normal_map;  // of the surface's geometry being read
-    bool m_sphere_uvs = false;                 // that geometry is a Sphere (its v is 1 - Virtuelium's)
-    std::optional<Vec2f> m_uv_tile;            // a Textured material's tiling of that surface's uvs
+    GeoState m_geo;  // of the surface geometry being read
     std::map<std::string, std::string> m_textures;  // <texture> name -> absolute image path
+    std::map<std::string, NamedMaterial> m_named_materials;
+    std::optional<Vec2f> m_uv_tile;  // a Textured material's tiling of that surface's uvs
 
     std::string m_path;
     const ImportOptions& m_options;
@@ -1665,10 +1826,11 @@ private:
     std::vector<double> m_bands;
     double m_scale = 1.0;
     bool m_have_camera = false;
+    std::optional<Vec3f> m_eye;  // the camera's origin, scene units
     int m_observer = 2;
     Json m_camera, m_render, m_materials = Json::object(), m_lights = Json::array();
     std::map<std::string, Medium> m_media;
-    std::map<std::string, TriangleMesh> m_library;
+    std::map<std::string, std::pair<TriangleMesh, GeoState>> m_library;
     std::vector<PendingQuad> m_pending;
     std::vector<PendingMesh> m_meshes;
     ImportedScene m_out;
