@@ -306,6 +306,50 @@ TEST(VirtueliumCli, BackfaceFloorIsLitOnTheFaceItsNormalsTurnFrom) {
     }
 }
 
+// Textured with modeU != modeV (the texture's per-axis "wrap") on a floor of two Triangles: the
+// imported scene renders, and its converted JSON renders the same image bit for bit.
+TEST(VirtueliumCli, TexturedPerAxisModesRenderAndConvertIdentically) {
+    const std::string dir = data_dir("axes", {"mask.png"});
+    std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string plane_start = R"(<geometry type="Plane" finite="1")";
+    const size_t a = text.find(plane_start), b = text.find("/>", a);
+    ASSERT_NE(a, std::string::npos);
+    const std::string floor = R"(<geometry type="Triangle" vertex1x="-1" vertex1y="-1" vertex2x="1" vertex2y="-1"
+      vertex3x="1" vertex3y="1" normal1z="1" normal2z="1" normal3z="1" texture2u="1" texture3u="1" texture3v="1"/>
+      <material type="Textured" texture="m" tileU="3" tileV="2" modeU="mirror" modeV="repeat" amount="0.9"/>
+      <medium name="grey"/></surface><surface name="floor2">
+      <geometry type="Triangle" vertex1x="-1" vertex1y="-1" vertex2x="1" vertex2y="1" vertex3x="-1" vertex3y="1"
+      normal1z="1" normal2z="1" normal3z="1" texture2u="1" texture2v="1" texture3v="1"/>
+      <material type="Textured" texture="m" tileU="3" tileV="2" modeU="mirror" modeV="repeat" amount="0.9"/>)";
+    text.replace(a, b + 2 - a, floor);
+    text.replace(text.find("<medium name=\"grey\""), 0, "<texture name=\"m\" file=\"mask.png\"/>\n  ");
+    // The camera sees the whole floor.
+    text.replace(text.find(R"(fov="1.0")"), 9, R"(fov="120")");
+    const std::string scene = (fs::path(dir) / "axes.xml").string();
+    std::ofstream(scene) << text;
+    const std::string conv = tmp("axes_dir"), x = tmp("axes_direct.exr"), y = tmp("axes_json.exr");
+    auto r = run_vitrail("convert " + scene + " -o " + conv);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(test::slurp(conv + "/scene.json"));
+    bool per_axis = false;
+    for (const auto& [name, m] : j["materials"].items())
+        per_axis |= m.contains("reflectance") && m["reflectance"].is_object() &&
+                    m["reflectance"].value("wrap", nlohmann::json()) == nlohmann::json({"mirror", "repeat"});
+    EXPECT_TRUE(per_axis) << j["materials"].dump();
+    r = run_vitrail("render " + scene + " -o " + x + " --spectral --bins 3 --spp 4 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = run_vitrail("render " + conv + "/scene.json -o " + y + " --spectral --bins 3 --spp 4 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto ex = io::read_spectral_exr(x).image;
+    EXPECT_EQ(ex.data, io::read_spectral_exr(y).image.data);
+    double sum = 0;
+    for (float v : ex.data) {
+        ASSERT_TRUE(std::isfinite(v));
+        sum += v;
+    }
+    EXPECT_GT(sum, 0.0);
+}
+
 TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
     const std::string dir = data_dir("bad", {"glass.xml"});
     auto write = [&](const std::string& name, const std::string& inner) {

@@ -471,8 +471,8 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
          "not supported yet: a diffusely transmitting medium ('t') with indices or pigments"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Concentration"/></surface>)",
          "<material type=\"Concentration\"> (concentration maps)"},
-        {R"(<texture name="t" file="tex.png"/><surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t" modeU="repeat" modeV="mirror"/></surface>)",
-         "not supported yet: modeU=\"repeat\" and modeV=\"mirror\" differ"},
+        {R"(<texture name="t" file="tex.png"/><medium name="g" spectrum="grey50.xml"/><surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t" tileU="2" tileV="2" modeU="repeat"/><medium name="g"/></surface>)",
+         "not supported yet: tiling (tileU, tileV > 1) without repeat or mirror on that axis"},
         {R"(<texture name="t" file="tex.png"/><medium name="c" indices="gold_kappa.xml" opaque="1"/><surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t"/><medium name="c"/></surface>)",
          "not supported yet: a Textured material with alpha off over a 'conductor'"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Depolarized"/></surface>)",
@@ -1139,4 +1139,35 @@ TEST(VirtueliumImport, InfinitePlaneCoversTheSceneWithAThousandfoldMargin) {
   <surface><geometry type="Plane" ux="1" vx="2" normalz="1"/><medium name="grey"/></surface>)")))
                   .find("infinite_bad.xml:13: <geometry>: u and v span no area"),
               std::string::npos);
+}
+
+TEST(VirtueliumImport, TexturedModesPerAxisAreThePerAxisWrap) {
+    // Virtuelium's TextureBRDF wraps u by modeU and v by modeV: the texture's "wrap": [u, v]
+    // (off -> clamp, where the uvs stay in [0, 1]); equal modes stay one name.
+    const std::string path = scene_file("axes.xml", scene(std::string(kMedia) + R"(
+  <texture name="t" file="tex.png"/>
+  <surface name="a"><geometry type="Sphere" radius="0.5"/>
+    <material type="Textured" texture="t" tileU="2" tileV="3" modeU="mirror" modeV="repeat" alpha="on"/><medium name="grey"/></surface>
+  <surface name="b"><geometry type="Sphere" radius="0.5" centerz="2"/>
+    <material type="Textured" texture="t" tileV="3" modeV="mirror"/><medium name="grey"/></surface>)"));
+    io::write_png8((fs::path(path).parent_path() / "tex.png").string(), ImageF(2, 2, 3));
+    const auto s = import_scene(path);
+    std::vector<nlohmann::json> wraps;
+    for (const auto& [name, m] : s.scene["materials"].items()) {
+        if (m["type"] == "blend") {
+            wraps.push_back(m["b"]["reflectance"]["wrap"]);
+            EXPECT_EQ(m["weight"]["wrap"], m["b"]["reflectance"]["wrap"]);
+        } else if (name.rfind("textured_", 0) == 0) {
+            wraps.push_back(m["reflectance"]["wrap"]);
+        }
+    }
+    ASSERT_EQ(wraps.size(), 2u) << s.scene["materials"].dump();
+    std::sort(wraps.begin(), wraps.end());
+    EXPECT_EQ(wraps[0], nlohmann::json({"clamp", "mirror"}));
+    EXPECT_EQ(wraps[1], nlohmann::json({"mirror", "repeat"}));
+    // The uvs are tiled per axis: u' = 2 u, v' = 1 - 3 (1 - v) on the sphere.
+    float lo_v = 1, hi_u = 0;
+    for (const Vec2f& uv : mesh_named(s, "a").uvs) lo_v = std::min(lo_v, uv.y), hi_u = std::max(hi_u, uv.x);
+    EXPECT_FLOAT_EQ(hi_u, 2.0f);
+    EXPECT_FLOAT_EQ(lo_v, -2.0f);
 }

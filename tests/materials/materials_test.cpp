@@ -1519,3 +1519,44 @@ TEST(MaterialDiffuseTransmission, WhiteSheetVanishesInAFurnace) {
         }
     }
 }
+
+TEST(MaterialTexture, WrapPerAxis) {
+    // 4 x 4 texels, red = 0.05 (x + 4 y + 1): each texel its own value. "wrap": [u, v].
+    ImageF img(4, 4, 3);
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 4; ++x) img.pixel(x, y)[0] = 0.05f * static_cast<float>(x + 4 * y + 1);
+    io::write_png8(test::temp_dir() + "/grid.png", img);
+    const auto w = at(450, 530, 610, 680);
+    const Vec3f wo{0, 0, 1}, wi = direction(30, 0);
+    auto texel = [](int x, int y) { return std::lround(0.05f * static_cast<float>(x + 4 * y + 1) * 255) / 255.0f; };
+    auto material = [&](const nlohmann::json& wrap) {
+        return parse({{"type", "diffuse"},
+                      {"reflectance", {{"texture", "grid.png"}, {"channel", "r"}, {"filter", "nearest"}, {"wrap", wrap}}}});
+    };
+    // Texel (x, y) is centred at uv ((x + 0.5)/4, 1 - (y + 0.5)/4).
+    const Material rm = material({"repeat", "mirror"}), mr = material({"mirror", "repeat"}),
+                   cr = material({"clamp", "repeat"});
+    // u = 1.125: repeat reads texel x = 0, mirror x = 3; v = 1.125 (above the top row): repeat
+    // reads the row of v = 0.125 (y = 3), mirror the row of v = 0.875 (y = 0).
+    const Vec2f uv{1.125f, 1.125f};
+    EXPECT_NEAR(rm.eval(wo, wi, w, uv)[0] * kPi, texel(0, 0), 1e-6f);
+    EXPECT_NEAR(mr.eval(wo, wi, w, uv)[0] * kPi, texel(3, 3), 1e-6f);
+    // clamp on u: u = 1.125 is the last column; repeat on v as above.
+    EXPECT_NEAR(cr.eval(wo, wi, w, uv)[0] * kPi, texel(3, 3), 1e-6f);
+    // Bilinear at the v seam: repeat blends the top and bottom rows, mirror holds the top row.
+    const Material bl = parse({{"type", "diffuse"},
+                               {"reflectance", {{"texture", "grid.png"}, {"channel", "r"}, {"wrap", {"mirror", "repeat"}}}}});
+    EXPECT_NEAR(bl.eval(wo, wi, w, {0.125f, 1.0f})[0] * kPi, 0.5f * (texel(0, 0) + texel(0, 3)), 1e-5f);
+    const Material bl2 = parse({{"type", "diffuse"},
+                                {"reflectance", {{"texture", "grid.png"}, {"channel", "r"}, {"wrap", {"repeat", "mirror"}}}}});
+    EXPECT_NEAR(bl2.eval(wo, wi, w, {0.125f, 1.0f})[0] * kPi, texel(0, 0), 1e-5f);
+    // A name is both axes: the same as [name, name].
+    EXPECT_EQ(material("mirror").eval(wo, wi, w, uv)[0], material({"mirror", "mirror"}).eval(wo, wi, w, uv)[0]);
+    // Bad forms name the key.
+    for (const nlohmann::json& bad : {nlohmann::json({"repeat"}), nlohmann::json({"repeat", "mirror", "clamp"}),
+                                      nlohmann::json({"repeat", 1}), nlohmann::json({"repeat", "wrapped"})}) {
+        const std::string e = parse_error(
+            {{"type", "diffuse"}, {"reflectance", {{"texture", "grid.png"}, {"channel", "r"}, {"wrap", bad}}}});
+        EXPECT_NE(e.find("/reflectance/wrap"), std::string::npos) << bad.dump() << ": " << e;
+    }
+}

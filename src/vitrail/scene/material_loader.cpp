@@ -20,13 +20,13 @@ std::string lower(std::string s) {
     return s;
 }
 
-// {"texture": "stone.png" | "stone.exr", "scale": 1, "filter": .., "wrap": ..}
+// {"texture": "stone.png" | "stone.exr", "scale": 1, "filter": .., "wrap": .. | [u, v]}
 std::shared_ptr<const SpectralTexture> parse_reflectance_texture(JsonObject& t, const std::string& base_dir) {
     const std::string file = t.string("texture");
     const std::string path = resolve_path(file, base_dir);
     const float scale = static_cast<float>(t.number_in("scale", 1.0, 0.0, 1e6));
     const TextureFilter filter = parse_filter(t, TextureFilter::kBilinear);
-    const TextureWrap wrap = parse_wrap(t, TextureWrap::kRepeat);
+    const auto [wrap, wrap_v] = parse_wrap_uv(t, TextureWrap::kRepeat);
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) t.fail("texture", fmt::format("texture file '{}' not found", path));
     std::shared_ptr<SpectralTexture> tex;
@@ -60,6 +60,7 @@ std::shared_ptr<const SpectralTexture> parse_reflectance_texture(JsonObject& t, 
         if (std::string(e.what()).find(t.file()) == 0) throw;
         t.fail("texture", e.what());
     }
+    tex->set_wrap(wrap, wrap_v);
     t.finish();
     return tex;
 }
@@ -151,12 +152,26 @@ TextureFilter parse_filter(JsonObject& o, TextureFilter fallback) {
     if (f == "bilinear") return TextureFilter::kBilinear;
     o.fail("filter", fmt::format("unknown filter '{}' (nearest, bilinear)", f));
 }
-TextureWrap parse_wrap(JsonObject& o, TextureWrap fallback) {
-    const std::string w = o.string("wrap", fallback == TextureWrap::kRepeat ? "repeat" : "clamp");
+namespace {
+TextureWrap wrap_named(JsonObject& o, const std::string& w) {
     if (w == "repeat") return TextureWrap::kRepeat;
     if (w == "clamp") return TextureWrap::kClamp;
     if (w == "mirror") return TextureWrap::kMirror;
     o.fail("wrap", fmt::format("unknown wrap '{}' (repeat, clamp, mirror)", w));
+}
+}  // namespace
+TextureWrap parse_wrap(JsonObject& o, TextureWrap fallback) {
+    return wrap_named(o, o.string("wrap", fallback == TextureWrap::kRepeat ? "repeat" : "clamp"));
+}
+std::pair<TextureWrap, TextureWrap> parse_wrap_uv(JsonObject& o, TextureWrap fallback) {
+    const Json* w = o.find("wrap");
+    if (!w || !w->is_array()) {
+        const TextureWrap both = parse_wrap(o, fallback);
+        return {both, both};
+    }
+    if (w->size() != 2 || !(*w)[0].is_string() || !(*w)[1].is_string())
+        o.fail("wrap", "expected a wrap name or [u, v], two of repeat, clamp, mirror");
+    return {wrap_named(o, (*w)[0].get<std::string>()), wrap_named(o, (*w)[1].get<std::string>())};
 }
 Reflectance parse_reflectance(JsonObject& m, const std::string& key, const std::string& base_dir, float fallback) {
     Reflectance r;

@@ -34,6 +34,8 @@ float parse_roughness(JsonObject& m);
 // "filter" (nearest | bilinear) and "wrap" (repeat | clamp) of a texture object.
 TextureFilter parse_filter(JsonObject& o, TextureFilter fallback);
 TextureWrap parse_wrap(JsonObject& o, TextureWrap fallback);
+// "wrap": a name (both axes) or [u, v]: the reflectance textures' form.
+std::pair<TextureWrap, TextureWrap> parse_wrap_uv(JsonObject& o, TextureWrap fallback);
 // m[key]: a reflectance spectrum (docs/scene-format.md, "Spectra") or {"texture": ..} (absent:
 // the constant `fallback`). Values within [0, 1].
 Reflectance parse_reflectance(JsonObject& m, const std::string& key, const std::string& base_dir, float fallback);

@@ -38,7 +38,7 @@ SpectralTexture SpectralTexture::tabulated(int width, int height, float lambda0_
     t.m_bins = bins;
     t.m_values = std::move(values);
     t.m_filter = filter;
-    t.m_wrap = wrap;
+    t.set_wrap(wrap, wrap);
     t.m_source = std::move(source);
     t.update_max();
     return t;
@@ -53,7 +53,7 @@ SpectralTexture SpectralTexture::sigmoid(int width, int height, std::vector<colo
     t.m_height = height;
     t.m_sigmoids = std::move(coeffs);
     t.m_filter = filter;
-    t.m_wrap = wrap;
+    t.set_wrap(wrap, wrap);
     t.m_source = std::move(source);
     t.update_max();
     return t;
@@ -65,9 +65,9 @@ void SpectralTexture::update_max() {
     for (const auto& s : m_sigmoids) m_max = std::max(m_max, s.max_value());
 }
 
-int SpectralTexture::wrap_index(int i, int n) const {
-    if (m_wrap == TextureWrap::kClamp) return std::clamp(i, 0, n - 1);
-    if (m_wrap == TextureWrap::kMirror) {  // ..., 1, 0 | 0, 1, ..., n - 1 | n - 1, n - 2, ...
+int SpectralTexture::wrap_index(int i, int n, TextureWrap wrap) {
+    if (wrap == TextureWrap::kClamp) return std::clamp(i, 0, n - 1);
+    if (wrap == TextureWrap::kMirror) {  // ..., 1, 0 | 0, 1, ..., n - 1 | n - 1, n - 2, ...
         i %= 2 * n;
         if (i < 0) i += 2 * n;
         return i < n ? i : 2 * n - 1 - i;
@@ -77,7 +77,7 @@ int SpectralTexture::wrap_index(int i, int n) const {
 }
 
 float SpectralTexture::texel(int x, int y, float lambda_nm) const {
-    const size_t t = static_cast<size_t>(wrap_index(y, m_height)) * m_width + wrap_index(x, m_width);
+    const size_t t = texel_index(x, y);
     if (!m_sigmoids.empty()) return m_sigmoids[t](lambda_nm);
     const float b = std::clamp((lambda_nm - m_lambda0) * m_inv_step, 0.0f, static_cast<float>(m_bins - 1));
     const int i = std::min(static_cast<int>(b), m_bins - 2 < 0 ? 0 : m_bins - 2);
@@ -90,15 +90,15 @@ SampledSpectrum SpectralTexture::lookup(Vec2f uv, const SampledWavelengths& w) c
     SampledSpectrum r(0.0f);
     if (m_width == 0) return r;
     // Into [0, 1] first (keeps the float -> int conversions in range; NaN -> 0).
-    auto fold = [this](float x) {
+    auto fold = [](float x, TextureWrap wrap) {
         if (!std::isfinite(x)) return 0.0f;
-        if (m_wrap == TextureWrap::kMirror) {
+        if (wrap == TextureWrap::kMirror) {
             const float m = x - 2.0f * std::floor(0.5f * x);  // [0, 2)
             return m <= 1.0f ? m : 2.0f - m;
         }
-        return m_wrap == TextureWrap::kRepeat ? x - std::floor(x) : std::clamp(x, 0.0f, 1.0f);
+        return wrap == TextureWrap::kRepeat ? x - std::floor(x) : std::clamp(x, 0.0f, 1.0f);
     };
-    uv = {fold(uv.x), fold(uv.y)};
+    uv = {fold(uv.x, m_wrap_u), fold(uv.y, m_wrap_v)};
     // Texel coordinates: x right, y down from the top (v = 1).
     const float fx = uv.x * static_cast<float>(m_width), fy = (1.0f - uv.y) * static_cast<float>(m_height);
     int xs[4], ys[4];
@@ -122,8 +122,7 @@ SampledSpectrum SpectralTexture::lookup(Vec2f uv, const SampledWavelengths& w) c
     if (!m_sigmoids.empty()) {
         for (int k = 0; k < taps; ++k) {
             if (ws[k] == 0.0f) continue;
-            const auto& s =
-                m_sigmoids[static_cast<size_t>(wrap_index(ys[k], m_height)) * m_width + wrap_index(xs[k], m_width)];
+            const auto& s = m_sigmoids[texel_index(xs[k], ys[k])];
             for (int j = 0; j < kN; ++j) r[j] += ws[k] * s(w.lambda[j]);
         }
         return r;
@@ -138,9 +137,7 @@ SampledSpectrum SpectralTexture::lookup(Vec2f uv, const SampledWavelengths& w) c
     }
     for (int k = 0; k < taps; ++k) {
         if (ws[k] == 0.0f) continue;
-        const float* v =
-            m_values.data() +
-            (static_cast<size_t>(wrap_index(ys[k], m_height)) * m_width + wrap_index(xs[k], m_width)) * m_bins;
+        const float* v = m_values.data() + texel_index(xs[k], ys[k]) * m_bins;
         for (int j = 0; j < kN; ++j) {
             const float a = v[bi[j]], b = m_bins > 1 ? v[bi[j] + 1] : a;
             r[j] += ws[k] * (a + bf[j] * (b - a));

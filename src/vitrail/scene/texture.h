@@ -13,7 +13,8 @@
 //
 // Orientation: texel row 0 is the top of the image, v = 1 (the OBJ / glTF habit: v grows
 // upwards); texel (x, y) has its centre at uv = ((x + 0.5) / W, 1 - (y + 0.5) / H).
-// Filter: nearest or bilinear (of the spectra, not of the coefficients). Wrap: repeat or clamp.
+// Filter: nearest or bilinear (of the spectra, not of the coefficients). Wrap: repeat, clamp or
+// mirror, per axis (u and v may differ: set_wrap).
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,6 +65,10 @@ public:
     float lambda0_nm() const { return m_lambda0; }
     float step_nm() const { return m_step; }
     TextureFilter filter() const { return m_filter; }
+    // The wrap of each axis (the factories set both to their `wrap`).
+    void set_wrap(TextureWrap u, TextureWrap v) { m_wrap_u = u, m_wrap_v = v; }
+    TextureWrap wrap_u() const { return m_wrap_u; }
+    TextureWrap wrap_v() const { return m_wrap_v; }
     const std::string& source() const { return m_source; }
     // The uv of texel (x, y)'s centre.
     Vec2f texel_center(int x, int y) const {
@@ -72,7 +77,10 @@ public:
     }
 
 private:
-    int wrap_index(int i, int n) const;
+    static int wrap_index(int i, int n, TextureWrap wrap);
+    size_t texel_index(int x, int y) const {
+        return static_cast<size_t>(wrap_index(y, m_height, m_wrap_v)) * m_width + wrap_index(x, m_width, m_wrap_u);
+    }
     void update_max();
     int m_width = 0, m_height = 0;
     // Tabulated texels.
@@ -82,7 +90,7 @@ private:
     // Sigmoid texels.
     std::vector<color::SigmoidPolynomial> m_sigmoids;
     TextureFilter m_filter = TextureFilter::kBilinear;
-    TextureWrap m_wrap = TextureWrap::kRepeat;
+    TextureWrap m_wrap_u = TextureWrap::kRepeat, m_wrap_v = TextureWrap::kRepeat;
     float m_max = 0.0f;
     std::string m_source;
 };

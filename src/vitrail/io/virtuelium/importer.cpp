@@ -1195,12 +1195,8 @@ private:
             return v == "repeat" || v == "mirror" ? v : std::string("off");
         };
         const std::string mode_u = mode("modeU"), mode_v = mode("modeV");
-        if (mode_u != mode_v)
-            not_yet(m_path, *m,
-                    fmt::format("modeU=\"{}\" and modeV=\"{}\" differ (a vitrail texture wraps both axes alike)",
-                                mode_u, mode_v));
-        if (mode_u == "off" && (tile_u > 1 || tile_v > 1))
-            not_yet(m_path, *m, "tiling (tileU, tileV > 1) without repeat or mirror");
+        if ((mode_u == "off" && tile_u > 1) || (mode_v == "off" && tile_v > 1))
+            not_yet(m_path, *m, "tiling (tileU, tileV > 1) without repeat or mirror on that axis");
         const bool alpha = text(*m, "alpha") == "on";
         if (m->children.size() > 1) fail(m_path, *m, "a Textured material has at most one child <material>");
         if (m->children.size() == 1 && m->children[0].name != "material")
@@ -1209,7 +1205,10 @@ private:
                                                : m_materials.at(material_for(out, in, &m->children[0], at));
         unread_note(m_path, *m);
         set_uv_tile({static_cast<float>(tile_u), static_cast<float>(tile_v)}, *m);
-        const std::string wrap = mode_u == "off" ? "clamp" : mode_u;
+        // Virtuelium wraps u and v each by its own mode (TextureBRDF); off leaves them in [0, 1] (tiling
+        // above 1 is refused), where vitrail's clamp changes nothing.
+        auto wrap_of = [](const std::string& mode) { return mode == "off" ? std::string("clamp") : mode; };
+        const Json wrap = mode_u == mode_v ? Json(wrap_of(mode_u)) : Json::array({wrap_of(mode_u), wrap_of(mode_v)});
         const Json texture = {
             {"type", "diffuse"},
             {"reflectance", {{"texture", t->second}, {"encoding", "linear"}, {"scale", amount}, {"wrap", wrap}}}};
