@@ -350,6 +350,35 @@ TEST(VirtueliumCli, TexturedPerAxisModesRenderAndConvertIdentically) {
     EXPECT_GT(sum, 0.0);
 }
 
+// A Point source (docs/virtuelium.md, "Light sources") 1 unit above the grey floor of lamp.xml:
+// the floor below it has the radiance rho I / (pi h^2), I = P s_i / (4 pi), band by band within
+// 2 %, and the same with the scene in decimetres (scale 0.1).
+TEST(VirtueliumCli, PointSourceOverDiffuseFloorMatchesTheIntensityRule) {
+    const std::string dir = data_dir("point");
+    const std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string plane = R"(<source type="Plane" spectrum="ramp_lamp.xml" power="100"
+            ox="-0.1" oy="-0.1" oz="1" ux="0.2" vy="0.2" normalz="-1" samples="10"/>)";
+    ASSERT_NE(text.find(plane), std::string::npos);
+    std::vector<std::vector<double>> means;
+    for (const char* scale : {"1.0", "0.1"}) {
+        std::string t = text;
+        t.replace(t.find(plane), plane.size(),
+                  R"(<source type="Point" spectrum="ramp_lamp.xml" power="100" originz="1" radius="0.05"/>)");
+        t.replace(t.find(R"(scale="1.0")"), 11, std::string("scale=\"") + scale + "\"");
+        const std::string sc = (fs::path(dir) / (std::string("point_") + scale + ".xml")).string();
+        std::ofstream(sc) << t;
+        const std::string out = tmp("point.exr");
+        const auto r = run_vitrail("render " + sc + " -o " + out + " --spectral --bins 3 --spp 16 -q");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        means.push_back(mean_spectrum(io::read_spectral_exr(out).image));
+    }
+    for (int b = 0; b < 3; ++b) {
+        const double s = (450.0 + 100 * b - 300) / 1000, expected = 0.5 * (100 * s / (4 * M_PI)) / M_PI;
+        EXPECT_NEAR(means[0][b], expected, 0.02 * expected) << b;
+        EXPECT_NEAR(means[1][b], means[0][b], 1e-4 * means[0][b]) << b;
+    }
+}
+
 TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
     const std::string dir = data_dir("bad", {"glass.xml"});
     auto write = [&](const std::string& name, const std::string& inner) {

@@ -415,25 +415,33 @@ TEST(VirtueliumImport, SphereIsTessellatedWithExactNormals) {
     EXPECT_NEAR(mat["sigma_deg"].get<double>(), 0.2 * 180 / M_PI, 1e-9);
 }
 
-TEST(VirtueliumImport, PointSourceIsASphereOfThePointsIntensity) {
-    const auto s = import_scene(scene_file("point.xml", scene(R"(
+TEST(VirtueliumImport, PointSourceIsAPointLightOfThePointsIntensity) {
+    // Virtuelium's Point lights with P s_i / (4 pi) from its origin (radius only sizes a visible
+    // sphere): vitrail's point light, intensity x scale^2 so that I / (d scale)^2 is Virtuelium's.
+    for (const double scale : {1.0, 0.1}) {
+        const auto s = import_scene(scene_file("point.xml", scene(R"(
   <medium name="grey" spectrum="grey50.xml"/>
   <surface><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>
-  <source name="bulb"><geometry type="Sphere" radius="0.1" centerz="3"/>
-    <source type="Point" spectrum="ramp_lamp.xml" power="40" originz="3" radius="0.1"/></source>)")));
-    std::string name;
-    for (const auto& [file, mesh] : s.meshes)
-        if (mesh.name.rfind("point_source_", 0) == 0) name = mesh.name;
-    ASSERT_FALSE(name.empty());
-    const auto& m = mesh_named(s, name);
-    double area = 0;
-    for (size_t t = 0; t < m.triangle_count(); ++t) area += 0.5 * length(winding_normal(m, t));
-    // L = P s_i / (pi A_mesh): intensity L A_mesh / 4 = P s_i / (4 pi).
-    const auto& text = file_named(s, s.scene["materials"][name]["emission"]).text;
-    double l400 = 0;
-    ASSERT_EQ(std::sscanf(text.c_str(), "wavelength_nm,value\n400,%lf", &l400), 1);
-    EXPECT_NEAR(l400 * area / 4, 40 * 0.1 / (4 * M_PI), 1e-6);
-    EXPECT_NEAR(area, 4 * M_PI * 0.01, 0.01 * 4 * M_PI * 0.01);  // the tessellation is close to the sphere
+  <source name="bulb"><geometry type="Null"/>
+    <source type="Point" spectrum="ramp_lamp.xml" power="40" originx="1" originz="3" radius="0.1"/></source>)",
+                                                                  fmt::format(R"(<renderer type="SimpleRenderer" scale="{}"/>)", scale))));
+        const auto& lights = s.scene["lights"];
+        ASSERT_EQ(lights.size(), 1u);
+        EXPECT_EQ(lights[0]["type"], "point");
+        EXPECT_NEAR(lights[0]["position"][0].get<double>(), 1 * scale, 1e-6);
+        EXPECT_NEAR(lights[0]["position"][2].get<double>(), 3 * scale, 1e-6);
+        double i400 = 0, i700 = 0;
+        const auto& text = file_named(s, lights[0]["intensity"]).text;
+        ASSERT_EQ(std::sscanf(text.c_str(), "wavelength_nm,value\n400,%lf\n500,%*f\n600,%*f\n700,%lf", &i400, &i700), 2)
+            << text;
+        EXPECT_NEAR(i400, 40 * 0.1 / (4 * M_PI) * scale * scale, 1e-8 * i400);  // 9 digits written
+        EXPECT_NEAR(i700, 40 * 0.4 / (4 * M_PI) * scale * scale, 1e-8 * i700);
+        for (const auto& [file, mesh] : s.meshes) EXPECT_EQ(mesh.name.find("point"), std::string::npos) << mesh.name;
+    }
+    const std::string bad = error_of(scene_file("point_bad.xml", scene(R"(<source><geometry type="Null"/>
+  <source type="Point" spectrum="ramp_lamp.xml" power="40" radius="-1"/></source>)")));
+    EXPECT_NE(bad.find("point_bad.xml:"), std::string::npos) << bad;
+    EXPECT_NE(bad.find(": <source>: radius must be > 0"), std::string::npos) << bad;
 }
 
 TEST(VirtueliumImport, MetalBAndColourHandlerOptions) {

@@ -1647,21 +1647,24 @@ private:
         m_pending.push_back({o, u, v, n, mat, fmt::format("{}:{}", m_path, s.line)});
     }
 
+    // Point: Virtuelium lights with the intensity P s_i / (4 pi) from the origin, falling off as
+    // 1/d^2 in scene units (PointLightSource::getIncidentLight; `radius` only sizes what a camera
+    // would see of it) -> vitrail's `point` light of intensity P s_i / (4 pi) scale^2 at the origin
+    // (x scale): its irradiance I / (d scale)^2 is Virtuelium's whatever `scale`, as for a plane
+    // source (docs/virtuelium.md, "Units and the mapping rules").
     void point_source(const XmlElement& s) {
         no_children(s);
         const double p = power(s);
         const Vec3f o = vec(m_path, s, "origin", {0, 0, 0});
         const double r = number(m_path, s, "radius", 0.1);
         if (!(r > 0)) fail(m_path, s, "radius must be > 0");
-        // A Lambertian sphere of radiance L has the intensity L pi r^2 in every direction; with
-        // the mesh's area A, L = P s_i / (pi A) gives the point source's P s_i / (4 pi).
-        TriangleMesh m = sphere_mesh(o, static_cast<float>(r));
-        const double area = mesh_area(m);
-        const std::string mat = emitter_material(fmt::format("point_source_{}", s.line),
-                                                 plane_source_radiance(p, area, normalised_spectrum(s)));
-        note(fmt::format("{}:{}: <source type=\"Point\">: an emitting sphere of radius {} with the point's intensity",
-                         m_path, s.line, r));
-        add_mesh(std::move(m), mat, fmt::format("point_source_{}", s.line));
+        std::vector<double> intensity = normalised_spectrum(s);
+        for (double& x : intensity) x *= p / (4 * kPiD) * m_scale * m_scale;
+        const float sc = static_cast<float>(m_scale);
+        m_lights.push_back(
+            {{"type", "point"},
+             {"position", {o.x * sc, o.y * sc, o.z * sc}},
+             {"intensity", write_csv(fmt::format("point_{}_intensity", s.line), {"value"}, {intensity})}});
     }
 
     // Directionnal: a parallel beam along `direction` through the rectangle o + a u + b v whose
@@ -1698,7 +1701,7 @@ private:
     // An infinite Plane, placeholder quad p0, p0 + U, p0 + U + V, p0 + V (U, V its u and v after
     // the transforms), becomes the parallelogram of the same plane that contains every point of it
     // within H = 1000 R of c', c' the point of the plane nearest the centre of the scene's other
-    // bounds (finite surfaces, plane and point sources, camera) and R the larger of their half-diagonal, |U| and |V|
+    // bounds (finite surfaces, plane sources, camera) and R the larger of their half-diagonal, |U| and |V|
     // (scene units). Virtuelium's plane is unbounded for every ray that crosses its octree's box;
     // vitrail's misses what lies beyond 1000 R, at most R/(1000 R) = 1e-3 rad below the horizon
     // seen from inside the scene (docs/virtuelium.md, "Geometry"). Its uvs are Virtuelium's
@@ -1733,16 +1736,6 @@ private:
         m.indices = {0, 1, 2, 0, 2, 3};
     }
 
-    static double mesh_area(const TriangleMesh& m) {
-        double a = 0;
-        for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-            const Vec3f p0 = m.positions[m.indices[t]], p1 = m.positions[m.indices[t + 1]],
-                        p2 = m.positions[m.indices[t + 2]];
-            a += 0.5 * length(cross(p1 - p0, p2 - p0));
-        }
-        return a;
-    }
-
     // --- output -----------------------------------------------------------------------------
     void add_mesh(TriangleMesh m, const std::string& material, const std::string& name) {
         m_meshes.push_back({std::move(m), material, name, std::nullopt, std::nullopt});
@@ -1772,7 +1765,7 @@ private:
             }
             add_mesh(quad(q.o, q.u, q.v, side), q.material, "plane_source");
         }
-        // Infinite planes reach 1000 times the extent of the rest: surfaces, sources, camera.
+        // Infinite planes reach 1000 times the extent of the rest: surfaces, plane sources, camera.
         Bounds3f extent;
         for (const auto& s : m_meshes)
             if (!s.infinite) extent.extend(s.mesh.bounds());
