@@ -379,6 +379,30 @@ TEST(VirtueliumCli, PointSourceOverDiffuseFloorMatchesTheIntensityRule) {
     }
 }
 
+// A Mesh3 floor (Virtuelium's own mesh format) in place of lamp.xml's plane renders the lamp
+// rule's radiance as the plane does.
+TEST(VirtueliumCli, Mesh3FloorRendersLikeThePlane) {
+    const std::string dir = data_dir("mesh3");
+    std::ofstream(fs::path(dir) / "floor.m3") << "4 2 1\n-5 -5 0 5 5 0\n"
+                                                 "-5 -5 0 0 0 1\n5 -5 0 0 0 1\n5 5 0 0 0 1\n-5 5 0 0 0 1\n"
+                                                 "2 -5 -5 0 5 5 0\n0 1 2 0 0 1\n0 2 3 0 0 1\n";
+    std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string plane_start = R"(<geometry type="Plane" finite="1")";
+    const size_t a = text.find(plane_start), b = text.find("/>", a);
+    ASSERT_NE(a, std::string::npos);
+    text.replace(a, b + 2 - a, R"(<geometry type="Mesh3" file="floor.m3"/>)");
+    const std::string scene = (fs::path(dir) / "mesh3.xml").string();
+    std::ofstream(scene) << text;
+    std::vector<std::vector<double>> means;
+    for (const std::string& sc : {scene, test::test_data("virtuelium/lamp.xml")}) {
+        const std::string out = tmp("mesh3.exr");
+        const auto r = run_vitrail("render " + sc + " -o " + out + " --spectral --bins 3 --spp 16 -q");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        means.push_back(mean_spectrum(io::read_spectral_exr(out).image));
+    }
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(means[0][i], means[1][i], 1e-4 * means[1][i]) << i;
+}
+
 TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
     const std::string dir = data_dir("bad", {"glass.xml"});
     auto write = [&](const std::string& name, const std::string& inner) {

@@ -1179,3 +1179,44 @@ TEST(VirtueliumImport, TexturedModesPerAxisAreThePerAxisWrap) {
     EXPECT_FLOAT_EQ(hi_u, 2.0f);
     EXPECT_FLOAT_EQ(lo_v, -2.0f);
 }
+
+TEST(VirtueliumImport, Mesh3IsReadAsVirtueliumReadsIt) {
+    // Header, overall box, 4 vertices with normals (+z), two boxes of one face each (0-based
+    // indices, a face normal); the second face is wound against its vertex normals.
+    const std::string mesh = "4 2 2\n0 0 0 1 1 0\n"
+                             "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 2\n"
+                             "1 0 0 0 1 1 0\n0 1 2 0 0 1\n"
+                             "1 0 0 0 1 1 0\n1 2 3 0 0 -1\n";
+    const std::string path = scene_file("mesh3.xml", scene(std::string(kMedia) + R"(
+  <surface name="m3"><geometry type="Mesh3" file="quad.m3"/><medium name="grey"/></surface>)"));
+    const fs::path dir = fs::path(path).parent_path();
+    std::ofstream(dir / "quad.m3") << mesh;
+    const auto s = import_scene(path);
+    const auto& m = mesh_named(s, "m3");
+    ASSERT_EQ(m.triangle_count(), 2u);
+    EXPECT_EQ(m.positions[4], (Vec3f{0, 1, 0}));
+    EXPECT_EQ(m.normals[5], (Vec3f{0, 0, 1}));  // normalised
+    EXPECT_GT(winding_normal(m, 0).z, 0);
+    EXPECT_GT(winding_normal(m, 1).z, 0);  // turned to agree with its normals
+    // Bad files: one line naming the file and the line.
+    struct Case {
+        std::string text, needle;
+    };
+    const std::vector<Case> cases = {
+        {"4 2 2\n0 0 0 1 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n1 0 0 0 1 1 0\n0 1 4 0 0 1\n",
+         "quad.m3:8: vertex index 4 out of range (0..3)"},
+        {"4 2 1\n0 0 0 1 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n1 0 0 0 1 1 0\n0 1 2 0 0 1\n",
+         "quad.m3:8: the boxes hold 1 faces, the header says 2"},
+        {"4 1 1\n0 0 0 1 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n2 0 0 0 1 1 0\n0 1 2 0 0 1\n1 2 3 0 0 1\n",
+         "quad.m3:9: more faces in the boxes than the 1 of the header"},
+        {"4 1 1\n0 0 0 1 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 x 0 1\n", "quad.m3:5: 'x' is not a finite number"},
+        {"4 1 1\n0 0 0 1 1 0\n0 0 0 0 0 1\n1 0 0 0 0 0\n", "quad.m3:4: vertex 1 has a zero normal"},
+        {"4 1 1\n0 0 0 1 1 0\n0 0 0 0 0 1\n", "quad.m3:4: the file ends before a vertex"},
+        {"4 1.5 1\n", "quad.m3:1: the face count must be a whole number"},
+    };
+    for (const auto& c : cases) {
+        std::ofstream(dir / "quad.m3") << c.text;
+        const std::string e = error_of(path);
+        EXPECT_NE(e.find(c.needle), std::string::npos) << e;
+    }
+}

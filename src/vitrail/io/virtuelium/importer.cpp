@@ -1322,7 +1322,7 @@ private:
             {"Translate", &Importer::transformed, ""},
             {"Rotate", &Importer::transformed, ""},
             {"Scale", &Importer::transformed, ""},
-            {"Mesh3", nullptr, "Virtuelium's Mesh3 mesh format"},
+            {"Mesh3", &Importer::mesh3, ""},
             {"NormalMap", &Importer::normal_map, ""},
         };
         TriangleMesh mesh = (this->*lookup(types, m_path, g, "geometry").handler)(g);
@@ -1438,6 +1438,80 @@ private:
         no_children(g);
         backface(g);
         return read_obj(resolve(text(g, "file"), m_path, g, "file"));
+    }
+
+    TriangleMesh mesh3(const XmlElement& g) {
+        no_children(g);
+        backface(g);
+        return read_mesh3(resolve(text(g, "file"), m_path, g, "file"));
+    }
+
+    // Virtuelium's Mesh3 text format (MeshParser::loadMesh3), numbers separated by white space:
+    // nbVertex nbFace nbBox; the overall box (6 numbers, unused); nbVertex vertices x y z nx ny nz;
+    // then nbBox boxes: a face count, the box (6 numbers, unused) and that many faces i j k (0-based
+    // vertex indices) with a face normal (3 numbers, unused). No texture coordinates (uv 0, as in
+    // Virtuelium). The box face counts must sum to nbFace (Virtuelium would read past its array).
+    TriangleMesh read_mesh3(const std::string& path) {
+        const std::string text = read_text_input(path, "Mesh3 file");
+        size_t pos = 0;
+        int line = 1;
+        auto skip = [&] {  // to the next token, counting lines
+            while (pos < text.size() && std::isspace(static_cast<unsigned char>(text[pos])))
+                line += text[pos++] == '\n';
+        };
+        auto next = [&](const char* what) {
+            skip();
+            if (pos == text.size()) input_error("{}:{}: the file ends before {}", path, line, what);
+            const size_t start = pos;
+            while (pos < text.size() && !std::isspace(static_cast<unsigned char>(text[pos]))) ++pos;
+            const std::string tok = text.substr(start, pos - start);
+            char* end = nullptr;
+            const double x = std::strtod(tok.c_str(), &end);
+            if (*end != '\0' || !std::isfinite(x))
+                input_error("{}:{}: '{}' is not a finite number ({})", path, line, tok, what);
+            return x;
+        };
+        auto count = [&](const char* what, double hi) {
+            const double x = next(what);
+            if (!(x >= 0 && x <= hi && x == std::floor(x)))
+                input_error("{}:{}: {} must be a whole number in [0, {:g}], not {:g}", path, line, what, hi, x);
+            return static_cast<size_t>(x);
+        };
+        constexpr double kMax = 1e8;
+        const size_t nv = count("the vertex count", kMax), nf = count("the face count", kMax),
+                     nb = count("the box count", kMax);
+        for (int i = 0; i < 6; ++i) next("the overall box");
+        std::vector<Vec3f> v(nv), vn(nv);
+        for (size_t i = 0; i < nv; ++i) {
+            double c[6];
+            for (double& x : c) x = next("a vertex (x y z nx ny nz)");
+            v[i] = to_vec(c[0], c[1], c[2]);
+            vn[i] = to_vec(c[3], c[4], c[5]);
+            if (!(length(vn[i]) > 0)) input_error("{}:{}: vertex {} has a zero normal", path, line, i);
+            vn[i] = normalize(vn[i]);
+        }
+        TriangleMesh m;
+        size_t faces = 0;
+        for (size_t b = 0; b < nb; ++b) {
+            const size_t k = count("a box's face count", kMax);
+            for (int i = 0; i < 6; ++i) next("a box");
+            for (size_t f = 0; f < k; ++f, ++faces) {
+                skip();
+                if (faces == nf) input_error("{}:{}: more faces in the boxes than the {} of the header", path, line, nf);
+                for (int c = 0; c < 3; ++c) {
+                    const size_t i = count("a vertex index", kMax);
+                    if (i >= nv) input_error("{}:{}: vertex index {} out of range (0..{})", path, line, i, nv - 1);
+                    m.positions.push_back(v[i]);
+                    m.normals.push_back(vn[i]);
+                    m.uvs.push_back({0, 0});
+                    m.indices.push_back(static_cast<uint32_t>(m.indices.size()));
+                }
+                for (int c = 0; c < 3; ++c) next("a face normal");
+            }
+        }
+        if (faces != nf) input_error("{}:{}: the boxes hold {} faces, the header says {}", path, line, faces, nf);
+        if (m.indices.empty()) input_error("{}: no faces", path);
+        return m;
     }
 
     // Virtuelium's OBJ subset: v, vn, vt; triangles v/vt/vn or v//vn (normals mandatory,
