@@ -403,6 +403,37 @@ TEST(VirtueliumCli, Mesh3FloorRendersLikeThePlane) {
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(means[0][i], means[1][i], 1e-4 * means[1][i]) << i;
 }
 
+// Virtuelium's Polar camera draws +y to the right of its +x centre (PolarCameraShape: phi =
+// 2 pi (i/W - 1/2), d_y = sin phi sin theta): a lamp standing at +y is seen around column 3W/4,
+// at the horizon's row.
+TEST(VirtueliumCli, PolarCameraSeesPlusYOnTheRight) {
+    const std::string dir = data_dir("polar");
+    std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string cam = R"(<camera resx="8" resy="8">
+    <geometry type="Perspective" fov="1.0" originx="0" originy="0" originz="0.5"
+              lookatx="0" lookaty="0" lookatz="0" upx="1" upy="0" upz="0"/>)";
+    ASSERT_NE(text.find(cam), std::string::npos);
+    text.replace(text.find(cam), cam.size(), R"(<camera resx="36" resy="18">
+    <geometry type="Polar" originx="0" originy="0" originz="0.5"/>)");
+    const std::string lamp = R"(ox="-0.1" oy="-0.1" oz="1" ux="0.2" vy="0.2" normalz="-1")";
+    ASSERT_NE(text.find(lamp), std::string::npos);
+    text.replace(text.find(lamp), lamp.size(), R"(ox="-0.3" oy="3" oz="0.2" ux="0.6" vz="0.6" normaly="-1")");
+    const std::string scene = (fs::path(dir) / "polar.xml").string();
+    std::ofstream(scene) << text;
+    const std::string out = tmp("polar.exr");
+    const auto r = run_vitrail("render " + scene + " -o " + out + " --spectral --bins 1 --spp 4 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto im = io::read_spectral_exr(out).image;
+    int bx = -1, by = -1;
+    float best = 0;
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x)
+            if (im.pixel(x, y)[0] > best) best = im.pixel(x, y)[0], bx = x, by = y;
+    EXPECT_GT(best, 0.0f);
+    EXPECT_NEAR(bx, 27, 1) << "the lamp at +y (phi = pi/2) is at column 3W/4";
+    EXPECT_NEAR(by, 9, 1) << "at the horizon";
+}
+
 TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
     const std::string dir = data_dir("bad", {"glass.xml"});
     auto write = [&](const std::string& name, const std::string& inner) {

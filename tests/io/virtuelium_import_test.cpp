@@ -870,6 +870,7 @@ TEST(VirtueliumImport, OrthoscopicFishEyeAndPolarCameras) {
     EXPECT_EQ(c["look_at"], nlohmann::json({0.0f, 0.0f, 1 * 0.1f}));
     EXPECT_FALSE(c.contains("fov_deg"));
     EXPECT_FALSE(c.contains("pixel_sampling"));
+    EXPECT_FALSE(c.contains("mirror"));
     // FishEye: the full sphere on the disc (180 degrees from the axis at the edge), along +x, z up.
     const auto f = import_scene(scene_file(
         "fish.xml", camera_scene(R"(<geometry type="FishEye" originx="1" originy="2" originz="3"/>)", scaled)));
@@ -878,9 +879,14 @@ TEST(VirtueliumImport, OrthoscopicFishEyeAndPolarCameras) {
     EXPECT_EQ(f.scene["camera"]["eye"], nlohmann::json({1 * 0.1f, 2 * 0.1f, 3 * 0.1f}));
     EXPECT_EQ(f.scene["camera"]["look_at"], nlohmann::json({2 * 0.1f, 2 * 0.1f, 3 * 0.1f}));
     EXPECT_EQ(f.scene["camera"]["up"], nlohmann::json({0.0f, 0.0f, 1.0f}));
+    EXPECT_EQ(f.scene["camera"]["mirror"], true);  // +y to the right, as Virtuelium draws it
+    EXPECT_TRUE(std::any_of(f.notes.begin(), f.notes.end(),
+                            [](const std::string& n) { return n.find("not equidistant") != std::string::npos ||
+                                                              n.find("atan2(sin(pi d)") != std::string::npos; }));
     const auto p = import_scene(scene_file("polar.xml", camera_scene(R"(<geometry type="Polar"/>)", scaled)));
     EXPECT_EQ(p.scene["camera"]["type"], "latlong");
     EXPECT_EQ(p.scene["camera"]["up"], nlohmann::json({0.0f, 0.0f, 1.0f}));
+    EXPECT_EQ(p.scene["camera"]["mirror"], true);  // the camera test checks Virtuelium's formula
     // Virtuelium's one ray through the pixel corner, as an import option.
     ImportOptions corner;
     corner.pixel_corner = true;

@@ -126,6 +126,59 @@ TEST(Cameras, FisheyeAndLatLongGeometry) {
     EXPECT_NEAR(d.x, -1.0f, 1e-6f);
 }
 
+TEST(Cameras, MirrorFlipsLeftAndRight) {
+    // "mirror": the ray at (x, y) is the unmirrored camera's at (W - x, y), for every kind, and
+    // frame_position() inverts it.
+    for (const char* type : {"perspective", "orthographic", "fisheye", "latlong"}) {
+        scene::Camera a, b;
+        ASSERT_TRUE(scene::camera_type_from_string(type, a.type));
+        a.eye = {1, 2, 3};
+        a.look_at = {2, 4, 2.5f};
+        a.width = 64;
+        a.height = 48;
+        a.fov_deg = a.type == scene::CameraType::Fisheye ? 300.0f : 70.0f;
+        b = a;
+        b.mirror = true;
+        ASSERT_STREQ(a.prepare(), "");
+        ASSERT_STREQ(b.prepare(), "");
+        for (int i = 0; i < 200; ++i) {
+            const float x = 64 * to_unit_float(mix64(2 * i)), y = 48 * to_unit_float(mix64(2 * i + 1));
+            Vec3f oa, da, ob, db;
+            const bool ha = a.ray(64 - x, y, oa, da), hb = b.ray(x, y, ob, db);
+            ASSERT_EQ(ha, hb) << type;
+            if (!ha) continue;
+            for (int k = 0; k < 3; ++k) {
+                EXPECT_NEAR(db[k], da[k], 1e-5f) << type;
+                EXPECT_NEAR(ob[k], oa[k], 1e-5f) << type;
+            }
+            float bx = 0, by = 0;
+            if (b.frame_position(db, bx, by)) {
+                EXPECT_NEAR(bx, x, 2e-3f) << type;
+                EXPECT_NEAR(by, y, 2e-3f) << type;
+            }
+        }
+    }
+    // Virtuelium's Polar (PolarCameraShape::getRay): pixel (i, j) looks along (cos phi sin theta,
+    // sin phi sin theta, cos theta), phi = 2 pi (i/W - 1/2), theta = pi j/H: the mirrored latlong
+    // along +x with z up, through the pixel's corner.
+    scene::Camera p;
+    p.type = scene::CameraType::LatLong;
+    p.look_at = {1, 0, 0};
+    p.width = 36;
+    p.height = 18;
+    p.mirror = true;
+    ASSERT_STREQ(p.prepare(), "");
+    for (int j = 0; j < 18; ++j)
+        for (int i = 0; i < 36; ++i) {
+            const double phi = 2 * M_PI * (i / 36.0 - 0.5), theta = M_PI * j / 18.0;
+            Vec3f o, d;
+            ASSERT_TRUE(p.ray(float(i), float(j), o, d));
+            EXPECT_NEAR(d.x, std::cos(phi) * std::sin(theta), 1e-5) << i << "," << j;
+            EXPECT_NEAR(d.y, std::sin(phi) * std::sin(theta), 1e-5) << i << "," << j;
+            EXPECT_NEAR(d.z, std::cos(theta), 1e-5) << i << "," << j;
+        }
+}
+
 TEST(Cameras, OrthographicViewOfLitPlaneIsUniform) {
     // A tilted orthographic camera over a plane under a sun: every pixel L = rho E cos(theta) / pi.
     Json cam = {{"type", "orthographic"}, {"eye", {1, -2, 3}}, {"look_at", {0, 0, 0}}, {"up", {0, 0, 1}},

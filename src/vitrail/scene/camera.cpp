@@ -40,6 +40,7 @@ const char* Camera::prepare() {
     if (!(length(r) > 1e-6f * length(up))) return "up is parallel to the viewing direction";
     right = normalize(r);
     up_ortho = cross(right, forward);
+    if (mirror) right = -right;
     switch (type) {
         case CameraType::Perspective:
             if (!(fov_deg > 0.0f && fov_deg < 179.0f)) return "fov_deg must be in (0, 179)";

@@ -1,7 +1,8 @@
 #pragma once
 // Cameras. World frame: metres, Z up, +Y north, +X east (docs/scene-format.md, "camera").
 // Image rows go top to bottom; the camera's right vector is normalize(forward x up), so the
-// image is not mirrored. Kinds (docs/scene-format.md gives each mapping):
+// image is not mirrored, unless `mirror` (right = up x forward: the image mirrored left-right,
+// as Virtuelium's Polar and FishEye cameras draw it). Kinds (docs/scene-format.md gives each mapping):
 //  - perspective: a pinhole, fov_deg the full vertical field of view;
 //  - orthographic: parallel rays along the view direction through a window view_height_m high
 //    (its width from the aspect ratio), centred on the eye;
@@ -31,6 +32,7 @@ const char* to_string(CameraType t);
 struct Camera {
     CameraType type = CameraType::Perspective;
     PixelSampling pixel_sampling = PixelSampling::Jitter;
+    bool mirror = false;  // the image mirrored left-right (right = up x forward)
     Vec3f eye{0, 0, 0};
     Vec3f look_at{0, 1, 0};
     Vec3f up{0, 0, 1};

@@ -221,7 +221,7 @@ private:
     }
 
     // "type" (perspective, orthographic, fisheye, latlong), "view_height_m" (orthographic),
-    // "pixel_sampling" (jitter, corner): docs/scene-format.md, "camera".
+    // "pixel_sampling" (jitter, corner), "mirror": docs/scene-format.md, "camera".
     static void read_camera_kind(JsonObject& c, Camera& cam) {
         const std::string type = c.string("type", "perspective");
         if (!camera_type_from_string(type.c_str(), cam.type))
@@ -233,6 +233,7 @@ private:
             cam.pixel_sampling = PixelSampling::Corner;
         else if (ps != "jitter")
             c.fail("pixel_sampling", fmt::format("unknown pixel sampling '{}' (jitter, corner)", ps));
+        cam.mirror = c.boolean("mirror", false);
     }
 
     void read_render(JsonObject r) {
