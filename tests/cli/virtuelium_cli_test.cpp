@@ -29,6 +29,17 @@ namespace {
 
 std::string tmp(const std::string& name) { return test::fresh_scratch("virtuelium_cli", name); }
 
+// A fresh folder holding the band list, lamp spectrum, grey medium and sRGB profile of
+// tests/data/virtuelium (and `more`), for scene variants written by the tests.
+std::string data_dir(const std::string& name, const std::vector<std::string>& more = {}) {
+    const std::string dir = tmp(name);
+    fs::create_directories(dir);
+    std::vector<std::string> files = {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt"};
+    files.insert(files.end(), more.begin(), more.end());
+    for (const auto& f : files) fs::copy_file(test::test_data("virtuelium/" + f), fs::path(dir) / f);
+    return dir;
+}
+
 std::string virtuelium_dir() {
     if (const char* env = std::getenv("VITRAIL_SHARED"); env && fs::is_directory(fs::path(env) / "virtuelium"))
         return (fs::path(env) / "virtuelium").string();
@@ -87,10 +98,7 @@ TEST(VirtueliumCli, LampOverDiffuseFloorMatchesThePowerUnitRule) {
 // and by an orthographic one (Virtuelium's Orthoscopic), band by band within 2 %. The fisheye and
 // lat-long cameras render the same scene.
 TEST(VirtueliumCli, BeamOverDiffuseFloorMatchesTheIrradianceRule) {
-    const std::string dir = tmp("beam");
-    fs::create_directories(dir);
-    for (const char* f : {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt"})
-        fs::copy_file(test::test_data(std::string("virtuelium/") + f), fs::path(dir) / f);
+    const std::string dir = data_dir("beam");
     const std::string text = test::slurp(test::test_data("virtuelium/beam.xml"));
     const std::string persp = R"(<geometry type="Perspective" fov="1.0" originx="0" originy="0" originz="0.5")";
     ASSERT_NE(text.find(persp), std::string::npos);
@@ -193,11 +201,238 @@ TEST(VirtueliumCli, ConvertWritesASceneThatRendersTheSameImage) {
     EXPECT_NE(r.err.find("already holds a scene.json"), std::string::npos) << r.err;
 }
 
+// An infinite Plane (docs/virtuelium.md, "Geometry") under the lamp of lamp.xml renders the
+// lamp rule's floor as the finite one does (the same formula, within 2 %; the two images within
+// rounding), bit for bit across threads and sub-domains; seen toward the horizon under
+// Virtuelium's ambient term, every pixel row below the horizon is floor, none above it.
+TEST(VirtueliumCli, InfinitePlaneFloorRendersLikeTheFiniteOneAndReachesTheHorizon) {
+    const std::string dir = data_dir("infinite");
+    const std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string finite = R"(<geometry type="Plane" finite="1" originx="-5" originy="-5" originz="0")";
+    ASSERT_NE(text.find(finite), std::string::npos);
+    auto variant = [&](const std::string& name, std::string t) {
+        const std::string p = (fs::path(dir) / name).string();
+        std::ofstream(p) << t;
+        return p;
+    };
+    std::string inf = text;
+    inf.replace(inf.find(finite), finite.size(), R"(<geometry type="Plane" originx="3" originy="-2" originz="0")");
+    const std::string inf_scene = variant("infinite.xml", inf);
+    auto render = [&](const std::string& scene, const std::string& opts) {
+        const std::string out = tmp("infinite_out.exr");
+        const auto r = run_vitrail("render " + scene + " -o " + out + " --spectral --bins 3 -q " + opts);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return io::read_spectral_exr(out).image;
+    };
+    const auto a = render(inf_scene, "--spp 64 --threads 2");
+    const auto b = render(test::test_data("virtuelium/lamp.xml"), "--spp 64 --threads 2");
+    const auto ma = mean_spectrum(a), mb = mean_spectrum(b);
+    const double F = view_factor_centre(0.2, 1.0);
+    for (int i = 0; i < 3; ++i) {
+        const double s = (a.wavelengths_nm[i] - 300) / 1000, expected = 0.5 * F * 100 * s / (M_PI * 0.04);
+        EXPECT_NEAR(ma[i], expected, 0.02 * expected) << i;
+        EXPECT_NEAR(ma[i], mb[i], 1e-4 * mb[i]) << i;
+    }
+    EXPECT_EQ(render(inf_scene, "--spp 4 --threads 1").data, render(inf_scene, "--spp 4 --threads 2").data);
+    EXPECT_EQ(render(inf_scene, "--spp 4 --domains 1").data, render(inf_scene, "--spp 4 --domains 3").data);
+
+    // Toward the horizon: a camera 0.5 unit up looking along +x (fov 40, 64 x 48), the lamp off and
+    // the SimpleRenderer's ambient term on: the floor is a * S * rho / pi everywhere it is seen.
+    std::string hz = inf;
+    hz.replace(hz.find(R"(<renderer type="SimpleRenderer" maxdepth="2" scale="1.0"/>)"),
+               std::string(R"(<renderer type="SimpleRenderer" maxdepth="2" scale="1.0"/>)").size(),
+               R"(<renderer type="SimpleRenderer" ambientpower="0.5" ambientillum="ramp_lamp.xml"/>)");
+    const std::string cam = R"(<camera resx="8" resy="8">
+    <geometry type="Perspective" fov="1.0" originx="0" originy="0" originz="0.5"
+              lookatx="0" lookaty="0" lookatz="0" upx="1" upy="0" upz="0"/>)";
+    ASSERT_NE(hz.find(cam), std::string::npos);
+    hz.replace(hz.find(cam), cam.size(), R"(<camera resx="64" resy="48">
+    <geometry type="Perspective" fov="40" originx="0" originy="0" originz="0.5" lookatx="1" lookaty="0" lookatz="0.5"/>)");
+    hz.replace(hz.find(R"(power="100")"), 11, R"(power="0")");
+    const auto h = render(variant("horizon.xml", hz), "--spp 16");
+    ASSERT_EQ(h.height, 48);
+    // a S rho / pi over the first bin (400-500 nm, S from 1 to 2: mean 1.5), a = 0.5, rho = 0.5.
+    const double floor = 0.5 * 1.5 * 0.5 / M_PI;
+    for (int y = 0; y < h.height; ++y) {
+        double row = 0;
+        for (int x = 0; x < h.width; ++x) row += h.pixel(x, y)[0];
+        row /= h.width;
+        if (y < h.height / 2)
+            EXPECT_EQ(row, 0.0) << "row " << y << " is above the horizon";
+        else if (y > h.height / 2)
+            EXPECT_NEAR(row, floor, 0.01 * floor) << "row " << y << " is floor";
+    }
+}
+
+// backface="true" (docs/virtuelium.md, "Geometry"): a floor of two Triangles whose normals point
+// down, away from the lamp and the camera, is lit and seen as the outer interface on its upper
+// face too (Virtuelium turns the normal toward the ray): the lamp rule's radiance, as the floor
+// whose normals point up.
+TEST(VirtueliumCli, BackfaceFloorIsLitOnTheFaceItsNormalsTurnFrom) {
+    const std::string dir = data_dir("backface");
+    std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string plane_start = R"(<geometry type="Plane" finite="1")";
+    const size_t a = text.find(plane_start), b = text.find("/>", a);
+    ASSERT_NE(a, std::string::npos);
+    auto floor = [&](const std::string& name, const char* nz, const char* backface) {
+        std::string t = text;
+        const std::string tri = R"(<geometry type="Triangle" %BF% vertex1x="-5" vertex1y="-5" vertex2x="5" vertex2y="-5"
+            vertex3x="5" vertex3y="5" normal1z="%N%" normal2z="%N%" normal3z="%N%"/>)";
+        const std::string tri2 = R"(<geometry type="Triangle" %BF% vertex1x="-5" vertex1y="-5" vertex2x="5" vertex2y="5"
+            vertex3x="-5" vertex3y="5" normal1z="%N%" normal2z="%N%" normal3z="%N%"/>)";
+        std::string both = tri + R"(<medium name="grey"/></surface><surface name="floor2">)" + tri2;
+        for (size_t p; (p = both.find("%N%")) != std::string::npos;) both.replace(p, 3, nz);
+        for (size_t p; (p = both.find("%BF%")) != std::string::npos;) both.replace(p, 4, backface);
+        t.replace(a, b + 2 - a, both);
+        const std::string p = (fs::path(dir) / name).string();
+        std::ofstream(p) << t;
+        return p;
+    };
+    std::vector<std::vector<double>> means;
+    for (const auto& sc : {floor("up.xml", "1", ""), floor("down.xml", "-1", "backface=\"true\"")}) {
+        const std::string out = tmp("backface.exr");
+        const auto r = run_vitrail("render " + sc + " -o " + out + " --spectral --bins 3 --spp 64 -q");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        means.push_back(mean_spectrum(io::read_spectral_exr(out).image));
+    }
+    const double F = view_factor_centre(0.2, 1.0);
+    for (int i = 0; i < 3; ++i) {
+        const double s = (450.0 + 100 * i - 300) / 1000, expected = 0.5 * F * 100 * s / (M_PI * 0.04);
+        EXPECT_NEAR(means[1][i], expected, 0.02 * expected) << i;
+        EXPECT_NEAR(means[1][i], means[0][i], 1e-4 * means[0][i]) << i;
+    }
+}
+
+// Textured with modeU != modeV (the texture's per-axis "wrap") on a floor of two Triangles: the
+// imported scene renders, and its converted JSON renders the same image bit for bit.
+TEST(VirtueliumCli, TexturedPerAxisModesRenderAndConvertIdentically) {
+    const std::string dir = data_dir("axes", {"mask.png"});
+    std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string plane_start = R"(<geometry type="Plane" finite="1")";
+    const size_t a = text.find(plane_start), b = text.find("/>", a);
+    ASSERT_NE(a, std::string::npos);
+    const std::string floor = R"(<geometry type="Triangle" vertex1x="-1" vertex1y="-1" vertex2x="1" vertex2y="-1"
+      vertex3x="1" vertex3y="1" normal1z="1" normal2z="1" normal3z="1" texture2u="1" texture3u="1" texture3v="1"/>
+      <material type="Textured" texture="m" tileU="3" tileV="2" modeU="mirror" modeV="repeat" amount="0.9"/>
+      <medium name="grey"/></surface><surface name="floor2">
+      <geometry type="Triangle" vertex1x="-1" vertex1y="-1" vertex2x="1" vertex2y="1" vertex3x="-1" vertex3y="1"
+      normal1z="1" normal2z="1" normal3z="1" texture2u="1" texture2v="1" texture3v="1"/>
+      <material type="Textured" texture="m" tileU="3" tileV="2" modeU="mirror" modeV="repeat" amount="0.9"/>)";
+    text.replace(a, b + 2 - a, floor);
+    text.replace(text.find("<medium name=\"grey\""), 0, "<texture name=\"m\" file=\"mask.png\"/>\n  ");
+    // The camera sees the whole floor.
+    text.replace(text.find(R"(fov="1.0")"), 9, R"(fov="120")");
+    const std::string scene = (fs::path(dir) / "axes.xml").string();
+    std::ofstream(scene) << text;
+    const std::string conv = tmp("axes_dir"), x = tmp("axes_direct.exr"), y = tmp("axes_json.exr");
+    auto r = run_vitrail("convert " + scene + " -o " + conv);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(test::slurp(conv + "/scene.json"));
+    bool per_axis = false;
+    for (const auto& [name, m] : j["materials"].items())
+        per_axis |= m.contains("reflectance") && m["reflectance"].is_object() &&
+                    m["reflectance"].value("wrap", nlohmann::json()) == nlohmann::json({"mirror", "repeat"});
+    EXPECT_TRUE(per_axis) << j["materials"].dump();
+    r = run_vitrail("render " + scene + " -o " + x + " --spectral --bins 3 --spp 4 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = run_vitrail("render " + conv + "/scene.json -o " + y + " --spectral --bins 3 --spp 4 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto ex = io::read_spectral_exr(x).image;
+    EXPECT_EQ(ex.data, io::read_spectral_exr(y).image.data);
+    double sum = 0;
+    for (float v : ex.data) {
+        ASSERT_TRUE(std::isfinite(v));
+        sum += v;
+    }
+    EXPECT_GT(sum, 0.0);
+}
+
+// A Point source (docs/virtuelium.md, "Light sources") 1 unit above the grey floor of lamp.xml:
+// the floor below it has the radiance rho I / (pi h^2), I = P s_i / (4 pi), band by band within
+// 2 %, and the same with the scene in decimetres (scale 0.1).
+TEST(VirtueliumCli, PointSourceOverDiffuseFloorMatchesTheIntensityRule) {
+    const std::string dir = data_dir("point");
+    const std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string plane = R"(<source type="Plane" spectrum="ramp_lamp.xml" power="100"
+            ox="-0.1" oy="-0.1" oz="1" ux="0.2" vy="0.2" normalz="-1" samples="10"/>)";
+    ASSERT_NE(text.find(plane), std::string::npos);
+    std::vector<std::vector<double>> means;
+    for (const char* scale : {"1.0", "0.1"}) {
+        std::string t = text;
+        t.replace(t.find(plane), plane.size(),
+                  R"(<source type="Point" spectrum="ramp_lamp.xml" power="100" originz="1" radius="0.05"/>)");
+        t.replace(t.find(R"(scale="1.0")"), 11, std::string("scale=\"") + scale + "\"");
+        const std::string sc = (fs::path(dir) / (std::string("point_") + scale + ".xml")).string();
+        std::ofstream(sc) << t;
+        const std::string out = tmp("point.exr");
+        const auto r = run_vitrail("render " + sc + " -o " + out + " --spectral --bins 3 --spp 16 -q");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        means.push_back(mean_spectrum(io::read_spectral_exr(out).image));
+    }
+    for (int b = 0; b < 3; ++b) {
+        const double s = (450.0 + 100 * b - 300) / 1000, expected = 0.5 * (100 * s / (4 * M_PI)) / M_PI;
+        EXPECT_NEAR(means[0][b], expected, 0.02 * expected) << b;
+        EXPECT_NEAR(means[1][b], means[0][b], 1e-4 * means[0][b]) << b;
+    }
+}
+
+// A Mesh3 floor (Virtuelium's own mesh format) in place of lamp.xml's plane renders the lamp
+// rule's radiance as the plane does.
+TEST(VirtueliumCli, Mesh3FloorRendersLikeThePlane) {
+    const std::string dir = data_dir("mesh3");
+    std::ofstream(fs::path(dir) / "floor.m3") << "4 2 1\n-5 -5 0 5 5 0\n"
+                                                 "-5 -5 0 0 0 1\n5 -5 0 0 0 1\n5 5 0 0 0 1\n-5 5 0 0 0 1\n"
+                                                 "2 -5 -5 0 5 5 0\n0 1 2 0 0 1\n0 2 3 0 0 1\n";
+    std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string plane_start = R"(<geometry type="Plane" finite="1")";
+    const size_t a = text.find(plane_start), b = text.find("/>", a);
+    ASSERT_NE(a, std::string::npos);
+    text.replace(a, b + 2 - a, R"(<geometry type="Mesh3" file="floor.m3"/>)");
+    const std::string scene = (fs::path(dir) / "mesh3.xml").string();
+    std::ofstream(scene) << text;
+    std::vector<std::vector<double>> means;
+    for (const std::string& sc : {scene, test::test_data("virtuelium/lamp.xml")}) {
+        const std::string out = tmp("mesh3.exr");
+        const auto r = run_vitrail("render " + sc + " -o " + out + " --spectral --bins 3 --spp 16 -q");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        means.push_back(mean_spectrum(io::read_spectral_exr(out).image));
+    }
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(means[0][i], means[1][i], 1e-4 * means[1][i]) << i;
+}
+
+// Virtuelium's Polar camera draws +y to the right of its +x centre (PolarCameraShape: phi =
+// 2 pi (i/W - 1/2), d_y = sin phi sin theta): a lamp standing at +y is seen around column 3W/4,
+// at the horizon's row.
+TEST(VirtueliumCli, PolarCameraSeesPlusYOnTheRight) {
+    const std::string dir = data_dir("polar");
+    std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string cam = R"(<camera resx="8" resy="8">
+    <geometry type="Perspective" fov="1.0" originx="0" originy="0" originz="0.5"
+              lookatx="0" lookaty="0" lookatz="0" upx="1" upy="0" upz="0"/>)";
+    ASSERT_NE(text.find(cam), std::string::npos);
+    text.replace(text.find(cam), cam.size(), R"(<camera resx="36" resy="18">
+    <geometry type="Polar" originx="0" originy="0" originz="0.5"/>)");
+    const std::string lamp = R"(ox="-0.1" oy="-0.1" oz="1" ux="0.2" vy="0.2" normalz="-1")";
+    ASSERT_NE(text.find(lamp), std::string::npos);
+    text.replace(text.find(lamp), lamp.size(), R"(ox="-0.3" oy="3" oz="0.2" ux="0.6" vz="0.6" normaly="-1")");
+    const std::string scene = (fs::path(dir) / "polar.xml").string();
+    std::ofstream(scene) << text;
+    const std::string out = tmp("polar.exr");
+    const auto r = run_vitrail("render " + scene + " -o " + out + " --spectral --bins 1 --spp 4 -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto im = io::read_spectral_exr(out).image;
+    int bx = -1, by = -1;
+    float best = 0;
+    for (int y = 0; y < im.height; ++y)
+        for (int x = 0; x < im.width; ++x)
+            if (im.pixel(x, y)[0] > best) best = im.pixel(x, y)[0], bx = x, by = y;
+    EXPECT_GT(best, 0.0f);
+    EXPECT_NEAR(bx, 27, 1) << "the lamp at +y (phi = pi/2) is at column 3W/4";
+    EXPECT_NEAR(by, 9, 1) << "at the horizon";
+}
+
 TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
-    const std::string dir = tmp("bad");
-    fs::create_directories(dir);
-    for (const char* f : {"bands4.xml", "ramp_lamp.xml", "grey50.xml", "srgb.txt"})
-        fs::copy_file(test::test_data(std::string("virtuelium/") + f), fs::path(dir) / f);
+    const std::string dir = data_dir("bad", {"glass.xml"});
     auto write = [&](const std::string& name, const std::string& inner) {
         std::ofstream(fs::path(dir) / name)
             << "<scenery version=\"2\" spectrum=\"bands4.xml\">\n<renderer type=\"SimpleRenderer\"/>\n"
@@ -227,6 +462,14 @@ TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
          dir + "/badgeo.xml:6: <geometry>: unknown geometry type 'Cone'"},
         {"missing.xml", "<surface><geometry type=\"OBJ\"\nfile=\"nothere.obj\"/><medium name=\"grey\"/></surface>",
          "nothere.obj\": file not found"},
+        {"backface.xml",
+         "<medium name=\"glass\" indices=\"glass.xml\"/><surface>\n<geometry type=\"Sphere\" radius=\"1\" "
+         "backface=\"1\"/><medium name=\"glass\"/></surface>",
+         "not supported yet: backface=\"true\" (line 6) on a surface of the transmitting material 'dielectric' "
+         "(Virtuelium then enters it from both sides) at " +
+             dir + "/backface.xml:5"},
+        {"instance.xml", "<surface><geometry type=\"Sphere\" radius=\"1\"/>\n<material name=\"later\"/></surface>",
+         dir + "/instance.xml:6: <material>: material 'later' has no type and no material of that name comes before it"},
         {"broken.xml", "<surface><geometry type='Sphere'/></surface>",
          dir + "/broken.xml:5: <geometry>: the value of 'type' must be in double quotes"},
     };

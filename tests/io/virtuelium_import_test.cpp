@@ -256,6 +256,10 @@ TEST(VirtueliumImport, SimpleRendererAmbientTerm) {
               std::string::npos);
 }
 
+namespace {
+const geometry::TriangleMesh& mesh_named(const ImportedScene& s, const std::string& name);
+}  // namespace
+
 TEST(VirtueliumImport, NormalMapBecomesTheMeshKey) {
     // global="false": tangent space; global (the default): the geometry's own space.
     const std::string dir = fs::path(scene_file("unused.xml", "<x/>")).parent_path().string();
@@ -268,13 +272,20 @@ TEST(VirtueliumImport, NormalMapBecomesTheMeshKey) {
     <geometry type="Sphere" radius="0.5"/></geometry></geometry><medium name="grey"/></surface>
   <surface name="b"><geometry type="NormalMap" map="bumps.png"><geometry type="Sphere" radius="0.5"/></geometry>
     <medium name="grey"/></surface>
-  <surface name="c"><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>)")));
+  <surface name="c"><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>
+  <surface name="d"><geometry type="Translate" x="3"><geometry name="bumpy" type="NormalMap" map="bumps.png" global="false">
+    <geometry type="Sphere" radius="0.5"/></geometry></geometry><medium name="grey"/></surface>
+  <surface name="e"><geometry name="bumpy"/><medium name="grey"/></surface>)")));
     const auto& m = s.scene["meshes"];
-    ASSERT_EQ(m.size(), 4u);  // and the lamp
+    ASSERT_EQ(m.size(), 6u);  // and the lamp
     const std::string png = (fs::path(dir) / "bumps.png").lexically_normal().string();
     EXPECT_EQ(m[0]["normal_map"], nlohmann::json({{"file", png}, {"space", "tangent"}}));
     EXPECT_EQ(m[1]["normal_map"], nlohmann::json({{"file", png}, {"space", "object"}}));
     EXPECT_FALSE(m[2].contains("normal_map"));
+    // An instance of a named NormalMap geometry keeps its map (and not the Translate around the
+    // original).
+    EXPECT_EQ(m[3]["normal_map"], m[4]["normal_map"]);
+    EXPECT_NEAR(mesh_named(s, "e").bounds().center().x, 0, 1e-6);
     // A global map under a rotation (its normals would need turning too), a missing map file.
     EXPECT_NE(error_of(scene_file("nm2.xml", scene(R"(
   <surface><geometry type="Rotate" angle="30"><geometry type="NormalMap" map="bumps.png"><geometry type="Sphere" radius="0.5"/>
@@ -404,25 +415,33 @@ TEST(VirtueliumImport, SphereIsTessellatedWithExactNormals) {
     EXPECT_NEAR(mat["sigma_deg"].get<double>(), 0.2 * 180 / M_PI, 1e-9);
 }
 
-TEST(VirtueliumImport, PointSourceIsASphereOfThePointsIntensity) {
-    const auto s = import_scene(scene_file("point.xml", scene(R"(
+TEST(VirtueliumImport, PointSourceIsAPointLightOfThePointsIntensity) {
+    // Virtuelium's Point lights with P s_i / (4 pi) from its origin (radius only sizes a visible
+    // sphere): vitrail's point light, intensity x scale^2 so that I / (d scale)^2 is Virtuelium's.
+    for (const double scale : {1.0, 0.1}) {
+        const auto s = import_scene(scene_file("point.xml", scene(R"(
   <medium name="grey" spectrum="grey50.xml"/>
   <surface><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>
-  <source name="bulb"><geometry type="Sphere" radius="0.1" centerz="3"/>
-    <source type="Point" spectrum="ramp_lamp.xml" power="40" originz="3" radius="0.1"/></source>)")));
-    std::string name;
-    for (const auto& [file, mesh] : s.meshes)
-        if (mesh.name.rfind("point_source_", 0) == 0) name = mesh.name;
-    ASSERT_FALSE(name.empty());
-    const auto& m = mesh_named(s, name);
-    double area = 0;
-    for (size_t t = 0; t < m.triangle_count(); ++t) area += 0.5 * length(winding_normal(m, t));
-    // L = P s_i / (pi A_mesh): intensity L A_mesh / 4 = P s_i / (4 pi).
-    const auto& text = file_named(s, s.scene["materials"][name]["emission"]).text;
-    double l400 = 0;
-    ASSERT_EQ(std::sscanf(text.c_str(), "wavelength_nm,value\n400,%lf", &l400), 1);
-    EXPECT_NEAR(l400 * area / 4, 40 * 0.1 / (4 * M_PI), 1e-6);
-    EXPECT_NEAR(area, 4 * M_PI * 0.01, 0.01 * 4 * M_PI * 0.01);  // the tessellation is close to the sphere
+  <source name="bulb"><geometry type="Null"/>
+    <source type="Point" spectrum="ramp_lamp.xml" power="40" originx="1" originz="3" radius="0.1"/></source>)",
+                                                                  fmt::format(R"(<renderer type="SimpleRenderer" scale="{}"/>)", scale))));
+        const auto& lights = s.scene["lights"];
+        ASSERT_EQ(lights.size(), 1u);
+        EXPECT_EQ(lights[0]["type"], "point");
+        EXPECT_NEAR(lights[0]["position"][0].get<double>(), 1 * scale, 1e-6);
+        EXPECT_NEAR(lights[0]["position"][2].get<double>(), 3 * scale, 1e-6);
+        double i400 = 0, i700 = 0;
+        const auto& text = file_named(s, lights[0]["intensity"]).text;
+        ASSERT_EQ(std::sscanf(text.c_str(), "wavelength_nm,value\n400,%lf\n500,%*f\n600,%*f\n700,%lf", &i400, &i700), 2)
+            << text;
+        EXPECT_NEAR(i400, 40 * 0.1 / (4 * M_PI) * scale * scale, 1e-8 * i400);  // 9 digits written
+        EXPECT_NEAR(i700, 40 * 0.4 / (4 * M_PI) * scale * scale, 1e-8 * i700);
+        for (const auto& [file, mesh] : s.meshes) EXPECT_EQ(mesh.name.find("point"), std::string::npos) << mesh.name;
+    }
+    const std::string bad = error_of(scene_file("point_bad.xml", scene(R"(<source><geometry type="Null"/>
+  <source type="Point" spectrum="ramp_lamp.xml" power="40" radius="-1"/></source>)")));
+    EXPECT_NE(bad.find("point_bad.xml:"), std::string::npos) << bad;
+    EXPECT_NE(bad.find(": <source>: radius must be > 0"), std::string::npos) << bad;
 }
 
 TEST(VirtueliumImport, MetalBAndColourHandlerOptions) {
@@ -460,16 +479,14 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
          "not supported yet: a diffusely transmitting medium ('t') with indices or pigments"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Concentration"/></surface>)",
          "<material type=\"Concentration\"> (concentration maps)"},
-        {R"(<texture name="t" file="tex.png"/><surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t" modeU="repeat" modeV="mirror"/></surface>)",
-         "not supported yet: modeU=\"repeat\" and modeV=\"mirror\" differ"},
+        {R"(<texture name="t" file="tex.png"/><medium name="g" spectrum="grey50.xml"/><surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t" tileU="2" tileV="2" modeU="repeat"/><medium name="g"/></surface>)",
+         "not supported yet: tiling (tileU, tileV > 1) without repeat or mirror on that axis"},
         {R"(<texture name="t" file="tex.png"/><medium name="c" indices="gold_kappa.xml" opaque="1"/><surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t"/><medium name="c"/></surface>)",
          "not supported yet: a Textured material with alpha off over a 'conductor'"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Depolarized"/></surface>)",
          "<material type=\"Depolarized\">"},
-        {R"(<surface><geometry type="Plane" ux="1" vy="1" normalz="1"/><material type="Layered"/></surface>)",
-         "infinite planes"},
-        {R"(<surface><geometry type="Sphere" radius="1" backface="1"/><material type="Layered"/></surface>)",
-         "backface"},
+        {R"(<medium name="g" indices="glass.xml"/><surface><geometry type="Sphere" radius="1" backface="1"/><medium name="g"/></surface>)",
+         "not supported yet: backface=\"true\""},
         {R"(<include format="phanie" filename="x"/>)", "not supported yet: <include format=\"phanie\">"},
         {R"(<source><geometry type="Null"/><source type="Surface" spectrum="ramp_lamp.xml"/></source>)",
          "<source type=\"Surface\">"},
@@ -853,6 +870,7 @@ TEST(VirtueliumImport, OrthoscopicFishEyeAndPolarCameras) {
     EXPECT_EQ(c["look_at"], nlohmann::json({0.0f, 0.0f, 1 * 0.1f}));
     EXPECT_FALSE(c.contains("fov_deg"));
     EXPECT_FALSE(c.contains("pixel_sampling"));
+    EXPECT_FALSE(c.contains("mirror"));
     // FishEye: the full sphere on the disc (180 degrees from the axis at the edge), along +x, z up.
     const auto f = import_scene(scene_file(
         "fish.xml", camera_scene(R"(<geometry type="FishEye" originx="1" originy="2" originz="3"/>)", scaled)));
@@ -861,9 +879,14 @@ TEST(VirtueliumImport, OrthoscopicFishEyeAndPolarCameras) {
     EXPECT_EQ(f.scene["camera"]["eye"], nlohmann::json({1 * 0.1f, 2 * 0.1f, 3 * 0.1f}));
     EXPECT_EQ(f.scene["camera"]["look_at"], nlohmann::json({2 * 0.1f, 2 * 0.1f, 3 * 0.1f}));
     EXPECT_EQ(f.scene["camera"]["up"], nlohmann::json({0.0f, 0.0f, 1.0f}));
+    EXPECT_EQ(f.scene["camera"]["mirror"], true);  // +y to the right, as Virtuelium draws it
+    EXPECT_TRUE(std::any_of(f.notes.begin(), f.notes.end(),
+                            [](const std::string& n) { return n.find("not equidistant") != std::string::npos ||
+                                                              n.find("atan2(sin(pi d)") != std::string::npos; }));
     const auto p = import_scene(scene_file("polar.xml", camera_scene(R"(<geometry type="Polar"/>)", scaled)));
     EXPECT_EQ(p.scene["camera"]["type"], "latlong");
     EXPECT_EQ(p.scene["camera"]["up"], nlohmann::json({0.0f, 0.0f, 1.0f}));
+    EXPECT_EQ(p.scene["camera"]["mirror"], true);  // the camera test checks Virtuelium's formula
     // Virtuelium's one ray through the pixel corner, as an import option.
     ImportOptions corner;
     corner.pixel_corner = true;
@@ -944,4 +967,262 @@ TEST(VirtueliumImport, SpectrumColourHandlerWritesAnMhdriWithAChannelPerBand) {
     const auto s = import_scene(scene_file("spectral_out.xml", body));
     EXPECT_EQ(s.render_options, (std::vector<std::string>{"-o", "spectral_out.mhdri", "--bins", "4", "--wavelengths",
                                                           "350,750"}));
+}
+
+// --- named materials, backface, infinite planes ------------------------------------------------
+
+TEST(VirtueliumImport, NamedMaterialsAreReusedByName) {
+    // Virtuelium keeps a named material in a library: a later <material> of that name is an
+    // instance of it whatever its type and the media around it (V2MaterialParser::create).
+    const auto s = import_scene(scene_file("named.xml", scene(std::string(kMedia) + R"(
+  <medium name="air" indices="air125.xml"/>
+  <surface name="first"><geometry type="Sphere" radius="0.5"/>
+    <material name="shiny" type="MetalB" roughness="0.25"><metal name="gold"/></material></surface>
+  <surface name="second"><geometry type="Sphere" radius="0.2" centerz="1"/>
+    <medium name="air"/><material name="shiny"/></surface>
+  <surface name="third"><geometry type="Sphere" radius="0.2" centerz="2"/>
+    <material name="shiny" type="Layered" roughness="0.5"/><medium name="grey"/></surface>
+  <surface name="mix"><geometry type="Sphere" radius="0.2" centerz="3"/>
+    <material type="Blended"><material name="shiny" factor="0.5"/><material factor="0.5" type="Layered"/></material>
+    <medium name="grey"/></surface>)")));
+    std::map<std::string, std::string> material;
+    for (const auto& m : s.scene["meshes"]) material[m["file"].get<std::string>()] = m["material"];
+    auto of = [&](const std::string& mesh) {
+        for (const auto& [file, m] : s.meshes)
+            if (m.name == mesh) return material.at(file);
+        throw std::runtime_error("no mesh " + mesh);
+    };
+    const std::string shiny = of("first");
+    EXPECT_EQ(s.scene["materials"][shiny]["type"], "conductor");
+    EXPECT_DOUBLE_EQ(s.scene["materials"][shiny]["roughness"].get<double>(), 0.5);
+    // The instance keeps the first surface's outside (default, n = 1), not this one's air (1.25):
+    // the same vitrail material; a type given with the name changes nothing either.
+    EXPECT_EQ(of("second"), shiny);
+    EXPECT_EQ(of("third"), shiny);
+    // An instance as a Blended child: the conductor is one half of the blend.
+    const auto& mix = s.scene["materials"][of("mix")];
+    EXPECT_EQ(mix["type"], "blend");
+    EXPECT_EQ(mix["a"], s.scene["materials"][shiny]);
+    EXPECT_EQ(std::count_if(s.notes.begin(), s.notes.end(),
+                            [](const std::string& n) { return n.find("an instance of the material") != std::string::npos; }),
+              3);
+    // The instance's own attributes are ignored, as by Virtuelium, and said so.
+    EXPECT_TRUE(std::any_of(s.notes.begin(), s.notes.end(), [](const std::string& n) {
+        return n.find("named.xml:") != std::string::npos && n.find("ignored attributes") != std::string::npos &&
+               n.find("roughness") != std::string::npos;
+    }));
+    // A name with no type and no material of that name before it: file:line, element.
+    const std::string err = error_of(scene_file(
+        "named_bad.xml", one_surface(kMedia, R"(
+<material name="later"/><medium name="grey"/>)")));
+    EXPECT_NE(err.find("named_bad.xml:"), std::string::npos) << err;
+    EXPECT_NE(err.find("<material>: material 'later' has no type and no material of that name comes before it"),
+              std::string::npos)
+        << err;
+}
+
+TEST(VirtueliumImport, NamedTexturedMaterialTilesTheInstancesSurfaceToo) {
+    ImageF img(2, 2, 3);
+    const std::string path = scene_file("named_tex.xml", scene(std::string(kMedia) + R"(
+  <texture name="t" file="tex.png"/>
+  <surface name="a"><geometry type="Sphere" radius="0.5"/>
+    <material name="tiled" type="Textured" texture="t" tileU="3" modeU="repeat" modeV="repeat"/><medium name="grey"/></surface>
+  <surface name="b"><geometry type="Sphere" radius="0.5" centerz="2"/><material name="tiled"/><medium name="grey"/></surface>
+  <surface name="c"><geometry type="Sphere" radius="0.5" centerz="4"/>
+    <material type="Textured" texture="t" tileU="2" modeU="repeat" modeV="repeat">
+      <material name="tiled"/></material><medium name="grey"/></surface>)"));
+    io::write_png8((fs::path(path).parent_path() / "tex.png").string(), img);
+    // Surface c's two tilings (2 and the instance's 3) cannot both be its uvs.
+    EXPECT_NE(error_of(path).find("two Textured materials of different tiling on one surface"), std::string::npos);
+    std::string text;
+    {
+        std::ifstream in(path);
+        text.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    text = text.substr(0, text.find("<surface name=\"c\">")) + text.substr(text.find("</surface>", text.find("<surface name=\"c\">")) + 10);
+    std::ofstream(path) << text;
+    const auto s = import_scene(path);
+    for (const char* name : {"a", "b"}) {
+        float max_u = 0;
+        for (const Vec2f& uv : mesh_named(s, name).uvs) max_u = std::max(max_u, uv.x);
+        EXPECT_FLOAT_EQ(max_u, 3.0f) << name;
+    }
+}
+
+TEST(VirtueliumImport, BackfaceIsBothFacesTheOuterInterface) {
+    // Virtuelium's backface="true" turns the shading normal toward the ray (Sphere, Triangle, OBJ):
+    // a reflecting material is then the same on both faces, as vitrail's reflecting materials are;
+    // the import is the one without backface.
+    const std::string surfaces = R"(
+  <surface name="tri"><geometry type="Triangle" %B% vertex1x="0" vertex2x="1" vertex3y="1"
+      normal1z="1" normal2z="1" normal3z="1"/><medium name="grey"/></surface>
+  <surface name="obj"><geometry type="OBJ" file="tri.obj" %B%/><material type="MetalB"><metal name="gold"/></material></surface>
+  <surface name="ball"><geometry type="Translate" z="2"><geometry type="Sphere" radius="0.5" %B%/></geometry>
+    <medium name="grey"/></surface>)";
+    auto with = [&](const std::string& b) {
+        std::string t = surfaces;
+        for (size_t p; (p = t.find("%B%")) != std::string::npos;) t.replace(p, 3, b);
+        return import_scene(scene_file("backface" + std::to_string(b.size()) + ".xml", scene(kMedia + t)));
+    };
+    const auto plain = with(""), two = with("backface=\"true\"");
+    EXPECT_EQ(plain.scene, two.scene);
+    ASSERT_EQ(plain.meshes.size(), two.meshes.size());
+    for (const auto& [file, m] : plain.meshes) {
+        EXPECT_EQ(m.positions, two.meshes.at(file).positions) << file;
+        EXPECT_EQ(m.indices, two.meshes.at(file).indices) << file;
+    }
+    // A Plane ignores it in Virtuelium (its normal is set after the flip): noted.
+    const auto p = import_scene(scene_file(
+        "backface_plane.xml",
+        scene(std::string(kMedia) +
+              R"(<surface><geometry type="Plane" finite="1" backface="1" ux="1" vy="1" normalz="1"/><medium name="grey"/></surface>)")));
+    EXPECT_TRUE(std::any_of(p.notes.begin(), p.notes.end(),
+                            [](const std::string& n) { return n.find("no effect on a Plane") != std::string::npos; }));
+    // A transmitting material would be entered from both sides: refused, naming the surface's
+    // line and the geometry's; likewise under a NormalMap (whose normal replaces the flip).
+    const std::string glass = error_of(scene_file("backface_glass.xml", scene(std::string(kMedia) + R"(
+  <surface>
+    <geometry type="Sphere" radius="0.5" backface="TRUE"/><medium name="glass"/></surface>)")));
+    EXPECT_NE(glass.find("not supported yet: backface=\"true\" (line 14) on a surface of the transmitting material "
+                         "'dielectric'"),
+              std::string::npos)
+        << glass;
+    EXPECT_NE(glass.find("backface_glass.xml:13"), std::string::npos) << glass;
+    const std::string nmap = error_of(scene_file("backface_nmap.xml", scene(std::string(kMedia) + R"(
+  <surface><geometry type="NormalMap" map="tri.obj" global="true"><geometry type="Sphere" radius="0.5" backface="1"/></geometry>
+    <medium name="grey"/></surface>)")));
+    EXPECT_NE(nmap.find("under a NormalMap"), std::string::npos) << nmap;
+    // "false" and any other value than Virtuelium's true spellings are no backface.
+    EXPECT_NO_THROW(import_scene(scene_file("backface_no.xml", scene(std::string(kMedia) + R"(
+  <surface><geometry type="Sphere" radius="0.5" backface="yes"/><medium name="glass"/></surface>)"))));
+}
+
+TEST(VirtueliumImport, InfinitePlaneCoversTheSceneWithAThousandfoldMargin) {
+    // An infinite Plane: the plane's parallelogram (of its own u, v) containing every point of it
+    // within 1000 R of the point nearest the centre of the rest of the scene, R that scene's
+    // half-diagonal; uvs Virtuelium's (OM.u/|u|^2, OM.v/|v|^2).
+    const auto s = import_scene(scene_file("infinite.xml", scene(std::string(kMedia) + R"(
+  <surface name="ball"><geometry type="Sphere" radius="0.5" centerx="0" centery="0" centerz="0.5"/><medium name="grey"/></surface>
+  <surface name="floor"><geometry type="Plane" originx="1" originy="2" ux="2" vx="1" vy="1" normalz="1"/>
+    <medium name="grey"/></surface>
+  <surface name="wall"><geometry type="Translate" x="-3"><geometry type="Rotate" axis="y" angle="90">
+    <geometry type="Plane" ux="1" vy="1" normalz="1" finite="false"/></geometry></geometry>
+    <medium name="grey"/></surface>)")));
+    const auto& floor = mesh_named(s, "floor");
+    ASSERT_EQ(floor.triangle_count(), 2u);
+    ASSERT_EQ(floor.positions.size(), 4u);
+    for (size_t i = 0; i < 4; ++i) {
+        const Vec3f p = floor.positions[i];
+        EXPECT_EQ(p.z, 0.0f);
+        EXPECT_EQ(floor.normals[i], (Vec3f{0, 0, 1}));
+        // OM = (x - 1, y - 2); u = (2, 0), v = (1, 1): s = OM.u/4, t = OM.v/2.
+        const double ox = p.x - 1.0, oy = p.y - 2.0;
+        EXPECT_NEAR(floor.uvs[i].x, ox * 2 / 4, 1e-3 * std::abs(ox) + 1e-3);
+        EXPECT_NEAR(floor.uvs[i].y, (ox + oy) / 2, 1e-3 * (std::abs(ox) + std::abs(oy)) + 1e-3);
+    }
+    EXPECT_GT(winding_normal(floor, 0).z, 0);  // wound to its normal
+    // The rest of the scene: the ball, the lamp (z up to 2), the camera at (3, 0, 1): centre
+    // (0.5, 0, 1), half-diagonal R = |(3.5, 1, 2)| / 2... the floor reaches 1000 R from (0.5, 0).
+    Bounds3f rest;
+    rest.extend(mesh_named(s, "ball").bounds());
+    rest.extend(Vec3f{3, 0, 1});
+    rest.extend(Vec3f{-0.1f, -0.1f, 2});
+    rest.extend(Vec3f{0.1f, 0.1f, 2});
+    const float r = 0.5f * length(rest.diagonal());
+    const Bounds3f fb = floor.bounds();
+    const Vec3f c = rest.center();
+    // The parallelogram holds the disc of radius 1000 R about (c.x, c.y): its inscribed circle.
+    for (float dir : {0.0f, 0.7f, 1.6f, 2.5f, 3.9f, 5.2f}) {
+        const float x = c.x + 999.0f * r * std::cos(dir), y = c.y + 999.0f * r * std::sin(dir);
+        // Point in the parallelogram p0 + a U + b V, a, b in [0, 1].
+        const Vec3f p0 = floor.positions[0], U = floor.positions[1] - p0, V = floor.positions[3] - p0;
+        const float det = U.x * V.y - U.y * V.x;
+        const float a = ((x - p0.x) * V.y - (y - p0.y) * V.x) / det, b = (U.x * (y - p0.y) - U.y * (x - p0.x)) / det;
+        EXPECT_TRUE(a > 0 && a < 1 && b > 0 && b < 1) << dir << ": " << a << ", " << b;
+    }
+    EXPECT_LT(fb.hi.x - fb.lo.x, 6000 * r);  // and not much more
+    // The wall: the plane z = 0 rotated 90 degrees about y (normal +x) and moved to x = -3.
+    const auto& wall = mesh_named(s, "wall");
+    for (size_t i = 0; i < 4; ++i) {
+        EXPECT_NEAR(wall.positions[i].x, -3, 1e-3);
+        EXPECT_NEAR(wall.normals[i].x, 1, 1e-6);
+    }
+    EXPECT_GT(wall.bounds().hi.z - wall.bounds().lo.z, 1900 * r);
+    // Bad input stays bad: no area.
+    EXPECT_NE(error_of(scene_file("infinite_bad.xml", scene(std::string(kMedia) + R"(
+  <surface><geometry type="Plane" ux="1" vx="2" normalz="1"/><medium name="grey"/></surface>)")))
+                  .find("infinite_bad.xml:13: <geometry>: u and v span no area"),
+              std::string::npos);
+}
+
+TEST(VirtueliumImport, TexturedModesPerAxisAreThePerAxisWrap) {
+    // Virtuelium's TextureBRDF wraps u by modeU and v by modeV: the texture's "wrap": [u, v]
+    // (off -> clamp, where the uvs stay in [0, 1]); equal modes stay one name.
+    const std::string path = scene_file("axes.xml", scene(std::string(kMedia) + R"(
+  <texture name="t" file="tex.png"/>
+  <surface name="a"><geometry type="Sphere" radius="0.5"/>
+    <material type="Textured" texture="t" tileU="2" tileV="3" modeU="mirror" modeV="repeat" alpha="on"/><medium name="grey"/></surface>
+  <surface name="b"><geometry type="Sphere" radius="0.5" centerz="2"/>
+    <material type="Textured" texture="t" tileV="3" modeV="mirror"/><medium name="grey"/></surface>)"));
+    io::write_png8((fs::path(path).parent_path() / "tex.png").string(), ImageF(2, 2, 3));
+    const auto s = import_scene(path);
+    std::vector<nlohmann::json> wraps;
+    for (const auto& [name, m] : s.scene["materials"].items()) {
+        if (m["type"] == "blend") {
+            wraps.push_back(m["b"]["reflectance"]["wrap"]);
+            EXPECT_EQ(m["weight"]["wrap"], m["b"]["reflectance"]["wrap"]);
+        } else if (name.rfind("textured_", 0) == 0) {
+            wraps.push_back(m["reflectance"]["wrap"]);
+        }
+    }
+    ASSERT_EQ(wraps.size(), 2u) << s.scene["materials"].dump();
+    std::sort(wraps.begin(), wraps.end());
+    EXPECT_EQ(wraps[0], nlohmann::json({"clamp", "mirror"}));
+    EXPECT_EQ(wraps[1], nlohmann::json({"mirror", "repeat"}));
+    // The uvs are tiled per axis: u' = 2 u, v' = 1 - 3 (1 - v) on the sphere.
+    float lo_v = 1, hi_u = 0;
+    for (const Vec2f& uv : mesh_named(s, "a").uvs) lo_v = std::min(lo_v, uv.y), hi_u = std::max(hi_u, uv.x);
+    EXPECT_FLOAT_EQ(hi_u, 2.0f);
+    EXPECT_FLOAT_EQ(lo_v, -2.0f);
+}
+
+TEST(VirtueliumImport, Mesh3IsReadAsVirtueliumReadsIt) {
+    // Header, overall box, 4 vertices with normals (+z), two boxes of one face each (0-based
+    // indices, a face normal); the second face is wound against its vertex normals.
+    const std::string mesh = "4 2 2\n0 0 0 1 1 0\n"
+                             "0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 2\n"
+                             "1 0 0 0 1 1 0\n0 1 2 0 0 1\n"
+                             "1 0 0 0 1 1 0\n1 2 3 0 0 -1\n";
+    const std::string path = scene_file("mesh3.xml", scene(std::string(kMedia) + R"(
+  <surface name="m3"><geometry type="Mesh3" file="quad.m3"/><medium name="grey"/></surface>)"));
+    const fs::path dir = fs::path(path).parent_path();
+    std::ofstream(dir / "quad.m3") << mesh;
+    const auto s = import_scene(path);
+    const auto& m = mesh_named(s, "m3");
+    ASSERT_EQ(m.triangle_count(), 2u);
+    EXPECT_EQ(m.positions[4], (Vec3f{0, 1, 0}));
+    EXPECT_EQ(m.normals[5], (Vec3f{0, 0, 1}));  // normalised
+    EXPECT_GT(winding_normal(m, 0).z, 0);
+    EXPECT_GT(winding_normal(m, 1).z, 0);  // turned to agree with its normals
+    // Bad files: one line naming the file and the line.
+    struct Case {
+        std::string text, needle;
+    };
+    const std::vector<Case> cases = {
+        {"4 2 2\n0 0 0 1 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n1 0 0 0 1 1 0\n0 1 4 0 0 1\n",
+         "quad.m3:8: vertex index 4 out of range (0..3)"},
+        {"4 2 1\n0 0 0 1 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n1 0 0 0 1 1 0\n0 1 2 0 0 1\n",
+         "quad.m3:8: the boxes hold 1 faces, the header says 2"},
+        {"4 1 1\n0 0 0 1 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n1 1 0 0 0 1\n2 0 0 0 1 1 0\n0 1 2 0 0 1\n1 2 3 0 0 1\n",
+         "quad.m3:9: more faces in the boxes than the 1 of the header"},
+        {"4 1 1\n0 0 0 1 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 x 0 1\n", "quad.m3:5: 'x' is not a finite number"},
+        {"4 1 1\n0 0 0 1 1 0\n0 0 0 0 0 1\n1 0 0 0 0 0\n", "quad.m3:4: vertex 1 has a zero normal"},
+        {"4 1 1\n0 0 0 1 1 0\n0 0 0 0 0 1\n", "quad.m3:4: the file ends before a vertex"},
+        {"4 1.5 1\n", "quad.m3:1: the face count must be a whole number"},
+    };
+    for (const auto& c : cases) {
+        std::ofstream(dir / "quad.m3") << c.text;
+        const std::string e = error_of(path);
+        EXPECT_NE(e.find(c.needle), std::string::npos) << e;
+    }
 }
