@@ -7,10 +7,12 @@
 #
 #   bench/quality.sh BUILD [OTHER_VITRAIL ...]
 #     BUILD: a build folder (its bin/vitrail and bench/bench_quality); OTHER_VITRAIL: more
-#     binaries to compare (e.g. one built from an earlier commit). Environment: W, H (96 x 54),
-#     REF_SPP (2048), SPP (32), SEEDS (3), THREADS (2), INTEGRATOR (path), OUT (a temp folder).
+#     binaries to compare (e.g. one built from an earlier commit, or a script that runs one with
+#     an option: `exec vitrail "$@" --integrator sppm`). Environment: W, H (96 x 54),
+#     REF_SPP (2048), SPP (32), SEEDS (3), THREADS (2), INTEGRATOR (path), OUT (a temp folder),
+#     SCENE (a scene file; default: the nave below).
 # The scene is written once by BUILD's `vitrail generate nave` and rendered by every binary,
-# so all see the same materials. Figures depend on the machine's load only through the CPU
+# so all see the same materials (or SCENE, e.g. ../shared/scenes/sibenik/vitrail_sibenik.json). Figures depend on the machine's load only through the CPU
 # seconds (user + sys).
 set -euo pipefail
 build=$1
@@ -21,14 +23,20 @@ W=${W:-96} H=${H:-54} REF_SPP=${REF_SPP:-2048} SPP=${SPP:-32} SEEDS=${SEEDS:-3} 
 INTEGRATOR=${INTEGRATOR:-path}
 out=${OUT:-$(mktemp -d)}
 mkdir -p "$out"
-"$vitrail" generate nave -o "$out/nave" >/dev/null
-scene=$out/nave/nave.json
+if [[ -n ${SCENE:-} ]]; then
+    scene=$SCENE
+else
+    "$vitrail" generate nave -o "$out/nave" >/dev/null
+    scene=$out/nave/nave.json
+fi
 common=(--width "$W" --height "$H" --threads "$THREADS" -q)
 
-cpu_of() {  # cpu seconds of a command (user + sys)
+cpu_of() {  # cpu seconds of a command (user + sys, its children's included)
     local t
-    t=$( { /usr/bin/time -f '%U %S' "$@" >/dev/null 2>/dev/null; } 2>&1 | tail -1)
-    awk '{print $1 + $2}' <<<"$t"
+    t=$(mktemp)
+    /usr/bin/time -o "$t" -f '%U %S' "$@" >/dev/null 2>&1
+    awk '{print $1 + $2}' "$t"
+    rm -f "$t"
 }
 
 if [[ ! -f $out/ref.exr ]]; then

@@ -105,11 +105,11 @@ TEST(LightsCli, CropEqualsTheFullRenderInEveryMode) {
 }
 
 // A fisheye's pixels outside its image circle have no camera ray (scene::Camera::ray): they are
-// not traced (render::RecordKernels::camera_sample), where they were traced with zero weight
-// before. The image is the same bit for bit: with 1 and 2 threads, and with 3 sub-domains, whose
-// engine still generates the outside rays (ddm/engine_trace.cpp) as one domain did before. The
-// camera rays of one domain are those of the samples inside the circle: between spp times the
-// pixels wholly inside it and spp times those that reach into it.
+// not traced (render::RecordKernels::camera_sample, in one domain and in the sub-domains' engine,
+// ddm/engine_trace.cpp), where they were traced with zero weight before. The image is the same
+// bit for bit with 1 and 2 threads and 3 sub-domains, and so are the camera rays: those of the
+// samples inside the circle, between spp times the pixels wholly inside it and spp times those
+// that reach into it.
 TEST(LightsCli, FisheyeTracesNoRayOutsideItsCircle) {
     const int W = 48, H = 32, spp = 4;
     json cam = down_camera("fisheye");
@@ -129,10 +129,6 @@ TEST(LightsCli, FisheyeTracesNoRayOutsideItsCircle) {
         if (image.empty()) image = bytes;
         EXPECT_TRUE(bytes == image) << mode << ": not the --threads 1 image";
         const auto rays = json::parse(test::slurp(stats)).at("camera_rays").get<uint64_t>();
-        if (mode == "--domains 3 --threads 2") {
-            EXPECT_GT(rays, one_domain_rays) << "the sub-domains' engine traced the outside rays: the image before";
-            continue;
-        }
         if (one_domain_rays == 0) one_domain_rays = rays;
         EXPECT_EQ(rays, one_domain_rays) << mode;
     }

@@ -97,13 +97,14 @@ void Run::generate(int item, Local& local) {
     for (int y = it.y0; y < it.y1; ++y)
         for (int x = it.x0; x < it.x1; ++x)
             for (int s = it.s0; s < it.s1; ++s) {
-                uint32_t index = 0;
-                if (!m_kernels.sample_index(x, y, b + s, index)) {
-                    ++local.retired;  // an adaptive pass skips it (counted as created by item_rays)
+                // An adaptive pass skips it, or its path starts black (outside a fisheye's
+                // circle: RecordKernels::camera_sample); counted as created by item_rays.
+                if (!m_kernels.camera_sample(x, y, b + s, ps)) {
+                    ++local.retired;
                     continue;
                 }
                 ++local.kc.camera_rays;
-                start(m_kernels.camera_path(x, y, index), -1, local);
+                start(ps, -1, local);
             }
 }
 
