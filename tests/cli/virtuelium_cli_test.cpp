@@ -257,10 +257,11 @@ TEST(VirtueliumCli, InfinitePlaneFloorRendersLikeTheFiniteOneAndReachesTheHorizo
         double row = 0;
         for (int x = 0; x < h.width; ++x) row += h.pixel(x, y)[0];
         row /= h.width;
-        if (y < h.height / 2)
+        if (y < h.height / 2) {
             EXPECT_EQ(row, 0.0) << "row " << y << " is above the horizon";
-        else if (y > h.height / 2)
+        } else if (y > h.height / 2) {
             EXPECT_NEAR(row, floor, 0.01 * floor) << "row " << y << " is floor";
+        }
     }
 }
 

@@ -185,6 +185,10 @@ TEST(LightSampler, SampleAllOffersEveryStrategyOnceWithItsRadiance) {
                 ++skies;
                 EXPECT_FLOAT_EQ(value, 1.0f);
                 break;
+            case LightSample::Source::Point:
+            case LightSample::Source::Beam:
+                ADD_FAILURE() << "the scene has no point light or beam";
+                break;
         }
     });
     EXPECT_EQ(suns, 1);
