@@ -2,6 +2,7 @@
 // The executable is a thin layer over the vitrail_* libraries (see docs/architecture.md).
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "commands.h"
 #include "vitrail/core/config.h"
@@ -27,6 +28,9 @@ int main(int argc, char** argv) {
     vitrail::app::add_partition_command(app);
     vitrail::app::add_convert_command(app);
     vitrail::app::add_exposure_command(app);
+    const auto report = [&app](const std::string& line, int code) {
+        return vitrail::ddm::report_error(line, code, app.got_subcommand("render"));
+    };
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -36,17 +40,14 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        if (vitrail::ddm::prints_error()) std::fprintf(stderr, "vitrail: error: %s (see --help)\n", e.what());
-        return vitrail::kExitBadInput;
+        // Under mpirun the ranks agree on such errors: one line for the job (ddm/mpi_errors.h).
+        return report(std::string("vitrail: error: ") + e.what() + " (see --help)", vitrail::kExitBadInput);
     } catch (const vitrail::ddm::JobError& e) {
         return e.exit_code();  // an MPI job's error, printed once by the rank that saw it
     } catch (const vitrail::core::Interrupted& e) {
-        if (vitrail::ddm::prints_error()) std::fprintf(stderr, "vitrail: %s\n", e.what());
-        return e.exit_code();
+        return report(std::string("vitrail: ") + e.what(), e.exit_code());
     } catch (const vitrail::InputError& e) {
-        // Under mpirun, an error every rank met before MPI started: printed once, by rank 0.
-        if (vitrail::ddm::prints_error()) std::fprintf(stderr, "vitrail: error: %s\n", e.what());
-        return vitrail::kExitBadInput;
+        return report(std::string("vitrail: error: ") + e.what(), vitrail::kExitBadInput);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "vitrail: internal error: %s\n", e.what());
         return vitrail::kExitBug;

@@ -127,8 +127,8 @@ TEST(MpiErrorsCli, CorruptResidentSubModelIsAgreedAfterLoading) {
 }
 
 // An input error every rank meets before MPI is initialised (the command line, the scene file:
-// the same on every rank) is one line for the job, printed by rank 0, and every rank exits 2
-// (ddm::prints_error). Each rank runs under a shell that records its own exit code and then
+// the same on every rank) is one line for the job, printed by rank 0 (the lowest failing rank of
+// the start-up agreement, ddm::report_error), and every rank exits 2. Each rank runs under a shell that records its own exit code and then
 // exits 0, so that mpirun does not end the other rank before it has recorded its code; mpirun's
 // own exit code is checked by a second, plain job.
 TEST(MpiErrorsCli, ErrorEveryRankSeesIsPrintedOnceAndEveryRankExits2) {
@@ -159,6 +159,32 @@ TEST(MpiErrorsCli, ErrorEveryRankSeesIsPrintedOnceAndEveryRankExits2) {
         EXPECT_EQ(plain, 2) << args << "\n" << slurp(log);
         EXPECT_EQ(lines_with(slurp(log), "vitrail: error: "), 1) << args << "\n" << slurp(log);
         EXPECT_FALSE(fs::exists(out)) << args << ": an image was written";
+    }
+}
+
+// An input error only one rank meets before MPI is initialised (its scene file is missing: a
+// node without the file) is that rank's one line for the job, and every rank exits 2: the failing
+// rank joins the start-up agreement of the others' MPI sessions (ddm::report_error). Both ways
+// round: the lowest failing rank prints, whichever it is. mpirun's MPMD form gives each rank its
+// own command line.
+TEST(MpiErrorsCli, ErrorOnlyOneRankSeesBeforeMpiIsItsOneLine) {
+    if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
+    const std::string out = tmp("one.exr"), log = tmp("one.log");
+    const std::string good = test::make_partition(tmp("one_part"), 2, 2), missing = tmp("no_such_partition");
+    const std::string opts = " --width 40 --height 30 --spp 2 -q --threads 1 -o '" + out + "'";
+    const std::string exe = " '" + test::vitrail_exe() + "' render ";
+    for (int bad : {1, 0}) {
+        const std::string r0 = bad == 0 ? missing : good, r1 = bad == 1 ? missing : good;
+        fs::remove(out);
+        const int rc = test::shell(test::mpi_env() + "timeout 60 mpirun --oversubscribe --bind-to none -np 1" + exe +
+                                   "'" + r0 + "'" + opts + " : -np 1" + exe + "'" + r1 + "'" + opts + " >/dev/null 2>'" +
+                                   log + "'");
+        const std::string err = slurp(log);
+        EXPECT_NE(rc, 124) << "rank " << bad << ": the job hung\n" << err;
+        EXPECT_EQ(rc, 2) << "rank " << bad << "\n" << err;
+        EXPECT_EQ(lines_with(err, "vitrail: error: "), 1) << "rank " << bad << "\n" << err;
+        EXPECT_EQ(lines_with(err, "no_such_partition"), 1) << "rank " << bad << "\n" << err;
+        EXPECT_FALSE(fs::exists(out)) << "rank " << bad << ": an image was written";
     }
 }
 

@@ -5,29 +5,17 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <chrono>
 #include <string_view>
+#include <thread>
 
 #include "vitrail/core/error.h"
 #include "vitrail/core/interrupt.h"
+#include "vitrail/ddm/mpi_transport.h"
 
 #ifdef VITRAIL_HAVE_MPI
 #include <mpi.h>
 #endif
-
-namespace vitrail::ddm {
-
-bool prints_error() {
-    // Open MPI's rank variable, as core/interrupt.cpp and launched_ranks (mpi_transport.h).
-    const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
-    if (!rank || std::string_view(rank) == "0") return true;
-    int initialised = 0;
-#ifdef VITRAIL_HAVE_MPI
-    MPI_Initialized(&initialised);  // allowed before MPI_Init, and true after MPI_Finalize
-#endif
-    return initialised != 0;
-}
-
-}  // namespace vitrail::ddm
 
 namespace vitrail::ddm::detail {
 
@@ -106,6 +94,45 @@ void agree_after_load(const std::function<void()>& step) {
     throw_agreed(std::make_exception_ptr(JobError(line, code)));
 }
 
+namespace {
+
+// The start-up agreement's collective (MPI_COMM_WORLD, non-blocking on both sides: a
+// non-blocking collective matches only non-blocking ones): the lowest rank that failed before
+// MPI (ranks: none), then that rank's exit code. false: not every rank came within timeout_s.
+bool start_agreement(bool failed, int* code, int* first, double timeout_s) {
+    int rank = 0, ranks = 1;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    int mine = failed ? rank : ranks;
+    *first = ranks;
+    MPI_Request req = MPI_REQUEST_NULL;
+    MPI_Iallreduce(&mine, first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD, &req);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int done = 0;;) {
+        MPI_Test(&req, &done, MPI_STATUS_IGNORE);
+        if (done) break;
+        if (timeout_s > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s)
+            return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (*first == ranks) return true;
+    MPI_Ibcast(code, 1, MPI_INT, *first, MPI_COMM_WORLD, &req);
+    MPI_Wait(&req, MPI_STATUS_IGNORE);
+    return true;
+}
+
+}  // namespace
+
+void agree_on_start() {
+    int code = kExitBadInput, first = 0;
+    start_agreement(false, &code, &first, 0);
+    int ranks = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    if (first == ranks) return;
+    MPI_Finalize();
+    throw_agreed(std::make_exception_ptr(JobError("vitrail: rank " + std::to_string(first) + " failed", code)));
+}
+
 void run_or_abort(const std::function<void()>& step) {
     try {
         step();
@@ -131,3 +158,40 @@ bool MpiGuard::must_abort() const {
 #endif
 
 }  // namespace vitrail::ddm::detail
+
+namespace vitrail::ddm {
+
+int report_error(const std::string& line, int code, bool render_command) {
+    int initialised = 0;
+#ifdef VITRAIL_HAVE_MPI
+    MPI_Initialized(&initialised);  // allowed before MPI_Init, and true after MPI_Finalize
+#endif
+    if (launched_ranks() <= 1 || initialised) {
+        std::fprintf(stderr, "%s\n", line.c_str());
+        return code;
+    }
+#ifdef VITRAIL_HAVE_MPI
+    if (render_command) {
+        int provided = 0, first = 0, rank = 0, agreed = code;
+        MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+        MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_ARE_FATAL);
+        MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+        if (!detail::start_agreement(true, &agreed, &first, 60.0)) {
+            std::fprintf(stderr, "%s\n", line.c_str());
+            std::fflush(stderr);
+            MPI_Abort(MPI_COMM_WORLD, code);
+            return code;
+        }
+        if (rank == first) std::fprintf(stderr, "%s\n", line.c_str());
+        std::fflush(stderr);
+        MPI_Finalize();
+        return agreed;
+    }
+#endif
+    // Another command under mpirun: every rank parsed the same command line.
+    const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+    if (!rank || std::string_view(rank) == "0") std::fprintf(stderr, "%s\n", line.c_str());
+    return code;
+}
+
+}  // namespace vitrail::ddm

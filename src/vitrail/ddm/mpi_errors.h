@@ -30,14 +30,18 @@ private:
     int m_code;
 };
 
-// Whether this process prints the line of an error that reached the executable's main (any but
-// JobError, which was printed already). Before MPI is initialised (the MPI session starts in
-// ddm::render_domains), every rank of an mpirun job has parsed the same command line and read
-// the same files (one file system), so every rank meets the same error: rank 0 alone prints it,
-// every rank still exits with its code (mpirun ends the job). Once MPI is initialised, an
-// error that reaches main is this rank's own (the others were agreed or aborted): printed.
-// Outside mpirun: true.
-bool prints_error();
+// Prints `line`, the message of an error that reached the executable's main (any but JobError,
+// which was printed already), and returns the exit code, `code`. Outside mpirun, and once MPI is
+// initialised (an error that reaches main then is this rank's own: the others were agreed or
+// aborted), the line is printed. Under mpirun before MPI is initialised (the MPI session starts
+// in ddm::render_domains) an error may be every rank's (the same command line, the same files)
+// or one rank's (a file missing on its node):
+//  - `render` (render_command): the start-up agreement. This rank initialises MPI and joins
+//    the agreement every rank's MPI session makes first (agree_on_start): the lowest failing
+//    rank prints its line, every rank exits with that rank's code. If the other ranks do not
+//    come (they failed otherwise, or ended), after 60 s this rank prints its line and aborts;
+//  - any other command (no MPI session to meet): rank 0 alone prints it.
+int report_error(const std::string& line, int code, bool render_command);
 
 namespace detail {
 
@@ -60,6 +64,11 @@ void run_or_abort(const std::function<void()>& step);
 [[noreturn]] void throw_agreed(std::exception_ptr e);
 // Every rank saw the stop flag in the same exchange: throws core::Interrupted, agreed.
 [[noreturn]] void throw_agreed_stop();
+
+// The start-up agreement (report_error): called by the MPI session right after it initialised
+// MPI, before any other MPI call. Returns when no rank failed before MPI; otherwise finalises
+// MPI and throws JobError (agreed) with the failing rank's exit code.
+void agree_on_start();
 
 // Held by the MPI session for its lifetime: on destruction, whether MPI may be finalised.
 class MpiGuard {

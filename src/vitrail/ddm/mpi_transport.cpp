@@ -60,11 +60,15 @@ struct MpiSession {
     MpiSession() {
         int initialised = 0;
         MPI_Initialized(&initialised);
+        // Errors end the job (a dead peer must not leave the others waiting).
         if (!initialised) {
             int provided = 0;
             MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+            MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_ARE_FATAL);
+            // A rank that failed before MPI (a bad option, a file missing on its node) joins
+            // this agreement from main (ddm::report_error): one line for the job, exit 2.
+            detail::agree_on_start();
         }
-        // Errors end the job (a dead peer must not leave the others waiting).
         MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_ARE_FATAL);
         MPI_Comm_dup(MPI_COMM_WORLD, &p2p);
         MPI_Comm_dup(MPI_COMM_WORLD, &coll);
