@@ -104,6 +104,25 @@ TEST(DdmCli, TruncatedOrForeignPartitionFilesAreClearErrors) {
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("sd_0001.vsm"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
+    // One byte of a sub-model's payload changed: its checksum, in core and at the loader's first
+    // load out of core (reloads skip it, engine_loader.cpp).
+    const std::string c = tmp("corrupt");
+    fs::remove_all(c);
+    fs::copy(partition_dir(), c);
+    {
+        std::fstream io(c + "/sd_0001.vsm", std::ios::in | std::ios::out | std::ios::binary);
+        io.seekg(-2, std::ios::end);
+        const char b = static_cast<char>(io.get() ^ 0x10);
+        io.seekp(-2, std::ios::end);
+        io.put(b);
+    }
+    for (const char* budget : {"", " --memory-budget 1000"}) {
+        const std::string out = tmp("c.exr");
+        r = run_vitrail("render " + c + " " + kImage + budget + " -o " + out);
+        EXPECT_EQ(r.exit_code, 2) << budget;
+        EXPECT_NE(r.err.find("sd_0001.vsm: corrupt sub-model file (checksum)"), std::string::npos) << r.err;
+        EXPECT_FALSE(fs::exists(out));
+    }
     // A sub-model from another scene (a nave of 3 bays).
     const std::string other = tmp("other");
     fs::remove_all(other);

@@ -122,8 +122,9 @@ TEST(InterruptCli, SigintToMpirunEndsTheJobAndLeavesNothingInTmpdir) {
 }
 
 // A batch system's cancel (e.g. scancel) signals every rank itself: the ranks finish the camera
-// round in flight (an eighth of the samples: a small render, so that a round is short also under
-// the sanitizers), agree on the stop (rank 0's decision), finalise MPI together and exit 143;
+// round in flight (8 samples of 256, --round-samples 8: out of core the first round would be the
+// whole of this small render; a small image, so that a round is short also under the sanitizers),
+// agree on the stop (rank 0's decision), finalise MPI together and exit 143;
 // rank 0 says so once.
 TEST(InterruptCli, SigtermToEveryRankStopsTheJobTogether) {
     if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
@@ -132,7 +133,7 @@ TEST(InterruptCli, SigtermToEveryRankStopsTheJobTogether) {
     const std::string t = test::fresh_scratch_dir("intr", "tmpdir_ranks"), log = tmp("ranks.log"), rc = tmp("ranks.rc");
     const std::string script = fmt::format(
         "export TMPDIR='{}'; {}render {} --width 120 "
-        "--height 90 --spp 64 --threads 1 --memory-budget {} -o '{}' >/dev/null 2>'{}' & MP=$!; sleep 4; "
+        "--height 90 --spp 256 --round-samples 8 --threads 1 --memory-budget {} -o '{}' >/dev/null 2>'{}' & MP=$!; sleep 4; "
         "K=$(pgrep -P $MP | while read p; do pgrep -P $p; echo $p; done | xargs -r ps -o pid=,comm= -p | "
         "awk '$2==\"vitrail\"{{print $1}}'); [ -n \"$K\" ] && kill -TERM $K; wait $MP; echo $? >'{}'",
         t, test::mpirun_vitrail(2, 120), d, budget, tmp("ranks.exr"), log, rc);

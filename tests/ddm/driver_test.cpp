@@ -159,5 +159,54 @@ TEST(RenderDriver, UninterruptedRenderReportsEverySample) {
     EXPECT_EQ(st.samples_planned, 2);
 }
 
+// Rounds after the first are sized by their measured time (render/renderer.h kRoundSeconds): a
+// render of milliseconds takes the first round and then the rest in one or two. Fixed rounds
+// (--round-samples, or a checkpoint at every round) stay fixed; out of core the first round is
+// the whole of a render this small (its tail is a pass of loads). The image is the same.
+TEST(RenderDriver, RoundsAreSizedByTimeAndOutOfCoreByTheirLoads) {
+    scene::Scene s = small_nave(scene::IntegratorKind::Path);
+    s.settings.spp = 64;
+    const int first = render::round_samples(64);
+    ASSERT_EQ(first, 8);
+    auto rounds = [](const render::RenderStats& st) { return st.extra.value("camera_rounds", -1); };
+    render::RenderOptions ro;
+    ro.threads = 2;
+    render::RenderStats timed;
+    const uint64_t ref = render::render_image(s, ro, timed)->checksum();
+    EXPECT_GE(rounds(timed), 2);
+    EXPECT_LE(rounds(timed), 3) << "rounds of milliseconds did not grow";
+    EXPECT_EQ(timed.samples_done, 64);
+
+    render::RenderOptions fixed = ro;
+    fixed.round_samples = first;
+    render::RenderStats st;
+    EXPECT_EQ(render::render_image(s, fixed, st)->checksum(), ref);
+    EXPECT_EQ(rounds(st), 64 / first);
+
+    render::RenderOptions every = ro;
+    int written = 0;
+    every.checkpoint_every_s = 0;
+    every.on_checkpoint = [&](const render::CheckpointState&) { ++written; };
+    st = {};
+    EXPECT_EQ(render::render_image(s, every, st)->checksum(), ref);
+    EXPECT_EQ(rounds(st), 64 / first);
+    EXPECT_EQ(written, 64 / first - 1);
+
+    for (bool budget : {false, true}) {
+        ddm::Partition p = ddm::partition_scene(s, 4);
+        ddm::SubModelSource src;
+        src.directory = &p.directory;
+        src.in_memory = &p.sub_models;
+        ddm::DdmOptions o;
+        if (budget) o.memory_budget_bytes = p.directory.largest_resident_bytes() * 2;
+        st = {};
+        EXPECT_EQ(ddm::render_domains(s, src, ro, o, st)->checksum(), ref) << "budget " << budget;
+        if (budget)
+            EXPECT_EQ(rounds(st), 1);
+        else
+            EXPECT_LE(rounds(st), 3);
+    }
+}
+
 }  // namespace
 }  // namespace vitrail

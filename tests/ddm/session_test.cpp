@@ -106,14 +106,17 @@ TEST(DdmSession, ConstructorThrowingAfterWritingSubModelsRemovesThem) {
 TEST(DdmSession, StopAskedForEndsTheRenderAfterARoundAndRemovesTheFolders) {
     FreshTmpdir t("stop");
     scene::Scene s = small_nave();
-    s.settings.spp = 16;  // two camera rounds at least (render::round_samples)
+    s.settings.spp = 16;  // four camera rounds
     for (bool budget : {true, false}) {
         ddm::Partition p = ddm::partition_scene(s, 8);
         ddm::SubModelSource src{&p.directory, &p.sub_models, {}};
         const ddm::DdmOptions o = budget ? budget_options(p) : ddm::DdmOptions{};
         render::RenderStats stats;
+        // Rounds of 4 (out of core the first round would be the whole of this small render).
+        render::RenderOptions ro = two_threads();
+        ro.round_samples = 4;
         core::request_interrupt(SIGTERM);
-        const auto film = ddm::render_domains(s, src, two_threads(), o, stats);
+        const auto film = ddm::render_domains(s, src, ro, o, stats);
         core::clear_interrupt();
         ASSERT_NE(film, nullptr);
         EXPECT_TRUE(stats.interrupted) << "budget " << budget;

@@ -31,7 +31,8 @@ int64_t write_binary_file(const fs::path& file, const BinaryKind& kind, const Di
     return static_cast<int64_t>(sizeof h + payload.size());
 }
 
-std::string read_binary_file(const fs::path& file, const BinaryKind& kind, const Directory& d, BinaryHeader* header) {
+std::string read_binary_file(const fs::path& file, const BinaryKind& kind, const Directory& d, BinaryHeader* header,
+                             bool checksum) {
     std::error_code ec;
     if (!fs::exists(file, ec)) bad_file(file, fmt::format("cannot open the {} file (not found)", kind.what));
     const std::string what = fmt::format("{} file", kind.what);
@@ -55,7 +56,7 @@ std::string read_binary_file(const fs::path& file, const BinaryKind& kind, const
     std::string payload(h.payload_bytes, '\0');
     in.read(payload.data(), static_cast<std::streamsize>(payload.size()));
     if (!in) bad_file(file, "read error");
-    if (payload_hash(payload.data(), payload.size()) != h.payload_hash)
+    if (checksum && payload_hash(payload.data(), payload.size()) != h.payload_hash)
         bad_file(file, fmt::format("corrupt {} file (checksum)", kind.what));
     return payload;
 }

@@ -33,9 +33,11 @@ struct BinaryKind {
 // Writes header and payload to `file` (a temporary name, then renamed); returns its size.
 int64_t write_binary_file(const std::filesystem::path& file, const BinaryKind& kind, const Directory& d, uint32_t word0,
                           uint32_t word1, const std::string& payload);
-// Reads `file`, checks it against `d`, fills `header`, returns the payload.
+// Reads `file`, checks it against `d`, fills `header`, returns the payload. `checksum` false:
+// the payload's checksum is not recomputed (a file read again that was checked at its first
+// read in this run; every other check is made).
 std::string read_binary_file(const std::filesystem::path& file, const BinaryKind& kind, const Directory& d,
-                             BinaryHeader* header);
+                             BinaryHeader* header, bool checksum = true);
 
 // Appends `count` raw values to a payload.
 template <typename T>

@@ -64,6 +64,7 @@ struct Slot {
     int in_flight = 0;
     uint64_t last_use = 0;
     int64_t bytes = 0;
+    bool checked = false;  // its file's checksum verified at a load of this run (reloads skip it)
 };
 
 // What one run of the engine traces besides its kernels (render::RecordKernels: camera paths

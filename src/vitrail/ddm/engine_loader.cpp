@@ -161,7 +161,9 @@ void Run::loader_loop() {
             const double t0 = render::now_s();
             // Medium build quality: a sub-model is loaded many times, its build is on the
             // critical path of the tail of the render (the hit does not depend on it).
-            std::unique_ptr<SubModel> model = read_sub_model(m_folder, m_dir, target, geometry::BuildQuality::Medium);
+            // A reload skips the checksum its first load verified (8 ms of 50 at 17 MiB).
+            std::unique_ptr<SubModel> model =
+                read_sub_model(m_folder, m_dir, target, geometry::BuildQuality::Medium, !s.checked);
             drop_page_cache(m_folder / m_dir.sub_models[target].file);
             if (m_opt.emulated_disk_mib_s > 0) {
                 const double s_need = m_dir.sub_models[target].file_bytes / (m_opt.emulated_disk_mib_s * 1048576.0);
@@ -175,6 +177,7 @@ void Run::loader_loop() {
             m_counters.bytes_loaded += static_cast<uint64_t>(m_dir.sub_models[target].file_bytes);
             s.owned = std::move(model);
             s.model = s.owned.get();
+            s.checked = true;
             s.state = SlotState::Resident;
             // Rays spilled while it was absent are read back as it is traced.
             m_cv.notify_all();

@@ -306,6 +306,10 @@ public:
         MPI_Bcast(&v, 1, MPI_INT, 0, m_mpi.coll);
         return v != 0;
     }
+    int64_t broadcast(int64_t n) override {
+        MPI_Bcast(&n, 1, MPI_INT64_T, 0, m_mpi.coll);
+        return n;
+    }
 
     void job_stats(render::RenderStats& stats, const DdmCounters& totals, double render_s, int owned) override;
 

@@ -351,10 +351,10 @@ namespace {
 
 // A sub-model file's arrays (no BVH), checked against what the directory says of it: the
 // triangle and vertex counts, and every vertex inside the directory's root box.
-std::unique_ptr<SubModel> read_sub_model_arrays(const fs::path& dir, const Directory& d, int sd) {
+std::unique_ptr<SubModel> read_sub_model_arrays(const fs::path& dir, const Directory& d, int sd, bool checksum = true) {
     const fs::path file = dir / d.sub_models.at(sd).file;
     BinaryHeader h{};
-    std::string payload = read_binary_file(file, kSubModelFile, d, &h);
+    std::string payload = read_binary_file(file, kSubModelFile, d, &h, checksum);
     if (h.word0 != static_cast<uint32_t>(sd))
         bad_file(file, fmt::format("holds sub-domain {}, expected {}", h.word0, sd));
 
@@ -399,8 +399,8 @@ std::unique_ptr<SubModel> read_sub_model_arrays(const fs::path& dir, const Direc
 }  // namespace
 
 std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d, int sd,
-                                         geometry::BuildQuality quality) {
-    auto s = read_sub_model_arrays(dir, d, sd);
+                                         geometry::BuildQuality quality, bool checksum) {
+    auto s = read_sub_model_arrays(dir, d, sd, checksum);
     s->build_accel(quality);
     return s;
 }

@@ -157,9 +157,11 @@ bool is_partition_dir(const std::filesystem::path& dir);
 // Reads dir/partition.json (InputError naming the file and field on problems).
 Directory read_directory(const std::filesystem::path& dir);
 // Reads one sub-model file and builds its BVH. InputError for a truncated file, a foreign one
-// (scene hash or sub-domain differs from the directory's), or a bad magic/version.
+// (scene hash or sub-domain differs from the directory's), or a bad magic/version; `checksum`
+// false: a reload, the payload's checksum not recomputed (binary_file.h read_binary_file).
 std::unique_ptr<SubModel> read_sub_model(const std::filesystem::path& dir, const Directory& d, int sd,
-                                         geometry::BuildQuality quality = geometry::BuildQuality::High);
+                                         geometry::BuildQuality quality = geometry::BuildQuality::High,
+                                         bool checksum = true);
 // Reads every file of the partition as a render would (sizes, checksums, counts against the
 // directory, vertices inside the root box), without building BVHs. InputError on the first bad one.
 void check_partition_files(const std::filesystem::path& dir, const Directory& d);

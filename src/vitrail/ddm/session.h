@@ -46,6 +46,7 @@ public:
     virtual void sum_film(render::Film&) {}
     // Rank 0's value, on every rank.
     virtual bool broadcast(bool b) { return b; }
+    virtual int64_t broadcast(int64_t n) { return n; }
     // The job's figures into stats (MPI: counters summed over ranks, one entry per rank in
     // stats.extra["ddm"]["per_rank"]); `totals`: this process's engine counters, render_s its
     // seconds since the backend was made, `owned` the sub-domains it owns at the end.

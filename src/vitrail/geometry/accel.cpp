@@ -1,6 +1,8 @@
 #include "vitrail/geometry/accel.h"
 
 #include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -318,13 +320,16 @@ uint32_t Accel::add_mesh(const AccelMeshView& mesh) {
     md.enlarged.resize(9 * n + 1);  // + 1: Embree reads vertices with 16-byte loads
     md.serial.resize(3 * n);
     md.own.resize(9 * n);
-    for (size_t t = 0; t < n; ++t) {
-        float p[3][3];
-        md.load_source(static_cast<uint32_t>(t), p);
-        std::memcpy(&md.own[9 * t], p, sizeof(p));
-        enlarge(p, &md.enlarged[9 * t]);
-    }
-    for (size_t i = 0; i < 3 * n; ++i) md.serial[i] = static_cast<uint32_t>(i);
+    // In parallel: a sub-model loaded out of core is on the tail's critical path (docs/ddm.md).
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 8192), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t t = r.begin(); t != r.end(); ++t) {
+            float p[3][3];
+            md.load_source(static_cast<uint32_t>(t), p);
+            std::memcpy(&md.own[9 * t], p, sizeof(p));
+            enlarge(p, &md.enlarged[9 * t]);
+            for (size_t i = 3 * t; i < 3 * t + 3; ++i) md.serial[i] = static_cast<uint32_t>(i);
+        }
+    });
     m_impl->bytes += static_cast<int64_t>((md.enlarged.size() + md.own.size()) * sizeof(float) +
                                           md.serial.size() * sizeof(uint32_t));
     RTCGeometry geom = rtcNewGeometry(m_impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);

@@ -99,6 +99,10 @@ struct PassPhotons {
 // Fraction of a pass done, and the rays traced in it so far.
 using PassProgress = std::function<void(double fraction, uint64_t rays)>;
 
+// At most this many samples in all in a render's first camera round (render::round_samples):
+// interruption and checkpoints happen between rounds.
+inline constexpr int64_t kRoundSampleBudget = int64_t(1) << 20;
+
 class Backend {
 public:
     virtual ~Backend() = default;
@@ -141,6 +145,15 @@ public:
     virtual void share_film(Film&) {}
     // Whether to stop, as decided by the first process (MPI: rank 0's decision for all).
     virtual bool agree(bool stop) { return stop; }
+    // A count as decided by the first process (MPI: rank 0's value for all), e.g. the samples of
+    // the next camera round, which the driver sizes by its own clock.
+    virtual int64_t agree_count(int64_t n) { return n; }
+    // The first camera round (render::round_samples; later ones are sized by their measured
+    // time): at most round_sample_budget() samples in all; when rounds_are_costly() (out of core,
+    // ddm::DomainBackend under a memory budget: each round ends in a tail of loads, docs/ddm.md
+    // "Rounds out of core") as many as that allows, up to spp.
+    virtual int64_t round_sample_budget() const { return kRoundSampleBudget; }
+    virtual bool rounds_are_costly() const { return false; }
     // Whether this process writes the image (MPI: rank 0 only).
     virtual bool writes_image() const { return true; }
     // Worker threads the passes use.

@@ -31,9 +31,9 @@ std::unique_ptr<Film> make_film(const scene::Scene& scene, const RenderOptions& 
 // per pixel keeps the batches as large as one pass over all samples gave for small spp).
 int round_samples(int spp) { return std::min(std::max(spp, 1), std::clamp((spp + 7) / 8, 4, 64)); }
 
-int round_samples(int spp, int64_t pixels) {
-    const int64_t budget = std::max<int64_t>(1, kRoundSampleBudget / std::max<int64_t>(pixels, 1));
-    return static_cast<int>(std::min<int64_t>(round_samples(spp), budget));
+int round_samples(int spp, int64_t pixels, int64_t budget, bool costly) {
+    const int64_t fits = std::max<int64_t>(1, budget / std::max<int64_t>(pixels, 1));
+    return static_cast<int>(std::min<int64_t>(costly ? std::max(spp, 1) : round_samples(spp), fits));
 }
 
 ProgressReporter::ProgressReporter(const RenderOptions& opt, const Backend& backend)
@@ -141,8 +141,16 @@ int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& o
     // (photon::camera_group): an adaptive tile stops at a whole number of cycles.
     const uint32_t quantum =
         adaptive && scene.settings.integrator == scene::IntegratorKind::Photon ? photon::kWavelengthGroups : 1;
-    const uint32_t round = round_up(
-        opt.round_samples > 0 ? opt.round_samples : round_samples(spp, int64_t(film.width()) * film.height()), quantum);
+    const int64_t pixels = int64_t(film.width()) * film.height();
+    uint32_t round = round_up(opt.round_samples > 0 ? opt.round_samples
+                                                    : round_samples(spp, pixels, backend.round_sample_budget(),
+                                                                    backend.rounds_are_costly()),
+                              quantum);
+    // Rounds after the first sized by time (renderer.h kRoundSeconds), where the image does not
+    // depend on them: not adaptive, no --round-samples.
+    const bool timed_rounds = !adaptive && opt.round_samples <= 0;
+    double round_s_max = kRoundSeconds;
+    if (opt.on_checkpoint) round_s_max = std::min(round_s_max, std::max(opt.checkpoint_every_s, 0.0));
     const uint32_t min_samples = std::min<uint32_t>(spp, round_up(kMinNoiseSamples, quantum));
     const double planned = double(spp) * film.width() * film.height();
     auto taken = [&] {
@@ -176,6 +184,7 @@ int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& o
     // Resumed: the estimate the uninterrupted render had at this round boundary.
     if (opt.resume && film.has_halves()) estimate();
     uint64_t rays_done = rays_before;
+    int stats_rounds = 0;
     std::vector<uint32_t> count(ntiles);
     for (;;) {
         // This round's samples of each tile: `round` until spp. Adaptive: every tile to
@@ -202,6 +211,7 @@ int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& o
         for (int t = 0; t < ntiles; ++t) pass_samples += double(count[t]) * tiles.pixels(t);
         uint64_t pass_rays = 0;
         const double noise = est.relative_error;
+        const double round_t0 = now_s();
         backend.camera_pass(k, adaptive ? 0 : static_cast<int>(n[0]), static_cast<int>(widest),
                             [&](double f, uint64_t rays) {
                                 pass_rays = rays;
@@ -210,9 +220,20 @@ int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& o
                                                 false);
                             });
         rays_done += pass_rays;
+        const double round_s = now_s() - round_t0;
         for (int t = 0; t < ntiles; ++t) n[t] += count[t];
+        ++stats_rounds;
         if (film.has_halves()) estimate();
         const double elapsed = elapsed_before + progress.elapsed_s();
+        if (timed_rounds) {
+            // The next round: as many samples per pixel as the last round's rate fits in
+            // round_s_max (and in the time limit left), 1 to 8 times the last; rank 0's figure.
+            double s_max = round_s_max;
+            if (time_limit_s > 0) s_max = std::min(s_max, time_limit_s - elapsed);
+            const double grow = round_s > 0 ? std::clamp(s_max / round_s, 1.0, 8.0) : 8.0;
+            const int64_t next = std::min<int64_t>(int64_t(std::floor(widest * grow)), spp);
+            round = static_cast<uint32_t>(std::max<int64_t>(backend.agree_count(std::max<int64_t>(next, round)), 1));
+        }
         double fraction = taken() / planned;
         if (time_limit_s > 0) fraction = std::max(fraction, elapsed / time_limit_s);
         if (adaptive && std::isfinite(est.relative_error) && est.relative_error > 0)
@@ -255,6 +276,7 @@ int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& o
     stats.samples_planned = spp;
     auto& x = stats.extra;
     x["mean_spp"] = taken() / (double(film.width()) * film.height());
+    x["camera_rounds"] = stats_rounds;
     if (std::isfinite(est.relative_error)) x["noise_estimate"] = est.relative_error;
     if (adaptive) {
         int converged = 0;

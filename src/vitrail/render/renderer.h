@@ -83,11 +83,14 @@ std::unique_ptr<Film> render_image(const scene::Scene& scene, const RenderOption
 std::unique_ptr<Film> make_film(const scene::Scene& scene, const RenderOptions& options, double reference_luminance);
 
 // Samples per pixel of one camera round: the driver polls for interruption between rounds, and
-// the image does not depend on how the samples are grouped.
+// the image does not depend on how the samples are grouped (outside adaptive sampling).
 int round_samples(int spp);
-// The same bounded by the image's size: at most kRoundSampleBudget samples in all per round (a
-// round of a large image stays short: interruption and checkpoints happen between rounds).
-inline constexpr int64_t kRoundSampleBudget = int64_t(1) << 20;
-int round_samples(int spp, int64_t pixels);
+// The first round of an image of `pixels`: round_samples(spp) and at most `budget` samples in all
+// (Backend::round_sample_budget); when `costly` (out of core: a round's tail is a pass of loads
+// over the scene) as many as `budget` allows, up to spp.
+int round_samples(int spp, int64_t pixels, int64_t budget, bool costly = false);
+// Later rounds (without --round-samples, not adaptive) last about this long, from the measured
+// time of the last one, and no longer than the checkpoint interval or the time limit left.
+inline constexpr double kRoundSeconds = 10.0;
 
 }  // namespace vitrail::render
