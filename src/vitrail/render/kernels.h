@@ -58,6 +58,10 @@ public:
     const scene::Scene& scene() const { return m_scene; }
     Film& film() const { return m_film; }
     bool scene_has_pass_through() const { return m_pass_through; }
+    // The `direct` integrator itself (not photon mapping's camera pass, whose final gathering
+    // already follows a surface's delta lobes to the map): at a surface with a delta lobe
+    // beside its others, that lobe is followed too (render/integrators/direct.cpp).
+    bool follows_mixed_delta_lobes() const { return m_mixed_delta; }
 
     PathState camera_path(uint32_t x, uint32_t y, uint32_t sample) const;
     // sp: the surface at the closest hit of ps.ray() at distance t_hit (nullptr for a miss).
@@ -98,6 +102,7 @@ private:
     const scene::Scene& m_scene;
     Film& m_film;
     bool m_direct;
+    bool m_mixed_delta;
     bool m_pass_through = false;
     uint32_t m_lambda_step = 1;  // the wavelength strata's order (camera_path)
     std::vector<uint8_t> m_pane_material;

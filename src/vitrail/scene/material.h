@@ -49,6 +49,9 @@ public:
     virtual const char* type_name() const = 0;
     // True when the model has no non-delta lobe (the integrator skips light sampling).
     virtual bool is_specular() const = 0;
+    // True when sample() can return a delta lobe (a mirror coat over a body, a blend with a
+    // mirror): the direct integrator follows those lobes besides sampling the lights.
+    virtual bool has_delta_lobe() const { return is_specular(); }
     virtual SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool front,
                                  TransportMode mode) const = 0;
     virtual float pdf(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool front) const = 0;
@@ -92,6 +95,7 @@ struct Material {
 
     // True when the material has no non-delta lobe (the integrator skips light sampling).
     bool is_specular() const { return model->is_specular(); }
+    bool has_delta_lobe() const { return model->has_delta_lobe(); }
     // Thin surfaces shadow rays pass through (with shadow_transmittance()).
     bool passes_shadow_rays() const { return model->passes_shadow_rays(); }
     // The scene-format type: "diffuse", "thin_glass", ... (the model's own name, whatever the

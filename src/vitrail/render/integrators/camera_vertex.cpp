@@ -69,13 +69,14 @@ void CameraVertex::deposit_ambient() {
     if (!f.is_black()) deposit(m_beta * f * E->sample(m_w));
 }
 
-void CameraVertex::continue_path(bool roulette) {
+void CameraVertex::continue_path(bool roulette, bool delta_only) {
     const ShadingFrame& v = *m_frame;
     const scene::Material& mat = *m_mat;
     const scene::SurfacePoint& sp = *m_sp;
     const PathState& ps = m_ps;
     const optics::BsdfSample bs =
         mat.sample(v.wo, m_u(kDimBsdfLobe), {m_u(kDimBsdfU1), m_u(kDimBsdfU2)}, m_w, sp.uv, v.front);
+    if (delta_only && !bs.is_specular()) return;
     Continuation cont;
     if (!render::continue_path(v, bs, m_beta, cont)) return;
 

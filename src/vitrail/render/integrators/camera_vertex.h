@@ -67,6 +67,9 @@ public:
     // straight through a sheet, but nothing else).
     bool scatters() const { return !m_beyond_depth || m_mat->passes_shadow_rays(); }
     bool at_specular_surface() const { return m_mat->is_specular(); }
+    // A surface with a delta lobe (scene::MaterialModel::has_delta_lobe) that this integrator
+    // follows besides sampling the lights (Kernels::follows_mixed_delta_lobes: `direct` only).
+    bool follow_delta_lobe() const { return m_kernels.follows_mixed_delta_lobes() && m_mat->has_delta_lobe(); }
     // A shadow ray toward each light strategy's sample; with mis, it carries the BSDF pdf of
     // its direction for the weight at arrival (Kernels::shadow_arrive).
     void next_event_estimation(bool mis);
@@ -74,8 +77,9 @@ public:
     // of an unshadowed source of irradiance E_a along the shading normal (docs/scene-format.md,
     // "Ambient term").
     void deposit_ambient();
-    // The BSDF-sampled next segment (roulette: Russian roulette from rr_start_depth on).
-    void continue_path(bool roulette);
+    // The BSDF-sampled next segment (roulette: Russian roulette from rr_start_depth on;
+    // delta_only: only when the sample is a delta lobe's, else the path ends here).
+    void continue_path(bool roulette, bool delta_only = false);
 
 private:
     void deposit(const SampledSpectrum& L) const { m_kernels.deposit(m_ps, L, m_out.counters); }

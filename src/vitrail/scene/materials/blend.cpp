@@ -27,6 +27,7 @@ public:
 
     const char* type_name() const override { return "blend"; }
     bool is_specular() const override { return m_a->is_specular() && m_b->is_specular(); }
+    bool has_delta_lobe() const override { return m_a->has_delta_lobe() || m_b->has_delta_lobe(); }
     SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool front,
                          TransportMode mode) const override {
         const SampledSpectrum wb = m_w.sample(w, uv);

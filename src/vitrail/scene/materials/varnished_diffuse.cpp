@@ -83,6 +83,7 @@ public:
 
     const char* type_name() const override { return "varnished_diffuse"; }
     bool is_specular() const override { return false; }
+    bool has_delta_lobe() const override { return smooth(); }  // the coat's mirror reflection
 
     SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool,
                          TransportMode) const override {
