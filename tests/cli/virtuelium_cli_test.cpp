@@ -433,7 +433,7 @@ TEST(VirtueliumCli, PolarCameraSeesPlusYOnTheRight) {
 }
 
 TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
-    const std::string dir = data_dir("bad", {"glass.xml"});
+    const std::string dir = data_dir("bad", {"glass.xml", "km.xml"});
     auto write = [&](const std::string& name, const std::string& inner) {
         std::ofstream(fs::path(dir) / name)
             << "<scenery version=\"2\" spectrum=\"bands4.xml\">\n<renderer type=\"SimpleRenderer\"/>\n"
@@ -453,8 +453,10 @@ TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
          "not supported yet: <source type=\"Surface\"> (one-sided Lambertian point emitters) at " + dir +
              "/surf.xml:6"},
         {"film.xml",
-         "<surface><geometry type=\"Sphere\" radius=\"1\"/><material type=\"Layered\">\n<layer medium=\"grey\" "
-         "thickness=\"1E-7\"/></material><medium name=\"grey\"/></surface>",
+         "<medium name=\"glass\" indices=\"glass.xml\"/><medium name=\"paint\" pigments=\"km.xml\"/><surface>"
+         "<geometry type=\"Sphere\" radius=\"1\"/><material type=\"Layered\">\n<layer medium=\"glass\" "
+         "thickness=\"1E-3\"/><layer medium=\"paint\" thickness=\"1E-4\"/></material><medium name=\"grey\"/>"
+         "</surface>",
          "not supported yet: a <layer> stack mixing Kubelka-Munk, diffuse and Fresnel media at " + dir + "/film.xml:5"},
         {"unknown.xml", "<lamp/>", dir + "/unknown.xml:5: <lamp>: not an element of <scenery>"},
         {"undeclared.xml", "<surface><geometry type=\"Sphere\" radius=\"1\"/>\n<medium name=\"stone\"/></surface>",
@@ -503,7 +505,8 @@ TEST(VirtueliumCli, DemoScenes) {
     // a feature vitrail lacks, an old syntax or a malformed file.
     const std::set<std::string> importing = {"Beckmann.xml", "Transform.xml",   "Ward.xml",        "Bronze.xml",
                                              "Electrum.xml", "Material_01.xml", "Material_02.xml", "Pigment.xml",
-                                             "Ambient.xml",  "Bump.xml",        "Earth.xml",       "Texture.xml"};
+                                             "Ambient.xml",  "Bump.xml",        "Earth.xml",       "Texture.xml",
+                                             "Map.xml"};
     int imported = 0;
     for (const auto& s : scenes) {
         const std::string dir = tmp("demo_" + s.stem().string());
@@ -525,7 +528,8 @@ TEST(VirtueliumCli, DemoScenes) {
             {"Material_01.xml", {"layered", "varnished_diffuse", "rough_diffuse", "conductor", "dielectric"}},
             {"Material_02.xml", {"layered"}},
             {"Pigment.xml", {"pigment_layer", "blend"}},
-            {"Texture.xml", {"blend", "varnished_diffuse"}}};
+            {"Texture.xml", {"blend", "varnished_diffuse"}},
+            {"Map.xml", {"blend", "conductor", "diffuse"}}};
         if (auto it = types.find(s.filename().string()); it != types.end()) {
             const auto j = nlohmann::json::parse(test::slurp(dir + "/scene.json"));
             for (const auto& t : it->second) {

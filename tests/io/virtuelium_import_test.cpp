@@ -574,6 +574,31 @@ TEST(VirtueliumImport, VarnishedDiffuseMediumAndFresnelLayerOverADiffuseMedium) 
     EXPECT_FALSE(v.contains("roughness"));
 }
 
+// An opaque <layer> hides what lies below it (Map.xml: a 5 mm gold layer, or a grey one, over a
+// diffuse ball): the stack ends there, its medium is the inside; what lies above it stays.
+TEST(VirtueliumImport, AnOpaqueLayerEndsTheStack) {
+    const auto metal = import_scene(scene_file(
+        "gold_layer.xml",
+        one_surface(kMedia, R"(<material type="Layered"><layer medium="goldk" thickness="5e-3"/></material>)"
+                            R"(<medium name="km"/>)")));
+    const auto& c = material_of_type(metal, "conductor");
+    EXPECT_TRUE(c.contains("material"));
+    for (const auto& [name, m] : metal.scene["materials"].items())
+        EXPECT_NE(m["type"], "pigment_layer") << name << ": the medium below the gold is hidden";
+    const auto grey = import_scene(scene_file(
+        "grey_layer.xml",
+        one_surface(kMedia, R"(<material type="Layered"><layer medium="coat" thickness="1e-5"/>)"
+                            R"(<layer medium="grey" thickness="5e-3"/><layer medium="glass" thickness="1e-3"/>)"
+                            R"(</material><medium name="gold"/>)")));
+    // The coat over the grey layer: a varnished diffuse of grey 0.5 (the glass and the gold below
+    // are hidden).
+    const auto& v = material_of_type(grey, "varnished_diffuse");
+    EXPECT_DOUBLE_EQ(v["ior"].get<double>(), 1.5);
+    EXPECT_EQ(file_named(grey, v["reflectance"]).text, "wavelength_nm,value\n400,0.5\n500,0.5\n600,0.5\n700,0.5\n");
+    for (const auto& [name, m] : grey.scene["materials"].items()) EXPECT_NE(m["type"], "conductor") << name;
+    EXPECT_FALSE(grey.notes.empty());
+}
+
 TEST(VirtueliumImport, DiffuseTransmittanceIsADiffuseTransmissionSheet) {
     // A medium that reflects 0.5 and "transmits" 0.2: Virtuelium divides the transmittance by
     // 1 - reflectance, tau = 0.2 / 0.5 = 0.4.

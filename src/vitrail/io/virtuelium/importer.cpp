@@ -833,6 +833,24 @@ private:
         }
         if (!(roughness >= 0)) fail(m_path, m ? *m : at, "roughness must be >= 0");
         const XmlElement& where = m ? *m : at;
+        // An opaque layer (a `spectrum` medium, or opaque="1": a metal) hides what lies below it:
+        // the stack ends there, and that layer's medium is the surface's inside (Kubelka-Munk
+        // layers keep their own model: their thickness is what they are about).
+        for (size_t i = 0; i < layers.size(); ++i) {
+            const Medium& lm = *layers[i].medium;
+            if (!lm.opaque || lm.pigments) continue;
+            if (i + 1 < layers.size() || !in.builtin)
+                note(fmt::format("{}:{}: the opaque <layer> '{}' hides what lies below it (the stack ends there)",
+                                 m_path, layers[i].at->line, lm.name));
+            layers.resize(i);
+            return layered_over(out, lm, layers, roughness, where, at);
+        }
+        return layered_over(out, in, layers, roughness, where, at);
+    }
+
+    // A Layered material over the inside medium `in` (the layers above it, outside first).
+    std::string layered_over(const Medium& out, const Medium& in, const std::vector<StackLayer>& layers,
+                             double roughness, const XmlElement& where, const XmlElement& at) {
         if (!layers.empty()) return layer_stack(out, in, layers, roughness, where, at);
         const std::vector<double> n_out = outside_index(out, at);
         if (in.pigments)
