@@ -81,12 +81,13 @@ TEST(Analytic, PathEqualsDirectWhereOnlyDirectLightExists) {
     for (size_t i = 0; i < ld.data.size(); ++i) EXPECT_FLOAT_EQ(ld.data[i], lp.data[i]);
 }
 
-// The direct integrator follows the delta lobes of surfaces that also have others: a floor of a
+// Every integrator follows the delta lobes of surfaces that also have others: a floor of a
 // smooth varnish over a black body, and a blend of black diffuse and a mirror conductor, under a
 // constant sky of radiance 1 seen from straight above, show the sky's reflection, F(0) (times
-// the blend's weight), as the path tracer does (it was black: light sampling cannot see a
-// delta lobe).
-TEST(Analytic, DirectFollowsTheDeltaLobesOfMixedSurfaces) {
+// the blend's weight), as the path tracer does, and so do photon mapping and sppm (all three were
+// black: light sampling cannot see a delta lobe, and photon mapping's gathering rays that escape
+// add nothing).
+TEST(Analytic, EveryIntegratorFollowsTheDeltaLobesOfMixedSurfaces) {
     const double n = 1.5, eta = 0.2, k = 3.0, w = 0.4;
     const double f_varnish = (n - 1) * (n - 1) / ((n + 1) * (n + 1));
     const double f_mirror = ((eta - 1) * (eta - 1) + k * k) / ((eta + 1) * (eta + 1) + k * k);
@@ -96,25 +97,34 @@ TEST(Analytic, DirectFollowsTheDeltaLobesOfMixedSurfaces) {
                         {"b", {{"type", "conductor"}, {"eta", eta}, {"k", k}}},
                         {"weight", w}};
     for (const auto& [material, expected] : {std::pair{varnish, f_varnish}, std::pair{blend, w * f_mirror}}) {
-        double mean[2];
-        for (int integ = 0; integ < 2; ++integ) {
+        double mean[4];
+        for (int integ = 0; integ < 4; ++integ) {
             Json j;
             j["camera"] = {{"eye", {0, 0, 5}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}},
                            {"fov_deg", 4},     {"width", 8},          {"height", 8}};
-            j["render"] = {{"spp", 256}, {"integrator", integ ? "path" : "direct"}, {"max_depth", 4}, {"seed", 5}};
+            j["render"] = {{"spp", 256}, {"integrator", integ == 0 ? "direct" : integ == 1 ? "path" : integ == 2 ? "photon" : "sppm"}, {"max_depth", 4}, {"seed", 5}};
             j["materials"] = {{"ground", material}};
             j["meshes"] = Json::array({{{"file", "plane"}}});
             j["lights"] = Json::array({{{"type", "environment"}, {"radiance", 1.0}}});
             auto s = test::scene_from(j, plane_mesh(0));
             s.settings.wavelengths = {300.0f, 1000.0f};  // flat pdf: a flat spectrum exact per sample
+            if (integ >= 2) {  // few photons: the black body and the black diffuse store none worth reading
+                s.settings.spp = 64;
+                s.settings.photon.photons = 2000;
+                s.settings.photon.passes = 4;
+                s.settings.photon.final_gather_rays = 4;
+            }
             mean[integ] = test::channel_mean(render_spectral(s), 0);
         }
         const std::string name = material["type"].get<std::string>();
-        // The varnish is exact per sample (its lobe choice is weighted); the blend's choice of
-        // the mirror, probability w, over 16384 samples: 1.9 % standard error.
+        // The varnish is exact per sample (over a black body its coat is always chosen); the
+        // blend's choice of the mirror, probability w, over 16384 samples (photon, sppm: 4096):
+        // 1.9 % (3.8 %) standard error.
         const double tol = name == "blend" ? 0.08 * expected : 0.01 * expected;
         EXPECT_NEAR(mean[0], expected, tol) << name << ", direct";
         EXPECT_NEAR(mean[1], expected, tol) << name << ", path";
+        EXPECT_NEAR(mean[2], expected, 2 * tol) << name << ", photon";
+        EXPECT_NEAR(mean[3], expected, 2 * tol) << name << ", sppm";
     }
 }
 

@@ -28,7 +28,7 @@ Kernels::Kernels(const scene::Scene& scene, Film& film, bool direct)
     : m_scene(scene),
       m_film(film),
       m_direct(direct),
-      m_mixed_delta(direct && scene.settings.integrator == scene::IntegratorKind::Direct),
+      m_mixed_delta(direct),
       m_lights(scene) {
     for (const auto& m : scene.materials) {
         m_pass_through |= m.passes_shadow_rays();

@@ -58,9 +58,9 @@ public:
     const scene::Scene& scene() const { return m_scene; }
     Film& film() const { return m_film; }
     bool scene_has_pass_through() const { return m_pass_through; }
-    // The `direct` integrator itself (not photon mapping's camera pass, whose final gathering
-    // already follows a surface's delta lobes to the map): at a surface with a delta lobe
-    // beside its others, that lobe is followed too (render/integrators/direct.cpp).
+    // The direct kernels (the `direct` integrator, photon mapping's camera pass): at a surface
+    // with a delta lobe beside its others, that lobe is followed too (render/integrators/
+    // direct.cpp); photon mapping's final gathering then leaves it out (map_kernels.cpp).
     bool follows_mixed_delta_lobes() const { return m_mixed_delta; }
 
     PathState camera_path(uint32_t x, uint32_t y, uint32_t sample) const;

@@ -68,7 +68,7 @@ public:
     bool scatters() const { return !m_beyond_depth || m_mat->passes_shadow_rays(); }
     bool at_specular_surface() const { return m_mat->is_specular(); }
     // A surface with a delta lobe (scene::MaterialModel::has_delta_lobe) that this integrator
-    // follows besides sampling the lights (Kernels::follows_mixed_delta_lobes: `direct` only).
+    // follows besides sampling the lights (Kernels::follows_mixed_delta_lobes: the direct kernels).
     bool follow_delta_lobe() const { return m_kernels.follows_mixed_delta_lobes() && m_mat->has_delta_lobe(); }
     // A shadow ray toward each light strategy's sample; with mis, it carries the BSDF pdf of
     // its direction for the weight at arrival (Kernels::shadow_arrive).

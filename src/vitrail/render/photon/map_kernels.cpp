@@ -103,6 +103,10 @@ void MapKernels::at_vertex(const PathState& ps, const scene::SurfacePoint& sp, c
         const uint64_t stream = sample_stream(m_scene.settings.seed, ps.pixel, ps.sample, branch);
         auto u = [&](uint32_t d) { return sample_1d(stream, d); };
         const optics::BsdfSample bs = mat.sample(v.wo, u(0), {u(1), u(2)}, w, sp.uv, v.front);
+        // A delta lobe is the camera path's own continuation (render/integrators/direct.cpp): a
+        // gathering ray leaves it out (the estimate of the other lobes stays unbiased: their
+        // samples keep their f / pdf).
+        if (bs.is_specular() && m_kernels.follows_mixed_delta_lobes()) continue;
         Continuation cont;
         if (!continue_path(v, bs, beta, cont)) continue;
         PathState g = ps;
