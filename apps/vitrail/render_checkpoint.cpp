@@ -13,6 +13,7 @@
 #include "commands.h"
 #include "output.h"
 #include "vitrail/core/error.h"
+#include "vitrail/core/paths.h"
 #include "vitrail/core/input_file.h"
 
 namespace vitrail::app {
@@ -186,6 +187,7 @@ void remove_checkpoint(const CheckpointArgs& a) {
     if (a.file.empty()) return;
     std::error_code ec;
     fs::remove(a.file, ec);
+    remove_stale_temporaries(a.file);  // of a render of this checkpoint killed mid-write
 }
 
 }  // namespace vitrail::app

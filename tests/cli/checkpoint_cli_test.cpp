@@ -147,15 +147,21 @@ TEST_P(CheckpointCli, KillDashNineAtARandomMomentThenResumeFinishesBitIdentical)
     ASSERT_NE(s.exit_code, 124) << "timed out\n" << s.err;
     ASSERT_TRUE(fs::exists(ckpt)) << s.err;
     EXPECT_FALSE(fs::exists(out)) << "a killed render leaves no image";
-    // Nothing but the checkpoint (no temporary of an interrupted write) beside it.
-    int entries = 0;
-    for (const auto& e : fs::directory_iterator(fs::path(ckpt).parent_path()))
-        entries += e.path().filename().string().find(fs::path(ckpt).filename().string() + ".") == 0 &&
-                   e.path().extension() != ".log";
-    EXPECT_EQ(entries, 0);
+    // Nothing but the checkpoint beside it: no temporary of an interrupted write, but for the one
+    // a kill between its link and its rename leaves (core/paths.h: two system calls), which the
+    // resumed render removes.
+    auto temporaries = [&] {
+        int n = 0;
+        for (const auto& e : fs::directory_iterator(fs::path(ckpt).parent_path()))
+            n += e.path().filename().string().find(fs::path(ckpt).filename().string() + ".") == 0 &&
+                 e.path().extension() != ".log";
+        return n;
+    };
+    EXPECT_LE(temporaries(), 1);
     const auto r = resume(prefix_of(c), ckpt);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(same_bytes(out, ref)) << "resumed image differs (killed after " << delay_ms << " ms)\n" << r.err;
+    EXPECT_EQ(temporaries(), 0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, CheckpointCli,

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <csignal>
 #include <filesystem>
@@ -79,6 +81,29 @@ TEST(OutputFiles, AFailedWriteKeepsTheOldFileAndLeavesNoTemporary) {
     EXPECT_NE(what.find("a.txt: cannot write"), std::string::npos) << what;
     EXPECT_EQ(slurp(d + "/a.txt"), "old");
     EXPECT_EQ(entries(d), 1u);
+}
+
+// A process killed (SIGKILL) between naming its temporary and renaming it leaves
+// target.tmp<pid>.<n>: the next write of that target removes it once that process is gone, and
+// leaves alone a live process's temporary, another target's and other names.
+TEST(OutputFiles, TheNextWriteRemovesAKilledWritersTemporary) {
+    const std::string d = fresh_dir("atomic_stale");
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) _exit(0);
+    ASSERT_EQ(::waitpid(child, nullptr, 0), child);  // a pid no process has now
+    const std::string stale = d + "/a.ckpt.tmp" + std::to_string(child) + ".3";
+    const std::string live = d + "/a.ckpt.tmp" + std::to_string(::getppid()) + ".0";
+    const std::string other = d + "/b.ckpt.tmp" + std::to_string(child) + ".0";
+    const std::string odd = d + "/a.ckpt.tmpx.0";
+    for (const auto& f : {stale, live, other, odd}) std::ofstream(f) << "partial";
+    write_file_atomically(d + "/a.ckpt", "complete");
+    EXPECT_EQ(slurp(d + "/a.ckpt"), "complete");
+    EXPECT_FALSE(fs::exists(stale));
+    EXPECT_TRUE(fs::exists(live)) << "a live process's temporary";
+    EXPECT_TRUE(fs::exists(other)) << "another target's";
+    EXPECT_TRUE(fs::exists(odd));
+    EXPECT_EQ(entries(d), 4u);
 }
 
 TEST(OutputFiles, NeverReplacesAFolderOrAFifo) {

@@ -1,6 +1,7 @@
 #include "vitrail/core/paths.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -42,6 +43,28 @@ fs::path temp_path_for(const fs::path& target) {
     fs::path tmp = target;
     tmp += fmt::format(".tmp{}.{}", static_cast<long>(::getpid()), counter++);
     return tmp;
+}
+
+void remove_stale_temporaries(const fs::path& target) {
+    const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    const std::string prefix = target.filename().string() + ".tmp";
+    std::error_code ec;
+    for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+        // <pid>.<n>, digits only.
+        const size_t dot = name.find('.', prefix.size());
+        if (dot == std::string::npos || dot == prefix.size() || dot + 1 == name.size()) continue;
+        bool digits = true;
+        for (size_t i = prefix.size(); i < name.size(); ++i)
+            digits &= i == dot || (name[i] >= '0' && name[i] <= '9');
+        if (!digits || dot - prefix.size() > 9) continue;
+        const long pid = std::stol(name.substr(prefix.size(), dot - prefix.size()));
+        if (pid <= 0 || pid == static_cast<long>(::getpid())) continue;
+        if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive (or not ours to judge)
+        std::error_code rm;
+        fs::remove(it->path(), rm);
+    }
 }
 
 void commit_temp(const fs::path& temp, const fs::path& target) {
@@ -88,6 +111,7 @@ void write_file_atomically(const fs::path& target, std::string_view bytes) { wri
 
 void write_file_atomically(const fs::path& target, std::initializer_list<std::string_view> bytes) {
     const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+    remove_stale_temporaries(target);
     // Never replace a folder, a device or a FIFO by a file.
     struct stat st {};
     if (::stat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode))

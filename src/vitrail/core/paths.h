@@ -19,7 +19,9 @@ std::filesystem::path writable_temp_dir(const std::string& option);
 // Writes `bytes` to `target` atomically, the one way every writer of vitrail's outputs commits
 // a file: the data go to an unnamed file in the target's folder (Linux O_TMPFILE), which is
 // given a name (linkat) only once complete and then renamed over `target`, so a process killed
-// mid-way leaves nothing behind. Where the file system has no O_TMPFILE, a named temporary
+// mid-way leaves nothing behind, except when killed (SIGKILL) between the link and the rename,
+// two system calls: that temporary is removed by the next write of `target`
+// (remove_stale_temporaries). Where the file system has no O_TMPFILE, a named temporary
 // (temp_path_for) is used instead. Errors of write and of close (a full disk) are InputErrors
 // naming `target`; on any error nothing is left behind.
 void write_file_atomically(const std::filesystem::path& target, std::string_view bytes);
@@ -32,11 +34,17 @@ void write_file_atomically(const std::filesystem::path& target, std::initializer
 template <typename F>
 void write_atomically(const std::filesystem::path& target, F&& write);
 
+// target.tmp<pid>.<n>: the name of a temporary of `target` (unique within this process).
 std::filesystem::path temp_path_for(const std::filesystem::path& target);
 void commit_temp(const std::filesystem::path& temp, const std::filesystem::path& target);
+// Removes the temporaries of `target` (temp_path_for's names) whose process is no longer alive:
+// a process killed between naming its temporary and renaming it leaves one (write_file_atomically
+// and write_atomically call this first; so does removing a finished render's checkpoint).
+void remove_stale_temporaries(const std::filesystem::path& target);
 
 template <typename F>
 void write_atomically(const std::filesystem::path& target, F&& write) {
+    remove_stale_temporaries(target);
     const auto tmp = temp_path_for(target);
     try {
         write(tmp);

@@ -25,11 +25,7 @@ Kernels::Kernels(const scene::Scene& scene, Film& film)
     : Kernels(scene, film, scene.settings.integrator == scene::IntegratorKind::Direct) {}
 
 Kernels::Kernels(const scene::Scene& scene, Film& film, bool direct)
-    : m_scene(scene),
-      m_film(film),
-      m_direct(direct),
-      m_mixed_delta(direct),
-      m_lights(scene) {
+    : m_scene(scene), m_film(film), m_direct(direct), m_lights(scene) {
     for (const auto& m : scene.materials) {
         m_pass_through |= m.passes_shadow_rays();
         m_pane_material.push_back(m.passes_shadow_rays() ? 1 : 0);

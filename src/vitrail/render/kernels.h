@@ -61,7 +61,7 @@ public:
     // The direct kernels (the `direct` integrator, photon mapping's camera pass): at a surface
     // with a delta lobe beside its others, that lobe is followed too (render/integrators/
     // direct.cpp); photon mapping's final gathering then leaves it out (map_kernels.cpp).
-    bool follows_mixed_delta_lobes() const { return m_mixed_delta; }
+    bool follows_mixed_delta_lobes() const { return m_direct; }
 
     PathState camera_path(uint32_t x, uint32_t y, uint32_t sample) const;
     // sp: the surface at the closest hit of ps.ray() at distance t_hit (nullptr for a miss).
@@ -102,7 +102,6 @@ private:
     const scene::Scene& m_scene;
     Film& m_film;
     bool m_direct;
-    bool m_mixed_delta;
     bool m_pass_through = false;
     uint32_t m_lambda_step = 1;  // the wavelength strata's order (camera_path)
     std::vector<uint8_t> m_pane_material;

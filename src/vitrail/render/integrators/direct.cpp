@@ -1,8 +1,9 @@
 // The direct integrator, the paper's local illumination: at the first non-specular vertex the
 // sum over the light sources of F_r(ω_s, ω_o) L_s (n·ω_s) (next-event estimation, no MIS), plus
 // the emitters and sky the camera sees, with specular chains (glass, mirrors) followed up to
-// max_depth, also the delta lobes of surfaces that have others (a smooth varnish). No indirect light. Optionally the non-physical ambient term at that vertex
-// (docs/scene-format.md, "Ambient term").
+// max_depth, and the delta lobes of surfaces that have others too (a smooth varnish). No
+// indirect light. Optionally the non-physical ambient term at that vertex (docs/scene-format.md,
+// "Ambient term").
 #include "vitrail/render/integrators/camera_vertex.h"
 
 namespace vitrail::render::integrators {
