@@ -122,8 +122,8 @@ TEST(InterruptCli, SigintToMpirunEndsTheJobAndLeavesNothingInTmpdir) {
 }
 
 // A batch system's cancel (e.g. scancel) signals every rank itself: the ranks finish the camera
-// round in flight (8 samples of 256, --round-samples 8: out of core the first round would be the
-// whole of this small render; a small image, so that a round is short also under the sanitizers),
+// round in flight (8 samples of 256, --round-samples 8: out of core the first round would be 97 of
+// them; a small image, so that a round is short also under the sanitizers),
 // agree on the stop (rank 0's decision), finalise MPI together and exit 143;
 // rank 0 says so once.
 TEST(InterruptCli, SigtermToEveryRankStopsTheJobTogether) {

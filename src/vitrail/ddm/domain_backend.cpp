@@ -133,9 +133,6 @@ void DomainBackend::share_film(render::Film& film) { m_comm->sum_film(film); }
 bool DomainBackend::agree(bool stop) { return m_comm->broadcast(stop); }
 int64_t DomainBackend::agree_count(int64_t n) { return m_comm->broadcast(n); }
 bool DomainBackend::rounds_are_costly() const { return m_opt.memory_budget_bytes > 0; }
-int64_t DomainBackend::round_sample_budget() const {
-    return rounds_are_costly() ? 4 * render::kRoundSampleBudget : render::kRoundSampleBudget;
-}
 void DomainBackend::guard(const std::function<void()>& render) { m_comm->run_or_abort(render); }
 
 namespace {

@@ -64,8 +64,7 @@ public:
     void share_film(render::Film& film) override;
     bool agree(bool stop) override;
     int64_t agree_count(int64_t n) override;
-    // Out of core (a memory budget) the first round is larger, up to 4 kRoundSampleBudget.
-    int64_t round_sample_budget() const override;
+    // Out of core (a memory budget): the first round as large as kRoundSampleBudget allows.
     bool rounds_are_costly() const override;
     void guard(const std::function<void()>& render) override;
     bool writes_image() const override;

@@ -149,10 +149,9 @@ public:
     // the next camera round, which the driver sizes by its own clock.
     virtual int64_t agree_count(int64_t n) { return n; }
     // The first camera round (render::round_samples; later ones are sized by their measured
-    // time): at most round_sample_budget() samples in all; when rounds_are_costly() (out of core,
-    // ddm::DomainBackend under a memory budget: each round ends in a tail of loads, docs/ddm.md
-    // "Rounds out of core") as many as that allows, up to spp.
-    virtual int64_t round_sample_budget() const { return kRoundSampleBudget; }
+    // time) has at most kRoundSampleBudget samples in all; when rounds_are_costly() (out of
+    // core, ddm::DomainBackend under a memory budget: each round ends in a tail of loads,
+    // docs/ddm.md "Rounds out of core") as many as that allows, up to spp.
     virtual bool rounds_are_costly() const { return false; }
     // Whether this process writes the image (MPI: rank 0 only).
     virtual bool writes_image() const { return true; }

@@ -143,7 +143,7 @@ int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& o
         adaptive && scene.settings.integrator == scene::IntegratorKind::Photon ? photon::kWavelengthGroups : 1;
     const int64_t pixels = int64_t(film.width()) * film.height();
     uint32_t round = round_up(opt.round_samples > 0 ? opt.round_samples
-                                                    : round_samples(spp, pixels, backend.round_sample_budget(),
+                                                    : round_samples(spp, pixels, kRoundSampleBudget,
                                                                     backend.rounds_are_costly()),
                               quantum);
     // Rounds after the first sized by time (renderer.h kRoundSeconds), where the image does not

@@ -86,7 +86,7 @@ std::unique_ptr<Film> make_film(const scene::Scene& scene, const RenderOptions& 
 // the image does not depend on how the samples are grouped (outside adaptive sampling).
 int round_samples(int spp);
 // The first round of an image of `pixels`: round_samples(spp) and at most `budget` samples in all
-// (Backend::round_sample_budget); when `costly` (out of core: a round's tail is a pass of loads
+// (render/backend.h kRoundSampleBudget); when `costly` (out of core: a round's tail is a pass of loads
 // over the scene) as many as `budget` allows, up to spp.
 int round_samples(int spp, int64_t pixels, int64_t budget, bool costly = false);
 // Later rounds (without --round-samples, not adaptive) last about this long, from the measured
