@@ -31,8 +31,8 @@ std::unique_ptr<Film> make_film(const scene::Scene& scene, const RenderOptions& 
 // per pixel keeps the batches as large as one pass over all samples gave for small spp).
 int round_samples(int spp) { return std::min(std::max(spp, 1), std::clamp((spp + 7) / 8, 4, 64)); }
 
-int round_samples(int spp, int64_t pixels, int64_t budget, bool costly) {
-    const int64_t fits = std::max<int64_t>(1, budget / std::max<int64_t>(pixels, 1));
+int round_samples(int spp, int64_t pixels, bool costly) {
+    const int64_t fits = std::max<int64_t>(1, kRoundSampleBudget / std::max<int64_t>(pixels, 1));
     return static_cast<int>(std::min<int64_t>(costly ? std::max(spp, 1) : round_samples(spp), fits));
 }
 
@@ -142,10 +142,8 @@ int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& o
     const uint32_t quantum =
         adaptive && scene.settings.integrator == scene::IntegratorKind::Photon ? photon::kWavelengthGroups : 1;
     const int64_t pixels = int64_t(film.width()) * film.height();
-    uint32_t round = round_up(opt.round_samples > 0 ? opt.round_samples
-                                                    : round_samples(spp, pixels, kRoundSampleBudget,
-                                                                    backend.rounds_are_costly()),
-                              quantum);
+    uint32_t round = round_up(
+        opt.round_samples > 0 ? opt.round_samples : round_samples(spp, pixels, backend.rounds_are_costly()), quantum);
     // Rounds after the first sized by time (renderer.h kRoundSeconds), where the image does not
     // depend on them: not adaptive, no --round-samples.
     const bool timed_rounds = !adaptive && opt.round_samples <= 0;

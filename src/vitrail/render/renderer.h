@@ -45,8 +45,8 @@ struct RenderOptions {
     // them through bare Embree).
     std::vector<geometry::Ray>* record_rays = nullptr;
     std::vector<geometry::Ray>* record_shadow_rays = nullptr;
-    // Samples per pixel of a camera round (0: round_samples(spp, pixels)); the image does not
-    // depend on it (a test option, `vitrail render --round-samples`).
+    // Samples per pixel of every camera round (0: the first round_samples(spp, pixels), later
+    // ones sized by time); the image does not depend on it (a test option, `--round-samples`).
     int round_samples = 0;
     // Checkpoints (render/checkpoint.h, docs/architecture.md "Checkpoints"): when on_checkpoint
     // is set, the driver hands it its state at a round boundary (camera round, sppm pass) once
@@ -85,10 +85,10 @@ std::unique_ptr<Film> make_film(const scene::Scene& scene, const RenderOptions& 
 // Samples per pixel of one camera round: the driver polls for interruption between rounds, and
 // the image does not depend on how the samples are grouped (outside adaptive sampling).
 int round_samples(int spp);
-// The first round of an image of `pixels`: round_samples(spp) and at most `budget` samples in all
-// (render/backend.h kRoundSampleBudget); when `costly` (out of core: a round's tail is a pass of loads
-// over the scene) as many as `budget` allows, up to spp.
-int round_samples(int spp, int64_t pixels, int64_t budget, bool costly = false);
+// The first round of an image of `pixels`: round_samples(spp) and at most kRoundSampleBudget
+// samples in all (render/backend.h); when `costly` (out of core: a round's tail is a pass of
+// loads over the scene) as many as that budget allows, up to spp.
+int round_samples(int spp, int64_t pixels, bool costly = false);
 // Later rounds (without --round-samples, not adaptive) last about this long, from the measured
 // time of the last one, and no longer than the checkpoint interval or the time limit left.
 inline constexpr double kRoundSeconds = 10.0;
