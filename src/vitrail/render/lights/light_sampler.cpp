@@ -109,7 +109,7 @@ SampledSpectrum LightSampler::evaluate(LightSample& s, const SampledWavelengths&
         case LightSample::Source::Sky:
             // The dome part of the pdf; the portal part is added by the shadow ray at each pane
             // it crosses (Kernels::cross_pane), and the contribution divided by the sum at arrival.
-            s.pdf = m_scene.environment.pdf(s.wi) * (m_scene.portals.empty() ? 1.0f : kPortalChoice);
+            s.pdf = m_scene.environment.pdf(s.wi) * (m_scene.portals.empty() ? 1.0f : kDomeChoice);
             return m_scene.environment.eval(s.wi, w);
     }
     return SampledSpectrum(0.0f);

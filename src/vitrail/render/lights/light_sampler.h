@@ -64,8 +64,11 @@ struct LightSample {
     bool sky() const { return source == Source::Sky; }  // pdf is the dome part only: the shadow ray completes it
 };
 
-// The probability with which sky next-event estimation samples through a portal.
+// The probability with which sky next-event estimation samples through a portal (in a scene
+// with portals; the dome's share is the rest). Measured on the nave (docs/architecture.md,
+// "Sky through the windows"): 0.8 and 0.95 were no better.
 inline constexpr float kPortalChoice = 0.5f;
+inline constexpr float kDomeChoice = 1.0f - kPortalChoice;
 
 class LightSampler {
 public:
@@ -112,7 +115,7 @@ public:
     // Solid-angle pdf of sky next-event estimation for direction dir, given the portal part.
     float sky_pdf(Vec3f dir, float portal_pdf) const {
         const float dome = m_scene.environment.pdf(dir);
-        return m_scene.portals.empty() ? dome : kPortalChoice * dome + portal_pdf;
+        return m_scene.portals.empty() ? dome : kDomeChoice * dome + portal_pdf;
     }
     // The pdf portal sampling adds for a direction crossing a pane at distance dist from the
     // vertex, with |cos| cos_pane to the pane's normal: kPortalChoice dist² / (A_portals cos).
