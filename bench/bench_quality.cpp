@@ -6,9 +6,12 @@
 //   relative RMSE of X, Y, Z = RMS(c - c_ref) / mean(c_ref), per pixel and over 8x8-pixel blocks
 //   (block means compared: the noise a viewer sees at a distance);
 //   RMS error of the chromaticity x, y (CIE 1931) over pixels with Y_ref > 1 % of the mean;
-//   mean Y / mean Y_ref - 1 (the bias of the mean).
+//   mean Y / mean Y_ref - 1 (the bias of the mean);
+//   the share of the squared error of Y in the brightest 1 % and 5 % of the reference's pixels.
 // Prints figures, never asserts.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -79,6 +82,25 @@ double chroma_rms(const std::vector<Xyz>& a, const std::vector<Xyz>& ref) {
     return n ? std::sqrt(se / n) : 0.0;
 }
 
+// The share of the squared luminance error in the pixels whose reference luminance is in the
+// brightest fraction q (where the error of a sunlit interior's picture sits: bright windows
+// and sun patches, their edges).
+double bright_share(const std::vector<Xyz>& a, const std::vector<Xyz>& ref, double q) {
+    std::vector<double> y(ref.size());
+    for (size_t i = 0; i < ref.size(); ++i) y[i] = ref[i].y;
+    std::vector<double> sorted = y;
+    const size_t k = std::min(sorted.size() - 1, static_cast<size_t>((1.0 - q) * double(sorted.size())));
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
+    const double threshold = sorted[k];
+    double all = 0, bright = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        const double e = (a[i].y - ref[i].y) * (a[i].y - ref[i].y);
+        all += e;
+        if (y[i] >= threshold) bright += e;
+    }
+    return all > 0 ? bright / all : 0.0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,8 +114,8 @@ int main(int argc, char** argv) {
         const auto ref8 = blocks(ref, ref_img.width, ref_img.height, 8);
         double ref_mean = 0;
         for (const Xyz& c : ref) ref_mean += c.y / ref.size();
-        std::printf("%-40s %7s %7s %7s | %7s %7s %7s | %8s | %8s\n", "image", "rX", "rY", "rZ", "rX8", "rY8", "rZ8",
-                    "dxy", "bias");
+        std::printf("%-40s %7s %7s %7s | %7s %7s %7s | %8s | %8s | %6s %6s\n", "image", "rX", "rY", "rZ", "rX8", "rY8",
+                    "rZ8", "dxy", "bias", "top1%", "top5%");
         for (int i = 2; i < argc; ++i) {
             const ImageF img = vitrail::io::read_exr(argv[i]);
             if (img.width != ref_img.width || img.height != ref_img.height || img.channels < 3) {
@@ -104,8 +126,9 @@ int main(int argc, char** argv) {
             const Xyz e = rel_rmse(p, ref), e8 = rel_rmse(blocks(p, img.width, img.height, 8), ref8);
             double mean = 0;
             for (const Xyz& c : p) mean += c.y / p.size();
-            std::printf("%-40s %7.4f %7.4f %7.4f | %7.4f %7.4f %7.4f | %8.5f | %+8.4f\n", argv[i], e.x, e.y, e.z, e8.x,
-                        e8.y, e8.z, chroma_rms(p, ref), mean / ref_mean - 1);
+            std::printf("%-40s %7.4f %7.4f %7.4f | %7.4f %7.4f %7.4f | %8.5f | %+8.4f | %6.3f %6.3f\n", argv[i], e.x, e.y,
+                        e.z, e8.x, e8.y, e8.z, chroma_rms(p, ref), mean / ref_mean - 1, bright_share(p, ref, 0.01),
+                        bright_share(p, ref, 0.05));
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "%s\n", e.what());

@@ -1523,7 +1523,7 @@ TEST(MaterialDiffuseTransmission, WhiteSheetVanishesInAFurnace) {
                            {"fov_deg", 60},
                            {"width", 12},
                            {"height", 12}};
-            j["render"] = {{"spp", 64}, {"integrator", "path"}, {"max_depth", 1000}, {"seed", 5}};
+            j["render"] = {{"spp", 256}, {"integrator", "path"}, {"max_depth", 1000}, {"seed", 5}};
             j["materials"] = {
                 {"wall", {{"type", "diffuse"}, {"reflectance", 0.5}, {"emission", 1.0}}},
                 {"sheet", {{"type", "diffuse_transmission"}, {"reflectance", rho}, {"transmittance", 1 - rho}}}};
@@ -1532,6 +1532,8 @@ TEST(MaterialDiffuseTransmission, WhiteSheetVanishesInAFurnace) {
             m["room"] = test::box_mesh({0, 0, 0}, {1, 1, 1}, true, "wall");
             m["sheet"] = test::quad_mesh({0, 0, 0.5f}, {1, 0, 0}, {0, 1, 0}, "sheet");
             const ImageF L = render_spectral(test::scene_from(j, m));
+            // 256 spp: over seeds 1, 2, 3, 5 the four cases read 1.987-2.010 (at 64 spp 1.975-2.018,
+            // too close to the tolerance: a change of the pixel positions' sequence crossed it).
             EXPECT_NEAR(test::channel_mean(L, 0), 2.0, 0.02) << "rho " << rho << " eye z " << eye_z;
         }
     }

@@ -33,4 +33,31 @@ struct KeyedRng {
     float next() { return to_unit_float(hash_combine(stream, dim++)); }
 };
 
+// Point i of the two-dimensional Sobol' (0, 2)-sequence (van der Corput's radical inverse in
+// base 2, and Sobol's second dimension), each coordinate XOR-scrambled by a random 32-bit word
+// (Kollig & Keller 2002, "Efficient multidimensional sampling", Computer Graphics Forum 21(3),
+// §2.2 and Fig. 5): every prefix of 2^k points has one point in each of the 2^k elementary
+// intervals of any shape, and with uniformly random scrambles each point is uniform on its own.
+// Coordinates in [0, 1) with 24 bits.
+constexpr uint32_t reverse_bits32(uint32_t v) {
+    v = ((v >> 1) & 0x55555555u) | ((v & 0x55555555u) << 1);
+    v = ((v >> 2) & 0x33333333u) | ((v & 0x33333333u) << 2);
+    v = ((v >> 4) & 0x0f0f0f0fu) | ((v & 0x0f0f0f0fu) << 4);
+    v = ((v >> 8) & 0x00ff00ffu) | ((v & 0x00ff00ffu) << 8);
+    return (v >> 16) | (v << 16);
+}
+constexpr uint32_t sobol2_bits(uint32_t i, uint32_t scramble) {
+    for (uint32_t v = 1u << 31; i; i >>= 1, v ^= v >> 1)
+        if (i & 1) scramble ^= v;
+    return scramble;
+}
+struct Point2 {
+    float x, y;
+};
+constexpr Point2 sobol02(uint32_t i, uint64_t scramble) {
+    const uint32_t x = reverse_bits32(i) ^ static_cast<uint32_t>(scramble);
+    const uint32_t y = sobol2_bits(i, static_cast<uint32_t>(scramble >> 32));
+    return {static_cast<float>(x >> 8) * 0x1p-24f, static_cast<float>(y >> 8) * 0x1p-24f};
+}
+
 }  // namespace vitrail

@@ -9,6 +9,8 @@
 namespace vitrail::render {
 
 namespace {
+// Keys the pixel-position scrambles apart from the paths' random streams (sample_stream).
+constexpr uint64_t kPixelScrambleSalt = 0x5069786c53637231ull;
 // The step a coprime to n closest to n / golden ratio: i -> (i a) mod n visits every residue
 // once, and its first k values are spread like the golden-ratio (Kronecker) sequence k / phi.
 uint32_t golden_step(uint32_t n) {
@@ -45,8 +47,17 @@ PathState Kernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
     const bool corner = cam.pixel_sampling == scene::PixelSampling::Corner;
     const float fx = static_cast<float>(x + static_cast<uint32_t>(cam.crop_x0)),
                 fy = static_cast<float>(y + static_cast<uint32_t>(cam.crop_y0));
-    const bool has_ray = cam.ray(fx + (corner ? 0.0f : sample_1d(stream, kDimPixelX)),
-                                 fy + (corner ? 0.0f : sample_1d(stream, kDimPixelY)), ps.org, ps.dir);
+    // The pixel's samples stratified over its area (core/rng.h sobol02), so that any prefix of
+    // them (an adaptive tile, a time limit) is spread evenly too: the sharp edges of sun patches
+    // and of bright windows are where independent positions were noisiest (docs/architecture.md,
+    // "Noise and adaptive sampling"). The even and the odd samples are two sequences, each with
+    // its own scramble: the noise estimate compares those halves (render/noise.h), which must be
+    // independent estimates of the whole pixel (one sequence splits into its two half-pixels).
+    const Point2 jitter =
+        corner ? Point2{0.0f, 0.0f}
+               : sobol02(sample >> 1, KeyedRng::make_stream(m_scene.settings.seed ^ kPixelScrambleSalt, pixel,
+                                                            sample & 1u));
+    const bool has_ray = cam.ray(fx + jitter.x, fy + jitter.y, ps.org, ps.dir);
     ps.t_lo = 0.0f;
     ps.t_hi = kInfinity;
     for (float& b : ps.beta) b = has_ray ? 1.0f : 0.0f;  // no ray (outside a fisheye's circle): black

@@ -19,7 +19,9 @@ using spectral::SampledWavelengths;
 
 // The random dimensions of a camera path: 0-2 for the camera sample, then a block of 64 per
 // scattering vertex, in which the light sampler has its own (lights::LightDim).
-inline constexpr uint32_t kDimPixelX = 0, kDimPixelY = 1, kDimLambda = 2;
+// (Dimensions 0 and 1 are unused: the pixel position is a scrambled (0, 2)-sequence, Kernels::
+// camera_path.)
+inline constexpr uint32_t kDimLambda = 2;
 constexpr uint32_t vertex_dim(uint32_t vertex) { return 3 + vertex * 64; }
 enum VertexDim : uint32_t { kDimBsdfLobe = 5, kDimBsdfU1 = 6, kDimBsdfU2 = 7, kDimRoulette = 8 };
 
