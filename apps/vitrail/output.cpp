@@ -24,7 +24,9 @@ void add_output_options(CLI::App& cmd, OutputArgs& a) {
                    "PNG exposure: EV100, auto (key 0.18), or auto-per-frame (--time-range); default: the "
                    "scene's, else auto (one for a whole --time-range sequence)");
     cmd.add_option("--tonemap", a.tonemap, "PNG tone mapping: none (clip), reinhard, aces")->capture_default_str();
-    cmd.add_option("--colorspace", a.colorspace, "Output RGB: srgb, display-p3, rec2020, acescg")
+    cmd.add_option("--colorspace", a.colorspace,
+                   "Output RGB: srgb, display-p3, rec2020, acescg, adobe-rgb, prophoto-rgb, or an RGB profile file (9 "
+                   "numbers: the XYZ to linear RGB matrix)")
         ->capture_default_str();
     cmd.add_option("--adaptation", a.adaptation, "Chromatic adaptation: bradford, cat02, vonkries, none")
         ->capture_default_str();

@@ -1,5 +1,6 @@
 // End-to-end tests of `vitrail render`, `info`, `generate` and the bad-input contract
 // (one line naming the file or field, exit code 2, no output file left behind).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 
 #include "support/cli.h"
 #include "support/paths.h"
+#include "vitrail/color/colorspace.h"
 #include "vitrail/io/image_io.h"
 
 using namespace vitrail;
@@ -204,6 +206,45 @@ TEST(Cli, SunTimeAndImageSequence) {
                      "STEP");
 }
 
+TEST(Cli, ColourSpaceByNameOrProfileFile) {
+    // The linear EXR in another space is that space's matrix times sRGB's inverse times the
+    // sRGB EXR (no white balance: both D65); a profile file holding sRGB's matrix gives sRGB's.
+    const std::string base = "render --width 12 --height 8 --spp 2 --quiet -o ";
+    const std::string srgb = tmp("cs_srgb.exr"), adobe = tmp("cs_adobe.exr"), file = tmp("cs_file.exr");
+    ASSERT_EQ(run_vitrail(base + srgb).exit_code, 0);
+    ASSERT_EQ(run_vitrail(base + adobe + " --colorspace adobe-rgb").exit_code, 0);
+    const std::string profile = tmp("srgb_profile.txt");
+    {
+        std::ofstream f(profile);
+        f << "# sRGB, XYZ -> RGB\n";
+        const auto& m = color::RgbColorSpace::srgb().xyz_to_rgb();
+        for (int i = 0; i < 3; ++i) f << fmt::format("{:.12g} {:.12g} {:.12g}\n", m[i][0], m[i][1], m[i][2]);
+    }
+    const auto r = run_vitrail(base + file + " --colorspace " + profile);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    // Channels come back in the file's (alphabetical) order: B, G, R.
+    std::vector<std::string> names;
+    const ImageF a = io::read_exr(srgb, &names), b = io::read_exr(adobe), c = io::read_exr(file);
+    ASSERT_EQ(names, (std::vector<std::string>{"B", "G", "R"}));
+    ASSERT_EQ(a.data.size(), b.data.size());
+    ASSERT_EQ(a.data.size(), c.data.size());
+    const color::Mat3d to_adobe =
+        color::RgbColorSpace::adobe_rgb().xyz_to_rgb() * color::RgbColorSpace::srgb().rgb_to_xyz();
+    double max_rel = 0, max_rel_file = 0, max_v = 0;
+    for (size_t i = 0; i < a.data.size(); i += 3) {
+        const color::Vec3d v{a.data[i + 2], a.data[i + 1], a.data[i]};  // R, G, B
+        const color::Vec3d w = to_adobe * v;
+        for (int k = 0; k < 3; ++k) {
+            max_v = std::max(max_v, std::fabs(w[k]));
+            max_rel = std::max(max_rel, std::fabs(b.data[i + 2 - k] - w[k]));
+            max_rel_file = std::max(max_rel_file, double(std::fabs(c.data[i + k] - a.data[i + k])));
+        }
+    }
+    ASSERT_GT(max_v, 0.0);
+    EXPECT_LT(max_rel / max_v, 1e-5);
+    EXPECT_LT(max_rel_file / max_v, 1e-5);
+}
+
 TEST(Cli, ColourOutputs) {
     const std::string png = tmp("c.png"), lum = tmp("lum.exr"), fc = tmp("fc.png"), spec = tmp("spec.exr");
     auto r = run_vitrail(
@@ -248,6 +289,10 @@ TEST(Cli, ColourOutputs) {
     EXPECT_EQ(slurp(over_png), slurp(auto_png));
     expect_bad_input("render --tonemap sepia -o " + tmp("x.png"), "--tonemap");
     expect_bad_input("render --colorspace cmyk -o " + tmp("x.png"), "--colorspace");
+    // A profile file (nine numbers, XYZ -> linear RGB): a malformed one is one line naming it.
+    const std::string bad_profile = tmp("bad_profile.txt");
+    std::ofstream(bad_profile) << "1 0 0\n0 1 0\n";
+    expect_bad_input("render --colorspace " + bad_profile + " -o " + tmp("x.png"), "bad_profile.txt");
     expect_bad_input("render --white-balance purple -o " + tmp("x.png"), "--white-balance");
     expect_bad_input("render --spectral -o " + tmp("x.png"), "--spectral");
     expect_bad_input("render --observer 5 -o " + tmp("x.png"), "--observer");

@@ -2,13 +2,20 @@
 // functions, exposure, tone maps, false colour.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <cmath>
+#include <fstream>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "vitrail/color/adaptation.h"
 #include "vitrail/color/colorspace.h"
 #include "vitrail/color/illuminants.h"
 #include "vitrail/color/tonemap.h"
 #include "vitrail/core/error.h"
+#include "support/paths.h"
 
 using namespace vitrail;
 using namespace vitrail::color;
@@ -57,6 +64,74 @@ TEST(ColorSpace, WhiteMapsToOnesInEverySpace) {
         for (double v : rgb) EXPECT_NEAR(v, 1.0, 1e-12) << name;
     }
     EXPECT_THROW(RgbColorSpace::by_name("adobe"), InputError);
+}
+
+TEST(ColorSpace, AdobeRgbAndProPhotoMatchPublishedMatrices) {
+    // Adobe RGB (1998) v2005-05 §4.3.4.1 (XYZ -> RGB, its D65 as (0.3127, 0.3290)), printed
+    // to 4 decimals there and to 7 in Lindbloom's tables (same numbers).
+    const double adobe[3][3] = {
+        {2.0413690, -0.5649464, -0.3446944}, {-0.9692660, 1.8760108, 0.0415560}, {0.0134474, -0.1183897, 1.0154096}};
+    expect_matrix_near(RgbColorSpace::adobe_rgb().xyz_to_rgb(), adobe, 6e-4);
+    // ROMM RGB, ISO 22028-2:2013 Annex A (RGB -> XYZ, D50).
+    const double romm[3][3] = {
+        {0.7976749, 0.1351917, 0.0313534}, {0.2880402, 0.7118741, 0.0000857}, {0.0, 0.0, 0.8252100}};
+    expect_matrix_near(RgbColorSpace::prophoto_rgb().rgb_to_xyz(), romm, 6e-4);
+    // Transfers: Adobe's pure gamma 563/256; ROMM's gamma 1.8 with 16 v below 1/512, continuous there.
+    EXPECT_NEAR(adobe_rgb_encode(0.18), std::pow(0.18, 256.0 / 563.0), 1e-12);
+    EXPECT_NEAR(adobe_rgb_encode(1.0), 1.0, 1e-12);
+    EXPECT_NEAR(prophoto_encode(1.0 / 1024), 16.0 / 1024, 1e-12);
+    EXPECT_NEAR(prophoto_encode(0.5), std::pow(0.5, 1 / 1.8), 1e-12);
+    EXPECT_NEAR(prophoto_encode(1.0 / 512 - 1e-12), prophoto_encode(1.0 / 512), 1e-9);
+    EXPECT_EQ(&RgbColorSpace::by_name("Adobe-RGB"), &RgbColorSpace::adobe_rgb());
+    EXPECT_EQ(&RgbColorSpace::by_name("prophoto-rgb"), &RgbColorSpace::prophoto_rgb());
+}
+
+TEST(ColorSpace, AProfileFileIsItsMatrixWithItsWhiteAndBadFilesAreErrorsNamingThem) {
+    const std::string dir = test::test_case_dir("colorspace");
+    auto write = [&](const std::string& name, const std::string& text) {
+        const std::string path = dir + "/" + name;
+        std::ofstream(path) << text;
+        return path;
+    };
+    // The sRGB matrix in Virtuelium's layout (comment lines start with '#'): sRGB's primaries
+    // and D65 come back, linear.
+    const auto& srgb = RgbColorSpace::srgb().xyz_to_rgb();
+    std::string text = "# XYZ -> RGB\n#\n";
+    for (int i = 0; i < 3; ++i) text += fmt::format("{:.9f} {:.9f} {:.9f}\n", srgb[i][0], srgb[i][1], srgb[i][2]);
+    const auto& p = RgbColorSpace::from_profile(write("srgb.txt", text));
+    EXPECT_EQ(p.transfer(), Transfer::Linear);
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_NEAR(p.primary(i).x, RgbColorSpace::srgb().primary(i).x, 1e-6) << i;
+        EXPECT_NEAR(p.primary(i).y, RgbColorSpace::srgb().primary(i).y, 1e-6) << i;
+        EXPECT_NEAR(p.white_xyz()[i], RgbColorSpace::srgb().white_xyz()[i], 1e-6) << i;
+    }
+    const Vec3d one = p.xyz_to_rgb() * p.white_xyz();
+    for (double v : one) EXPECT_NEAR(v, 1.0, 1e-9);
+    EXPECT_EQ(&RgbColorSpace::by_name_or_profile(dir + "/srgb.txt"), &p);  // loaded once
+    // Virtuelium's own Adobe RGB profile is the named space.
+    if (const std::string shared = test::shared_dir(); !shared.empty()) {
+        const auto& a = RgbColorSpace::from_profile(shared + "/virtuelium/data/colorimetry/rgb/AdobeRGB_D65.txt");
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                EXPECT_NEAR(a.xyz_to_rgb()[i][j], RgbColorSpace::adobe_rgb().xyz_to_rgb()[i][j], 6e-4);
+    } else {
+        std::printf("../shared is absent: Virtuelium's AdobeRGB_D65.txt not compared\n");
+    }
+    for (const auto& [name, body, says] : std::vector<std::tuple<std::string, std::string, std::string>>{
+             {"eight.txt", "1 0 0\n0 1 0\n0 1\n", "has 8"},
+             {"word.txt", "1 0 0\n0 one 0\n0 0 1\n", "'one' is not a number"},
+             {"singular.txt", "1 0 0\n1 0 0\n0 0 1\n", "singular"},
+             {"comment.txt", "1 0 0 # identity\n0 1 0\n0 0 1\n", "'#' is not a number"}}) {
+        const std::string path = write(name, body);
+        try {
+            RgbColorSpace::from_profile(path);
+            ADD_FAILURE() << name << " was accepted";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_THROW(RgbColorSpace::by_name_or_profile(dir + "/absent.txt"), InputError);
 }
 
 TEST(ColorSpace, SrgbTransferFunction) {

@@ -444,6 +444,24 @@ TEST(VirtueliumImport, PointSourceIsAPointLightOfThePointsIntensity) {
     EXPECT_NE(bad.find(": <source>: radius must be > 0"), std::string::npos) << bad;
 }
 
+TEST(VirtueliumImport, AnRgbProfileOtherThanSrgbBecomesTheOutputColourSpace) {
+    // Adobe RGB's matrix (Lindbloom's, as Virtuelium ships it): `--colorspace FILE` in the
+    // render options, the file as resolved (beside the scene); sRGB's stays the default.
+    const std::string scene_path = scene_file("adobe.xml", R"(<scenery version="2" spectrum="bands4.xml">
+  <renderer type="SimpleRenderer"/>
+  <camera><geometry type="Perspective"/><colorhandler type="CIE" refObserver="CIE_1931" rgbProfile="adobe.txt"/></camera>
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface><geometry type="Sphere" radius="1"/><medium name="grey"/></surface>)" + std::string(kLamp) + "</scenery>");
+    const fs::path adobe = fs::path(scene_path).parent_path() / "adobe.txt";
+    std::ofstream(adobe) << "# From http://www.brucelindbloom.com\n 2.0413690 -0.5649464 -0.3446944\n"
+                            "-0.9692660  1.8760108  0.0415560\n 0.0134474 -0.1183897  1.0154096\n";
+    const auto s = import_scene(scene_path);
+    ASSERT_EQ(s.render_options.size(), 6u);
+    EXPECT_EQ(s.render_options[2], "--colorspace");
+    EXPECT_EQ(fs::path(s.render_options[3]), adobe);
+    EXPECT_EQ(s.render_options[4], "--white-balance");
+}
+
 TEST(VirtueliumImport, MetalBAndColourHandlerOptions) {
     const std::string body =
         std::string(R"(<scenery version="2" spectrum="bands4.xml"><renderer type="SimpleRenderer" ignoredattr="1"/>

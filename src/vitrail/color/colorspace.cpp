@@ -3,8 +3,14 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
 
 #include "vitrail/core/error.h"
+#include "vitrail/core/input_file.h"
 
 namespace vitrail::color {
 
@@ -52,7 +58,74 @@ const RgbColorSpace& RgbColorSpace::acescg() {
     return s;
 }
 
-std::vector<std::string> RgbColorSpace::names() { return {"srgb", "display-p3", "rec2020", "acescg"}; }
+const RgbColorSpace& RgbColorSpace::adobe_rgb() {
+    static const RgbColorSpace s("adobe-rgb", {0.64, 0.33}, {0.21, 0.71}, {0.15, 0.06}, kD65, Transfer::AdobeRgb);
+    return s;
+}
+const RgbColorSpace& RgbColorSpace::prophoto_rgb() {
+    static const RgbColorSpace s("prophoto-rgb", {0.7347, 0.2653}, {0.1596, 0.8404}, {0.0366, 0.0001},
+                                 xy_to_xyz({0.3457, 0.3585}), Transfer::ProPhoto);
+    return s;
+}
+
+std::vector<std::string> RgbColorSpace::names() {
+    return {"srgb", "display-p3", "rec2020", "acescg", "adobe-rgb", "prophoto-rgb"};
+}
+
+RgbColorSpace RgbColorSpace::from_matrix(std::string name, const Mat3d& xyz_to_rgb, Transfer transfer) {
+    const Mat3d rgb_to_xyz = xyz_to_rgb.inverse();
+    const Vec3d white = rgb_to_xyz * Vec3d{1, 1, 1};
+    Chromaticity p[3];
+    for (int i = 0; i < 3; ++i) p[i] = xyz_to_xy({rgb_to_xyz[0][i], rgb_to_xyz[1][i], rgb_to_xyz[2][i]});
+    // White with Y = 1, as the constructor takes it (a profile's (1, 1, 1) may have another Y).
+    RgbColorSpace s(std::move(name), p[0], p[1], p[2], {white[0] / white[1], 1.0, white[2] / white[1]}, transfer);
+    // Keep the profile's own matrices (the constructor's are the same up to that scale and rounding).
+    s.m_rgb_to_xyz = rgb_to_xyz;
+    s.m_xyz_to_rgb = xyz_to_rgb;
+    return s;
+}
+
+const RgbColorSpace& RgbColorSpace::from_profile(const std::string& path) {
+    static std::mutex mutex;
+    static std::map<std::string, std::unique_ptr<RgbColorSpace>> loaded;
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (auto it = loaded.find(path); it != loaded.end()) return *it->second;
+    std::istringstream in(read_text_input(path, "RGB profile"));
+    std::vector<double> m;
+    std::string line;
+    while (std::getline(in, line)) {
+        if (!line.empty() && line[0] == '#') continue;  // '#' only at the start of a line
+        std::istringstream ls(line);
+        std::string tok;
+        while (ls >> tok) {
+            char* end = nullptr;
+            const double v = std::strtod(tok.c_str(), &end);
+            if (end == tok.c_str() || *end != '\0' || !std::isfinite(v))
+                input_error("{}: '{}' is not a number (an RGB profile is nine numbers, the XYZ to RGB matrix)", path,
+                            tok);
+            m.push_back(v);
+        }
+    }
+    if (m.size() != 9)
+        input_error("{}: an RGB profile is nine numbers (the XYZ to RGB matrix), this one has {}", path, m.size());
+    Mat3d mat;
+    for (int i = 0; i < 9; ++i) mat[i / 3][i % 3] = m[i];
+    const double det = mat.determinant();
+    if (!(std::fabs(det) > 1e-9) || !std::isfinite(det)) input_error("{}: the RGB profile's matrix is singular", path);
+    RgbColorSpace s = from_matrix(path, mat, Transfer::Linear);
+    if (!(s.white_xyz()[1] > 0)) input_error("{}: the RGB profile's white (RGB 1, 1, 1) has no luminance", path);
+    return *loaded.emplace(path, std::make_unique<RgbColorSpace>(std::move(s))).first->second;
+}
+
+const RgbColorSpace& RgbColorSpace::by_name_or_profile(const std::string& choice) {
+    std::string n = choice;
+    std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return std::tolower(c); });
+    for (const auto& name : names())
+        if (n == name) return by_name(choice);
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(choice, ec)) return from_profile(choice);
+    return by_name(choice);  // the unknown-name error
+}
 
 const RgbColorSpace& RgbColorSpace::by_name(const std::string& name) {
     std::string n = name;
@@ -61,7 +134,12 @@ const RgbColorSpace& RgbColorSpace::by_name(const std::string& name) {
     if (n == "display-p3" || n == "p3") return display_p3();
     if (n == "rec2020" || n == "rec.2020" || n == "bt2020") return rec2020();
     if (n == "acescg") return acescg();
-    input_error("unknown colour space '{}' (expected srgb, display-p3, rec2020 or acescg)", name);
+    if (n == "adobe-rgb" || n == "adobergb") return adobe_rgb();
+    if (n == "prophoto-rgb" || n == "prophoto" || n == "romm") return prophoto_rgb();
+    input_error(
+        "unknown colour space '{}' (expected srgb, display-p3, rec2020, acescg, adobe-rgb, prophoto-rgb, or an RGB "
+        "profile file)",
+        name);
 }
 
 double srgb_encode(double v) {
@@ -83,11 +161,24 @@ double rec2020_encode(double v) {
     return alpha * std::pow(v, 0.45) - (alpha - 1.0);
 }
 
+double adobe_rgb_encode(double v) {
+    if (!(v > 0.0)) return 0.0;
+    return std::pow(v, 256.0 / 563.0);
+}
+
+double prophoto_encode(double v) {
+    if (!(v > 0.0)) return 0.0;
+    if (v < 1.0 / 512.0) return 16.0 * v;
+    return std::pow(v, 1.0 / 1.8);
+}
+
 double encode(Transfer t, double v) {
     switch (t) {
         case Transfer::Srgb: return srgb_encode(v);
         case Transfer::Rec2020: return rec2020_encode(v);
         case Transfer::Linear: return std::max(0.0, v);
+        case Transfer::AdobeRgb: return adobe_rgb_encode(v);
+        case Transfer::ProPhoto: return prophoto_encode(v);
     }
     return v;
 }

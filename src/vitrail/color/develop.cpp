@@ -30,7 +30,7 @@ void validate(const DevelopChoice& c) {
         input_error("--tonemap: {}", e.what());
     }
     try {
-        RgbColorSpace::by_name(c.colorspace);
+        RgbColorSpace::by_name_or_profile(c.colorspace);
     } catch (const InputError& e) {
         input_error("--colorspace: {}", e.what());
     }
@@ -51,7 +51,7 @@ void validate(const DevelopChoice& c) {
 DevelopSettings develop_settings(const DevelopChoice& c, const spectral::PiecewiseLinearSpectrum* dominant,
                                  std::optional<double> scene_ev) {
     DevelopSettings d;
-    d.colorspace = &RgbColorSpace::by_name(c.colorspace);
+    d.colorspace = &RgbColorSpace::by_name_or_profile(c.colorspace);
     d.adaptation = parse_adaptation(c.adaptation);
     d.tonemap = parse_tonemap(c.tonemap);
     if (c.white_balance == "auto") {

@@ -16,7 +16,7 @@ namespace vitrail::color {
 struct DevelopChoice {
     std::string exposure;                // EV100, "auto" (key 0.18), or "": the scene's, else auto
     std::string tonemap = "aces";        // none | reinhard | aces (PNG)
-    std::string colorspace = "srgb";     // srgb | display-p3 | rec2020 | acescg
+    std::string colorspace = "srgb";     // a name (srgb, adobe-rgb, ...) or an RGB profile file (colorspace.h)
     std::string adaptation = "bradford"; // bradford | cat02 | vonkries | none
     std::string white_balance = "none";  // none | auto (the scene's dominant light) | D65 | A | <CCT>K | a CSV
 };

@@ -451,9 +451,9 @@ private:
             fail(m_path, c, fmt::format("refObserver=\"{}\": expected CIE_1931 or CIE_1964", obs));
         if (!c.has("rgbProfile")) fail(m_path, c, "a CIE colour handler needs rgbProfile=\"<matrix file>\"");
         const std::string profile = resolve(text(c, "rgbProfile"), m_path, c, "rgbProfile");
-        if (!is_srgb_profile(profile, c))
-            not_yet(m_path, c,
-                    fmt::format("rgbProfile \"{}\" (vitrail writes sRGB; other profiles)", text(c, "rgbProfile")));
+        // sRGB is vitrail's default output; any other matrix is `--colorspace FILE` (a linear
+        // space with that matrix and its white, color/colorspace.h), in the notes.
+        const bool srgb = is_srgb_profile(profile, c);
         // The white adapted from, and to.
         std::string from = "D65";
         if (c.has("illumX") || c.has("illumY") || c.has("illumZ") || c.has("illum"))
@@ -473,6 +473,7 @@ private:
             fail(m_path, c, fmt::format("method=\"{}\": expected Scale, Bradford, VonKries or CIECAT02", method));
         auto& ro = m_out.render_options;
         ro = {"--tonemap", "none"};
+        if (!srgb) ro.insert(ro.end(), {"--colorspace", profile});
         if (!out) {
             ro.insert(ro.end(), {"--white-balance", "none"});  // Virtuelium adapts only to a given destination
         } else {
