@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "vitrail/color/colorspace.h"
 #include "vitrail/core/error.h"
 #include "vitrail/core/input_file.h"
 #include "vitrail/core/math.h"
@@ -507,26 +508,17 @@ private:
         unread_note(m_path, c);
     }
 
+    // Whether the profile file (color/colorspace.h from_profile: its errors, here at the
+    // element's line) is sRGB's matrix, to 2e-3.
     bool is_srgb_profile(const std::string& file, const XmlElement& c) {
-        std::istringstream in(read_text_input(file, "RGB profile"));
-        std::vector<double> m;
-        std::string line;
-        while (std::getline(in, line)) {
-            if (!line.empty() && line[0] == '#') continue;  // '#' only at the start of a line
-            std::istringstream ls(line);
-            std::string tok;
-            while (ls >> tok) {
-                char* end = nullptr;
-                const double v = std::strtod(tok.c_str(), &end);
-                if (*end != '\0' || !std::isfinite(v))
-                    fail(m_path, c, fmt::format("{}: '{}' is not a number", file, tok));
-                m.push_back(v);
-            }
+        const color::Mat3d* m = nullptr;
+        try {
+            m = &color::RgbColorSpace::from_profile(file).xyz_to_rgb();
+        } catch (const InputError& e) {
+            fail(m_path, c, e.what());
         }
-        if (m.size() != 9)
-            fail(m_path, c, fmt::format("{}: an RGB profile has 9 numbers, this one {}", file, m.size()));
         for (int i = 0; i < 9; ++i)
-            if (std::abs(m[i] - kSrgbFromXyz[i]) > 2e-3) return false;
+            if (std::abs((*m)[i / 3][i % 3] - kSrgbFromXyz[i]) > 2e-3) return false;
         return true;
     }
 
