@@ -460,6 +460,12 @@ TEST(VirtueliumImport, AnRgbProfileOtherThanSrgbBecomesTheOutputColourSpace) {
     EXPECT_EQ(s.render_options[2], "--colorspace");
     EXPECT_EQ(fs::path(s.render_options[3]), adobe);
     EXPECT_EQ(s.render_options[4], "--white-balance");
+    // A malformed profile: one line naming the scene's line and the profile.
+    std::ofstream(adobe) << "1 0 0\n0 1 0\n";
+    const std::string bad = error_of(scene_path);
+    EXPECT_NE(bad.find("adobe.xml:"), std::string::npos) << bad;
+    EXPECT_NE(bad.find("adobe.txt"), std::string::npos) << bad;
+    EXPECT_NE(bad.find("has 6"), std::string::npos) << bad;
 }
 
 TEST(VirtueliumImport, MetalBAndColourHandlerOptions) {

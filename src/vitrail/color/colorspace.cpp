@@ -88,9 +88,12 @@ RgbColorSpace RgbColorSpace::from_matrix(std::string name, const Mat3d& xyz_to_r
 const RgbColorSpace& RgbColorSpace::from_profile(const std::string& path) {
     static std::mutex mutex;
     static std::map<std::string, std::unique_ptr<RgbColorSpace>> loaded;
+    // Read each time, kept by path and text: a file changed since is read anew.
+    const std::string text = read_text_input(path, "RGB profile");
+    const std::string key = path + '\0' + text;
     const std::lock_guard<std::mutex> lock(mutex);
-    if (auto it = loaded.find(path); it != loaded.end()) return *it->second;
-    std::istringstream in(read_text_input(path, "RGB profile"));
+    if (auto it = loaded.find(key); it != loaded.end()) return *it->second;
+    std::istringstream in(text);
     std::vector<double> m;
     std::string line;
     while (std::getline(in, line)) {
@@ -114,7 +117,7 @@ const RgbColorSpace& RgbColorSpace::from_profile(const std::string& path) {
     if (!(std::fabs(det) > 1e-9) || !std::isfinite(det)) input_error("{}: the RGB profile's matrix is singular", path);
     RgbColorSpace s = from_matrix(path, mat, Transfer::Linear);
     if (!(s.white_xyz()[1] > 0)) input_error("{}: the RGB profile's white (RGB 1, 1, 1) has no luminance", path);
-    return *loaded.emplace(path, std::make_unique<RgbColorSpace>(std::move(s))).first->second;
+    return *loaded.emplace(key, std::make_unique<RgbColorSpace>(std::move(s))).first->second;
 }
 
 const RgbColorSpace& RgbColorSpace::by_name_or_profile(const std::string& choice) {

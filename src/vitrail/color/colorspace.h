@@ -52,9 +52,9 @@ public:
     // InputError otherwise.
     static const RgbColorSpace& by_name(const std::string& name);
     static std::vector<std::string> names();
-    // A matrix profile file (see above; '#' starts a comment line), loaded once per path and kept
-    // for the process; InputError naming the file when it is not nine finite numbers or the
-    // matrix is singular.
+    // A matrix profile file (see above; '#' starts a comment line), kept for the process (one
+    // space per path and content: the reference stays valid); InputError naming the file when it
+    // is not nine finite numbers or the matrix is singular.
     static const RgbColorSpace& from_profile(const std::string& path);
     // A name, else a profile file (what --colorspace takes).
     static const RgbColorSpace& by_name_or_profile(const std::string& choice);
