@@ -444,6 +444,35 @@ TEST(VirtueliumImport, PointSourceIsAPointLightOfThePointsIntensity) {
     EXPECT_NE(bad.find(": <source>: radius must be > 0"), std::string::npos) << bad;
 }
 
+TEST(VirtueliumImport, SurfaceSourceIsALambertianPointEmittingItsPowerIntoItsHalfSpace) {
+    // A Surface source: vitrail's lambertian_point facing the normal, intensity along it
+    // P s_i / pi (x scale^2, as a Point's): the Plane rule as its area vanishes.
+    for (const double scale : {1.0, 0.1}) {
+        const auto s = import_scene(scene_file("surface.xml", scene(R"(
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface><geometry type="Sphere" radius="0.5"/><medium name="grey"/></surface>
+  <source name="panel"><geometry type="Null"/>
+    <source type="Surface" spectrum="ramp_lamp.xml" power="40" ox="1" oz="3" normalz="-2"/></source>)",
+                                                                    fmt::format(R"(<renderer type="SimpleRenderer" scale="{}"/>)", scale))));
+        const auto& lights = s.scene["lights"];
+        ASSERT_EQ(lights.size(), 1u);
+        EXPECT_EQ(lights[0]["type"], "lambertian_point");
+        EXPECT_NEAR(lights[0]["position"][0].get<double>(), 1 * scale, 1e-6);
+        EXPECT_NEAR(lights[0]["position"][2].get<double>(), 3 * scale, 1e-6);
+        EXPECT_NEAR(lights[0]["normal"][2].get<double>(), -1.0, 1e-6);
+        double i400 = 0, i700 = 0;
+        const auto& text = file_named(s, lights[0]["intensity"]).text;
+        ASSERT_EQ(std::sscanf(text.c_str(), "wavelength_nm,value\n400,%lf\n500,%*f\n600,%*f\n700,%lf", &i400, &i700), 2)
+            << text;
+        EXPECT_NEAR(i400, 40 * 0.1 / M_PI * scale * scale, 1e-8 * i400);
+        EXPECT_NEAR(i700, 40 * 0.4 / M_PI * scale * scale, 1e-8 * i700);
+    }
+    const std::string bad = error_of(scene_file("surface_bad.xml", scene(R"(<source><geometry type="Null"/>
+  <source type="Surface" spectrum="ramp_lamp.xml" power="40"/></source>)")));
+    EXPECT_NE(bad.find("surface_bad.xml:"), std::string::npos) << bad;
+    EXPECT_NE(bad.find("the normal is zero"), std::string::npos) << bad;
+}
+
 TEST(VirtueliumImport, AnRgbProfileOtherThanSrgbBecomesTheOutputColourSpace) {
     // Adobe RGB's matrix (Lindbloom's, as Virtuelium ships it): `--colorspace FILE` in the
     // render options, the file as resolved (beside the scene); sRGB's stays the default.

@@ -258,6 +258,37 @@ TEST(Lights, PointLightOverDiffusePlane) {
     for (size_t i = 0; i < Lw.data.size(); ++i) EXPECT_NEAR(Lw.data[i], Ld.data[i], 1e-6 * Ld.data[i]);
 }
 
+TEST(Lights, LambertianPointIsCosineAboutItsNormalAndDarkBehind) {
+    // A lambertian_point 1.5 m above the plane, its normal tilted 50 degrees from straight down:
+    // L = rho / pi I max(0, cos a) cos(theta) / r^2, a the angle from the normal; the points the
+    // normal turns away from are dark. Given by power, I = P / pi.
+    const float rho = 0.6f, I = 2.0f;
+    Json cam = down_camera(16, 12);
+    cam["pixel_sampling"] = "corner";
+    const Vec3f lp{0.2f, -0.1f, 1.5f};
+    const Vec3f n = normalize(Vec3f{std::sin(degrees_to_radians(50.0f)), 0, -std::cos(degrees_to_radians(50.0f))});
+    Json light = {{"type", "lambertian_point"}, {"position", {lp.x, lp.y, lp.z}}, {"normal", {n.x, n.y, n.z}},
+                  {"intensity", I}};
+    const auto s = test::scene_from(plane_scene(cam, light, rho, "direct"), ground());
+    const ImageF L = render_spectral(s);
+    int dark = 0, lit = 0;
+    for (int y = 0; y < 12; ++y)
+        for (int x = 0; x < 16; ++x) {
+            const Vec3f q = corner_hit(s.camera, x, y), d = lp - q;
+            const double r2 = dot(d, d), r = std::sqrt(r2), cos_t = d.z / r, cos_a = -dot(d, n) / r;
+            const double expected = cos_a > 0 ? rho / kPiD * I * cos_a * cos_t / r2 : 0.0;
+            EXPECT_NEAR(L.pixel(x, y)[0], expected, 2e-5 * (rho / kPiD * I / (lp.z * lp.z))) << x << "," << y;
+            (expected > 0 ? lit : dark) += 1;
+        }
+    EXPECT_GT(dark, 10);
+    EXPECT_GT(lit, 10);
+    Json by_power = light;
+    by_power.erase("intensity");
+    by_power["power"] = kPiD * I;
+    const ImageF Lw = render_spectral(test::scene_from(plane_scene(cam, by_power, rho, "direct"), ground()));
+    for (size_t i = 0; i < Lw.data.size(); ++i) EXPECT_NEAR(Lw.data[i], L.data[i], 1e-6 * L.data[i] + 1e-12);
+}
+
 TEST(Lights, SpotIsZeroOutsideItsCone) {
     // A spot 2 m above the plane pointing down, cone 25 degrees with a 10 degree soft edge:
     // full intensity within 15 degrees of the axis, the smoothstep between, 0 beyond 25.
@@ -437,9 +468,10 @@ TEST(Lights, ImageEnvironmentIrradianceMatchesTheTexels) {
     EXPECT_NEAR(test::channel_mean(P, 0) / test::channel_mean(Q, 0), expected, 0.03 * expected);
 }
 
-TEST(Lights, PhotonAndSppmAgreeWithPathForPointSpotAndBeam) {
-    // A closed diffuse room lit by a point light, a spot and a beam: the photon maps (whose
-    // indirect light comes from the photon emitter) agree with path tracing within noise.
+TEST(Lights, PhotonAndSppmAgreeWithPathForPointSpotLambertianPointAndBeam) {
+    // A closed diffuse room lit by a point light, a spot, a Lambertian point and a beam: the
+    // photon maps (whose indirect light comes from the photon emitter) agree with path tracing
+    // within noise.
     Json j;
     j["camera"] = {
         {"eye", {0.5, 0.1, 0.5}}, {"look_at", {0.5, 1, 0.3}}, {"fov_deg", 80}, {"width", 12}, {"height", 12}};
@@ -453,6 +485,10 @@ TEST(Lights, PhotonAndSppmAgreeWithPathForPointSpotAndBeam) {
                                 {"cone_angle_deg", 40},
                                 {"falloff_deg", 10},
                                 {"intensity", 1.0}},
+                               {{"type", "lambertian_point"},
+                                {"position", {0.5, 0.95, 0.5}},
+                                {"normal", {0.2, -1, -0.3}},
+                                {"power", 1.5}},
                                {{"type", "beam"},
                                 {"corner", {0.2, 0.3, 0.99}},
                                 {"u", {0.3, 0, 0}},

@@ -187,7 +187,7 @@ const DenseSpectrum* LocalLights::dominant() const {
     const DenseSpectrum* best = nullptr;
     double best_power = 0;
     for (const auto& p : points) {
-        const double w = luminance_of_spectrum(p.intensity) * p.emit_solid_angle();
+        const double w = luminance_of_spectrum(p.intensity) * p.power_per_intensity();
         if (!best || w > best_power) best = &p.intensity, best_power = w;
     }
     for (const auto& b : beams) {

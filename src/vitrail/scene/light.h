@@ -134,10 +134,14 @@ struct PointLight {
     bool spot = false;
     Vec3f axis{0, 0, -1};                    // spot: unit, the direction it shines toward
     float cos_outer = -1.0f, cos_inner = -1.0f;  // spot: cos θ_o < cos θ_i (θ_i = θ_o: a sharp edge)
+    // A one-sided Lambertian point (Virtuelium's Surface source): I cos θ about `axis` on its
+    // side, 0 behind; kept as a spot of half-angle 90 degrees (cos_outer 0) whose factor is cos θ.
+    bool lambertian = false;
     // The spot's factor in [0,1] for a unit direction from the light (1 for a point light).
     float falloff(Vec3f dir) const {
         if (!spot) return 1.0f;
         const float c = dot(dir, axis);
+        if (lambertian) return c > 0 ? c : 0.0f;
         if (c <= cos_outer) return 0.0f;
         if (c >= cos_inner) return 1.0f;
         const float t = (c - cos_outer) / (cos_inner - cos_outer);
@@ -145,6 +149,9 @@ struct PointLight {
     }
     // Solid angle of the directions it emits into: 4π, or the spot's cone 2π(1 - cos θ_o).
     float emit_solid_angle() const { return spot ? 2.0f * kPi * (1.0f - cos_outer) : 4.0f * kPi; }
+    // Power per unit intensity, the integral of falloff over the sphere: π for a Lambertian point
+    // (a spot's soft edge counted as full: its solid angle).
+    float power_per_intensity() const { return lambertian ? kPi : emit_solid_angle(); }
 };
 
 struct BeamLight {

@@ -371,10 +371,12 @@ private:
             m_scene.environment.set_constant(parse_spectrum(l, "radiance", SpectrumUsage::Emission, m_base));
         } else if (type == "point" || type == "spot") {
             read_point_light(l, type == "spot");
+        } else if (type == "lambertian_point") {
+            read_lambertian_point(l);
         } else if (type == "beam") {
             read_beam_light(l);
         } else {
-            l.fail("type", fmt::format("unknown light type '{}' (sun, environment, point, spot, beam)", type));
+            l.fail("type", fmt::format("unknown light type '{}' (sun, environment, point, spot, lambertian_point, beam)", type));
         }
         l.finish();
     }
@@ -402,6 +404,29 @@ private:
         {
             pl.intensity = parse_spectrum(l, "power", SpectrumUsage::Emission, m_base);
             pl.intensity *= 1.0f / pl.emit_solid_angle();
+        }
+        m_scene.local_lights.points.push_back(std::move(pl));
+    }
+
+    // "lambertian_point": a one-sided Lambertian point emitter (Virtuelium's Surface source):
+    // intensity I cos θ about "normal", 0 behind it; "intensity" (I, W sr^-1 nm^-1 along the
+    // normal) or "power" (W nm^-1 into the half-space: I = P / π).
+    void read_lambertian_point(JsonObject& l) {
+        PointLight pl;
+        pl.position = l.vec3("position");
+        pl.axis = l.vec3("normal");
+        if (!(length(pl.axis) > 0)) l.fail("normal", "must not be zero");
+        pl.axis = normalize(pl.axis);
+        pl.spot = true;
+        pl.lambertian = true;
+        pl.cos_outer = 0.0f;
+        pl.cos_inner = 1.0f;
+        if (l.has("intensity") == l.has("power")) l.fail("", "give either 'intensity' or 'power'");
+        if (l.has("intensity")) {
+            pl.intensity = parse_spectrum(l, "intensity", SpectrumUsage::Emission, m_base);
+        } else {
+            pl.intensity = parse_spectrum(l, "power", SpectrumUsage::Emission, m_base);
+            pl.intensity *= 1.0f / kPi;
         }
         m_scene.local_lights.points.push_back(std::move(pl));
     }

@@ -1687,7 +1687,7 @@ private:
             {"Plane", &Importer::plane_source, ""},
             {"Point", &Importer::point_source, ""},
             {"Directionnal", &Importer::directional_source, ""},
-            {"Surface", nullptr, "one-sided Lambertian point emitters"},
+            {"Surface", &Importer::surface_source, ""},
         };
         (this->*lookup(types, m_path, *emitter, "source").handler)(*emitter);
         unread_note(m_path, *emitter);
@@ -1758,6 +1758,26 @@ private:
             {{"type", "point"},
              {"position", {o.x * sc, o.y * sc, o.z * sc}},
              {"intensity", write_csv(fmt::format("point_{}_intensity", s.line), {"value"}, {intensity})}});
+    }
+
+    // Surface: a one-sided Lambertian point at o facing `normal` -> vitrail's lambertian_point of
+    // intensity P s_i / π along the normal (times scale², as a Point's): the Plane rule, radiance
+    // P s_i / (π A), as the area A vanishes, so that it emits P into its half-space (the format
+    // notes give no rule of their own; docs/virtuelium.md).
+    void surface_source(const XmlElement& s) {
+        no_children(s);
+        const double p = power(s);
+        const Vec3f o = vec(m_path, s, "o", {0, 0, 0}), n = vec(m_path, s, "normal", {0, 0, 0});
+        if (!(length(n) > 0)) fail(m_path, s, "the normal is zero");
+        std::vector<double> intensity = normalised_spectrum(s);
+        for (double& x : intensity) x *= p / kPiD * m_scale * m_scale;
+        const float sc = static_cast<float>(m_scale);
+        const Vec3f u = normalize(n);
+        m_lights.push_back(
+            {{"type", "lambertian_point"},
+             {"position", {o.x * sc, o.y * sc, o.z * sc}},
+             {"normal", {u.x, u.y, u.z}},
+             {"intensity", write_csv(fmt::format("surface_{}_intensity", s.line), {"value"}, {intensity})}});
     }
 
     // Directionnal: a parallel beam along `direction` through the rectangle o + a u + b v whose

@@ -157,7 +157,7 @@ PhotonEmitter::PhotonEmitter(const scene::Scene& scene, std::span<const uint32_t
     }
     for (int i = 0; i < static_cast<int>(scene.local_lights.points.size()); ++i) {
         const auto& pl = scene.local_lights.points[i];
-        const double p = integrate(pl.intensity, range) * pl.emit_solid_angle();
+        const double p = integrate(pl.intensity, range) * pl.power_per_intensity();
         if (p > 0) m_sources.push_back(Source{Kind::Point, i, p, 0.0, {}});
     }
     for (int i = 0; i < static_cast<int>(scene.local_lights.beams.size()); ++i) {
