@@ -448,10 +448,8 @@ TEST(VirtueliumCli, WhatCannotBeImportedIsOneLineAndExitTwo) {
     const std::vector<Case> cases = {
         {"conc.xml", "<surface><geometry type=\"Sphere\" radius=\"1\"/>\n<material type=\"Concentration\"/></surface>",
          "not supported yet: <material type=\"Concentration\"> (concentration maps) at " + dir + "/conc.xml:6"},
-        {"surf.xml",
-         "<source><geometry type=\"Null\"/>\n<source type=\"Surface\" spectrum=\"ramp_lamp.xml\"/></source>",
-         "not supported yet: <source type=\"Surface\"> (one-sided Lambertian point emitters) at " + dir +
-             "/surf.xml:6"},
+        {"phanie.xml", "\n<include format=\"phanie\" filename=\"x\"/>",
+         "not supported yet: <include format=\"phanie\"> (Phanie lighting files) at " + dir + "/phanie.xml:6"},
         {"film.xml",
          "<medium name=\"glass\" indices=\"glass.xml\"/><medium name=\"paint\" pigments=\"km.xml\"/><surface>"
          "<geometry type=\"Sphere\" radius=\"1\"/><material type=\"Layered\">\n<layer medium=\"glass\" "

@@ -541,8 +541,6 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
         {R"(<medium name="g" indices="glass.xml"/><surface><geometry type="Sphere" radius="1" backface="1"/><medium name="g"/></surface>)",
          "not supported yet: backface=\"true\""},
         {R"(<include format="phanie" filename="x"/>)", "not supported yet: <include format=\"phanie\">"},
-        {R"(<source><geometry type="Null"/><source type="Surface" spectrum="ramp_lamp.xml"/></source>)",
-         "<source type=\"Surface\">"},
     };
     io::write_png8((fs::path(scene_file("nyi.xml", "")).parent_path() / "tex.png").string(), ImageF(2, 2, 3));
     for (const auto& c : cases) {
