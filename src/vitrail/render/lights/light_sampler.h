@@ -66,7 +66,7 @@ struct LightSample {
 
 // The probability with which sky next-event estimation samples through a portal (in a scene
 // with portals; the dome's share is the rest). Measured on the nave (docs/architecture.md,
-// "Sky through the windows"): 0.8 and 0.95 were no better.
+// "Integrators and the light sampler"): 0.8 and 0.95 were no better.
 inline constexpr float kPortalChoice = 0.5f;
 inline constexpr float kDomeChoice = 1.0f - kPortalChoice;
 
