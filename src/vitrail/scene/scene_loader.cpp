@@ -369,28 +369,36 @@ private:
             load_environment_image(m_scene.environment, resolve_path(l.string("image"), m_base), scale);
         } else if (type == "environment") {
             m_scene.environment.set_constant(parse_spectrum(l, "radiance", SpectrumUsage::Emission, m_base));
-        } else if (type == "point" || type == "spot") {
-            read_point_light(l, type == "spot");
-        } else if (type == "lambertian_point") {
-            read_lambertian_point(l);
+        } else if (type == "point" || type == "spot" || type == "lambertian_point") {
+            read_point_light(l, type);
         } else if (type == "beam") {
             read_beam_light(l);
         } else {
-            l.fail("type", fmt::format("unknown light type '{}' (sun, environment, point, spot, lambertian_point, beam)", type));
+            l.fail("type",
+                   fmt::format("unknown light type '{}' (sun, environment, point, spot, lambertian_point, beam)", type));
         }
         l.finish();
     }
 
-    // "point" and "spot": docs/scene-format.md, "lights". "intensity" (W sr^-1 nm^-1) or "power"
-    // (W nm^-1 over the directions it emits into: 4π, or the spot's cone).
-    void read_point_light(JsonObject& l, bool spot) {
+    // "point", "spot" and "lambertian_point": docs/scene-format.md, "lights". "intensity"
+    // (W sr^-1 nm^-1; a Lambertian point's along its normal) or "power" (W nm^-1 over the
+    // directions it emits into: 4π, the spot's cone, or π for the cos θ lobe of a Lambertian
+    // point, Virtuelium's Surface source).
+    void read_point_light(JsonObject& l, const std::string& type) {
         PointLight pl;
         pl.position = l.vec3("position");
-        pl.spot = spot;
-        if (spot) {
-            pl.axis = l.vec3("direction");
-            if (!(length(pl.axis) > 0)) l.fail("direction", "must not be zero");
+        pl.spot = type != "point";
+        pl.lambertian = type == "lambertian_point";
+        if (pl.spot) {
+            const char* axis = pl.lambertian ? "normal" : "direction";
+            pl.axis = l.vec3(axis);
+            if (!(length(pl.axis) > 0)) l.fail(axis, "must not be zero");
             pl.axis = normalize(pl.axis);
+        }
+        if (pl.lambertian) {
+            pl.cos_outer = 0.0f;  // the half-space of the normal; falloff() is cos θ there
+            pl.cos_inner = 1.0f;
+        } else if (pl.spot) {
             const double outer = l.number_in("cone_angle_deg", 30.0, 1e-3, 179.0);
             const double soft = l.number_in("falloff_deg", 0.0, 0.0, outer);
             pl.cos_outer = std::cos(degrees_to_radians(static_cast<float>(outer)));
@@ -398,35 +406,11 @@ private:
             if (!(pl.cos_inner > pl.cos_outer)) pl.cos_inner = pl.cos_outer;  // a sharp edge
         }
         if (l.has("intensity") == l.has("power")) l.fail("", "give either 'intensity' or 'power'");
-        if (l.has("intensity"))
-            pl.intensity = parse_spectrum(l, "intensity", SpectrumUsage::Emission, m_base);
-        else
-        {
-            pl.intensity = parse_spectrum(l, "power", SpectrumUsage::Emission, m_base);
-            pl.intensity *= 1.0f / pl.emit_solid_angle();
-        }
-        m_scene.local_lights.points.push_back(std::move(pl));
-    }
-
-    // "lambertian_point": a one-sided Lambertian point emitter (Virtuelium's Surface source):
-    // intensity I cos θ about "normal", 0 behind it; "intensity" (I, W sr^-1 nm^-1 along the
-    // normal) or "power" (W nm^-1 into the half-space: I = P / π).
-    void read_lambertian_point(JsonObject& l) {
-        PointLight pl;
-        pl.position = l.vec3("position");
-        pl.axis = l.vec3("normal");
-        if (!(length(pl.axis) > 0)) l.fail("normal", "must not be zero");
-        pl.axis = normalize(pl.axis);
-        pl.spot = true;
-        pl.lambertian = true;
-        pl.cos_outer = 0.0f;
-        pl.cos_inner = 1.0f;
-        if (l.has("intensity") == l.has("power")) l.fail("", "give either 'intensity' or 'power'");
         if (l.has("intensity")) {
             pl.intensity = parse_spectrum(l, "intensity", SpectrumUsage::Emission, m_base);
         } else {
             pl.intensity = parse_spectrum(l, "power", SpectrumUsage::Emission, m_base);
-            pl.intensity *= 1.0f / kPi;
+            pl.intensity *= 1.0f / pl.power_per_intensity();
         }
         m_scene.local_lights.points.push_back(std::move(pl));
     }

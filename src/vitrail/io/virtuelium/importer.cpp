@@ -1751,13 +1751,19 @@ private:
         const Vec3f o = vec(m_path, s, "origin", {0, 0, 0});
         const double r = number(m_path, s, "radius", 0.1);
         if (!(r > 0)) fail(m_path, s, "radius must be > 0");
-        std::vector<double> intensity = normalised_spectrum(s);
-        for (double& x : intensity) x *= p / (4 * kPiD) * m_scale * m_scale;
         const float sc = static_cast<float>(m_scale);
-        m_lights.push_back(
-            {{"type", "point"},
-             {"position", {o.x * sc, o.y * sc, o.z * sc}},
-             {"intensity", write_csv(fmt::format("point_{}_intensity", s.line), {"value"}, {intensity})}});
+        m_lights.push_back({{"type", "point"},
+                            {"position", {o.x * sc, o.y * sc, o.z * sc}},
+                            {"intensity", point_intensity(s, p / (4 * kPiD), "point")}});
+    }
+
+    // The intensity file of a point-like source: its spectrum normalised over the bands
+    // (normalised_spectrum) times `per_band` (P over the solid-angle factor) times scale², so that
+    // I / (d scale)^2 is Virtuelium's irradiance at d scene units.
+    std::string point_intensity(const XmlElement& s, double per_band, const char* tag) {
+        std::vector<double> intensity = normalised_spectrum(s);
+        for (double& x : intensity) x *= per_band * m_scale * m_scale;
+        return write_csv(fmt::format("{}_{}_intensity", tag, s.line), {"value"}, {intensity});
     }
 
     // Surface: a one-sided Lambertian point at o facing `normal` -> vitrail's lambertian_point of
@@ -1769,15 +1775,12 @@ private:
         const double p = power(s);
         const Vec3f o = vec(m_path, s, "o", {0, 0, 0}), n = vec(m_path, s, "normal", {0, 0, 0});
         if (!(length(n) > 0)) fail(m_path, s, "the normal is zero");
-        std::vector<double> intensity = normalised_spectrum(s);
-        for (double& x : intensity) x *= p / kPiD * m_scale * m_scale;
         const float sc = static_cast<float>(m_scale);
         const Vec3f u = normalize(n);
-        m_lights.push_back(
-            {{"type", "lambertian_point"},
-             {"position", {o.x * sc, o.y * sc, o.z * sc}},
-             {"normal", {u.x, u.y, u.z}},
-             {"intensity", write_csv(fmt::format("surface_{}_intensity", s.line), {"value"}, {intensity})}});
+        m_lights.push_back({{"type", "lambertian_point"},
+                            {"position", {o.x * sc, o.y * sc, o.z * sc}},
+                            {"normal", {u.x, u.y, u.z}},
+                            {"intensity", point_intensity(s, p / kPiD, "surface")}});
     }
 
     // Directionnal: a parallel beam along `direction` through the rectangle o + a u + b v whose
