@@ -54,10 +54,13 @@ struct VisibleWavelengthPdf {
     }
     // Inverse CDF and the pdf there, without a cosh: at l = l0 + atanh(t)/a, with
     // t = tanh(a (l - l0)) = t_min + u t_span, 1/cosh^2(a (l - l0)) = 1 - t^2 = (1 - t)(1 + t)
-    // (the product form keeps the tails accurate where t is near +-1).
+    // (the product form keeps the tails accurate where t is near +-1). atanh(t) as
+    // log((1 + t)/(1 - t))/2: one logf, a third of std::atanh's time (it was 6 % of a Sibenik
+    // render: every vertex derives its wavelengths again, PathState::wavelengths); |t| <= 0.98
+    // here, so 1 - t loses nothing and the wavelength is within 1e-4 nm of atanh's.
     float invert(float u, float& pdf_out) const {
         const float t = t_min + u * t_span;
-        const float l = kCenter + std::atanh(t) / kA;
+        const float l = kCenter + 0.5f * std::log((1.0f + t) / (1.0f - t)) / kA;
         pdf_out = kA * ((1.0f - t) * (1.0f + t)) / t_span;
         return l < min_nm ? min_nm : (l > max_nm ? max_nm : l);
     }
