@@ -7,7 +7,8 @@
 //  - bare Embree, default flags (build quality medium, no scene flags), the original triangles:
 //    rtcIntersect1 for camera and continuation rays, rtcOccluded1 for shadow rays;
 //  - bare Embree with the renderer's flags (build quality high, RTC_SCENE_FLAG_ROBUST);
-//  - vitrail's geometry::Accel (enlarged copies + the watertight filters; a shadow ray is
+//  - vitrail's geometry::Accel (enlarged copies + the watertight filters; camera rays in
+//    batches as coherent streams, continuations as incoherent ones; a shadow ray is
 //    Accel::shadow through the panes when the scene has glass, else Accel::occluded).
 // Figures are rays per CPU-second (getrusage). "vitrail / bare" is the time the bare default
 // Embree takes for the render's whole ray mix over the render's CPU time: 100 % would be a
@@ -98,7 +99,9 @@ struct BareEmbree {
 };
 
 // The same rays through the renderer's Accel, as the renderer queries it.
-double replay_accel(const scene::Scene& s, const std::vector<geometry::Ray>& rays, bool shadow, uint64_t* sum) {
+// Camera rays are traced as the renderer traces a tile's primary rays: as coherent streams.
+double replay_accel(const scene::Scene& s, const std::vector<geometry::Ray>& rays, bool shadow, bool coherent,
+                    uint64_t* sum) {
     const auto& accel = s.accel();
     std::vector<uint8_t> panes;
     bool pass_through = false;
@@ -113,7 +116,8 @@ double replay_accel(const scene::Scene& s, const std::vector<geometry::Ray>& ray
         constexpr size_t kBatch = 4096;  // the renderer's wavefronts are batches of this order
         for (size_t b = 0; b < rays.size(); b += kBatch) {
             const size_t n = std::min(kBatch, rays.size() - b);
-            accel.intersect(std::span(rays).subspan(b, n), std::span(hits).subspan(b, n));
+            accel.intersect(std::span(rays).subspan(b, n), std::span(hits).subspan(b, n),
+                            coherent ? geometry::Accel::Coherence::Coherent : geometry::Accel::Coherence::Incoherent);
         }
         for (const auto& h : hits) local += h.prim;
     } else if (pass_through) {
@@ -197,7 +201,7 @@ void run(const std::string& name, scene::Scene& s, int w, int h, int spp) {
         r.bare = bare.replay(*r.rays, r.shadow, &sum);
         r.high = bare_high.replay(*r.rays, r.shadow, &sum);
         r.flags = bare_flags.replay(*r.rays, r.shadow, &sum);
-        r.accel = replay_accel(s, *r.rays, r.shadow, &sum);
+        r.accel = replay_accel(s, *r.rays, r.shadow, r.rays == &camera, &sum);
         if (r.shadow) r.chain = replay_chain(s, *r.rays, &sum);
     }
     double t_bare = 0, t_high = 0, t_flags = 0, t_accel = 0;

@@ -82,7 +82,7 @@ struct Local {
     std::vector<render::photon::PhotonStore> store;  // photons stored, per sub-domain where they landed
     render::photon::PhotonCounters pc;
     render::photon::MapCounters mc;
-    std::vector<PathState> cur, next_local, cam, sh, shadows, next;
+    std::vector<PathState> cur, next_local, primary, cam, sh, shadows, next;
     std::vector<geometry::Ray> rays;
     std::vector<geometry::Hit> hits;
     std::vector<float> t_exit;
@@ -233,10 +233,10 @@ private:
 
     // The closest hits of `batch` (rays set by batch_queries) in sub-domain sd's sub-model,
     // accepted only inside [t_enter, t_exit): at_hit(index, surface, t); the others go on
-    // from their t_exit.
+    // from their t_exit. coherence: how the batch's rays relate (geometry::Accel::Coherence).
     template <typename AtHit>
     void accepted_hits(const std::vector<PathState>& batch, int sd, const SubModel& model, Local& local,
-                       AtHit&& at_hit);
+                       geometry::Accel::Coherence coherence, AtHit&& at_hit);
     void trace_chunk(int sd, const SubModel& model, Local& local);
 
     bool absent_has_rays() const;

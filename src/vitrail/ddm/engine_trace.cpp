@@ -121,10 +121,10 @@ void Run::batch_queries(const std::vector<PathState>& batch, Local& local) const
 
 template <typename AtHit>
 void Run::accepted_hits(const std::vector<PathState>& batch, int sd, const SubModel& model, Local& local,
-                        AtHit&& at_hit) {
+                        geometry::Accel::Coherence coherence, AtHit&& at_hit) {
     const size_t n = batch.size();
     local.hits.resize(n);
-    model.accel().intersect(local.rays, local.hits);
+    model.accel().intersect(local.rays, local.hits, coherence);
     for (size_t i = 0; i < n; ++i) {
         const geometry::Hit& h = local.hits[i];
         if (h.valid() && h.t < local.t_exit[i]) {
@@ -140,18 +140,29 @@ void Run::trace_chunk(int sd, const SubModel& model, Local& local) {
     const auto& accel = model.accel();
     while (!local.cur.empty()) {
         local.next_local.clear();
+        local.primary.clear();
         local.cam.clear();
         local.sh.clear();
-        for (const auto& ps : local.cur)
-            (ps.kind == static_cast<uint8_t>(RayKind::Shadow) ? local.sh : local.cam).push_back(ps);
+        for (const auto& ps : local.cur) {
+            const auto kind = static_cast<RayKind>(ps.kind);
+            (kind == RayKind::Shadow                     ? local.sh
+             : kind == RayKind::Camera && ps.depth == 0 ? local.primary
+                                                         : local.cam)
+                .push_back(ps);
+        }
         local.queries += local.cur.size();
         local.queries_per_sd[sd] += local.cur.size();
-        // Camera, photon and gathering segments: closest hit, accepted only inside [t_enter, t_exit).
-        if (!local.cam.empty()) {
-            batch_queries(local.cam, local);
-            accepted_hits(local.cam, sd, model, local, [&](size_t i, const scene::SurfacePoint& sp, float t) {
-                closest_hit(local.cam[i], &sp, t, sd, local);
-            });
+        // Camera, photon and gathering segments: closest hit, accepted only inside [t_enter, t_exit);
+        // the cameras' primary rays (generated tile by tile) as a coherent stream.
+        using geometry::Accel;
+        for (auto* batch : {&local.primary, &local.cam}) {
+            if (batch->empty()) continue;
+            batch_queries(*batch, local);
+            accepted_hits(*batch, sd, model, local,
+                          batch == &local.primary ? Accel::Coherence::Coherent : Accel::Coherence::Incoherent,
+                          [&](size_t i, const scene::SurfacePoint& sp, float t) {
+                              closest_hit((*batch)[i], &sp, t, sd, local);
+                          });
         }
         // Shadow segments: one occlusion query over the ray up to the sub-domain's end, through
         // the thin panes it crosses inside the sub-domain's interval (Kernels::cross_panes,

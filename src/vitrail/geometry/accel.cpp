@@ -403,13 +403,19 @@ void Accel::shadow(const Ray& ray, float pane_lo, float pane_hi, const uint8_t* 
     out.blocked = rh.ray.tfar < 0.0f;
 }
 
-void Accel::intersect(std::span<const Ray> rays, std::span<Hit> hits) const {
+static void set_coherence(RTCIntersectContext& ctx, Accel::Coherence c) {
+    ctx.flags = c == Accel::Coherence::Coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                                : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+}
+
+void Accel::intersect(std::span<const Ray> rays, std::span<Hit> hits, Coherence c) const {
     constexpr size_t kChunk = 256;
     RTCRayHit buf[kChunk];
     RayFrame frames[kChunk];
     Best best[kChunk];
     FrameContext fc{{}, frames, best};
     rtcInitIntersectContext(&fc.ctx);
+    set_coherence(fc.ctx, c);
     for (size_t base = 0; base < rays.size(); base += kChunk) {
         const size_t n = std::min(kChunk, rays.size() - base);
         for (size_t i = 0; i < n; ++i) {

@@ -103,8 +103,13 @@ public:
     // flagged) do not, and those with t in [pane_lo, pane_hi) are collected in `out`.
     // pane_material is indexed by the meshes' material indices (AccelMeshView::material).
     void shadow(const Ray& ray, float pane_lo, float pane_hi, const uint8_t* pane_material, ShadowHits& out) const;
-    // Batch forms: hits[i] for rays[i]; uses Embree's stream API (rtcIntersect1M).
-    void intersect(std::span<const Ray> rays, std::span<Hit> hits) const;
+    // The batch form, through Embree's stream API (rtcIntersect1M): hits[i] for rays[i], the
+    // one-ray answer whatever the coherence (the filters decide every hit). Coherence::Coherent
+    // lets Embree trace neighbouring rays of the batch as packets
+    // (RTC_INTERSECT_CONTEXT_FLAG_COHERENT): worth it for a camera tile's primary rays, a loss
+    // for scattered ones (docs/architecture.md, "Performance").
+    enum class Coherence { Incoherent, Coherent };
+    void intersect(std::span<const Ray> rays, std::span<Hit> hits, Coherence c = Coherence::Incoherent) const;
 
     // Bytes Embree has allocated (device memory monitor).
     int64_t memory_bytes() const;

@@ -19,10 +19,12 @@ SceneBackend::SceneBackend(const scene::Scene& scene, const RenderOptions& opt)
 
 // Traces the records in s.paths against the whole scene until none is left: each wavefront is
 // intersected as one batch, each record handed to its kernels with its hit, then the
-// wavefront's shadow rays are traced.
+// wavefront's shadow rays are traced. The first wavefront is a tile's primary rays: a coherent
+// stream (geometry::Accel::Coherence).
 void SceneBackend::trace_wavefront(const RecordKernels& k, const photon::MapSet& maps, Scratch& s) {
     StepOutput out{s.shadows, s.next, s.kernel_counters, s.map_counters, s.photon_counters};
-    while (!s.paths.empty()) {
+    using geometry::Accel;
+    for (auto coherence = Accel::Coherence::Coherent; !s.paths.empty(); coherence = Accel::Coherence::Incoherent) {
         s.rays.resize(s.paths.size());
         s.hits.resize(s.paths.size());
         for (size_t i = 0; i < s.paths.size(); ++i) s.rays[i] = s.paths[i].ray();
@@ -30,7 +32,7 @@ void SceneBackend::trace_wavefront(const RecordKernels& k, const photon::MapSet&
             std::lock_guard<std::mutex> lock(g_record_mutex);
             m_opt.record_rays->insert(m_opt.record_rays->end(), s.rays.begin(), s.rays.end());
         }
-        m_scene.accel().intersect(s.rays, s.hits);
+        m_scene.accel().intersect(s.rays, s.hits, coherence);
         s.next.clear();
         s.shadows.clear();
         for (size_t i = 0; i < s.paths.size(); ++i) {
