@@ -138,6 +138,10 @@ std::optional<double> fixed_exposure_ev100(const scene::Scene& scene, const Outp
     return develop_settings(a, scene).exposure_ev100;
 }
 
+const color::RgbColorSpace* output_colorspace(const scene::Scene& scene, const OutputArgs& a) {
+    return develop_settings(a, scene).colorspace;
+}
+
 void write_luminance_outputs(const ImageF& xyz, const OutputArgs& a) {
     if (a.luminance_map.empty() && a.falsecolor.empty()) return;
     const ImageF lum = color::luminance_of(xyz);
@@ -163,23 +167,24 @@ void write_outputs(const std::string& path, OutputKind kind, const render::Film&
     const int spp = scene.settings.spp;
     const ImageF xyz = film.xyz(spp);
     check_finite(xyz);
+    const color::DevelopSettings d = develop_settings(a, scene);
     if (kind == OutputKind::Mhdri) {
         // Virtuelium's spectral image: the film's bins, W m^-2 sr^-1 nm^-1 (docs/virtuelium.md).
         io::SpectralImage si(film.width(), film.height(), film.bin_centers_nm());
         si.data = film.spectral(spp).data;
         io::write_mhdri(path, si);
     } else if (kind == OutputKind::Exr) {
-        const ImageF rgb = color::to_linear_rgb(xyz, develop_settings(a, scene));
+        const ImageF rgb = color::to_linear_rgb(xyz, d);
         if (a.spectral) {
             io::SpectralImage si(film.width(), film.height(), film.bin_centers_nm());
             si.data = film.spectral(spp).data;
-            io::write_spectral_exr(path, si, &rgb);
+            io::write_spectral_exr(path, si, &rgb, d.colorspace);
         } else {
-            io::write_exr(path, rgb);
+            io::write_exr(path, rgb, {}, d.colorspace);
         }
     } else {
         double ev = 0;
-        io::write_png8(path, develop_display(xyz, scene, a, std::nullopt, &ev));
+        io::write_png8(path, color::develop(xyz, d, &ev), d.colorspace);
         log::note(fmt::format("exposure EV100 {:.2f}", ev));
     }
     write_luminance_outputs(xyz, a);

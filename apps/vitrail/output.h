@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "vitrail/color/colorspace.h"
 #include "vitrail/render/film.h"
 #include "vitrail/scene/scene.h"
 #include "vitrail/spectral/observer.h"
@@ -43,10 +44,12 @@ void write_outputs(const std::string& path, OutputKind kind, const render::Film&
 // The pieces of write_outputs, for an image sequence that develops its frames together:
 // the PNG development of an absolute XYZ image (`ev100` fixes the exposure; nullopt: the
 // args', else the scene's, else auto), the exposure fixed by the args or the scene (nullopt:
-// auto), the --luminance-map and --falsecolor files, and the film's finite check.
+// auto), the RGB space of the developed images (their files' colour tag, io/image_io.h), the
+// --luminance-map and --falsecolor files, and the film's finite check.
 ImageF develop_display(const ImageF& xyz, const scene::Scene& scene, const OutputArgs& args,
                        std::optional<double> ev100 = std::nullopt, double* used_ev100 = nullptr);
 std::optional<double> fixed_exposure_ev100(const scene::Scene& scene, const OutputArgs& args);
+const color::RgbColorSpace* output_colorspace(const scene::Scene& scene, const OutputArgs& args);
 void write_luminance_outputs(const ImageF& xyz, const OutputArgs& args);
 void check_finite(const ImageF& xyz);
 

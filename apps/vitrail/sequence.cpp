@@ -150,13 +150,13 @@ SequenceResult render_sequence(const std::vector<SequenceFrame>& frames, const R
     for (size_t f = 0; f < xyz_frames.size(); ++f) {
         display.push_back(develop_display(xyz_frames[f], scene, out, per_frame ? std::nullopt : ev));
         if (deferred) {
-            io::write_png8(frame_path(output, f), display.back());
+            io::write_png8(frame_path(output, f), display.back(), output_colorspace(scene, out));
             result.last_written = frame_path(output, f);
         }
         xyz_frames[f] = ImageF();
     }
     if (const std::string sheet = sheet_path(args, output); !sheet.empty()) {
-        io::write_png8(sheet, io::contact_sheet(display, labels));
+        io::write_png8(sheet, io::contact_sheet(display, labels), output_colorspace(scene, out));
         log::note(fmt::format("contact sheet -> {}", sheet));
     }
     if (result.interrupted) return result;

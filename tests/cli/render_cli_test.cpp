@@ -243,6 +243,12 @@ TEST(Cli, ColourSpaceByNameOrProfileFile) {
     ASSERT_GT(max_v, 0.0);
     EXPECT_LT(max_rel / max_v, 1e-5);
     EXPECT_LT(max_rel_file / max_v, 1e-5);
+    // Each file says which space it is in (its `chromaticities`): sRGB's, Adobe RGB's green.
+    const auto tag_a = io::read_exr_color_tags(srgb), tag_b = io::read_exr_color_tags(adobe);
+    ASSERT_TRUE(tag_a.chromaticities && tag_b.chromaticities);
+    EXPECT_NEAR((*tag_a.chromaticities)[1].x, 0.30, 1e-6);
+    EXPECT_NEAR((*tag_b.chromaticities)[1].x, 0.21, 1e-6);
+    EXPECT_NEAR((*tag_b.chromaticities)[3].y, 0.3290, 1e-4);
 }
 
 TEST(Cli, ColourOutputs) {
@@ -254,6 +260,13 @@ TEST(Cli, ColourOutputs) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(fs::exists(png));
     EXPECT_TRUE(fs::exists(fc));
+    // The Display P3 picture is tagged with P3's primaries, not as sRGB; the false-colour scale,
+    // an sRGB chart whatever --colorspace says, keeps the sRGB chunk.
+    const io::ColorTags p3 = io::read_png_color_tags(png), chart = io::read_png_color_tags(fc);
+    EXPECT_FALSE(p3.srgb);
+    ASSERT_TRUE(p3.chromaticities.has_value());
+    EXPECT_NEAR((*p3.chromaticities)[0].x, 0.680, 1e-5);
+    EXPECT_TRUE(chart.srgb);
     std::vector<std::string> names;
     const ImageF y = io::read_exr(lum, &names);
     ASSERT_EQ(names, std::vector<std::string>{"Y"});

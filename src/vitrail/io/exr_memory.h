@@ -1,12 +1,21 @@
 #pragma once
-// An OpenEXR output stream into memory: EXR files are encoded in memory and then committed
-// with write_file_atomically (core/paths.h), like every other output.
+// What io's EXR writers share: an OpenEXR output stream into memory (EXR files are encoded in
+// memory and then committed with write_file_atomically, core/paths.h, like every other
+// output), and the colour tag of their RGB channels.
+#include <ImfHeader.h>
 #include <ImfIO.h>
 
 #include <cstring>
 #include <string>
 
+namespace vitrail::color {
+class RgbColorSpace;
+}
+
 namespace vitrail::io {
+
+// The `chromaticities` attribute of `space` (null: sRGB), image_io.h.
+void add_chromaticities(Imf::Header& header, const color::RgbColorSpace* space);
 
 class MemoryExrStream : public Imf::OStream {
 public:

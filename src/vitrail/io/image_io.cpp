@@ -1,6 +1,7 @@
 #include "vitrail/io/image_io.h"
 
 #include <ImfChannelList.h>
+#include <ImfStandardAttributes.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfInputFile.h>
@@ -45,7 +46,23 @@ void png_flush_memory(png_structp) {}
 
 }  // namespace
 
-void write_png8(const std::string& path, const ImageF& rgb) {
+// The exponent a PNG gAMA chunk gives for a transfer (image_io.h): encoded = linear^gamma.
+static double png_gamma(color::Transfer t) {
+    switch (t) {
+        case color::Transfer::Srgb: return 1.0 / 2.2;
+        case color::Transfer::Rec2020: return 0.45;
+        case color::Transfer::AdobeRgb: return 256.0 / 563.0;
+        case color::Transfer::ProPhoto: return 1.0 / 1.8;
+        case color::Transfer::Linear: return 1.0;
+    }
+    return 1.0 / 2.2;
+}
+
+static std::array<color::Chromaticity, 4> chromaticities_of(const color::RgbColorSpace& cs) {
+    return {cs.primary(0), cs.primary(1), cs.primary(2), color::xyz_to_xy(cs.white_xyz())};
+}
+
+void write_png8(const std::string& path, const ImageF& rgb, const color::RgbColorSpace* space) {
     if (rgb.channels != 3) throw std::logic_error("write_png8 needs 3 channels");
     PngState st;
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &st, png_error_handler, png_warning_handler);
@@ -60,7 +77,13 @@ void write_png8(const std::string& path, const ImageF& rgb) {
     png_set_write_fn(png, &st, png_write_memory, png_flush_memory);
     png_set_IHDR(png, info, rgb.width, rgb.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    if (!space || space == &color::RgbColorSpace::srgb()) {
+        png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    } else {
+        const auto c = chromaticities_of(*space);
+        png_set_cHRM(png, info, c[3].x, c[3].y, c[0].x, c[0].y, c[1].x, c[1].y, c[2].x, c[2].y);
+        png_set_gAMA(png, info, png_gamma(space->transfer()));
+    }
     png_write_info(png, info);
     for (int y = 0; y < rgb.height; ++y) {
         const float* p = rgb.pixel(0, y);
@@ -88,13 +111,21 @@ static std::vector<std::string> default_names(int channels) {
     }
 }
 
-void write_exr(const std::string& path, const ImageF& image, const std::vector<std::string>& names_in) {
+void add_chromaticities(Imf::Header& header, const color::RgbColorSpace* space) {
+    const auto c = chromaticities_of(space ? *space : color::RgbColorSpace::srgb());
+    const auto v = [](color::Chromaticity x) { return Imath::V2f(float(x.x), float(x.y)); };
+    Imf::addChromaticities(header, Imf::Chromaticities(v(c[0]), v(c[1]), v(c[2]), v(c[3])));
+}
+
+void write_exr(const std::string& path, const ImageF& image, const std::vector<std::string>& names_in,
+               const color::RgbColorSpace* space) {
     const auto names = names_in.empty() ? default_names(image.channels) : names_in;
     if (static_cast<int>(names.size()) != image.channels) throw std::logic_error("write_exr: channel names");
     MemoryExrStream stream;
     try {
         Imf::Header header(image.width, image.height);
         header.compression() = Imf::ZIP_COMPRESSION;
+        if (std::find(names.begin(), names.end(), "R") != names.end()) add_chromaticities(header, space);
         Imf::FrameBuffer fb;
         const size_t xs = sizeof(float) * image.channels, ys = xs * image.width;
         for (int c = 0; c < image.channels; ++c) {
@@ -156,6 +187,49 @@ ImageF read_png(const std::string& path) {
     ImageF img(static_cast<int>(image.width), static_cast<int>(image.height), 3);
     for (size_t i = 0; i < buf.size(); ++i) img.data[i] = buf[i] / 255.0f;
     return img;
+}
+
+ColorTags read_png_color_tags(const std::string& path) {
+    check_regular_input(path, "PNG file");
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) input_error("{}: cannot open PNG file", path);
+    PngState st;
+    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &st, png_error_handler, png_warning_handler);
+    png_infop info = png ? png_create_info_struct(png) : nullptr;
+    ColorTags tags;
+    if (!png || !info || setjmp(png_jmpbuf(png))) {
+        png_destroy_read_struct(&png, &info, nullptr);
+        std::fclose(f);
+        input_error("{}: not a readable PNG file: {}", path, st.error);
+    }
+    png_init_io(png, f);
+    png_read_info(png, info);
+    int intent = 0;
+    tags.srgb = png_get_sRGB(png, info, &intent) != 0;
+    double g = 0;
+    if (png_get_gAMA(png, info, &g)) tags.gamma = g;
+    double wx, wy, rx, ry, gx, gy, bx, by;
+    if (png_get_cHRM(png, info, &wx, &wy, &rx, &ry, &gx, &gy, &bx, &by))
+        tags.chromaticities = std::array<color::Chromaticity, 4>{{{rx, ry}, {gx, gy}, {bx, by}, {wx, wy}}};
+    png_destroy_read_struct(&png, &info, nullptr);
+    std::fclose(f);
+    return tags;
+}
+
+ColorTags read_exr_color_tags(const std::string& path) {
+    check_regular_input(path, "EXR file");
+    ColorTags tags;
+    try {
+        Imf::InputFile in(path.c_str());
+        if (Imf::hasChromaticities(in.header())) {
+            const Imf::Chromaticities& c = Imf::chromaticities(in.header());
+            tags.chromaticities = std::array<color::Chromaticity, 4>{
+                {{c.red.x, c.red.y}, {c.green.x, c.green.y}, {c.blue.x, c.blue.y}, {c.white.x, c.white.y}}};
+        }
+    } catch (const std::exception& e) {
+        input_error("{}: not a readable EXR file: {}", path, e.what());
+    }
+    return tags;
 }
 
 }  // namespace vitrail::io

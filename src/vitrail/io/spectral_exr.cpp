@@ -45,7 +45,8 @@ bool parse_spectral_channel_name(const std::string& name, int& stokes, double& w
     return std::isfinite(wavelength_nm) && wavelength_nm > 0;
 }
 
-void write_spectral_exr(const std::filesystem::path& path, const SpectralImage& img, const ImageF* rgb) {
+void write_spectral_exr(const std::filesystem::path& path, const SpectralImage& img, const ImageF* rgb,
+                        const color::RgbColorSpace* rgb_space) {
     if (img.width <= 0 || img.height <= 0 || img.bins() == 0 ||
         img.data.size() != static_cast<size_t>(img.width) * img.height * img.bins())
         input_error("{}: spectral image {}x{} with {} bins has inconsistent data", path.string(), img.width, img.height,
@@ -65,6 +66,7 @@ void write_spectral_exr(const std::filesystem::path& path, const SpectralImage& 
             header.insert("emissiveUnits", Imf::StringAttribute(kEmissiveUnits));
             Imf::FrameBuffer fb;
             if (rgb) {
+                add_chromaticities(header, rgb_space);
                 const size_t xs = 3 * sizeof(float), ys = xs * static_cast<size_t>(img.width);
                 const char* names[3] = {"R", "G", "B"};
                 for (int c = 0; c < 3; ++c) {

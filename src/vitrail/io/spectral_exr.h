@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "vitrail/color/colorspace.h"
 #include "vitrail/core/image.h"
 
 namespace vitrail::io {
@@ -43,10 +44,11 @@ std::string spectral_channel_name(float wavelength_nm, int stokes = 0);
 bool parse_spectral_channel_name(const std::string& name, int& stokes, double& wavelength_nm);
 
 // Writes the image (temp file + rename). rgb_preview, if not null, must be a 3-channel image of
-// the same size (e.g. the developed linear sRGB) and becomes the R, G, B channels.
-// InputError for inconsistent sizes or an unwritable path.
+// the same size (e.g. the developed linear sRGB) and becomes the R, G, B channels, tagged with
+// the chromaticities of rgb_space (null: sRGB; image_io.h). InputError for inconsistent sizes or
+// an unwritable path.
 void write_spectral_exr(const std::filesystem::path& path, const SpectralImage& image,
-                        const ImageF* rgb_preview = nullptr);
+                        const ImageF* rgb_preview = nullptr, const color::RgbColorSpace* rgb_space = nullptr);
 
 struct SpectralExr {
     SpectralImage image;         // the S0 channels, sorted by wavelength
