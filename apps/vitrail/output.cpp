@@ -28,10 +28,11 @@ void add_output_options(CLI::App& cmd, OutputArgs& a) {
                    "Output RGB: srgb, display-p3, rec2020, acescg, adobe-rgb, prophoto-rgb, or an RGB profile file (9 "
                    "numbers: the XYZ to linear RGB matrix)")
         ->capture_default_str();
-    cmd.add_option("--adaptation", a.adaptation, "Chromatic adaptation: bradford, cat02, vonkries, none")
+    cmd.add_option("--adaptation", a.adaptation, "Chromatic adaptation: bradford, cat02, vonkries, xyz-scaling, none")
         ->capture_default_str();
     cmd.add_option("--white-balance", a.white_balance,
-                   "Observer adapted to: none, auto (the scene's dominant light), D65, A, D50, <CCT>K, a CSV")
+                   "Observer adapted to: none, auto (the scene's dominant light), D65, A, D50, <CCT>K, a CSV, or "
+                   "the white's X,Y,Z")
         ->capture_default_str();
     cmd.add_option("--luminance-map", a.luminance_map, "Also write luminance (cd/m^2) to this EXR");
     cmd.add_option("--falsecolor", a.falsecolor, "Also write a false-colour luminance PNG with a cd/m^2 legend");

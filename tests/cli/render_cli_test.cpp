@@ -307,6 +307,7 @@ TEST(Cli, ColourOutputs) {
     std::ofstream(bad_profile) << "1 0 0\n0 1 0\n";
     expect_bad_input("render --colorspace " + bad_profile + " -o " + tmp("x.png"), "bad_profile.txt");
     expect_bad_input("render --white-balance purple -o " + tmp("x.png"), "--white-balance");
+    expect_bad_input("render --white-balance 1,0,1 -o " + tmp("x.png"), "a white X,Y,Z needs Y > 0");
     expect_bad_input("render --spectral -o " + tmp("x.png"), "--spectral");
     expect_bad_input("render --observer 5 -o " + tmp("x.png"), "--observer");
 }

@@ -159,7 +159,7 @@ TEST(ColorSpace, LabOfWhiteAndGrey) {
 TEST(Adaptation, MapsSourceWhiteExactlyToDestinationWhite) {
     const Vec3d a = white_xyz(illuminant_a()), d65 = RgbColorSpace::srgb().white_xyz();
     const Vec3d d50 = white_xyz(illuminant_d50());
-    for (Adaptation m : {Adaptation::Bradford, Adaptation::Cat02, Adaptation::VonKries}) {
+    for (Adaptation m : {Adaptation::Bradford, Adaptation::Cat02, Adaptation::VonKries, Adaptation::XyzScaling}) {
         for (const auto& [src, dst] : {std::pair{a, d65}, std::pair{d50, d65}, std::pair{d65, a}}) {
             const Vec3d out = adaptation_matrix(m, src, dst) * src;
             for (int c = 0; c < 3; ++c) EXPECT_NEAR(out[c], dst[c], 1e-12);
@@ -196,7 +196,31 @@ TEST(Adaptation, WhiteBalanceSettings) {
         EXPECT_NE(std::string(e.what()).find("auto, none"), std::string::npos) << e.what();
     }
     EXPECT_EQ(parse_adaptation("Bradford"), Adaptation::Bradford);
-    EXPECT_THROW(parse_adaptation("xyz-scaling"), InputError);
+    EXPECT_EQ(parse_adaptation("XYZ-scaling"), Adaptation::XyzScaling);
+    EXPECT_THROW(parse_adaptation("scale"), InputError);
+    // A white as X,Y,Z: normalised to Y = 1; not three numbers, or Y <= 0, or a negative X or Z:
+    // an error (three numbers are never taken for a file name).
+    const Vec3d t = *white_balance_source(" 0.5, 0.5 ,0.25");
+    EXPECT_EQ(t, (Vec3d{1.0, 1.0, 0.5}));
+    for (const char* bad : {"1,0,1", "1,-1,1", "-1,1,1", "1,1,-0.5"}) {
+        try {
+            white_balance_source(bad);
+            FAIL() << bad;
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find("needs Y > 0"), std::string::npos) << e.what();
+        }
+    }
+    for (const char* not_xyz : {"1,1", "1,1,1,1", "1,1,x", "nan,1,1"})
+        EXPECT_THROW(white_balance_source(not_xyz), InputError) << not_xyz;
+}
+
+TEST(Adaptation, XyzScalingScalesEachTristimulusByTheWhitesRatio) {
+    // Lindbloom, "Chromatic Adaptation": XYZ scaling is M_A = I, so the transform is
+    // diag(X_d/X_s, Y_d/Y_s, Z_d/Z_s) and nothing mixes the components.
+    const Vec3d src{1.0985, 1.0, 0.35585}, dst{0.95047, 1.0, 1.08883};
+    const Mat3d m = adaptation_matrix(Adaptation::XyzScaling, src, dst);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) EXPECT_NEAR(m[i][j], i == j ? dst[i] / src[i] : 0.0, 1e-15);
 }
 
 TEST(Tonemap, CurvesAtKnownPoints) {

@@ -521,6 +521,38 @@ TEST(VirtueliumImport, MetalBAndColourHandlerOptions) {
     EXPECT_TRUE(noted);
 }
 
+TEST(VirtueliumImport, ColourHandlerWhitesAsXyzAndTheScaleMethod) {
+    // A source white as XYZ, a destination white as XYZ equal to the profile's (D65 for the sRGB
+    // profile), XYZ scaling: --white-balance X,Y,Z --adaptation xyz-scaling.
+    const auto handler = [](const std::string& attrs) {
+        return std::string(R"(<scenery version="2" spectrum="bands4.xml"><renderer type="SimpleRenderer"/>
+  <camera><geometry type="Perspective"/><colorhandler type="CIE" refObserver="CIE_1931" rgbProfile="srgb.txt" )") +
+               attrs + R"(/></camera>
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface><geometry type="Sphere" radius="1"/><medium name="grey"/></surface>)" + std::string(kLamp) +
+               "</scenery>";
+    };
+    const auto s = import_scene(scene_file(
+        "xyz.xml", handler(R"(illumX="1.0985" illumY="1" illumZ="0.35585" illumOutX="0.95047" illumOutY="1" )"
+                           R"(illumOutZ="1.08883" method="Scale")")));
+    EXPECT_EQ(s.render_options, (std::vector<std::string>{"--tonemap", "none", "--white-balance", "1.0985,1,0.35585",
+                                                          "--adaptation", "xyz-scaling"}));
+    // D65 named as the destination is the profile's white too (as before).
+    const auto named = import_scene(scene_file("named.xml", handler(R"(refIllum="E" refIllumOut="D65")")));
+    EXPECT_EQ(named.render_options,
+              (std::vector<std::string>{"--tonemap", "none", "--white-balance", "E", "--adaptation", "cat02"}));
+    // A destination white that is not the profile's (Virtuelium's notes forbid it) is refused,
+    // naming both whites and the line; so is an incomplete triple.
+    const std::string a = error_of(scene_file("dst_a.xml", handler(R"(refIllum="D65" refIllumOut="A")")));
+    EXPECT_NE(a.find("not supported yet: a destination white (x, y) = (0.4476, 0.4074)"), std::string::npos) << a;
+    EXPECT_NE(a.find("(0.3127, 0.3290)"), std::string::npos) << a;
+    EXPECT_NE(a.find("dst_a.xml:2"), std::string::npos) << a;
+    const std::string partial = error_of(scene_file("partial.xml", handler(R"(illumX="1" illumY="1")")));
+    EXPECT_NE(partial.find("illumX, illumY and illumZ go together: illumZ is missing"), std::string::npos) << partial;
+    const std::string zero = error_of(scene_file("zero.xml", handler(R"(illumX="1" illumY="0" illumZ="1")")));
+    EXPECT_NE(zero.find("illumY: a white needs Y > 0"), std::string::npos) << zero;
+}
+
 TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
     struct Case {
         std::string inner, needle;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdlib>
 
 #include "vitrail/color/illuminants.h"
 #include "vitrail/core/error.h"
@@ -20,6 +22,25 @@ std::string lower(std::string s) {
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
     return s;
 }
+// "X,Y,Z": three finite numbers and nothing else (spaces allowed around them).
+std::optional<Vec3d> parse_xyz_triple(const std::string& s) {
+    Vec3d v{};
+    const char* p = s.c_str();
+    for (int i = 0; i < 3; ++i) {
+        char* end = nullptr;
+        v[i] = std::strtod(p, &end);
+        if (end == p || !std::isfinite(v[i])) return std::nullopt;
+        p = end;
+        while (*p == ' ') ++p;
+        if (i < 2) {
+            if (*p != ',') return std::nullopt;
+            ++p;
+        }
+    }
+    if (*p != '\0') return std::nullopt;
+    return v;
+}
+
 }  // namespace
 
 Adaptation parse_adaptation(const std::string& name) {
@@ -28,7 +49,8 @@ Adaptation parse_adaptation(const std::string& name) {
     if (n == "bradford") return Adaptation::Bradford;
     if (n == "cat02") return Adaptation::Cat02;
     if (n == "vonkries" || n == "von-kries" || n == "von_kries") return Adaptation::VonKries;
-    input_error("unknown chromatic adaptation '{}' (expected bradford, cat02, vonkries or none)", name);
+    if (n == "xyz-scaling") return Adaptation::XyzScaling;
+    input_error("unknown chromatic adaptation '{}' (expected bradford, cat02, vonkries, xyz-scaling or none)", name);
 }
 
 const Mat3d& cone_matrix(Adaptation a) {
@@ -40,6 +62,7 @@ const Mat3d& cone_matrix(Adaptation a) {
         case Adaptation::Bradford: return bradford;
         case Adaptation::Cat02: return cat02;
         case Adaptation::VonKries: return hpe;
+        case Adaptation::XyzScaling:
         case Adaptation::None: break;
     }
     return id;
@@ -58,6 +81,11 @@ std::optional<Vec3d> white_balance_source(const std::string& setting, const spec
     if (n == "auto") {
         if (!scene) input_error("white balance 'auto' needs the scene's dominant illuminant, and there is none");
         return white_xyz(*scene);
+    }
+    if (const auto xyz = parse_xyz_triple(setting)) {
+        if (!((*xyz)[1] > 0) || (*xyz)[0] < 0 || (*xyz)[2] < 0)
+            input_error("white balance '{}': a white X,Y,Z needs Y > 0 and X, Z >= 0", setting);
+        return Vec3d{(*xyz)[0] / (*xyz)[1], 1.0, (*xyz)[2] / (*xyz)[1]};
     }
     try {
         return white_xyz(illuminant_by_name(setting));

@@ -6,6 +6,9 @@
 //             eq. 7 (M_CAT02).
 //   von Kries: Hunt-Pointer-Estevez cone fundamentals normalised to D65 (M_HPE, Fairchild,
 //             Color Appearance Models, 3rd ed. 2013, ch. 9; rows sum to D65 = (1,1,1)).
+//   XYZ scaling: X, Y, Z themselves scaled (the identity as "cone" matrix; Lindbloom,
+//             "Chromatic Adaptation"; Virtuelium's method="Scale").
+//             (docs/color.md §2)
 #include <optional>
 #include <string>
 
@@ -14,19 +17,20 @@
 
 namespace vitrail::color {
 
-enum class Adaptation { None, Bradford, Cat02, VonKries };
-// "none", "bradford", "cat02", "vonkries" (or "von-kries"); InputError otherwise.
+enum class Adaptation { None, Bradford, Cat02, VonKries, XyzScaling };
+// "none", "bradford", "cat02", "vonkries" (or "von-kries"), "xyz-scaling"; InputError otherwise.
 Adaptation parse_adaptation(const std::string& name);
-const Mat3d& cone_matrix(Adaptation a);  // identity for None
+const Mat3d& cone_matrix(Adaptation a);  // identity for None and XyzScaling
 
 // XYZ -> XYZ matrix taking colours seen under src_white to the corresponding colours under
 // dst_white (both XYZ, any common scale): M^-1 diag(M dst / M src) M.
 Mat3d adaptation_matrix(Adaptation a, const Vec3d& src_white_xyz, const Vec3d& dst_white_xyz);
 
 // White balance: "none" (no adaptation), "auto" (the scene's dominant illuminant, passed by the
-// caller), or any illuminant_by_name form ("D65", "A", "D50", "3200K", a CSV path, ...). Returns
-// the source white's XYZ normalised to Y = 1, or nullopt for "none". InputError for "auto"
-// without a scene illuminant, or a bad name.
+// caller), the white's tristimulus values "X,Y,Z" (three numbers, Y > 0: Virtuelium's
+// illumX/Y/Z), or any illuminant_by_name form ("D65", "A", "D50", "3200K", a CSV path, ...).
+// Returns the source white's XYZ normalised to Y = 1, or nullopt for "none". InputError for
+// "auto" without a scene illuminant, or a bad name.
 std::optional<Vec3d> white_balance_source(const std::string& setting,
                                           const spectral::PiecewiseLinearSpectrum* scene_illuminant = nullptr);
 

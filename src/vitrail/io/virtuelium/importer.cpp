@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "vitrail/color/colorspace.h"
+#include "vitrail/color/illuminants.h"
 #include "vitrail/core/error.h"
 #include "vitrail/core/input_file.h"
 #include "vitrail/core/math.h"
@@ -455,17 +456,36 @@ private:
         // sRGB is vitrail's default output; any other matrix is `--colorspace FILE` (a linear
         // space with that matrix and its white, color/colorspace.h), in the notes.
         const bool srgb = is_srgb_profile(profile, c);
-        // The white adapted from, and to.
+        // The white adapted from: explicit XYZ (illumX/Y/Z, --white-balance X,Y,Z), else a named
+        // illuminant (refIllum), else D65.
         std::string from = "D65";
-        if (c.has("illumX") || c.has("illumY") || c.has("illumZ") || c.has("illum"))
-            not_yet(m_path, c, "a source white given as XYZ or as a file (illumX/Y/Z, illum)");
-        if (c.has("refIllum")) from = text(c, "refIllum");
-        const bool out = c.has("refIllumOut");
-        if (c.has("illumOutX") || c.has("illumOutY") || c.has("illumOutZ") || c.has("illumOut"))
-            not_yet(m_path, c, "a destination white given as XYZ or as a file (illumOutX/Y/Z, illumOut)");
+        if (c.has("illum")) not_yet(m_path, c, "a source white given as an illuminant file (illum)");
+        if (c.has("illumX") || c.has("illumY") || c.has("illumZ")) {
+            const color::Vec3d xyz = white_triple(c, "illumX", "illumY", "illumZ");
+            from = fmt::format("{},{},{}", fmt_num(xyz[0]), fmt_num(xyz[1]), fmt_num(xyz[2]));
+        } else if (c.has("refIllum")) {
+            from = text(c, "refIllum");
+        }
+        // The white adapted to (refIllumOut, illumOutX/Y/Z): Virtuelium's own notes require it to
+        // be the profile's white, which is the white vitrail adapts to; another one is refused.
+        const bool out = c.has("refIllumOut") || c.has("illumOutX") || c.has("illumOutY") || c.has("illumOutZ");
+        if (c.has("illumOut")) not_yet(m_path, c, "a destination white given as an illuminant file (illumOut)");
+        if (out) {
+            const color::Vec3d dst = c.has("refIllumOut") ? named_white(c, text(c, "refIllumOut"))
+                                                   : white_triple(c, "illumOutX", "illumOutY", "illumOutZ");
+            const color::RgbColorSpace& space =
+                srgb ? color::RgbColorSpace::srgb() : color::RgbColorSpace::from_profile(profile);
+            const color::Chromaticity d = color::xyz_to_xy(dst), w = color::xyz_to_xy(space.white_xyz());
+            if (!(std::fabs(d.x - w.x) <= kSameWhiteXy && std::fabs(d.y - w.y) <= kSameWhiteXy))
+                not_yet(m_path, c,
+                        fmt::format("a destination white (x, y) = ({:.4f}, {:.4f}) other than the profile's white "
+                                    "({:.4f}, {:.4f}): Virtuelium's notes require them equal, and vitrail adapts "
+                                    "to the profile's white",
+                                    d.x, d.y, w.x, w.y));
+        }
         std::string method = c.has("method") ? text(c, "method") : "CIECAT02";
         static const std::vector<std::pair<std::string, std::string>> methods = {
-            {"Bradford", "bradford"}, {"VonKries", "vonkries"}, {"CIECAT02", "cat02"}, {"Scale", ""}};
+            {"Bradford", "bradford"}, {"VonKries", "vonkries"}, {"CIECAT02", "cat02"}, {"Scale", "xyz-scaling"}};
         std::string vmethod;
         bool known = false;
         for (const auto& [v, o] : methods)
@@ -475,17 +495,32 @@ private:
         auto& ro = m_out.render_options;
         ro = {"--tonemap", "none"};
         if (!srgb) ro.insert(ro.end(), {"--colorspace", profile});
-        if (!out) {
+        if (!out)
             ro.insert(ro.end(), {"--white-balance", "none"});  // Virtuelium adapts only to a given destination
-        } else {
-            if (text(c, "refIllumOut") != "D65")
-                not_yet(m_path, c,
-                        fmt::format("refIllumOut=\"{}\" (vitrail adapts to the output space's white, D65)",
-                                    text(c, "refIllumOut")));
-            if (vmethod.empty()) not_yet(m_path, c, "method=\"Scale\" (XYZ scaling adaptation)");
+        else
             ro.insert(ro.end(), {"--white-balance", from, "--adaptation", vmethod});
-        }
         unread_note(m_path, c);
+    }
+
+    // Two whites are the same to Virtuelium's adaptation when their chromaticities agree to this
+    // (D65 tabulated for the 1964 observer lies 0.0011, 0.0020 from the 1931 D65 of sRGB).
+    static constexpr double kSameWhiteXy = 3e-3;
+
+    // A white given as three attributes (all three, finite, Y > 0).
+    color::Vec3d white_triple(const XmlElement& c, const char* x, const char* y, const char* z) {
+        for (const char* a : {x, y, z})
+            if (!c.has(a)) fail(m_path, c, fmt::format("{}, {} and {} go together: {} is missing", x, y, z, a));
+        const color::Vec3d v{number(m_path, c, x, 0), number(m_path, c, y, 0), number(m_path, c, z, 0)};
+        if (!(v[1] > 0) || v[0] < 0 || v[2] < 0) fail(m_path, c, fmt::format("{}: a white needs Y > 0 and X, Z >= 0", y));
+        return v;
+    }
+    // The XYZ of a named illuminant (color/illuminants.h), its error at the element's line.
+    color::Vec3d named_white(const XmlElement& c, const std::string& name) {
+        try {
+            return color::white_xyz(color::illuminant_by_name(name));
+        } catch (const InputError& e) {
+            not_yet(m_path, c, e.what());
+        }
     }
 
     // Spectrum: every band a channel of a .mhdri image (docs/virtuelium.md, "Colour handlers").
