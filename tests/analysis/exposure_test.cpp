@@ -61,6 +61,37 @@ TEST(Exposure, ADayOfWeightedSumsEqualsTheHourlyReadings) {
     }
 }
 
+TEST(Exposure, TheSunThroughADiffusingSheetCountsAsInTheHourlyReadings) {
+    // A linen blind (diffuse_transmission) over the floor: a sensor under it is lit by the sun
+    // only through the sheet, from the sheet's far side. The daylight coefficients' sun vertices
+    // must count it, as the full readings do (they once skipped any sun behind a vertex).
+    Json j;
+    j["vitrail"] = 1;
+    j["camera"] = {{"eye", {0, 0, 5}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"width", 4}, {"height", 4}};
+    j["materials"] = {{"grey", {{"type", "diffuse"}, {"reflectance", 0.4}}},
+                      {"blind", {{"type", "diffuse_transmission"}, {"reflectance", 0.3}, {"transmittance", 0.5}}}};
+    j["meshes"] = Json::array({{{"file", "floor"}, {"material", "grey"}}, {{"file", "blind"}, {"material", "blind"}}});
+    j["sun"] = {{"latitude", 48.85}, {"longitude", 2.35}, {"time", "2025-06-21T12:00:00+02:00"}};
+    j["sensors"] = Json::array({{{"name", "under"}, {"position", {0, 0, 0}}, {"normal", {0, 0, 1}}}});
+    scene::MeshMap m;
+    m["floor"] = quad_mesh({-30, -30, 0}, {60, 0, 0}, {0, 60, 0}, "grey");
+    m["blind"] = quad_mesh({-20, -20, 1}, {40, 0, 0}, {0, 40, 0}, "blind");
+    scene::Scene s = test::scene_from(j, m);
+    analysis::ExposureSettings es;
+    es.samples = 8192;
+    es.patch_subdivision = 2;
+    es.sun_paths = 8192;
+    const analysis::DaylightCoefficients dc(s, s.sensors, es);
+    const auto settings = analysis::sensor_settings(s, 8192, 0);
+    for (int hour : {10, 14}) {
+        s.set_sun_time(sun::parse_iso8601(fmt::format("2025-06-21T{:02}:00:00+02:00", hour)));
+        const double fast = dc.evaluate(s)[0].illuminance_lux;
+        const double full = analysis::measure_sensors(s, s.sensors, settings)[0].illuminance_lux;
+        EXPECT_GT(full, 1000) << hour;
+        EXPECT_NEAR(fast / full, 1.0, 0.04) << hour;
+    }
+}
+
 TEST(Exposure, SummarySums) {
     // Rectangle rule at a 30 min step: lux-hours, J/m^2, uW/lm and the hours above thresholds.
     const std::vector<analysis::Reading> r{{0, 0}, {100, 0.001}, {300, 0.002}, {40, 0.0}};

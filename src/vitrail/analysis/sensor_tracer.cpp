@@ -193,7 +193,7 @@ void SensorTracer::trace(Path& path) const {
         const VertexRandom u{path.stream, ig::vertex_dim(vertex)};
         if (transport && path.keep_vertices && !mat.is_specular()) {
             SunVertex sv;
-            sv.org = geometry::offset_ray_origin(sp.p, v.ng);
+            sv.p = sp.p;
             sv.frame = v.frame;
             sv.ng = v.ng;
             sv.wo = v.wo;
@@ -309,12 +309,16 @@ SkyTransport SensorTracer::measure_transport(Vec3f p, Vec3f n, uint64_t key, int
 
 Reading SensorTracer::sun_at_vertex(const SunVertex& v, Vec3f to_sun, const spectral::DenseSpectrum& E,
                                     uint64_t* rays) const {
-    if (dot(to_sun, v.ng) <= 0) return {};
-    const Vec3f wl = v.frame.to_local(to_sun);
+    // The sun on the far side counts only through a diffusely transmitting sheet (as the
+    // vertex's other lights, trace() above, and render/integrators/camera_vertex.cpp).
     const scene::Material& mat = m_scene.materials[v.material];
+    const bool front_side = dot(to_sun, v.ng) > 0;
+    if (!front_side && !mat.transmits_diffusely()) return {};
+    const Vec3f wl = v.frame.to_local(to_sun);
     const SampledSpectrum f = mat.eval(v.wo, wl, v.w, v.uv, v.front);
     if (f.is_black()) return {};
-    const SampledSpectrum T = transmittance_to_sky(v.org, to_sun, v.w, rays);
+    const Vec3f org = geometry::offset_ray_origin(v.p, front_side ? v.ng : -v.ng);
+    const SampledSpectrum T = transmittance_to_sky(org, to_sun, v.w, rays);
     if (T.is_black()) return {};
     Path path;
     path.deposit(v.beta * f * E.sample(v.w) * T * std::fabs(wl.z), v.w);

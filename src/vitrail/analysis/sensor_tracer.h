@@ -61,7 +61,7 @@ struct TransportBins {
 // A scattering vertex of a transport path, kept so that the sun's light reflected there toward
 // the sensor can be found for any sun direction by one shadow ray (SensorTracer::sun_at_vertex).
 struct SunVertex {
-    Vec3f org;  // the vertex, offset to the side the path arrived from
+    Vec3f p;    // the vertex (shadow rays leave it offset to the side they go to)
     Frame frame;
     Vec3f ng;  // geometric normal on that side
     Vec3f wo;  // toward the sensor, local
