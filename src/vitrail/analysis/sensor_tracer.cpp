@@ -237,10 +237,8 @@ void SensorTracer::trace(Path& path) const {
             portal_pdf = 0.0f;
             specular = bs.is_specular();
             scattered = true;
-            if (c.transmit && mat.transmission_changes_medium()) {
-                medium = (v.front && mat.has_interior()) ? static_cast<uint16_t>(sp.material) : render::kNoMedium;
-                specular = true;
-            }
+            medium = render::medium_after(mat, v, c, sp.material, medium);
+            if (c.transmit && mat.transmission_changes_medium()) specular = true;
         }
         if (bs.flags & optics::kBsdfDispersive) w.terminate_secondary();
         if (vertex >= static_cast<uint32_t>(m_settings.rr_start_depth) &&

@@ -100,10 +100,8 @@ void CameraVertex::continue_path(bool roulette, bool delta_only) {
         // Refraction through a dielectric: entering (front) puts the path inside its medium,
         // leaving takes it out. Next-event estimation never samples the transmitted side, so
         // an emitter found through a rough refraction counts fully (no MIS split with it).
-        if (cont.transmit && mat.transmission_changes_medium()) {
-            n.medium = (v.front && mat.has_interior()) ? static_cast<uint16_t>(sp.material) : kNoMedium;
-            n.flags |= kFlagSpecular;
-        }
+        n.medium = medium_after(mat, v, cont, sp.material, ps.medium);
+        if (cont.transmit && mat.transmission_changes_medium()) n.flags |= kFlagSpecular;
     }
     // A wavelength-dependent refraction keeps the hero wavelength only (f is 0 at the others;
     // the film then weights the hero by 1 / (pdf / N), Wilkie et al. 2014 §5).

@@ -53,6 +53,17 @@ inline bool passes_straight_through(const scene::Material& mat, const optics::Bs
     return bs.is_transmission() && mat.passes_shadow_rays() && bs.is_specular();
 }
 
+// The medium a path is in after leaving sp along c: a transmission through a dielectric's
+// interface (Material::transmission_changes_medium) enters its medium from the front and
+// leaves it from the back; reflections and thin sheets (clear panes, diffusely transmitting
+// sheets) keep the medium the path was in. Camera paths, photons, gathering rays and the
+// sensors' paths all follow this one rule.
+inline uint16_t medium_after(const scene::Material& mat, const ShadingFrame& v, const Continuation& c,
+                             uint32_t material, uint16_t medium) {
+    if (!c.transmit || !mat.transmission_changes_medium()) return medium;
+    return (v.front && mat.has_interior()) ? static_cast<uint16_t>(material) : kNoMedium;
+}
+
 // Makes n the segment that leaves sp along c.wi: origin offset to the side it leaves on, the
 // whole ray, throughput c.beta, the primitive it left, `depth` vertices so far.
 inline void start_segment(PathState& n, const scene::SurfacePoint& sp, const ShadingFrame& v, const Continuation& c,

@@ -166,8 +166,7 @@ void MapKernels::gather_step(const PathState& ps, const scene::SurfacePoint* sp,
     Continuation cont;
     if (!continue_path(v, bs, weight, cont)) return;
     PathState n = ps;
-    if (cont.transmit && !passes_straight_through(my, bs))
-        n.medium = (v.front && my.has_interior()) ? static_cast<uint16_t>(sp->material) : kNoMedium;
+    n.medium = medium_after(my, v, cont, sp->material, ps.medium);
     start_segment(n, *sp, v, cont, d + 1);
     next.push_back(n);
 }

@@ -434,8 +434,7 @@ void PhotonKernels::step(const PathState& ps, const scene::SurfacePoint* sp, flo
     }
     const bool pass_through = passes_straight_through(mat, bs);
     if (!pass_through) n.flags |= bs.is_specular() ? kFlagSpecular : kFlagDiffuse;
-    if (cont.transmit && !pass_through)
-        n.medium = (v.front && mat.has_interior()) ? static_cast<uint16_t>(sp->material) : kNoMedium;
+    n.medium = medium_after(mat, v, cont, sp->material, ps.medium);
     // Keep the photon's power about constant: survive with the throughput ratio.
     if (vertex >= settings.rr_start_depth &&
         !survives_roulette(nbeta, std::min(1.0f, nbeta.max_value() / std::max(beta.max_value(), 1e-30f)),
