@@ -71,6 +71,39 @@ TEST(Owners, LptGivesKnownOwners) {
     EXPECT_DOUBLE_EQ(ddm::owner_imbalance(std::vector<double>{0, 0, 0}, z, 4), 1.0);
 }
 
+TEST(Owners, AMemoryCapKeepsEachRanksSubModelsWithinIt) {
+    // Costs 8, 1 x 7 on 4 ranks, every sub-model 10 bytes. Uncapped, LPT gives r0 the 8 and
+    // r1 three of the 1s (30 bytes); capped at 20 bytes, r1's third goes to r0 (load 8, one
+    // sub-model), the only rank with room.
+    const std::vector<double> c{8, 1, 1, 1, 1, 1, 1, 1};
+    const std::vector<int64_t> b(8, 10);
+    const ddm::OwnerMap free = ddm::balanced_owners(c, 4, false);
+    EXPECT_EQ(free.first, (std::vector<int>{0, 1, 2, 3, 1, 2, 3, 1}));
+    EXPECT_EQ(ddm::owner_max_bytes(b, free, 4), 30);
+    const ddm::OwnerMap capped = ddm::balanced_owners(c, 4, false, b, 20);
+    EXPECT_EQ(capped.first, (std::vector<int>{0, 1, 2, 3, 1, 2, 3, 0}));
+    EXPECT_EQ(ddm::owner_max_bytes(b, capped, 4), 20);
+    EXPECT_DOUBLE_EQ(ddm::owner_imbalance(c, capped, 4), 9.0 / 3.75);  // r0 had the 8 anyway
+    // Without a cap the bytes change nothing.
+    EXPECT_EQ(ddm::balanced_owners(c, 4, false, b, 0), free);
+    // A cap below what the sub-models need: each goes to the rank holding fewest bytes, so
+    // they spread two per rank, the least the largest can be (20).
+    const ddm::OwnerMap tight = ddm::balanced_owners(c, 4, false, b, 15);
+    EXPECT_EQ(ddm::owner_max_bytes(b, tight, 4), 20);
+    for (int r = 0; r < 4; ++r) EXPECT_EQ(tight.owned(r), 2) << r;
+    // A hot sub-domain is split only where its second copy fits: with room for one sub-model
+    // per rank beyond the hot one's, its second half joins the first owner.
+    const std::vector<double> hot{1, 1, 100, 1};
+    const std::vector<int64_t> hb{10, 10, 10, 10};
+    const ddm::OwnerMap split = ddm::balanced_owners(hot, 2, true, hb, 30);
+    EXPECT_EQ(split.second, (std::vector<int>{-1, -1, 1, -1}));  // 10 + 10 + 10 fits 30 on each
+    EXPECT_LE(ddm::owner_max_bytes(hb, split, 2), 30);
+    const ddm::OwnerMap whole = ddm::balanced_owners(hot, 2, true, hb, 20);
+    EXPECT_EQ(whole.second, (std::vector<int>(4, -1)));
+    EXPECT_EQ(ddm::owner_max_bytes(hb, whole, 2), 20);
+    EXPECT_THROW(ddm::balanced_owners(c, 4, false, std::vector<int64_t>{1, 2}, 20), std::invalid_argument);
+}
+
 TEST(Owners, LptIsWithinItsBoundAndDeterministic) {
     std::mt19937 rng(7);
     for (int trial = 0; trial < 200; ++trial) {
@@ -172,6 +205,32 @@ TEST(Owners, CostOwnersGiveTheOneDomainImageUnderMpi) {
     // The costs are counts (deterministic): at R = 4 the camera's sub-domain is split for path
     // and photon on this nave, so the two-owner routing and maps are part of the check.
     EXPECT_GE(split_runs, 2);
+}
+
+TEST(Owners, UnderAMemoryBudgetCostOwnersHoldNoMoreThanIt) {
+    // 8 sub-models of about 0.95 MiB; 4 ranks with 2 MiB each hold two each, and the camera's
+    // hot sub-domain, split without a budget, cannot get a second copy (4 x 2 MiB leaves less
+    // than a sub-model of room). The image is the one-domain image all the same.
+    if (!have_mpirun()) GTEST_SKIP() << "mpirun not found: MPI tests skipped";
+    if (!fs::exists(test::vitrail_exe())) GTEST_SKIP() << "vitrail executable not built";
+    const std::string part = tmp("part8_budget");
+    fs::remove_all(part);
+    auto r = test::run_vitrail("partition --bays 3 --domains 8 -o " + part);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string opts = "--bays 3 --width 48 --height 32 -q --spp 4";
+    const std::string ref = tmp("budget_ref.exr"), out = tmp("budget.exr"), stats = tmp("budget.json"),
+                      log = tmp("budget.log");
+    r = test::run_vitrail("render " + opts + " --threads 2 -o " + ref);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const int rc = shell(mpirun(4) + "render " + part + " " + opts + " --memory-budget 2 --threads 1 --stats " + stats +
+                         " -o " + out + " >" + log + " 2>&1");
+    ASSERT_EQ(rc, 0) << test::slurp(log);
+    EXPECT_TRUE(test::slurp(out) == test::slurp(ref));
+    const auto d = nlohmann::json::parse(test::slurp(stats))["ddm"];
+    EXPECT_GE(d["owner_changes"].get<int>(), 1);  // by cost, not round-robin
+    EXPECT_LE(d["owner_max_resident_bytes"].get<double>(), 2.0 * 1048576);
+    EXPECT_EQ(d["second_owners"], nlohmann::json(std::vector<int>(8, -1)));
+    for (const auto& pr : d["per_rank"]) EXPECT_EQ(pr["sub_domains"].get<int>(), 2);
 }
 
 TEST(Owners, RoundRobinOwnersStayAndBadPolicyIsAnInputError) {

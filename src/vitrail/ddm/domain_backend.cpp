@@ -137,6 +137,13 @@ void DomainBackend::guard(const std::function<void()>& render) { m_comm->run_or_
 
 namespace {
 // The BVH queries of a run per sub-domain, summed over the ranks.
+// Each sub-model's bytes once loaded (arrays and BVH), by sub-domain.
+std::vector<int64_t> resident_bytes(const Directory& dir) {
+    std::vector<int64_t> b;
+    for (const auto& sm : dir.sub_models) b.push_back(sm.resident_bytes);
+    return b;
+}
+
 std::vector<double> run_costs(detail::Comm& comm, const DdmCounters& c, double scale) {
     std::vector<double> q(c.queries_per_sd.begin(), c.queries_per_sd.end());
     comm.sum(q);
@@ -189,13 +196,19 @@ void DomainBackend::balance_owners(int samples) {
     std::vector<double> cost = m_cost_camera;
     if (m_scene.settings.integrator == scene::IntegratorKind::Sppm)
         for (size_t k = 0; k < m_cost_photon.size(); ++k) cost[k] += m_cost_photon[k];
+    // Under a memory budget a rank should hold no more sub-models than fit in it (the budget
+    // is per process): beyond it, its owned sub-models would be swapped (docs/ddm.md "Owners").
+    const std::vector<int64_t> bytes = resident_bytes(m_session->directory());
+    const int64_t cap = m_opt.memory_budget_bytes;
     const double now = owner_imbalance(cost, m_session->owners(), R);
-    OwnerMap next = balanced_owners(cost, R, m_opt.split_hot_sub_domains);
+    OwnerMap next = balanced_owners(cost, R, m_opt.split_hot_sub_domains, bytes, cap);
     const double then = owner_imbalance(cost, next, R);
     m_predicted_imbalance = now;
     // Hysteresis: a change reads sub-models again; LPT over slightly different costs may
-    // shuffle the owners for nothing.
-    if (then * 1.03 >= now) return;
+    // shuffle the owners for nothing. A map that brings a rank back within the budget is taken.
+    const bool fits_now = cap <= 0 || owner_max_bytes(bytes, m_session->owners(), R) <= cap;
+    const bool fits_then = cap <= 0 || owner_max_bytes(bytes, next, R) <= cap;
+    if (then * 1.03 >= now && (fits_now || !fits_then)) return;
     m_owner_reads += m_session->set_owners(std::move(next));
     ++m_owner_changes;
     m_predicted_imbalance = then;
@@ -366,6 +379,8 @@ void DomainBackend::finish_stats(render::RenderStats& stats) {
         j["owner_changes"] = m_owner_changes;
         j["owner_sub_model_reads"] = m_comm->sum(static_cast<uint64_t>(m_owner_reads));
         j["predicted_rank_imbalance"] = m_predicted_imbalance;
+        j["owner_max_resident_bytes"] = owner_max_bytes(resident_bytes(m_session->directory()), m_session->owners(),
+                                                        m_comm->ranks());
         j["pilot"] = {{"records_created", m_comm->sum(m_pilot_totals.created)},
                       {"records_retired", m_comm->sum(m_pilot_totals.retired)},
                       {"sd_queries", m_comm->sum(m_pilot_totals.sd_queries)}};

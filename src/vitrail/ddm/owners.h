@@ -44,7 +44,22 @@ OwnerMap round_robin_owners(int domains, int ranks);
 // ranks, split) alone, so every rank computes the same map. The largest load is at most the
 // mean load plus the largest item (a half of a split sub-domain), and without split at most
 // (4/3 - 1/(3 ranks)) x the best possible assignment's.
-OwnerMap balanced_owners(std::span<const double> costs, int ranks, bool split = true);
+//
+// With a memory cap (cap_bytes > 0, and bytes[k] each sub-domain's resident bytes): a rank
+// holds the whole sub-model of every sub-domain it owns (both owners of a split one do), and
+// an item goes to the least-loaded rank among those it fits on (held bytes + its sub-model
+// <= cap); a hot sub-domain is split only when the room the ranks have beyond one copy of
+// every sub-model (ranks x cap - all bytes) holds its second copy (costliest first), and a
+// second half that then fits on no other rank joins the first owner;
+// an item that fits nowhere goes to the rank holding the fewest bytes (ties: least loaded,
+// then lower rank), so the cap is exceeded by as little as this greedy order allows. The map
+// is then a function of (costs, ranks, split, bytes, cap).
+OwnerMap balanced_owners(std::span<const double> costs, int ranks, bool split = true,
+                         std::span<const int64_t> bytes = {}, int64_t cap_bytes = 0);
+
+// Largest sum of the sub-models' bytes one rank holds under `owners` (a split sub-domain's on
+// both of its owners).
+int64_t owner_max_bytes(std::span<const int64_t> bytes, const OwnerMap& owners, int ranks);
 
 // Largest per-rank sum of costs over the mean (1 when every cost is 0); a split sub-domain's
 // cost counts half on each owner.
