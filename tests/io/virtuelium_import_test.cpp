@@ -1041,7 +1041,7 @@ TEST(VirtueliumImport, DirectionnalIsABeamOfIrradiancePowerOverUTimesV) {
     EXPECT_NE(grazing.find("in the rectangle's plane"), std::string::npos) << grazing;
 }
 
-TEST(VirtueliumImport, MappedIsABlendWeightedByTheSecondChildsMap) {
+TEST(VirtueliumImport, MappedIsNestedBlendsWeightedByTheChildrensMaps) {
     const std::string path = scene_file("mapped.xml", one_surface(kMedia, R"(<material type="Mapped">
       <material type="Layered" map="mask.png"/>
       <material type="MetalB" map="mask.png"><metal name="gold"/></material>
@@ -1055,10 +1055,31 @@ TEST(VirtueliumImport, MappedIsABlendWeightedByTheSecondChildsMap) {
     const std::string tex = m["weight"]["texture"];
     EXPECT_TRUE(fs::path(tex).is_absolute()) << tex;
     EXPECT_EQ(fs::path(tex).filename(), "mask.png");
-    const std::string three = error_of(scene_file(
-        "mapped3.xml", one_surface(kMedia, R"(<material type="Mapped"><material type="Layered" map="mask.png"/>
-      <material type="Layered" map="mask.png"/><material type="Layered" map="mask.png"/></material><medium name="grey"/>)")));
-    EXPECT_NE(three.find("not supported yet: a Mapped material of 3 children"), std::string::npos) << three;
+    EXPECT_EQ(m["weight"]["channel"], "r");  // data, linear: as Virtuelium reads a map
+    // Three children: the third over the blend of the first two, each weighted by its own map.
+    const std::string p3 = scene_file("mapped3.xml", one_surface(kMedia, R"(<material type="Mapped">
+      <material type="Layered" map="mask.png"/>
+      <material type="MetalB" map="mask.png"><metal name="gold"/></material>
+      <material type="MetalB" map="mask2.png" roughness="0.1"><metal name="gold"/></material>
+    </material><medium name="grey"/>)"));
+    for (const char* f : {"mask.png", "mask2.png"})
+        fs::copy_file(test::test_data("virtuelium/mask.png"), fs::path(p3).parent_path() / f,
+                      fs::copy_options::overwrite_existing);
+    const auto s3 = import_scene(p3);
+    const auto& outer = material_of_type(s3, "blend");
+    EXPECT_EQ(fs::path(outer["weight"]["texture"].get<std::string>()).filename(), "mask2.png");
+    EXPECT_EQ(outer["b"]["type"], "conductor");
+    EXPECT_GT(outer["b"]["roughness"].get<double>(), 0.0);
+    ASSERT_EQ(outer["a"]["type"], "blend");
+    EXPECT_EQ(outer["a"]["a"]["type"], "diffuse");
+    EXPECT_EQ(outer["a"]["b"]["type"], "conductor");
+    EXPECT_EQ(fs::path(outer["a"]["weight"]["texture"].get<std::string>()).filename(), "mask.png");
+    bool noted = false;
+    for (const auto& n : s3.notes) noted |= n.find("exclusive masks") != std::string::npos;
+    EXPECT_TRUE(noted);
+    const std::string one = error_of(scene_file(
+        "mapped1.xml", one_surface(kMedia, R"(<material type="Mapped"><material type="Layered" map="mask.png"/></material><medium name="grey"/>)")));
+    EXPECT_NE(one.find("needs two or more child materials"), std::string::npos) << one;
     const std::string nomap = error_of(
         scene_file("mapped_nomap.xml", one_surface(kMedia, R"(<material type="Mapped"><material type="Layered"/>
       <material type="Layered"/></material><medium name="grey"/>)")));

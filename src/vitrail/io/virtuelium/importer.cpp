@@ -1197,32 +1197,35 @@ private:
         return add_material(fmt::format("blended_{}", m->line), acc);
     }
 
-    // Mapped: two child materials, each with a `map` image of its weight per texel (the two
-    // summing to 1) -> `blend` of the first and the second, weight = the second's map as a
-    // texture. vitrail decodes an 8-bit PNG as sRGB, Virtuelium reads it linearly: the weights
-    // agree for black-and-white masks only (noted).
+    // Mapped: child materials c_1 .. c_n, each with a `map` image of its weight per texel ->
+    // nested `blend`s, c_k over the blend of the ones before with weight c_k's map (its red
+    // channel as data: the 8-bit value / 255, linear, as Virtuelium reads maps). That is
+    // Virtuelium's weighting exactly for two children whose maps sum to 1 (the first map is
+    // then 1 - the second) and for any number of exclusive masks (every texel white in one map
+    // only); other maps are noted (the format notes do not say how Virtuelium combines them).
     std::string mapped(const Medium& out, const Medium& in, const XmlElement* m, const XmlElement& at) {
         if (m->has("name")) text(*m, "name");
-        if (m->children.size() != 2)
-            not_yet(m_path, *m,
-                    fmt::format("a Mapped material of {} children (vitrail's blend has two)", m->children.size()));
-        Json parts[2];
-        std::string map;
-        for (int i = 0; i < 2; ++i) {
+        if (m->children.size() < 2) fail(m_path, *m, "a Mapped material needs two or more child materials");
+        Json acc;
+        for (size_t i = 0; i < m->children.size(); ++i) {
             const XmlElement& c = m->children[i];
             if (c.name != "material") fail(m_path, c, "not an element of <material type=\"Mapped\"> (material)");
             if (!c.has("map")) fail(m_path, c, "a child of a Mapped material needs map=\"<image>\"");
-            const std::string f = fs::absolute(resolve(text(c, "map"), m_path, c, "map")).string();
-            if (i == 1) map = f;
-            parts[i] = blend_part(out, in, c, at);
+            const std::string map = fs::absolute(resolve(text(c, "map"), m_path, c, "map")).string();
+            const Json part = blend_part(out, in, c, at);
+            acc = i == 0 ? part
+                         : Json{{"type", "blend"},
+                                {"a", acc},
+                                {"b", part},
+                                {"weight", {{"texture", map}, {"channel", "r"}}}};
         }
         unread_note(m_path, *m);
-        note(
-            fmt::format("{}:{}: Mapped: the weight is the second child's map, read as an sRGB image by vitrail "
-                        "(Virtuelium reads it linearly: equal for black-and-white masks)",
-                        m_path, m->line));
-        const Json j = {{"type", "blend"}, {"a", parts[0]}, {"b", parts[1]}, {"weight", {{"texture", map}}}};
-        return add_material(fmt::format("mapped_{}", m->line), j);
+        note(fmt::format("{}:{}: Mapped: each child after the first is blended over the ones before with its "
+                         "map's red channel as weight: Virtuelium's weights for {}",
+                         m_path, m->line,
+                         m->children.size() == 2 ? "two maps that sum to 1"
+                                                 : "exclusive masks (every texel white in one map only)"));
+        return add_material(fmt::format("mapped_{}", m->line), acc);
     }
 
     // Textured (Virtuelium's TextureBRDF): `texture` (a declared <texture>) times `amount` as a
