@@ -69,6 +69,26 @@ TEST(ColorTags, PngIsSrgbByDefaultAndOtherSpacesCarryTheirPrimariesWhiteAndGamma
     EXPECT_NEAR((*pro.chromaticities)[0].x, 0.7347, 1e-4);
 }
 
+TEST(ColorTags, APngInASpaceCHrmCannotHoldIsWrittenWithGammaOnly) {
+    // ACES AP0 (SMPTE ST 2065-1): its blue primary has y = -0.0770, outside what cHRM holds. The
+    // picture is written all the same, with gAMA and without cHRM; the EXR keeps them all.
+    color::Mat3d ap0;
+    ap0[0] = {1.0498110175, 0.0, -0.0000974845};
+    ap0[1] = {-0.4959030231, 1.3733130458, 0.0982400361};
+    ap0[2] = {0.0, 0.0, 0.9912520182};
+    const color::RgbColorSpace cs = color::RgbColorSpace::from_matrix("ap0", ap0, color::Transfer::Linear);
+    ASSERT_LT(cs.primary(2).y, 0.0);
+    const std::string png = tmp("ap0.png"), exr = tmp("ap0.exr");
+    io::write_png8(png, grey(3), &cs);
+    const io::ColorTags t = io::read_png_color_tags(png);
+    EXPECT_FALSE(t.chromaticities.has_value());
+    EXPECT_FALSE(t.srgb);
+    ASSERT_TRUE(t.gamma.has_value());
+    EXPECT_NEAR(*t.gamma, 1.0, 1e-5);
+    io::write_exr(exr, grey(3), {}, &cs);
+    expect_chromaticities(io::read_exr_color_tags(exr), cs, 1e-6);
+}
+
 TEST(ColorTags, ExrRgbCarriesChromaticitiesAndOtherChannelsDoNot) {
     const std::string srgb = tmp("srgb.exr"), adobe = tmp("adobe.exr"), lum = tmp("lum.exr");
     io::write_exr(srgb, grey(3));

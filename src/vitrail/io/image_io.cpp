@@ -80,8 +80,16 @@ void write_png8(const std::string& path, const ImageF& rgb, const color::RgbColo
     if (!space || space == &color::RgbColorSpace::srgb()) {
         png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
     } else {
+        // cHRM holds chromaticities with x, y >= 0 and x + y <= 1 (PNG 1.2 §4.2.2.1, as libpng
+        // checks them); a space with a primary outside that (ACES AP0's blue has y < 0) gets gAMA
+        // only: the file is written all the same (image_io.h).
         const auto c = chromaticities_of(*space);
-        png_set_cHRM(png, info, c[3].x, c[3].y, c[0].x, c[0].y, c[1].x, c[1].y, c[2].x, c[2].y);
+        bool storable = true;
+        for (const auto& p : c) storable &= p.x >= 0 && p.y >= 0 && p.x + p.y <= 1;
+        if (storable) {
+            png_set_benign_errors(png, 1);  // a triangle libpng still refuses: no cHRM, no failure
+            png_set_cHRM(png, info, c[3].x, c[3].y, c[0].x, c[0].y, c[1].x, c[1].y, c[2].x, c[2].y);
+        }
         png_set_gAMA(png, info, png_gamma(space->transfer()));
     }
     png_write_info(png, info);

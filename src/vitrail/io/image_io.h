@@ -17,7 +17,8 @@ namespace vitrail::io {
 //  - PNG: sRGB gets the sRGB chunk (with its gAMA and cHRM, PNG 1.2 §4.2.2.3); any other
 //    space gets cHRM (its primaries and white) and gAMA (the exponent its transfer
 //    approximates: 1/2.2 for the sRGB curve, 0.45 for Rec.2020's, 256/563 for Adobe RGB,
-//    1/1.8 for ProPhoto, 1 for linear);
+//    1/1.8 for ProPhoto, 1 for linear); a primary cHRM cannot hold (x or y < 0, x + y > 1:
+//    ACES AP0's blue) leaves cHRM out;
 //  - EXR with R, G, B channels: the `chromaticities` attribute (OpenEXR's standard attribute;
 //    readers take Rec.709/sRGB primaries and D65 when it is absent).
 
