@@ -136,7 +136,6 @@ bool DomainBackend::rounds_are_costly() const { return m_opt.memory_budget_bytes
 void DomainBackend::guard(const std::function<void()>& render) { m_comm->run_or_abort(render); }
 
 namespace {
-// The BVH queries of a run per sub-domain, summed over the ranks.
 // Each sub-model's bytes once loaded (arrays and BVH), by sub-domain.
 std::vector<int64_t> resident_bytes(const Directory& dir) {
     std::vector<int64_t> b;
@@ -144,6 +143,7 @@ std::vector<int64_t> resident_bytes(const Directory& dir) {
     return b;
 }
 
+// The BVH queries of a run per sub-domain, summed over the ranks.
 std::vector<double> run_costs(detail::Comm& comm, const DdmCounters& c, double scale) {
     std::vector<double> q(c.queries_per_sd.begin(), c.queries_per_sd.end());
     comm.sum(q);

@@ -34,6 +34,8 @@ OwnerMap balanced_owners(std::span<const double> costs, int ranks, bool split, s
         int sd, half;
     };
     std::vector<Item> items;
+    // A sub-domain costlier than a rank's mean share is split into two halves (when allowed).
+    const auto hot = [&](int k) { return split && ranks > 1 && costs[k] > total / ranks; };
     // Under a cap, a second copy of a sub-model only where the ranks' room left after one copy
     // of every sub-model allows it (costliest first).
     int64_t spare = 0;
@@ -45,11 +47,11 @@ OwnerMap balanced_owners(std::span<const double> costs, int ranks, bool split, s
         std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return costs[a] > costs[b]; });
         for (int k : order) {
             may_split[k] = bytes[k] <= spare;
-            if (may_split[k] && split && ranks > 1 && costs[k] > total / ranks) spare -= bytes[k];
+            if (may_split[k] && hot(k)) spare -= bytes[k];
         }
     }
     for (int k = 0; k < K; ++k) {
-        if (split && ranks > 1 && costs[k] > total / ranks && may_split[k]) {
+        if (hot(k) && may_split[k]) {
             items.push_back({costs[k] / 2, k, 0});
             items.push_back({costs[k] / 2, k, 1});
         } else {
