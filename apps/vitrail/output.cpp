@@ -23,17 +23,17 @@ void add_output_options(CLI::App& cmd, OutputArgs& a) {
     cmd.add_option("--exposure", a.exposure,
                    "PNG exposure: EV100, auto (key 0.18), or auto-per-frame (--time-range); default: the "
                    "scene's, else auto (one for a whole --time-range sequence)");
-    cmd.add_option("--tonemap", a.tonemap, "PNG tone mapping: none (clip), reinhard, aces")->capture_default_str();
+    cmd.add_option("--tonemap", a.tonemap,
+                   "PNG tone mapping: none (clip), reinhard, aces; default: the scene's, else aces");
     cmd.add_option("--colorspace", a.colorspace,
                    "Output RGB: srgb, display-p3, rec2020, acescg, adobe-rgb, prophoto-rgb, or an RGB profile file (9 "
-                   "numbers: the XYZ to linear RGB matrix)")
-        ->capture_default_str();
-    cmd.add_option("--adaptation", a.adaptation, "Chromatic adaptation: bradford, cat02, vonkries, xyz-scaling, none")
-        ->capture_default_str();
+                   "numbers: the XYZ to linear RGB matrix); default: the scene's, else srgb");
+    cmd.add_option("--adaptation", a.adaptation,
+                   "Chromatic adaptation: bradford, cat02, vonkries, xyz-scaling, none; default: the scene's, else "
+                   "bradford");
     cmd.add_option("--white-balance", a.white_balance,
-                   "Observer adapted to: none, auto (the scene's dominant light), D65, A, D50, <CCT>K, a CSV, or "
-                   "the white's X,Y,Z")
-        ->capture_default_str();
+                   "Observer adapted to: none, auto (the scene's dominant light), D65, A, D50, F1..F12, <CCT>K, a "
+                   "CSV, or the white's X,Y,Z; default: the scene's, else none");
     cmd.add_option("--luminance-map", a.luminance_map, "Also write luminance (cd/m^2) to this EXR");
     cmd.add_option("--falsecolor", a.falsecolor, "Also write a false-colour luminance PNG with a cd/m^2 legend");
     cmd.add_option("--falsecolor-range", a.falsecolor_range,
@@ -71,19 +71,28 @@ void check_output_file(const std::string& path, const char* option) {
 
 static void check_parent(const std::string& path, const char* option) { check_output_file(path, option); }
 
-static color::DevelopChoice develop_choice(const OutputArgs& a) {
+// The options given, else the scene's "render" keys (`scene`: null before it is loaded), else
+// DevelopChoice's defaults.
+static color::DevelopChoice develop_choice(const OutputArgs& a, const scene::Scene* scene) {
     color::DevelopChoice c;
     // "auto-per-frame" (a --time-range sequence, apps/vitrail/sequence.h) is auto for each image.
     c.exposure = a.exposure == "auto-per-frame" ? "auto" : a.exposure;
-    c.tonemap = a.tonemap;
-    c.colorspace = a.colorspace;
-    c.adaptation = a.adaptation;
-    c.white_balance = a.white_balance;
+    auto pick = [](std::string& to, const std::string& option, const std::string* key) {
+        if (!option.empty())
+            to = option;
+        else if (key && !key->empty())
+            to = *key;
+    };
+    const scene::RenderSettings* s = scene ? &scene->settings : nullptr;
+    pick(c.tonemap, a.tonemap, s ? &s->tonemap : nullptr);
+    pick(c.colorspace, a.colorspace, s ? &s->colorspace : nullptr);
+    pick(c.adaptation, a.adaptation, s ? &s->adaptation : nullptr);
+    pick(c.white_balance, a.white_balance, s ? &s->white_balance : nullptr);
     return c;
 }
 
 void validate_output_args(const OutputArgs& a, OutputKind kind) {
-    color::validate(develop_choice(a));
+    color::validate(develop_choice(a, nullptr));
     if (a.spectral && kind == OutputKind::Png)
         input_error("--spectral: needs an .exr output (-o X.exr; an .mhdri output is always spectral)");
     if (a.bins < 1 || a.bins > 512) input_error("--bins: {} is outside [1, 512]", a.bins);
@@ -124,8 +133,9 @@ spectral::Observer::Kind observer_kind(const OutputArgs& a, const scene::Scene& 
 }
 
 static color::DevelopSettings develop_settings(const OutputArgs& a, const scene::Scene& scene) {
-    const auto dominant = a.white_balance == "auto" ? scene.dominant_illuminant() : std::nullopt;
-    return color::develop_settings(develop_choice(a), dominant ? &*dominant : nullptr, scene.settings.exposure_ev);
+    const color::DevelopChoice c = develop_choice(a, &scene);
+    const auto dominant = c.white_balance == "auto" ? scene.dominant_illuminant() : std::nullopt;
+    return color::develop_settings(c, dominant ? &*dominant : nullptr, scene.settings.exposure_ev);
 }
 
 ImageF develop_display(const ImageF& xyz, const scene::Scene& scene, const OutputArgs& a, std::optional<double> ev100,

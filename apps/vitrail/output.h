@@ -17,10 +17,12 @@ enum class OutputKind { Png, Exr, Mhdri };  // Mhdri: Virtuelium's spectral imag
 
 struct OutputArgs {
     std::string exposure;          // EV100, "auto" (key 0.18), "auto-per-frame"; empty: the scene's, else auto
-    std::string tonemap = "aces";  // none | reinhard | aces (PNG only)
-    std::string colorspace = "srgb";
-    std::string adaptation = "bradford";
-    std::string white_balance = "none";  // auto | none | D65 | A | <CCT>K | ...
+    // The development (color::DevelopChoice); "": the scene's "render" key of that name, else
+    // DevelopChoice's default (aces, srgb, bradford, none).
+    std::string tonemap;        // none | reinhard | aces (PNG only)
+    std::string colorspace;     // srgb | ... | a profile file
+    std::string adaptation;     // bradford | cat02 | vonkries | xyz-scaling | none
+    std::string white_balance;  // auto | none | D65 | A | <CCT>K | ...
     std::string luminance_map;           // EXR of luminance, cd/m^2
     std::string falsecolor;              // PNG of luminance in false colour with a legend
     std::string falsecolor_range;        // "MIN,MAX" cd/m^2 (default: from the image)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -310,4 +311,46 @@ TEST(Cli, ColourOutputs) {
     expect_bad_input("render --white-balance 1,0,1 -o " + tmp("x.png"), "a white X,Y,Z needs Y > 0");
     expect_bad_input("render --spectral -o " + tmp("x.png"), "--spectral");
     expect_bad_input("render --observer 5 -o " + tmp("x.png"), "--observer");
+}
+
+TEST(Cli, TheScenesDevelopmentKeysAreTheOptionsDefaults) {
+    // "render": {"tonemap", "colorspace", "adaptation", "white_balance"} (docs/scene-format.md)
+    // develop the image as the options of those names do, and each option overrides its key.
+    const std::string dir = tmp("develop_nave");
+    ASSERT_EQ(run_vitrail("generate nave --bays 2 -o " + dir).exit_code, 0);
+    auto j = nlohmann::json::parse(slurp(dir + "/nave.json"));
+    j["render"]["tonemap"] = "reinhard";
+    j["render"]["colorspace"] = "adobe_profile.txt";  // beside the scene, not in the working folder
+    j["render"]["adaptation"] = "cat02";
+    j["render"]["white_balance"] = "F2";
+    std::ofstream(dir + "/keys.json") << j.dump();
+    const std::string profile = dir + "/adobe_profile.txt";
+    std::ofstream(profile) << " 2.0413690 -0.5649464 -0.3446944\n-0.9692660  1.8760108  0.0415560\n"
+                              " 0.0134474 -0.1183897  1.0154096\n";
+    const std::string small = " --width 24 --height 14 --spp 2 --quiet --exposure 10 ";
+    const std::string by_keys = tmp("dev_keys.png"), by_options = tmp("dev_options.png"), plain = tmp("dev_plain.png"),
+                      overridden = tmp("dev_over.png");
+    ASSERT_EQ(run_vitrail("render " + dir + "/keys.json" + small + "-o " + by_keys).exit_code, 0);
+    const std::string options = "--tonemap reinhard --colorspace " + profile + " --adaptation cat02 --white-balance F2 ";
+    ASSERT_EQ(run_vitrail("render " + dir + "/nave.json" + small + options + "-o " + by_options).exit_code, 0);
+    ASSERT_EQ(run_vitrail("render " + dir + "/nave.json" + small + "-o " + plain).exit_code, 0);
+    ASSERT_EQ(run_vitrail("render " + dir + "/keys.json" + small +
+                          "--tonemap aces --colorspace srgb --adaptation bradford --white-balance none -o " + overridden)
+                  .exit_code,
+              0);
+    EXPECT_EQ(slurp(by_keys), slurp(by_options));
+    EXPECT_NE(slurp(by_keys), slurp(plain));
+    EXPECT_EQ(slurp(overridden), slurp(plain));
+    // A bad value is one line naming the scene's key.
+    for (const auto& [key, value, needle] : std::vector<std::tuple<std::string, std::string, std::string>>{
+             {"tonemap", "sepia", "tonemap"},
+             {"colorspace", "cmyk", "colorspace"},
+             {"adaptation", "lms", "adaptation"},
+             {"white_balance", "F13", "white_balance"}}) {
+        auto b = nlohmann::json::parse(slurp(dir + "/nave.json"));
+        b["render"][key] = value;
+        const std::string bad = dir + "/bad_" + key + ".json";
+        std::ofstream(bad) << b.dump();
+        expect_bad_input("render " + bad + small + "-o " + tmp("x.png"), needle);
+    }
 }

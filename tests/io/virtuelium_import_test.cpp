@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include "support/paths.h"
+#include "vitrail/color/adaptation.h"
 #include "vitrail/core/error.h"
 #include "vitrail/io/image_io.h"
 #include "vitrail/io/virtuelium/importer.h"
@@ -474,8 +476,8 @@ TEST(VirtueliumImport, SurfaceSourceIsALambertianPointEmittingItsPowerIntoItsHal
 }
 
 TEST(VirtueliumImport, AnRgbProfileOtherThanSrgbBecomesTheOutputColourSpace) {
-    // Adobe RGB's matrix (Lindbloom's, as Virtuelium ships it): `--colorspace FILE` in the
-    // render options, the file as resolved (beside the scene); sRGB's stays the default.
+    // Adobe RGB's matrix (Lindbloom's, as Virtuelium ships it): the scene's "colorspace", the
+    // file as resolved (beside the scene, absolute); sRGB's stays the default (no key).
     const std::string scene_path = scene_file("adobe.xml", R"(<scenery version="2" spectrum="bands4.xml">
   <renderer type="SimpleRenderer"/>
   <camera><geometry type="Perspective"/><colorhandler type="CIE" refObserver="CIE_1931" rgbProfile="adobe.txt"/></camera>
@@ -485,10 +487,11 @@ TEST(VirtueliumImport, AnRgbProfileOtherThanSrgbBecomesTheOutputColourSpace) {
     std::ofstream(adobe) << "# From http://www.brucelindbloom.com\n 2.0413690 -0.5649464 -0.3446944\n"
                             "-0.9692660  1.8760108  0.0415560\n 0.0134474 -0.1183897  1.0154096\n";
     const auto s = import_scene(scene_path);
-    ASSERT_EQ(s.render_options.size(), 6u);
-    EXPECT_EQ(s.render_options[2], "--colorspace");
-    EXPECT_EQ(fs::path(s.render_options[3]), adobe);
-    EXPECT_EQ(s.render_options[4], "--white-balance");
+    const auto& r = s.scene["render"];
+    EXPECT_EQ(r["tonemap"], "none");
+    EXPECT_EQ(fs::path(r["colorspace"].get<std::string>()), fs::absolute(adobe).lexically_normal());
+    EXPECT_EQ(r["white_balance"], "none");
+    EXPECT_TRUE(s.render_options.empty());
     // A malformed profile: one line naming the scene's line and the profile.
     std::ofstream(adobe) << "1 0 0\n0 1 0\n";
     const std::string bad = error_of(scene_path);
@@ -509,8 +512,10 @@ TEST(VirtueliumImport, MetalBAndColourHandlerOptions) {
     const auto& m = s.scene["materials"]["gold_metal_over_default_r0_2"];
     EXPECT_EQ(m["type"], "conductor");
     EXPECT_DOUBLE_EQ(m["roughness"].get<double>(), 0.2);
-    EXPECT_EQ(s.render_options,
-              (std::vector<std::string>{"--tonemap", "none", "--white-balance", "A", "--adaptation", "bradford"}));
+    EXPECT_EQ(s.scene["render"]["tonemap"], "none");
+    EXPECT_EQ(s.scene["render"]["white_balance"], "A");
+    EXPECT_EQ(s.scene["render"]["adaptation"], "bradford");
+    EXPECT_FALSE(s.scene["render"].contains("colorspace"));  // sRGB, the default
     // Defaults of the camera: 100 x 100, fov 45, looking along +x from the origin.
     EXPECT_EQ(s.scene["camera"]["width"], 100);
     EXPECT_EQ(s.scene["camera"]["fov_deg"], 45.0);
@@ -535,12 +540,40 @@ TEST(VirtueliumImport, ColourHandlerWhitesAsXyzAndTheScaleMethod) {
     const auto s = import_scene(scene_file(
         "xyz.xml", handler(R"(illumX="1.0985" illumY="1" illumZ="0.35585" illumOutX="0.95047" illumOutY="1" )"
                            R"(illumOutZ="1.08883" method="Scale")")));
-    EXPECT_EQ(s.render_options, (std::vector<std::string>{"--tonemap", "none", "--white-balance", "1.0985,1,0.35585",
-                                                          "--adaptation", "xyz-scaling"}));
+    EXPECT_EQ(s.scene["render"]["white_balance"], "1.0985,1,0.35585");
+    EXPECT_EQ(s.scene["render"]["adaptation"], "xyz-scaling");
     // D65 named as the destination is the profile's white too (as before).
     const auto named = import_scene(scene_file("named.xml", handler(R"(refIllum="E" refIllumOut="D65")")));
-    EXPECT_EQ(named.render_options,
-              (std::vector<std::string>{"--tonemap", "none", "--white-balance", "E", "--adaptation", "cat02"}));
+    EXPECT_EQ(named.scene["render"]["white_balance"], "E");
+    EXPECT_EQ(named.scene["render"]["adaptation"], "cat02");
+    // A fluorescent illuminant by name: its tabulated white (CIE 15, F2 x 0.37208, y 0.37529).
+    const auto f2 = import_scene(scene_file("f2.xml", handler(R"(refIllum="F2" refIllumOut="D65")")));
+    EXPECT_EQ(f2.scene["render"]["white_balance"], "F2");
+    const auto w = color::white_balance_source("F2");
+    ASSERT_TRUE(w.has_value());
+    EXPECT_NEAR((*w)[0], 0.37208 / 0.37529, 1e-12);
+    EXPECT_NEAR((*w)[2], (1 - 0.37208 - 0.37529) / 0.37529, 1e-12);
+    // Whites from illuminant files (root <illuminant>, field value): the source's XYZ, and a
+    // destination file compared with the profile's white. An equal-energy file is E's white
+    // (X = Y = Z to the CMF tables' sums); a flat destination is not D65 and is refused.
+    const fs::path dir = fs::path(scene_file("flat_probe.xml", "")).parent_path();
+    std::ofstream(dir / "flat_illum.xml") << "<illuminant><entry wavelength=\"360\" value=\"2\"/>"
+                                             "<entry wavelength=\"830\" value=\"2\"/></illuminant>";
+    const auto file = import_scene(scene_file("illum_file.xml", handler(R"(illum="flat_illum.xml" refIllumOut="D65")")));
+    double xyz[3];
+    ASSERT_EQ(std::sscanf(file.scene["render"]["white_balance"].get<std::string>().c_str(), "%lf,%lf,%lf", &xyz[0],
+                          &xyz[1], &xyz[2]),
+              3);
+    EXPECT_NEAR(xyz[0], 1.0, 2e-3);
+    EXPECT_DOUBLE_EQ(xyz[1], 1.0);
+    EXPECT_NEAR(xyz[2], 1.0, 2e-3);
+    const std::string flat_out =
+        error_of(scene_file("illum_out.xml", handler(R"(refIllum="A" illumOut="flat_illum.xml")")));
+    EXPECT_NE(flat_out.find("a destination white (x, y) = (0.333"), std::string::npos) << flat_out;
+    // An unknown name is refused at the handler's line, not at render time.
+    const std::string unknown = error_of(scene_file("unknown.xml", handler(R"(refIllum="F13" refIllumOut="D65")")));
+    EXPECT_NE(unknown.find("unknown.xml:2"), std::string::npos) << unknown;
+    EXPECT_NE(unknown.find("F13"), std::string::npos) << unknown;
     // A destination white that is not the profile's (Virtuelium's notes forbid it) is refused,
     // naming both whites and the line; so is an incomplete triple.
     const std::string a = error_of(scene_file("dst_a.xml", handler(R"(refIllum="D65" refIllumOut="A")")));

@@ -41,6 +41,25 @@ std::optional<Vec3d> parse_xyz_triple(const std::string& s) {
     return v;
 }
 
+// The whites of the CIE fluorescent illuminants F1-F12 for the 1931 observer, (x, y) to five
+// decimals (CIE 15:2004, the colorimetric tables of the F illuminants; the same values as
+// Wikipedia's "Standard illuminant" white-point table). Only their whites are known to
+// vitrail, not their spectra (docs/color.md §2).
+std::optional<Vec3d> fluorescent_white(const std::string& upper) {
+    static const double xy[12][2] = {{0.31310, 0.33727}, {0.37208, 0.37529}, {0.40910, 0.39430},
+                                     {0.44018, 0.40329}, {0.31379, 0.34531}, {0.37790, 0.38835},
+                                     {0.31292, 0.32933}, {0.34588, 0.35875}, {0.37417, 0.37281},
+                                     {0.34609, 0.35986}, {0.38052, 0.37713}, {0.43695, 0.40441}};
+    if (upper.size() < 2 || upper.size() > 3 || upper[0] != 'F') return std::nullopt;
+    for (size_t i = 1; i < upper.size(); ++i)
+        if (!std::isdigit(static_cast<unsigned char>(upper[i]))) return std::nullopt;
+    if (upper[1] == '0') return std::nullopt;
+    const int n = std::atoi(upper.c_str() + 1);
+    if (n < 1 || n > 12) return std::nullopt;
+    const double x = xy[n - 1][0], y = xy[n - 1][1];
+    return Vec3d{x / y, 1.0, (1.0 - x - y) / y};
+}
+
 }  // namespace
 
 Adaptation parse_adaptation(const std::string& name) {
@@ -87,6 +106,9 @@ std::optional<Vec3d> white_balance_source(const std::string& setting, const spec
             input_error("white balance '{}': a white X,Y,Z needs Y > 0 and X, Z >= 0", setting);
         return Vec3d{(*xyz)[0] / (*xyz)[1], 1.0, (*xyz)[2] / (*xyz)[1]};
     }
+    std::string upper = setting;
+    std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return std::toupper(c); });
+    if (const auto f = fluorescent_white(upper)) return f;
     try {
         return white_xyz(illuminant_by_name(setting));
     } catch (const InputError& e) {

@@ -28,7 +28,8 @@ Mat3d adaptation_matrix(Adaptation a, const Vec3d& src_white_xyz, const Vec3d& d
 
 // White balance: "none" (no adaptation), "auto" (the scene's dominant illuminant, passed by the
 // caller), the white's tristimulus values "X,Y,Z" (three numbers, Y > 0: Virtuelium's
-// illumX/Y/Z), or any illuminant_by_name form ("D65", "A", "D50", "3200K", a CSV path, ...).
+// illumX/Y/Z), a CIE fluorescent illuminant "F1" ... "F12" (its tabulated 1931 white), or any
+// illuminant_by_name form ("D65", "A", "D50", "3200K", a CSV path, ...).
 // Returns the source white's XYZ normalised to Y = 1, or nullopt for "none". InputError for
 // "auto" without a scene illuminant, or a bad name.
 std::optional<Vec3d> white_balance_source(const std::string& setting,

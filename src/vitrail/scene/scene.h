@@ -49,6 +49,10 @@ struct RenderSettings {
     spectral::WavelengthRange wavelengths;  // 360-830 nm by default
     std::optional<float> exposure_ev;       // EV100 for PNG output; unset: auto exposure
     int observer = 2;                       // CIE 1931 2 degree (2) or CIE 1964 10 degree (10)
+    // The image's development, as `vitrail render`'s --tonemap, --colorspace, --adaptation and
+    // --white-balance (color/develop.h; each option overrides its key); "": not set, the
+    // option's default. A file (an RGB profile, an illuminant CSV) is held as resolved.
+    std::string tonemap, colorspace, adaptation, white_balance;
     int rr_start_depth = 3;                 // Russian roulette from this depth on
     PhotonSettings photon;
     // "render": {"ambient": {"irradiance": ...}} (direct only; docs/scene-format.md, "Ambient

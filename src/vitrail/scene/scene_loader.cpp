@@ -12,7 +12,9 @@
 #include "vitrail/core/error.h"
 #include "vitrail/core/input_file.h"
 #include "vitrail/core/log.h"
+#include "vitrail/color/adaptation.h"
 #include "vitrail/color/colorspace.h"
+#include "vitrail/color/tonemap.h"
 #include "vitrail/io/image_io.h"
 #include "vitrail/scene/normal_map.h"
 #include "vitrail/io/mesh_import.h"
@@ -258,7 +260,54 @@ private:
         }
         if (r.has("photon")) read_photon(r.object("photon"));
         if (r.has("ambient")) read_ambient(r);
+        read_develop(r);
         r.finish();
+    }
+
+    // "render": {"tonemap", "colorspace", "adaptation", "white_balance"}: the image's
+    // development, the values of the `vitrail render` options of those names, which override
+    // them (docs/scene-format.md, "Render settings"; written by the Virtuelium importer from its
+    // colour handler). A profile or illuminant file is relative to the scene's folder.
+    void read_develop(JsonObject& r) {
+        RenderSettings& s = m_scene.settings;
+        auto lower = [](std::string v) {
+            std::transform(v.begin(), v.end(), v.begin(), [](unsigned char c) { return std::tolower(c); });
+            return v;
+        };
+        // A value that is not one of the option's names, and names a file beside the scene.
+        auto file_or_name = [&](const std::string& v) {
+            const std::string p = resolve_path(v, m_base);
+            std::error_code ec;
+            return std::filesystem::is_regular_file(p, ec) ? p : v;
+        };
+        auto check = [&](const char* key, auto&& parse) {
+            try {
+                parse();
+            } catch (const InputError& e) {
+                r.fail(key, e.what());
+            }
+        };
+        if (r.has("tonemap")) {
+            s.tonemap = r.string("tonemap");
+            check("tonemap", [&] { color::parse_tonemap(s.tonemap); });
+        }
+        if (r.has("colorspace")) {
+            const std::string v = r.string("colorspace");
+            bool named = false;
+            for (const auto& n : color::RgbColorSpace::names()) named |= lower(v) == n;
+            s.colorspace = named ? v : file_or_name(v);
+            check("colorspace", [&] { color::RgbColorSpace::by_name_or_profile(s.colorspace); });
+        }
+        if (r.has("adaptation")) {
+            s.adaptation = r.string("adaptation");
+            check("adaptation", [&] { color::parse_adaptation(s.adaptation); });
+        }
+        if (r.has("white_balance")) {
+            const std::string v = r.string("white_balance");
+            const std::string l = lower(v);
+            s.white_balance = l == "auto" || l == "none" ? v : file_or_name(v);
+            if (l != "auto") check("white_balance", [&] { color::white_balance_source(s.white_balance); });
+        }
     }
 
     // "render": {"photon": {...}}: the photon-mapping settings (the `vitrail render` photon

@@ -8,6 +8,7 @@
 #include <optional>
 #include <sstream>
 
+#include "vitrail/color/adaptation.h"
 #include "vitrail/color/colorspace.h"
 #include "vitrail/color/illuminants.h"
 #include "vitrail/core/error.h"
@@ -456,23 +457,30 @@ private:
         // sRGB is vitrail's default output; any other matrix is `--colorspace FILE` (a linear
         // space with that matrix and its white, color/colorspace.h), in the notes.
         const bool srgb = is_srgb_profile(profile, c);
-        // The white adapted from: explicit XYZ (illumX/Y/Z, --white-balance X,Y,Z), else a named
-        // illuminant (refIllum), else D65.
+        // The white adapted from: explicit XYZ (illumX/Y/Z, white_balance "X,Y,Z"), else an
+        // illuminant file's white (illum), else a named illuminant (refIllum), else D65.
         std::string from = "D65";
-        if (c.has("illum")) not_yet(m_path, c, "a source white given as an illuminant file (illum)");
+        auto xyz_text = [](const color::Vec3d& v) {
+            return fmt::format("{},{},{}", fmt_num(v[0]), fmt_num(v[1]), fmt_num(v[2]));
+        };
         if (c.has("illumX") || c.has("illumY") || c.has("illumZ")) {
-            const color::Vec3d xyz = white_triple(c, "illumX", "illumY", "illumZ");
-            from = fmt::format("{},{},{}", fmt_num(xyz[0]), fmt_num(xyz[1]), fmt_num(xyz[2]));
+            from = xyz_text(white_triple(c, "illumX", "illumY", "illumZ"));
+        } else if (c.has("illum")) {
+            from = xyz_text(file_white(c, "illum"));
         } else if (c.has("refIllum")) {
             from = text(c, "refIllum");
+            named_white(c, from);  // a name vitrail does not know: refused here, at the line
         }
-        // The white adapted to (refIllumOut, illumOutX/Y/Z): Virtuelium's own notes require it to
-        // be the profile's white, which is the white vitrail adapts to; another one is refused.
-        const bool out = c.has("refIllumOut") || c.has("illumOutX") || c.has("illumOutY") || c.has("illumOutZ");
-        if (c.has("illumOut")) not_yet(m_path, c, "a destination white given as an illuminant file (illumOut)");
+        // The white adapted to (refIllumOut, illumOut, illumOutX/Y/Z): Virtuelium's own notes
+        // require it to be the profile's white, which is the white vitrail adapts to; another one
+        // is refused.
+        const bool out = c.has("refIllumOut") || c.has("illumOut") || c.has("illumOutX") || c.has("illumOutY") ||
+                         c.has("illumOutZ");
         if (out) {
-            const color::Vec3d dst = c.has("refIllumOut") ? named_white(c, text(c, "refIllumOut"))
-                                                   : white_triple(c, "illumOutX", "illumOutY", "illumOutZ");
+            const color::Vec3d dst = c.has("illumOutX") || c.has("illumOutY") || c.has("illumOutZ")
+                                         ? white_triple(c, "illumOutX", "illumOutY", "illumOutZ")
+                                     : c.has("illumOut") ? file_white(c, "illumOut")
+                                                         : named_white(c, text(c, "refIllumOut"));
             const color::RgbColorSpace& space =
                 srgb ? color::RgbColorSpace::srgb() : color::RgbColorSpace::from_profile(profile);
             const color::Chromaticity d = color::xyz_to_xy(dst), w = color::xyz_to_xy(space.white_xyz());
@@ -492,14 +500,35 @@ private:
             if (method == v) known = true, vmethod = o;
         if (!known)
             fail(m_path, c, fmt::format("method=\"{}\": expected Scale, Bradford, VonKries or CIECAT02", method));
-        auto& ro = m_out.render_options;
-        ro = {"--tonemap", "none"};
-        if (!srgb) ro.insert(ro.end(), {"--colorspace", profile});
-        if (!out)
-            ro.insert(ro.end(), {"--white-balance", "none"});  // Virtuelium adapts only to a given destination
-        else
-            ro.insert(ro.end(), {"--white-balance", from, "--adaptation", vmethod});
+        // The scene's development keys (docs/scene-format.md, "Render settings"): Virtuelium
+        // writes linear values, no tone curve; it adapts only to a given destination.
+        m_develop = {{"tonemap", "none"}};
+        if (!srgb) m_develop["colorspace"] = fs::absolute(profile).lexically_normal().string();
+        if (!out) {
+            m_develop["white_balance"] = "none";
+        } else {
+            m_develop["white_balance"] = from;
+            m_develop["adaptation"] = vmethod;
+        }
         unread_note(m_path, c);
+    }
+
+    // The white (Y = 1) of an illuminant file (root <illuminant>, field `value`, format notes
+    // §8.5): its XYZ for the 1931 observer over the file's own entries, linear between them.
+    color::Vec3d file_white(const XmlElement& c, const char* attr) {
+        const std::string f = resolve(text(c, attr), m_path, c, attr);
+        const SpectralTable t = read_spectral_table(f);
+        const std::vector<double> v = table_field(t, "value", true);
+        std::vector<float> wl(t.wavelengths.begin(), t.wavelengths.end()), val(v.size());
+        for (size_t i = 0; i < v.size(); ++i) {
+            if (!(v[i] >= 0)) fail(m_path, c, fmt::format("{}: negative spectral power", f));
+            val[i] = static_cast<float>(v[i]);
+        }
+        if (wl.size() < 2) fail(m_path, c, fmt::format("{}: an illuminant needs two entries or more", f));
+        const color::Vec3d xyz = color::white_xyz(spectral::PiecewiseLinearSpectrum(wl, val));
+        if (!(xyz[1] > 0) || !std::isfinite(xyz[0]) || !std::isfinite(xyz[2]))
+            fail(m_path, c, fmt::format("{}: no visible power, so no white", f));
+        return xyz;
     }
 
     // Two whites are the same to Virtuelium's adaptation when their chromaticities agree to this
@@ -517,10 +546,11 @@ private:
     // The XYZ of a named illuminant (color/illuminants.h), its error at the element's line.
     color::Vec3d named_white(const XmlElement& c, const std::string& name) {
         try {
-            return color::white_xyz(color::illuminant_by_name(name));
+            if (const auto w = color::white_balance_source(name)) return *w;
         } catch (const InputError& e) {
             not_yet(m_path, c, e.what());
         }
+        not_yet(m_path, c, fmt::format("illuminant '{}'", name));
     }
 
     // Spectrum: every band a channel of a .mhdri image (docs/virtuelium.md, "Colour handlers").
@@ -1951,6 +1981,7 @@ private:
         if (meshes.empty()) input_error("{}: the scene has no surfaces or sources vitrail can import", m_path);
         m_render["wavelength_range_nm"] = {m_bands.front(), m_bands.back()};
         m_render["observer"] = m_observer;
+        for (const auto& [k, v] : m_develop.items()) m_render[k] = v;
         Json& j = m_out.scene;
         j["vitrail"] = 1;
         j["camera"] = m_camera;
@@ -1974,7 +2005,7 @@ private:
     bool m_have_camera = false;
     std::optional<Vec3f> m_eye;  // the camera's origin, scene units
     int m_observer = 2;
-    Json m_camera, m_render, m_materials = Json::object(), m_lights = Json::array();
+    Json m_camera, m_render, m_develop = Json::object(), m_materials = Json::object(), m_lights = Json::array();
     std::map<std::string, Medium> m_media;
     std::map<std::string, std::pair<TriangleMesh, GeoState>> m_library;
     std::vector<PendingQuad> m_pending;

@@ -26,7 +26,9 @@ struct ImportedScene {
     std::map<std::string, geometry::TriangleMesh> meshes;  // by the "file" of its "meshes" entry
     std::vector<TextFile> files;                           // the CSV files the JSON names
     std::vector<std::string> notes;                        // one line each: what was approximated
-    std::vector<std::string> render_options;               // `vitrail render` options of the colour handler
+    // `vitrail render` options of a Spectrum colour handler (-o NAME.mhdri, --bins, --wavelengths);
+    // a CIE handler is the scene's "render" keys (tonemap, colorspace, white_balance, adaptation).
+    std::vector<std::string> render_options;
 };
 
 struct ImportOptions {
