@@ -135,7 +135,8 @@ spectral::Observer::Kind observer_kind(const OutputArgs& a, const scene::Scene& 
 static color::DevelopSettings develop_settings(const OutputArgs& a, const scene::Scene& scene) {
     const color::DevelopChoice c = develop_choice(a, &scene);
     const auto dominant = c.white_balance == "auto" ? scene.dominant_illuminant() : std::nullopt;
-    return color::develop_settings(c, dominant ? &*dominant : nullptr, scene.settings.exposure_ev);
+    return color::develop_settings(c, dominant ? &*dominant : nullptr, scene.settings.exposure_ev,
+                                   observer_kind(a, scene));
 }
 
 ImageF develop_display(const ImageF& xyz, const scene::Scene& scene, const OutputArgs& a, std::optional<double> ev100,

@@ -214,6 +214,32 @@ TEST(Adaptation, WhiteBalanceSettings) {
         EXPECT_THROW(white_balance_source(not_xyz), InputError) << not_xyz;
 }
 
+TEST(Adaptation, NamedWhitesAreTheFilmObserversWhites) {
+    // A named white is the illuminant's white for the film's observer: A and D65 computed from
+    // their spectra against CIE 15:2004's tabulated chromaticities (1931: A 0.44757, 0.40745;
+    // 1964: A 0.45117, 0.40594, D65 0.31382, 0.33100), F1-F12 from those tables (F2, F12 here).
+    using K = spectral::Observer::Kind;
+    auto xy = [](const Vec3d& w) { return std::pair{w[0] / (w[0] + w[1] + w[2]), w[1] / (w[0] + w[1] + w[2])}; };
+    struct Case {
+        const char* name;
+        K observer;
+        double x, y, tol;
+    };
+    for (const Case& c : {Case{"A", K::Cie1931_2deg, 0.44757, 0.40745, 2e-4}, Case{"A", K::Cie1964_10deg, 0.45117, 0.40594, 2e-4},
+                          Case{"D65", K::Cie1964_10deg, 0.31382, 0.33100, 2e-4},
+                          Case{"F2", K::Cie1931_2deg, 0.37208, 0.37529, 1e-12},
+                          Case{"f2", K::Cie1964_10deg, 0.37925, 0.36733, 1e-12},
+                          Case{"F12", K::Cie1964_10deg, 0.44256, 0.39717, 1e-12}}) {
+        const auto w = white_balance_source(c.name, nullptr, c.observer);
+        ASSERT_TRUE(w.has_value()) << c.name;
+        EXPECT_DOUBLE_EQ((*w)[1], 1.0);
+        const auto [x, y] = xy(*w);
+        EXPECT_NEAR(x, c.x, c.tol) << c.name;
+        EXPECT_NEAR(y, c.y, c.tol) << c.name;
+    }
+    for (const char* not_f : {"F0", "F13", "F01", "F", "Fx"}) EXPECT_THROW(white_balance_source(not_f), InputError) << not_f;
+}
+
 TEST(Adaptation, XyzScalingScalesEachTristimulusByTheWhitesRatio) {
     // Lindbloom, "Chromatic Adaptation": XYZ scaling is M_A = I, so the transform is
     // diag(X_d/X_s, Y_d/Y_s, Z_d/Z_s) and nothing mixes the components.

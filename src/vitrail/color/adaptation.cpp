@@ -41,22 +41,25 @@ std::optional<Vec3d> parse_xyz_triple(const std::string& s) {
     return v;
 }
 
-// The whites of the CIE fluorescent illuminants F1-F12 for the 1931 observer, (x, y) to five
-// decimals (CIE 15:2004, the colorimetric tables of the F illuminants; the same values as
-// Wikipedia's "Standard illuminant" white-point table). Only their whites are known to
-// vitrail, not their spectra (docs/color.md §2).
-std::optional<Vec3d> fluorescent_white(const std::string& upper) {
-    static const double xy[12][2] = {{0.31310, 0.33727}, {0.37208, 0.37529}, {0.40910, 0.39430},
-                                     {0.44018, 0.40329}, {0.31379, 0.34531}, {0.37790, 0.38835},
-                                     {0.31292, 0.32933}, {0.34588, 0.35875}, {0.37417, 0.37281},
-                                     {0.34609, 0.35986}, {0.38052, 0.37713}, {0.43695, 0.40441}};
-    if (upper.size() < 2 || upper.size() > 3 || upper[0] != 'F') return std::nullopt;
+// The whites of the CIE fluorescent illuminants F1-F12, (x, y) to five decimals for the 1931
+// and the 1964 observers (CIE 15:2004, the colorimetric tables of the F illuminants; the same
+// values as Wikipedia's "Standard illuminant" white-point table). Only their whites are known
+// to vitrail, not their spectra (docs/color.md §2).
+std::optional<Vec3d> fluorescent_white(const std::string& upper, spectral::Observer::Kind observer) {
+    static const double xy[12][4] = {
+        {0.31310, 0.33727, 0.31811, 0.33559}, {0.37208, 0.37529, 0.37925, 0.36733},
+        {0.40910, 0.39430, 0.41761, 0.38324}, {0.44018, 0.40329, 0.44920, 0.39074},
+        {0.31379, 0.34531, 0.31975, 0.34246}, {0.37790, 0.38835, 0.38660, 0.37847},
+        {0.31292, 0.32933, 0.31569, 0.32960}, {0.34588, 0.35875, 0.34902, 0.35939},
+        {0.37417, 0.37281, 0.37829, 0.37045}, {0.34609, 0.35986, 0.35090, 0.35444},
+        {0.38052, 0.37713, 0.38541, 0.37123}, {0.43695, 0.40441, 0.44256, 0.39717}};
+    if (upper.size() < 2 || upper.size() > 3 || upper[0] != 'F' || upper[1] == '0') return std::nullopt;
     for (size_t i = 1; i < upper.size(); ++i)
         if (!std::isdigit(static_cast<unsigned char>(upper[i]))) return std::nullopt;
-    if (upper[1] == '0') return std::nullopt;
     const int n = std::atoi(upper.c_str() + 1);
     if (n < 1 || n > 12) return std::nullopt;
-    const double x = xy[n - 1][0], y = xy[n - 1][1];
+    const int o = observer == spectral::Observer::Kind::Cie1964_10deg ? 2 : 0;
+    const double x = xy[n - 1][o], y = xy[n - 1][o + 1];
     return Vec3d{x / y, 1.0, (1.0 - x - y) / y};
 }
 
@@ -94,12 +97,14 @@ Mat3d adaptation_matrix(Adaptation a, const Vec3d& src, const Vec3d& dst) {
     return m.inverse() * Mat3d::diag({d[0] / s[0], d[1] / s[1], d[2] / s[2]}) * m;
 }
 
-std::optional<Vec3d> white_balance_source(const std::string& setting, const spectral::PiecewiseLinearSpectrum* scene) {
+std::optional<Vec3d> white_balance_source(const std::string& setting, const spectral::PiecewiseLinearSpectrum* scene,
+                                          spectral::Observer::Kind observer) {
+    const spectral::Observer& obs = spectral::Observer::get(observer);
     const std::string n = lower(setting);
     if (n == "none") return std::nullopt;
     if (n == "auto") {
         if (!scene) input_error("white balance 'auto' needs the scene's dominant illuminant, and there is none");
-        return white_xyz(*scene);
+        return white_xyz(*scene, obs);
     }
     if (const auto xyz = parse_xyz_triple(setting)) {
         if (!((*xyz)[1] > 0) || (*xyz)[0] < 0 || (*xyz)[2] < 0)
@@ -108,9 +113,9 @@ std::optional<Vec3d> white_balance_source(const std::string& setting, const spec
     }
     std::string upper = setting;
     std::transform(upper.begin(), upper.end(), upper.begin(), [](unsigned char c) { return std::toupper(c); });
-    if (const auto f = fluorescent_white(upper)) return f;
+    if (const auto f = fluorescent_white(upper, observer)) return f;
     try {
-        return white_xyz(illuminant_by_name(setting));
+        return white_xyz(illuminant_by_name(setting), obs);
     } catch (const InputError& e) {
         input_error("white balance: {} (or auto, none)", e.what());
     }

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "vitrail/color/matrix.h"
+#include "vitrail/spectral/observer.h"
 #include "vitrail/spectral/spectrum.h"
 
 namespace vitrail::color {
@@ -28,11 +29,13 @@ Mat3d adaptation_matrix(Adaptation a, const Vec3d& src_white_xyz, const Vec3d& d
 
 // White balance: "none" (no adaptation), "auto" (the scene's dominant illuminant, passed by the
 // caller), the white's tristimulus values "X,Y,Z" (three numbers, Y > 0: Virtuelium's
-// illumX/Y/Z), a CIE fluorescent illuminant "F1" ... "F12" (its tabulated 1931 white), or any
-// illuminant_by_name form ("D65", "A", "D50", "3200K", a CSV path, ...).
+// illumX/Y/Z), a CIE fluorescent illuminant "F1" ... "F12" (its tabulated white), or any
+// illuminant_by_name form ("D65", "A", "D50", "3200K", a CSV path, ...): a spectrum's white for
+// `observer`, the film's (the white's XYZ as the film would record it).
 // Returns the source white's XYZ normalised to Y = 1, or nullopt for "none". InputError for
 // "auto" without a scene illuminant, or a bad name.
-std::optional<Vec3d> white_balance_source(const std::string& setting,
-                                          const spectral::PiecewiseLinearSpectrum* scene_illuminant = nullptr);
+std::optional<Vec3d> white_balance_source(
+    const std::string& setting, const spectral::PiecewiseLinearSpectrum* scene_illuminant = nullptr,
+    spectral::Observer::Kind observer = spectral::Observer::Kind::Cie1931_2deg);
 
 }  // namespace vitrail::color

@@ -49,16 +49,16 @@ void validate(const DevelopChoice& c) {
 }
 
 DevelopSettings develop_settings(const DevelopChoice& c, const spectral::PiecewiseLinearSpectrum* dominant,
-                                 std::optional<double> scene_ev) {
+                                 std::optional<double> scene_ev, spectral::Observer::Kind observer) {
     DevelopSettings d;
     d.colorspace = &RgbColorSpace::by_name_or_profile(c.colorspace);
     d.adaptation = parse_adaptation(c.adaptation);
     d.tonemap = parse_tonemap(c.tonemap);
     if (c.white_balance == "auto") {
         if (!dominant) input_error("--white-balance auto: the scene has no light to adapt to");
-        d.white_balance_xyz = white_balance_source("auto", dominant);
+        d.white_balance_xyz = white_balance_source("auto", dominant, observer);
     } else {
-        d.white_balance_xyz = white_balance_source(c.white_balance);
+        d.white_balance_xyz = white_balance_source(c.white_balance, nullptr, observer);
     }
     double ev = 0;
     if (!c.exposure.empty() && c.exposure != "auto" && parse_ev(c.exposure, ev)) d.exposure_ev100 = ev;

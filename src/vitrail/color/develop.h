@@ -9,6 +9,7 @@
 
 #include "vitrail/color/tonemap.h"
 #include "vitrail/core/image.h"
+#include "vitrail/spectral/observer.h"
 #include "vitrail/spectral/spectrum.h"
 
 namespace vitrail::color {
@@ -26,9 +27,10 @@ void validate(const DevelopChoice& choice);
 
 // The settings of a choice. `dominant`: the scene's dominant illuminant (scene::dominant_illuminant),
 // needed only for white_balance "auto"; `scene_ev`: the scene's own exposure (EV100), used when
-// choice.exposure is empty.
+// choice.exposure is empty; `observer`: the film's, for which a named white is computed.
 DevelopSettings develop_settings(const DevelopChoice& choice, const spectral::PiecewiseLinearSpectrum* dominant,
-                                 std::optional<double> scene_ev);
+                                 std::optional<double> scene_ev,
+                                 spectral::Observer::Kind observer = spectral::Observer::Kind::Cie1931_2deg);
 
 // The false-colour scale (cd/m^2) of a luminance image when none is given: from the 1st to the
 // 99th percentile of its lit pixels, widened to whole decades.

@@ -152,8 +152,8 @@ PiecewiseLinearSpectrum scaled_to_illuminance(PiecewiseLinearSpectrum s, double 
     return scaled_to_luminance(std::move(s), lux);
 }
 
-Vec3d white_xyz(const PiecewiseLinearSpectrum& illum) {
-    Vec3d w = cmf_sum([&](float l) { return illum(l); }, spectral::Observer::cie1931());
+Vec3d white_xyz(const PiecewiseLinearSpectrum& illum, const spectral::Observer& observer) {
+    Vec3d w = cmf_sum([&](float l) { return illum(l); }, observer);
     const double y = w[1];
     for (double& v : w) v /= y;
     return w;

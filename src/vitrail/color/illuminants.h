@@ -9,6 +9,7 @@
 #include <string>
 
 #include "vitrail/color/matrix.h"
+#include "vitrail/spectral/observer.h"
 #include "vitrail/spectral/spectrum.h"
 
 namespace vitrail::color {
@@ -60,7 +61,8 @@ double luminous_integral(const spectral::PiecewiseLinearSpectrum& s);
 spectral::PiecewiseLinearSpectrum scaled_to_luminance(spectral::PiecewiseLinearSpectrum s, double cd_m2);
 spectral::PiecewiseLinearSpectrum scaled_to_illuminance(spectral::PiecewiseLinearSpectrum s, double lux);
 
-// XYZ of an illuminant's white with Y = 1 (CIE 1931 2 degree).
-Vec3d white_xyz(const spectral::PiecewiseLinearSpectrum& illuminant);
+// XYZ of an illuminant's white with Y = 1, for the observer (CIE 1931 2 degree by default).
+Vec3d white_xyz(const spectral::PiecewiseLinearSpectrum& illuminant,
+                const spectral::Observer& observer = spectral::Observer::cie1931());
 
 }  // namespace vitrail::color

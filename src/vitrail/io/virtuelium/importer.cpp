@@ -513,8 +513,14 @@ private:
         unread_note(m_path, c);
     }
 
+    // The handler's observer: Virtuelium's whites are for it (format notes §3.2), and so are
+    // vitrail's named whites (the film's observer, color/adaptation.h).
+    spectral::Observer::Kind observer_kind() const {
+        return m_observer == 10 ? spectral::Observer::Kind::Cie1964_10deg : spectral::Observer::Kind::Cie1931_2deg;
+    }
+
     // The white (Y = 1) of an illuminant file (root <illuminant>, field `value`, format notes
-    // §8.5): its XYZ for the 1931 observer over the file's own entries, linear between them.
+    // §8.5): its XYZ for the handler's observer over the file's own entries, linear between them.
     color::Vec3d file_white(const XmlElement& c, const char* attr) {
         const std::string f = resolve(text(c, attr), m_path, c, attr);
         const SpectralTable t = read_spectral_table(f);
@@ -525,7 +531,8 @@ private:
             val[i] = static_cast<float>(v[i]);
         }
         if (wl.size() < 2) fail(m_path, c, fmt::format("{}: an illuminant needs two entries or more", f));
-        const color::Vec3d xyz = color::white_xyz(spectral::PiecewiseLinearSpectrum(wl, val));
+        const color::Vec3d xyz =
+            color::white_xyz(spectral::PiecewiseLinearSpectrum(wl, val), spectral::Observer::get(observer_kind()));
         if (!(xyz[1] > 0) || !std::isfinite(xyz[0]) || !std::isfinite(xyz[2]))
             fail(m_path, c, fmt::format("{}: no visible power, so no white", f));
         return xyz;
@@ -546,7 +553,7 @@ private:
     // The XYZ of a named illuminant (color/illuminants.h), its error at the element's line.
     color::Vec3d named_white(const XmlElement& c, const std::string& name) {
         try {
-            if (const auto w = color::white_balance_source(name)) return *w;
+            if (const auto w = color::white_balance_source(name, nullptr, observer_kind())) return *w;
         } catch (const InputError& e) {
             not_yet(m_path, c, e.what());
         }
