@@ -613,11 +613,44 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
         EXPECT_NE(msg.find(c.needle), std::string::npos) << c.inner << "\n" << msg;
         EXPECT_NE(msg.find("nyi.xml:"), std::string::npos) << msg;
     }
-    const std::string env = std::string(
-        R"(<scenery version="2" spectrum="bands4.xml"><renderer type="PhotonMapping"><environment type="Spectral"/></renderer></scenery>)");
-    EXPECT_NE(error_of(scene_file("env.xml", env)).find("not supported yet: <environment type=\"Spectral\">"),
-              std::string::npos);
     EXPECT_NE(error_of(scene_file("v1.xml", "<scenery version=\"1\"/>")).find("only version 2"), std::string::npos);
+}
+
+TEST(VirtueliumImport, EnvironmentsBecomeEnvironmentLights) {
+    // <environment type="Spectral" spectrum envpower>: a uniform radiance envpower x S at the bands
+    // (ramp_lamp.xml: 1, 2, 3, 4); type="Spherical" name envpower: the named texture (declared
+    // after the renderer here) as a mirror-ball sphere map, read as linear, scaled by envpower.
+    auto with = [](const std::string& env, const std::string& extra = "") {
+        return std::string(R"(<scenery version="2" spectrum="bands4.xml"><renderer type="SimpleRenderer">)") + env +
+               "</renderer>" + extra +
+               R"(<camera><geometry type="Perspective"/><colorhandler type="CIE" refObserver="CIE_1931" rgbProfile="srgb.txt"/></camera>
+  <medium name="grey" spectrum="grey50.xml"/>
+  <surface><geometry type="Sphere" radius="1"/><medium name="grey"/></surface></scenery>)";
+    };
+    const auto spectral =
+        import_scene(scene_file("env_spectral.xml", with(R"(<environment type="Spectral" spectrum="ramp_lamp.xml" envpower="0.5"/>)")));
+    ASSERT_EQ(spectral.scene["lights"].size(), 1u);
+    const auto& l = spectral.scene["lights"][0];
+    EXPECT_EQ(l["type"], "environment");
+    const std::string csv = file_named(spectral, l["radiance"].get<std::string>()).text;
+    for (const char* row : {"400,0.5", "500,1", "600,1.5", "700,2"}) EXPECT_NE(csv.find(row), std::string::npos) << csv;
+    const std::string dir = fs::path(scene_file("env_probe.xml", "")).parent_path().string();
+    io::write_png8(dir + "/ball.png", ImageF(4, 4, 3));
+    const auto ball = import_scene(scene_file("env_ball.xml", with(R"(<environment type="Spherical" name="sky" envpower="2"/>)",
+                                                                   R"(<texture name="sky" file="ball.png"/>)")));
+    const auto& e = ball.scene["lights"][0];
+    EXPECT_EQ(e["mapping"], "sphere_map");
+    EXPECT_EQ(e["encoding"], "linear");
+    EXPECT_DOUBLE_EQ(e["scale"].get<double>(), 2.0);
+    EXPECT_EQ(fs::path(e["image"].get<std::string>()), fs::absolute(fs::path(dir) / "ball.png").lexically_normal());
+    // Without power the default 0.01; errors name the file and the line.
+    const std::string no_tex = error_of(scene_file("env_notex.xml", with(R"(<environment type="Spherical" name="nope"/>)")));
+    EXPECT_NE(no_tex.find("env_notex.xml:1"), std::string::npos) << no_tex;
+    EXPECT_NE(no_tex.find("no <texture> of that name"), std::string::npos) << no_tex;
+    const std::string kind = error_of(scene_file("env_kind.xml", with(R"(<environment type="Cubic"/>)")));
+    EXPECT_NE(kind.find("expected Spherical or Spectral"), std::string::npos) << kind;
+    const std::string nospec = error_of(scene_file("env_nospec.xml", with(R"(<environment type="Spectral"/>)")));
+    EXPECT_NE(nospec.find("needs spectrum="), std::string::npos) << nospec;
 }
 
 TEST(VirtueliumImport, PathsTryTheWorkingDirectoryThenTheFileAndItsParents) {

@@ -6,6 +6,7 @@
 
 #include "support/paths.h"
 #include "support/scenes.h"
+#include "vitrail/core/error.h"
 #include "vitrail/core/rng.h"
 #include "vitrail/io/image_io.h"
 #include "vitrail/render/renderer.h"
@@ -442,6 +443,42 @@ TEST(Lights, WhiteImageEnvironmentEqualsUniformSky) {
     const ImageF P = render_spectral(test::scene_from(env_scene(down, img, "path", 64), ground()));
     const ImageF Q = render_spectral(test::scene_from(env_scene(down, uni, "path", 64), ground()));
     EXPECT_NEAR(test::channel_mean(P, 0), test::channel_mean(Q, 0), 0.02 * test::channel_mean(Q, 0));
+}
+
+TEST(Lights, SphereMapEnvironmentLooksUpTheMirrorBallTexel) {
+    // "mapping": "sphere_map" (Virtuelium's Spherical environment): direction d reads the texel
+    // u = d_x/(2m) + 1/2, v = d_y/(2m) + 1/2 (rows from the top), m = |d + (0, 0, 1)|. A map of
+    // four quadrants, 0.5 + [u >= 1/2] + 2 [v >= 1/2], seen by a lat-long camera: each pixel whose
+    // direction is clear of the quadrants' edges (|d_x|, |d_y| > 0.3, beyond the bilinear
+    // filter's reach) shows its quadrant's value, against a white lat-long image.
+    constexpr int S = 32, W = 32, H = 16;
+    const std::string quad = write_env_exr("env_quadrants.exr", S, S, [](int x, int y) {
+        return 0.5f + (x >= S / 2 ? 1.0f : 0.0f) + (y >= S / 2 ? 2.0f : 0.0f);
+    });
+    const std::string white = write_env_exr("env_white3.exr", 16, 8, [](int, int) { return 1.0f; });
+    Json cam = {{"type", "latlong"}, {"eye", {0, 0, 0}}, {"look_at", {1, 0, 0}},
+                {"up", {0, 0, 1}},   {"width", W},       {"height", H}};
+    scene::MeshMap far;
+    far["plane"] = test::quad_mesh({100, 100, 100}, {1e-3f, 0, 0}, {0, 1e-3f, 0}, "ground");
+    const Json ball = {{"type", "environment"}, {"image", quad}, {"mapping", "sphere_map"}};
+    const ImageF A = render_spectral(test::scene_from(env_scene(cam, ball, "path", 1), far));
+    const ImageF B =
+        render_spectral(test::scene_from(env_scene(cam, {{"type", "environment"}, {"image", white}}, "path", 1), far));
+    int checked = 0;
+    for (int j = 0; j < H; ++j)
+        for (int i = 0; i < W; ++i) {
+            const double phi = 2 * kPiD * (0.5 - (i + 0.5) / W), theta = kPiD * (j + 0.5) / H;
+            const double dx = std::sin(theta) * std::cos(phi), dy = std::sin(theta) * std::sin(phi);
+            if (std::fabs(dx) < 0.3 || std::fabs(dy) < 0.3) continue;
+            const double expected = 0.5 + (dx > 0 ? 1 : 0) + (dy > 0 ? 2 : 0);
+            EXPECT_NEAR(A.pixel(i, j)[0] / B.pixel(i, j)[0], expected, 0.02 * expected) << i << ", " << j;
+            ++checked;
+        }
+    EXPECT_GT(checked, 100);
+    // A bad mapping or encoding is the key's error.
+    Json bad = ball;
+    bad["mapping"] = "cube";
+    EXPECT_THROW(test::scene_from(env_scene(cam, bad, "path", 1), far), vitrail::InputError);
 }
 
 TEST(Lights, ImageEnvironmentIrradianceMatchesTheTexels) {

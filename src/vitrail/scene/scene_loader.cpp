@@ -117,7 +117,40 @@ Material default_material(const io::ImportedMaterial* im, const std::string& nam
 
 // A lat-long environment image as linear sRGB: an EXR's R, G, B channels, or an 8-bit PNG
 // decoded from the sRGB curve (docs/scene-format.md, "lights").
-void load_environment_image(EnvironmentLight& env, const std::string& path, float scale) {
+// A mirror-ball sphere map (Virtuelium's Spherical environment, docs/scene-format.md "Lights")
+// resampled to a lat-long image of 2H x H texels: the texel of direction d is u = d_x/(2m) + 1/2,
+// v = d_y/(2m) + 1/2, m = |d + (0, 0, 1)|, v counted in rows from the top, bilinear between the
+// sphere map's texel centres (the direction -z, m = 0, is the rim: its texel at u = 1, v = 1/2).
+std::vector<float> sphere_map_to_latlong(const std::vector<float>& rgb, int w, int h, int out_w, int out_h) {
+    std::vector<float> out(size_t(out_w) * out_h * 3);
+    auto texel = [&](int x, int y, int k) {
+        x = std::clamp(x, 0, w - 1);
+        y = std::clamp(y, 0, h - 1);
+        return rgb[(size_t(y) * w + x) * 3 + k];
+    };
+    for (int j = 0; j < out_h; ++j)
+        for (int i = 0; i < out_w; ++i) {
+            // The lat-long convention of EnvironmentLight::set_image (docs/scene-format.md).
+            const double phi = 2 * kPiD * (0.5 - (i + 0.5) / out_w), theta = kPiD * (j + 0.5) / out_h;
+            const double dx = std::sin(theta) * std::cos(phi), dy = std::sin(theta) * std::sin(phi), dz = std::cos(theta);
+            const double m = std::sqrt(dx * dx + dy * dy + (dz + 1) * (dz + 1));
+            const double su = m > 1e-12 ? dx / (2 * m) + 0.5 : 1.0, sv = m > 1e-12 ? dy / (2 * m) + 0.5 : 0.5;
+            const double fx = su * w - 0.5, fy = sv * h - 0.5;
+            const int x0 = static_cast<int>(std::floor(fx)), y0 = static_cast<int>(std::floor(fy));
+            const double tx = fx - x0, ty = fy - y0;
+            for (int k = 0; k < 3; ++k)
+                out[(size_t(j) * out_w + i) * 3 + k] = static_cast<float>(
+                    (1 - ty) * ((1 - tx) * texel(x0, y0, k) + tx * texel(x0 + 1, y0, k)) +
+                    ty * ((1 - tx) * texel(x0, y0 + 1, k) + tx * texel(x0 + 1, y0 + 1, k)));
+        }
+    return out;
+}
+
+// "image" of an environment light: a lat-long image, or with "mapping": "sphere_map" a
+// mirror-ball one; a PNG's values sRGB-decoded, or read as linear with "encoding": "linear"
+// (Virtuelium's textures).
+void load_environment_image(EnvironmentLight& env, const std::string& path, float scale, bool sphere_map,
+                            bool linear_png) {
     check_regular_input(path, "environment image");
     ImageF im;
     std::vector<float> rgb;
@@ -145,11 +178,17 @@ void load_environment_image(EnvironmentLight& env, const std::string& path, floa
         for (int y = 0; y < im.height; ++y)
             for (int x = 0; x < im.width; ++x)
                 for (int k = 0; k < 3; ++k)
-                    rgb[(size_t(y) * im.width + x) * 3 + k] = static_cast<float>(color::srgb_decode(im.pixel(x, y)[k]));
+                    rgb[(size_t(y) * im.width + x) * 3 + k] =
+                        linear_png ? im.pixel(x, y)[k] : static_cast<float>(color::srgb_decode(im.pixel(x, y)[k]));
     } else {
         input_error("{}: an environment image must be .exr (linear) or .png (sRGB)", path);
     }
     if (im.width < 1 || im.height < 1) input_error("{}: empty image", path);
+    if (sphere_map) {
+        const int h = std::max(im.height, 2);
+        env.set_image(2 * h, h, sphere_map_to_latlong(rgb, im.width, im.height, 2 * h, h), scale);
+        return;
+    }
     env.set_image(im.width, im.height, rgb, scale);
 }
 
@@ -415,7 +454,13 @@ private:
         } else if (type == "environment" && l.has("image")) {
             if (l.has("radiance")) l.fail("radiance", "give either 'radiance' or 'image'");
             const float scale = static_cast<float>(l.number_in("scale", 1.0, 0.0, 1e9));
-            load_environment_image(m_scene.environment, resolve_path(l.string("image"), m_base), scale);
+            const std::string mapping = l.string("mapping", "latlong"), encoding = l.string("encoding", "srgb");
+            if (mapping != "latlong" && mapping != "sphere_map")
+                l.fail("mapping", fmt::format("unknown mapping '{}' (latlong, sphere_map)", mapping));
+            if (encoding != "srgb" && encoding != "linear")
+                l.fail("encoding", fmt::format("unknown encoding '{}' (srgb, linear; a PNG's)", encoding));
+            load_environment_image(m_scene.environment, resolve_path(l.string("image"), m_base), scale,
+                                   mapping == "sphere_map", encoding == "linear");
         } else if (type == "environment") {
             m_scene.environment.set_constant(parse_spectrum(l, "radiance", SpectrumUsage::Emission, m_base));
         } else if (type == "point" || type == "spot" || type == "lambertian_point") {

@@ -273,9 +273,8 @@ private:
         const int max_depth = static_cast<int>(number(m_path, e, "maxdepth", 10));
         if (max_depth < 1 || max_depth > 1000) fail(m_path, e, "maxdepth must be in [1, 1000]");
         for (const auto& c : e.children) {
-            if (c.name == "environment")
-                not_yet(m_path, c, fmt::format("<environment type=\"{}\"> (environment lights)", text(c, "type")));
-            fail(m_path, c, "not an element of <renderer> (environment)");
+            if (c.name != "environment") fail(m_path, c, "not an element of <renderer> (environment)");
+            environment_element(c);
         }
         m_render = Json::object();
         m_render["max_depth"] = max_depth;
@@ -314,6 +313,38 @@ private:
             fail(m_path, e, fmt::format("unknown renderer type '{}' (PhotonMapping, SimpleRenderer, Test)", type));
         }
         unread_note(m_path, e);
+    }
+
+    // <environment> (format notes §2): `Spectral`, a uniform sky of radiance envpower x S(lambda_i)
+    // (S the illuminant file at the bands, not normalised, as the ambient term's); `Spherical`, a
+    // mirror-ball sphere map of a declared <texture> (read as linear, as Virtuelium reads its
+    // textures) times envpower: vitrail's environment light with "mapping": "sphere_map"
+    // (docs/scene-format.md, "Lights"). The texture may be declared after the renderer: the
+    // light is made at the end. The factor (envpower, unnormalised) is not checked against
+    // Virtuelium (its one environment scene lacks its files; docs/virtuelium.md).
+    void environment_element(const XmlElement& c) {
+        if (m_environment) fail(m_path, c, "a second <environment> (Virtuelium takes one)");
+        const std::string type = text(c, "type");
+        const double p = number(m_path, c, "envpower", 0.01);
+        if (!(p >= 0) || !std::isfinite(p)) fail(m_path, c, "envpower must be >= 0");
+        if (type == "Spectral") {
+            if (!c.has("spectrum")) fail(m_path, c, "a Spectral environment needs spectrum=\"<illuminant file>\"");
+            const std::string f = resolve(text(c, "spectrum"), m_path, c, "spectrum");
+            std::vector<double> v = resampled_field(read_spectral_table(f), "value", m_bands, true);
+            for (double& x : v) {
+                if (!(x >= 0)) fail(m_path, c, fmt::format("{}: negative spectral power", f));
+                x *= p;
+            }
+            m_environment = Json{{"type", "environment"}, {"radiance", write_csv("environment_radiance", {"value"}, {v})}};
+        } else if (type == "Spherical") {
+            if (!c.has("name")) fail(m_path, c, "a Spherical environment needs name=\"<texture>\"");
+            m_environment = Json{{"type", "environment"}, {"mapping", "sphere_map"}, {"encoding", "linear"},
+                                 {"scale", p}, {"image", text(c, "name")}};
+            m_environment_element = c;
+        } else {
+            fail(m_path, c, fmt::format("type=\"{}\": expected Spherical or Spectral", type));
+        }
+        unread_note(m_path, c);
     }
 
     // SimpleRenderer's ambient term: at every diffuse hit Virtuelium adds a_i rho_i / pi, with
@@ -1995,6 +2026,17 @@ private:
         j["render"] = m_render;
         j["materials"] = m_materials;
         j["meshes"] = meshes;
+        if (m_environment) {
+            Json env = *m_environment;
+            if (env.contains("image")) {
+                const auto t = m_textures.find(env["image"].get<std::string>());
+                if (t == m_textures.end())
+                    fail(m_path, *m_environment_element,
+                         fmt::format("name=\"{}\": no <texture> of that name", env["image"].get<std::string>()));
+                env["image"] = t->second;
+            }
+            m_lights.push_back(env);
+        }
         if (!m_lights.empty()) j["lights"] = m_lights;
         return std::move(m_out);
     }
@@ -2012,6 +2054,8 @@ private:
     bool m_have_camera = false;
     std::optional<Vec3f> m_eye;  // the camera's origin, scene units
     int m_observer = 2;
+    std::optional<Json> m_environment;                  // the <environment>'s light (environment_element)
+    std::optional<XmlElement> m_environment_element;   // a Spherical one's element, for its texture's error
     Json m_camera, m_render, m_develop = Json::object(), m_materials = Json::object(), m_lights = Json::array();
     std::map<std::string, Medium> m_media;
     std::map<std::string, std::pair<TriangleMesh, GeoState>> m_library;
