@@ -329,13 +329,8 @@ private:
         if (!(p >= 0) || !std::isfinite(p)) fail(m_path, c, "envpower must be >= 0");
         if (type == "Spectral") {
             if (!c.has("spectrum")) fail(m_path, c, "a Spectral environment needs spectrum=\"<illuminant file>\"");
-            const std::string f = resolve(text(c, "spectrum"), m_path, c, "spectrum");
-            std::vector<double> v = resampled_field(read_spectral_table(f), "value", m_bands, true);
-            for (double& x : v) {
-                if (!(x >= 0)) fail(m_path, c, fmt::format("{}: negative spectral power", f));
-                x *= p;
-            }
-            m_environment = Json{{"type", "environment"}, {"radiance", write_csv("environment_radiance", {"value"}, {v})}};
+            m_environment = Json{{"type", "environment"},
+                                 {"radiance", write_csv("environment_radiance", {"value"}, {scaled_illuminant(c, "spectrum", p)})}};
         } else if (type == "Spherical") {
             if (!c.has("name")) fail(m_path, c, "a Spherical environment needs name=\"<texture>\"");
             m_environment = Json{{"type", "environment"}, {"mapping", "sphere_map"}, {"encoding", "linear"},
@@ -355,13 +350,20 @@ private:
         const double a = number(m_path, e, "ambientpower", 0.01);
         if (!(a >= 0) || !std::isfinite(a)) fail(m_path, e, "ambientpower must be >= 0");
         if (!e.has("ambientillum")) fail(m_path, e, "ambientpower needs ambientillum=\"<illuminant file>\"");
-        const std::string f = resolve(text(e, "ambientillum"), m_path, e, "ambientillum");
+        const std::vector<double> v = scaled_illuminant(e, "ambientillum", a);
+        if (a > 0) m_render["ambient"] = {{"irradiance", write_csv("ambient_irradiance", {"value"}, {v})}};
+    }
+
+    // The illuminant file named by attribute `attr`, resampled onto the bands, times `power`
+    // (not normalised; negative values refused).
+    std::vector<double> scaled_illuminant(const XmlElement& e, const char* attr, double power) {
+        const std::string f = resolve(text(e, attr), m_path, e, attr);
         std::vector<double> v = resampled_field(read_spectral_table(f), "value", m_bands, true);
         for (double& x : v) {
             if (!(x >= 0)) fail(m_path, e, fmt::format("{}: negative spectral power", f));
-            x *= a;
+            x *= power;
         }
-        if (a > 0) m_render["ambient"] = {{"irradiance", write_csv("ambient_irradiance", {"value"}, {v})}};
+        return v;
     }
 
     // --- camera -----------------------------------------------------------------------------
