@@ -81,6 +81,7 @@ void drop_page_cache(const std::filesystem::path& file) {
 
 struct RunFigures {
     double wall_s = 0, cpu_s = 0, process_cpu_s = 0, imbalance = 1;
+    double render_s = 0;  // sub-model set-up (reads and BVH builds from files) plus the trace phase
     uint64_t camera = 0, rays = 0, queries = 0, handovers = 0, loads = 0, evictions = 0, spilled = 0, bytes_loaded = 0;
     double io_stall_s = 0;
     int64_t peak_resident = 0;
@@ -102,6 +103,7 @@ RunFigures run(const scene::Scene& s, ddm::SubModelSource src, int threads, int6
     f.checksum = ddm::render_domains(s, src, ro, o, st, &f.counters)->checksum();
     f.process_cpu_s = process_cpu_s() - c0;
     f.wall_s = st.phase_s["trace"];
+    f.render_s = st.phase_s["sub_models"] + f.wall_s;
     const auto& j = st.extra["ddm"];
     f.cpu_s = j["cpu_s"].get<double>();
     f.imbalance = j["busy_imbalance"].get<double>();
@@ -273,10 +275,14 @@ void print_swapping(const Args& a, const scene::Scene& s, uint64_t ref) {
         " each ratio against an in-core run made just before it). Reads are honest: the files are\n"
         " synced and dropped from the page cache (fadvise DONTNEED) before each run and by the loader\n"
         " after each read; 'emul' rows also hold each load until file bytes / %.0f MiB/s has elapsed\n"
-        " (read and BVH build overlap it), 'disk' rows read at this machine's disk speed.\n",
+        " (read and BVH build overlap it), 'disk' rows read at this machine's disk speed.\n"
+        " wall_s, ratio: the trace phase against an in-core one over sub-models already in memory;\n"
+        " render_s, r_ratio: the whole render (reading and building the sub-models, then tracing)\n"
+        " against an in-core render that reads the same files first, from the same disk.\n",
         K, total / 1048576.0, a.repeat, a.disk_mib_s);
-    std::printf("%8s %5s %8s %7s %8s %7s %6s %6s %10s %8s %9s %10s %s\n", "budget", "disk", "wall_s", "ratio", "cpu_s",
-                "cpu_x", "loads", "evict", "MiB_loaded", "ms/load", "spilled", "io_stall_s", "same_image");
+    std::printf("%8s %5s %8s %7s %8s %7s %8s %7s %6s %6s %10s %8s %9s %10s %s\n", "budget", "disk", "wall_s", "ratio",
+                "render_s", "r_ratio", "cpu_s", "cpu_x", "loads", "evict", "MiB_loaded", "ms/load", "spilled",
+                "io_stall_s", "same_image");
     for (double disk : {a.disk_mib_s, 0.0}) {
         if (disk == 0 && !a.real_disk) continue;
         for (int div : {2, 4, 8}) {
@@ -287,15 +293,19 @@ void print_swapping(const Args& a, const scene::Scene& s, uint64_t ref) {
                 std::printf("%8s  budget below the largest sub-model\n", label.c_str());
                 continue;
             }
-            std::vector<double> wall, ratio, cpu, cpu_x, stall, loads, evict, mib, spilled, ms_load;
+            std::vector<double> wall, ratio, whole, whole_ratio, cpu, cpu_x, stall, loads, evict, mib, spilled, ms_load;
             bool same = true;
             for (int r = 0; r < a.repeat; ++r) {
                 const RunFigures in_core = run_in_core(s, p, 2);
                 drop_all();
+                const RunFigures from_files = run(s, files, 2, 0, disk);
+                drop_all();
                 const RunFigures f = run(s, files, 2, b, disk);
-                same = same && f.checksum == ref && in_core.checksum == ref;
+                same = same && f.checksum == ref && in_core.checksum == ref && from_files.checksum == ref;
                 wall.push_back(f.wall_s);
                 ratio.push_back(f.wall_s / in_core.wall_s);
+                whole.push_back(f.render_s);
+                whole_ratio.push_back(f.render_s / from_files.render_s);
                 cpu.push_back(f.process_cpu_s);
                 cpu_x.push_back(f.process_cpu_s / in_core.process_cpu_s);
                 stall.push_back(f.io_stall_s);
@@ -305,8 +315,9 @@ void print_swapping(const Args& a, const scene::Scene& s, uint64_t ref) {
                 spilled.push_back(double(f.spilled));
                 ms_load.push_back(f.loads ? 1e3 * f.counters.load_s / f.loads : 0.0);
             }
-            std::printf("%8s %5s %8.2f %7.2f %8.2f %7.2f %6.0f %6.0f %10.1f %8.1f %9.0f %10.2f %s\n", label.c_str(),
-                        disk > 0 ? "emul" : "disk", median(wall), median(ratio), median(cpu), median(cpu_x),
+            std::printf("%8s %5s %8.2f %7.2f %8.2f %7.2f %8.2f %7.2f %6.0f %6.0f %10.1f %8.1f %9.0f %10.2f %s\n",
+                        label.c_str(), disk > 0 ? "emul" : "disk", median(wall), median(ratio), median(whole),
+                        median(whole_ratio), median(cpu), median(cpu_x),
                         median(loads), median(evict), median(mib), median(ms_load), median(spilled), median(stall),
                         same ? "yes" : "NO");
             std::fflush(stdout);

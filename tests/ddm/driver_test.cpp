@@ -161,8 +161,9 @@ TEST(RenderDriver, UninterruptedRenderReportsEverySample) {
 
 // Rounds after the first are sized by their measured time (render/renderer.h kRoundSeconds): a
 // render of milliseconds takes the first round and then the rest in one or two. Fixed rounds
-// (--round-samples, or a checkpoint at every round) stay fixed; out of core the first round is
-// the whole of a render this small (its tail is a pass of loads). The image is the same.
+// (--round-samples, or a checkpoint at every round) stay fixed, but for the last, which takes a
+// remainder smaller than half a round; out of core the first round is the whole of a render
+// this small (its tail is a pass of loads). The image is the same.
 TEST(RenderDriver, RoundsAreSizedByTimeAndOutOfCoreByTheirLoads) {
     scene::Scene s = small_nave(scene::IntegratorKind::Path);
     s.settings.spp = 64;
@@ -206,6 +207,21 @@ TEST(RenderDriver, RoundsAreSizedByTimeAndOutOfCoreByTheirLoads) {
         else
             EXPECT_LE(rounds(st), 3);
     }
+
+    // A round that would leave less than half its size takes the rest (its tail is a sweep out
+    // of core): 66 spp in rounds of 9 (a checkpoint at every round keeps them at 9) is six of 9
+    // and one of 12, not seven of 9 and one of 3; the same image as fixed rounds of 9.
+    s.settings.spp = 66;
+    ASSERT_EQ(render::round_samples(66), 9);
+    fixed.round_samples = 9;
+    st = {};
+    const uint64_t ref66 = render::render_image(s, fixed, st)->checksum();
+    EXPECT_EQ(rounds(st), 8);
+    written = 0;
+    st = {};
+    EXPECT_EQ(render::render_image(s, every, st)->checksum(), ref66);
+    EXPECT_EQ(rounds(st), 7);
+    EXPECT_EQ(st.samples_done, 66);
 }
 
 }  // namespace

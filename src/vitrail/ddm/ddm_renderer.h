@@ -31,7 +31,7 @@ struct DdmOptions {
     size_t chunk_rays = 1024;                // rays a worker takes at once
     size_t max_live_rays = size_t(1) << 20;  // camera generation throttle (G_max)
     size_t queue_memory_records = 0;         // per absent sub-domain, before spilling (0: from the budget)
-    double emulated_disk_mib_s = 0;          // > 0: the loader sleeps bytes / bandwidth (overlap tests)
+    double emulated_disk_mib_s = 0;          // > 0: each read lasts at least bytes / bandwidth (benchmarks, tests)
     // MPI: owners by cost (a pilot run, then the runs before; docs/ddm.md "Owners"), or k % R.
     bool balance_owners = true;
     bool split_hot_sub_domains = true;  // a sub-domain costlier than a rank's share: two owners

@@ -95,8 +95,17 @@ Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt
         m_models = src.in_memory;
     } else {
         m_loaded.resize(K);
-        for (int k = 0; k < K; ++k)
-            if (owns(k)) m_loaded[k] = read_sub_model(m_folder, m_dir, k);
+        for (int k = 0; k < K; ++k) {
+            if (!owns(k)) continue;
+            const double r0 = render::now_s();
+            m_loaded[k] = read_sub_model(m_folder, m_dir, k);
+            // The emulated disk holds an in-core read as the loader's loads (benchmarks).
+            if (opt.emulated_disk_mib_s > 0) {
+                const double need = m_dir.sub_models[k].file_bytes / (opt.emulated_disk_mib_s * 1048576.0);
+                const double left = need - (render::now_s() - r0);
+                if (left > 0) std::this_thread::sleep_for(std::chrono::duration<double>(left));
+            }
+        }
         m_models = &m_loaded;
     }
     m_threads = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -158,6 +158,16 @@ int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& o
     };
     auto least = [&] { return *std::min_element(n.begin(), n.end()); };
     auto most = [&] { return *std::max_element(n.begin(), n.end()); };
+    // A round that would leave less than half its size for the last one takes the rest too: each
+    // round ends with a tail (a few paths still in flight), which out of core costs a sweep over
+    // the sub-models (docs/ddm.md, "Rounds out of core"); so no round is smaller than half the
+    // one before it, and a round is at most 1.5 times its planned size. Not under a time limit
+    // (the round would overrun it); the image does not depend on the rounds.
+    auto absorb_remainder = [&](uint32_t r, uint32_t done) {
+        const uint32_t left = uint32_t(spp) > done ? uint32_t(spp) - done : 0;
+        return timed_rounds && time_limit_s <= 0 && left > r && left - r < (r + 1) / 2 ? left : r;
+    };
+    round = absorb_remainder(round, least());
 
     CheckpointClock clock(opt, backend);
     auto state = [&](const Film& shared) {
@@ -231,6 +241,7 @@ int camera_rounds_checkpointed(const scene::Scene& scene, const RenderOptions& o
             const double grow = round_s > 0 ? std::clamp(s_max / round_s, 1.0, 8.0) : 8.0;
             const int64_t next = std::min<int64_t>(int64_t(std::floor(widest * grow)), spp);
             round = static_cast<uint32_t>(std::max<int64_t>(backend.agree_count(std::max<int64_t>(next, round)), 1));
+            round = absorb_remainder(round, least());
         }
         double fraction = taken() / planned;
         if (time_limit_s > 0) fraction = std::max(fraction, elapsed / time_limit_s);
