@@ -33,6 +33,7 @@ struct RenderArgs {
     std::string integrator;
     std::string eye, look_at, up;
     std::optional<float> fov;
+    std::string pixel_sampling;  // jitter | corner; empty: the scene's camera's
     bool quiet = false;
     std::string stats_file;
     std::string error_map;  // --error-map FILE.exr (render/noise.h error_map)
@@ -120,6 +121,8 @@ int run_render(const RenderArgs& a) {
     validate_output_args(a.out, kind);
     validate_sequence_args(a.sequence, a.out, a.output, !a.time_range.empty());
     if (a.up_axis != "y" && a.up_axis != "z") input_error("--up: expected y or z, got '{}'", a.up_axis);
+    if (!a.pixel_sampling.empty() && a.pixel_sampling != "jitter" && a.pixel_sampling != "corner")
+        input_error("--pixel-sampling: expected jitter or corner, got '{}'", a.pixel_sampling);
     const double checkpoint_every_s = check_checkpoint_args(a.checkpoint, a.output, !a.time_range.empty());
 
     SceneArgOptions so;
@@ -168,6 +171,8 @@ int run_render(const RenderArgs& a) {
     if (!a.look_at.empty()) cam.look_at = parse_vec3(a.look_at, "--camera-look-at");
     if (!a.up.empty()) cam.up = parse_vec3(a.up, "--camera-up");
     if (a.fov) cam.fov_deg = *a.fov;
+    if (!a.pixel_sampling.empty())
+        cam.pixel_sampling = a.pixel_sampling == "corner" ? scene::PixelSampling::Corner : scene::PixelSampling::Jitter;
     if (const char* why = cam.prepare(); *why) input_error("camera: {}", why);
     apply_crop(a.region, cam);
     if (stopping_rule && !a.spp)
@@ -300,6 +305,9 @@ void add_render_command(CLI::App& app) {
     cmd->add_option("--camera-look-at", a->look_at, "Point looked at X,Y,Z (m)");
     cmd->add_option("--camera-up", a->up, "Camera up vector X,Y,Z");
     cmd->add_option("--fov", a->fov, "Vertical field of view, degrees");
+    cmd->add_option("--pixel-sampling", a->pixel_sampling,
+                    "Sample positions: jitter (uniform in the pixel) or corner (every sample through the pixel's "
+                    "top-left corner, Virtuelium's one ray per pixel); default: the scene camera's pixel_sampling");
     cmd->add_option("--wavelengths", a->wavelengths, "Wavelength range MIN,MAX in nm (default 360,830)");
     cmd->add_option("--up", a->up_axis, "Up axis of a bare model file: y or z")->capture_default_str();
     cmd->add_option("--bays", a->bays, "Bays of the built-in nave")

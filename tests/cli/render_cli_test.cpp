@@ -313,6 +313,26 @@ TEST(Cli, ColourOutputs) {
     expect_bad_input("render --observer 5 -o " + tmp("x.png"), "--observer");
 }
 
+TEST(Cli, PixelSamplingOptionOverridesTheCameras) {
+    // --pixel-sampling corner is the camera's "pixel_sampling": "corner" (Virtuelium's one ray
+    // through each pixel's corner), and jitter undoes it; another value is one line, exit 2.
+    const std::string dir = tmp("corner_nave");
+    ASSERT_EQ(run_vitrail("generate nave --bays 2 -o " + dir).exit_code, 0);
+    auto j = nlohmann::json::parse(slurp(dir + "/nave.json"));
+    j["camera"]["pixel_sampling"] = "corner";
+    std::ofstream(dir + "/corner.json") << j.dump();
+    const std::string small = " --width 24 --height 14 --spp 2 --quiet --exposure 10 -o ";
+    const std::string a = tmp("ps_a.exr"), b = tmp("ps_b.exr"), c = tmp("ps_c.exr"), d = tmp("ps_d.exr");
+    ASSERT_EQ(run_vitrail("render " + dir + "/corner.json" + small + a).exit_code, 0);
+    ASSERT_EQ(run_vitrail("render " + dir + "/nave.json --pixel-sampling corner" + small + b).exit_code, 0);
+    ASSERT_EQ(run_vitrail("render " + dir + "/corner.json --pixel-sampling jitter" + small + c).exit_code, 0);
+    ASSERT_EQ(run_vitrail("render " + dir + "/nave.json" + small + d).exit_code, 0);
+    EXPECT_EQ(slurp(a), slurp(b));
+    EXPECT_EQ(slurp(c), slurp(d));
+    EXPECT_NE(slurp(a), slurp(d));
+    expect_bad_input("render --pixel-sampling centre -o " + tmp("x.png"), "--pixel-sampling");
+}
+
 TEST(Cli, TheScenesDevelopmentKeysAreTheOptionsDefaults) {
     // "render": {"tonemap", "colorspace", "adaptation", "white_balance"} (docs/scene-format.md)
     // develop the image as the options of those names do, and each option overrides its key.

@@ -1049,14 +1049,11 @@ TEST(VirtueliumImport, OrthoscopicFishEyeAndPolarCameras) {
     const auto f = import_scene(scene_file(
         "fish.xml", camera_scene(R"(<geometry type="FishEye" originx="1" originy="2" originz="3"/>)", scaled)));
     EXPECT_EQ(f.scene["camera"]["type"], "fisheye");
-    EXPECT_EQ(f.scene["camera"]["fov_deg"], 360.0);
+    EXPECT_EQ(f.scene["camera"]["fisheye_law"], "virtuelium");  // 360 degrees across the larger side
     EXPECT_EQ(f.scene["camera"]["eye"], nlohmann::json({1 * 0.1f, 2 * 0.1f, 3 * 0.1f}));
     EXPECT_EQ(f.scene["camera"]["look_at"], nlohmann::json({2 * 0.1f, 2 * 0.1f, 3 * 0.1f}));
     EXPECT_EQ(f.scene["camera"]["up"], nlohmann::json({0.0f, 0.0f, 1.0f}));
     EXPECT_EQ(f.scene["camera"]["mirror"], true);  // +y to the right, as Virtuelium draws it
-    EXPECT_TRUE(std::any_of(f.notes.begin(), f.notes.end(),
-                            [](const std::string& n) { return n.find("not equidistant") != std::string::npos ||
-                                                              n.find("atan2(sin(pi d)") != std::string::npos; }));
     const auto p = import_scene(scene_file("polar.xml", camera_scene(R"(<geometry type="Polar"/>)", scaled)));
     EXPECT_EQ(p.scene["camera"]["type"], "latlong");
     EXPECT_EQ(p.scene["camera"]["up"], nlohmann::json({0.0f, 0.0f, 1.0f}));

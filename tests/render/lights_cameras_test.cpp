@@ -127,6 +127,46 @@ TEST(Cameras, FisheyeAndLatLongGeometry) {
     EXPECT_NEAR(d.x, -1.0f, 1e-6f);
 }
 
+TEST(Cameras, VirtueliumsFisheyeLaw) {
+    // FisheyeLaw::Virtuelium (FishEyeCameraShape): at d = 2 r / max(W, H) the ray is
+    // normalize(cos(pi d), sin(pi d) x / max(W, H), sin(pi d) y / max(W, H)) in (forward, right,
+    // up): the axis at the centre, 90 degrees at d = 1/2, 180 at the rim of a disc across the
+    // larger side, and atan2(sin(pi d) d / 2, cos(pi d)) between (7.1 degrees at d = 1/4).
+    scene::Camera c;
+    c.type = scene::CameraType::Fisheye;
+    c.fisheye_law = scene::FisheyeLaw::Virtuelium;
+    c.fov_deg = 360;
+    c.width = 200;
+    c.height = 100;
+    c.eye = {0, 0, 0};
+    c.look_at = {1, 0, 0};
+    c.up = {0, 0, 1};
+    ASSERT_STREQ(c.prepare(), "");
+    Vec3f o, d;
+    auto angle = [&](float x, float y) {
+        EXPECT_TRUE(c.ray(x, y, o, d)) << x << ", " << y;
+        return std::acos(std::clamp(d.x, -1.0f, 1.0f));
+    };
+    EXPECT_NEAR(angle(100, 50), 0.0f, 1e-6f);
+    EXPECT_NEAR(angle(150, 50), kPi / 2, 1e-5f);  // d = 2 * 50 / 200 = 1/2
+    EXPECT_NEAR(d.y, -1.0f, 1e-5f);                // to the right: right = forward x up = -y
+    EXPECT_NEAR(angle(125, 50), std::atan2(std::sin(kPi / 4) / 8, std::cos(kPi / 4)), 1e-5f);
+    EXPECT_NEAR(angle(100, 25), std::atan2(std::sin(kPi / 4) / 8, std::cos(kPi / 4)), 1e-5f);
+    EXPECT_GT(d.z, 0.0f);  // up the image is up
+    EXPECT_NEAR(angle(199.9f, 50), kPi, 2e-3f);  // the rim of the larger side
+    EXPECT_FALSE(c.ray(200, 0, o, d)) << "beyond d = 1: no ray";
+    // frame_position inverts it.
+    for (const Vec3f p : {Vec3f{100, 50, 0}, Vec3f{125, 40, 0}, Vec3f{170, 80, 0}, Vec3f{30, 20, 0}}) {
+        ASSERT_TRUE(c.ray(p.x, p.y, o, d));
+        float x = 0, y = 0;
+        ASSERT_TRUE(c.frame_position(d, x, y));
+        EXPECT_NEAR(x, p.x, 1e-2f);
+        EXPECT_NEAR(y, p.y, 1e-2f);
+    }
+    c.fov_deg = 180;
+    EXPECT_STRNE(c.prepare(), "") << "the law spans 360 degrees";
+}
+
 TEST(Cameras, MirrorFlipsLeftAndRight) {
     // "mirror": the ray at (x, y) is the unmirrored camera's at (W - x, y), for every kind, and
     // frame_position() inverts it.

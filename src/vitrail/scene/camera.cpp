@@ -48,6 +48,8 @@ const char* Camera::prepare() {
             break;
         case CameraType::Fisheye:
             if (!(fov_deg > 0.0f && fov_deg <= 360.0f)) return "a fisheye's fov_deg must be in (0, 360]";
+            if (fisheye_law == FisheyeLaw::Virtuelium && fov_deg != 360.0f)
+                return "fov_deg: Virtuelium's fisheye law spans 360 degrees (give 360 or leave it out)";
             break;
         case CameraType::Orthographic:
             if (!(view_height_m > 0.0f && std::isfinite(view_height_m))) return "view_height_m must be positive";
@@ -88,6 +90,14 @@ bool Camera::ray(float x, float y, Vec3f& origin, Vec3f& dir) const {
             return true;
         }
         case CameraType::Fisheye: {
+            if (fisheye_law == FisheyeLaw::Virtuelium) {
+                const float m = std::max(w, h), dx = x - 0.5f * w, dy = 0.5f * h - y;
+                const float d = 2.0f * std::sqrt(dx * dx + dy * dy) / m;
+                if (d > 1.0f) return false;
+                const float s = std::sin(kPi * d) / m;
+                dir = normalize(forward * std::cos(kPi * d) + right * (s * dx) + up_ortho * (s * dy));
+                return true;
+            }
             // Equidistant: θ = (r / R) fov / 2, R the circle's radius in pixels.
             const float radius = 0.5f * std::min(w, h);
             const float dx = x - 0.5f * w, dy = 0.5f * h - y;
@@ -122,6 +132,20 @@ bool Camera::frame_position(Vec3f dir, float& x, float& y) const {
         case CameraType::Orthographic: return false;
         case CameraType::Fisheye: {
             const float theta = std::acos(std::clamp(f, -1.0f, 1.0f));
+            if (fisheye_law == FisheyeLaw::Virtuelium) {
+                // The angle from the axis, atan2(sin(pi d) d / 2, cos(pi d)), grows from 0 to pi
+                // with d in [0, 1]: bisection for d.
+                float lo = 0.0f, hi = 1.0f;
+                for (int i = 0; i < 40; ++i) {
+                    const float mid = 0.5f * (lo + hi);
+                    (std::atan2(std::sin(kPi * mid) * mid * 0.5f, std::cos(kPi * mid)) < theta ? lo : hi) = mid;
+                }
+                const float radius = 0.25f * (lo + hi) * std::max(w, h);
+                const float s = std::sqrt(r * r + u * u);
+                x = 0.5f * w + (s > 0 ? radius * r / s : 0.0f);
+                y = 0.5f * h - (s > 0 ? radius * u / s : 0.0f);
+                return true;
+            }
             const float half = degrees_to_radians(fov_deg) * 0.5f;
             if (theta > half) return false;
             const float radius = 0.5f * std::min(w, h) * theta / half;

@@ -8,7 +8,11 @@
 //    (its width from the aspect ratio), centred on the eye;
 //  - fisheye: equidistant (the angle from the axis grows linearly with the distance from the
 //    image centre), fov_deg the full angle across the image circle, whose diameter is the
-//    smaller image side; no ray outside the circle (a black pixel);
+//    smaller image side; no ray outside the circle (a black pixel). With fisheye_law
+//    Virtuelium (its FishEyeCameraShape, docs/virtuelium.md "Cameras"): at d = 2 r / max(W, H)
+//    (r the pixel's distance from the centre) the ray is normalize(cos(pi d) forward +
+//    sin(pi d) (x right + y up) / max(W, H)), (x, y) the offset from the centre: 360 degrees
+//    across the larger side, 90 at d = 1/2, not equidistant between;
 //  - latlong: a 360° x 180° latitude-longitude panorama; the image centre looks along the view
 //    direction, longitude grows to the right, latitude upward (about the up vector).
 // Pixel sampling: "jitter" (a uniform position in the pixel per sample) or "corner" (every
@@ -24,6 +28,7 @@ namespace vitrail::scene {
 
 enum class CameraType : uint8_t { Perspective, Orthographic, Fisheye, LatLong };
 enum class PixelSampling : uint8_t { Jitter, Corner };
+enum class FisheyeLaw : uint8_t { Equidistant, Virtuelium };
 
 // "perspective" -> Perspective ...; false if unknown.
 bool camera_type_from_string(const char* name, CameraType& out);
@@ -33,6 +38,7 @@ struct Camera {
     CameraType type = CameraType::Perspective;
     PixelSampling pixel_sampling = PixelSampling::Jitter;
     bool mirror = false;  // the image mirrored left-right (right = up x forward)
+    FisheyeLaw fisheye_law = FisheyeLaw::Equidistant;
     Vec3f eye{0, 0, 0};
     Vec3f look_at{0, 1, 0};
     Vec3f up{0, 0, 1};

@@ -252,7 +252,8 @@ private:
         cam.look_at = c.vec3("look_at");
         cam.up = c.vec3("up", {0, 0, 1});
         if (cam.type == CameraType::Fisheye)
-            cam.fov_deg = static_cast<float>(c.number_in("fov_deg", 180.0, 1e-3, 360.0));
+            cam.fov_deg = static_cast<float>(
+                c.number_in("fov_deg", cam.fisheye_law == FisheyeLaw::Virtuelium ? 360.0 : 180.0, 1e-3, 360.0));
         else
             cam.fov_deg = static_cast<float>(c.number_in("fov_deg", 60.0, 1e-3, 179.0));
         cam.width = static_cast<int>(c.integer_in("width", 960, 1, 16384));
@@ -275,6 +276,14 @@ private:
         else if (ps != "jitter")
             c.fail("pixel_sampling", fmt::format("unknown pixel sampling '{}' (jitter, corner)", ps));
         cam.mirror = c.boolean("mirror", false);
+        if (c.has("fisheye_law")) {
+            if (cam.type != CameraType::Fisheye) c.fail("fisheye_law", "only a fisheye camera has a fisheye_law");
+            const std::string law = c.string("fisheye_law");
+            if (law == "virtuelium")
+                cam.fisheye_law = FisheyeLaw::Virtuelium;
+            else if (law != "equidistant")
+                c.fail("fisheye_law", fmt::format("unknown fisheye law '{}' (equidistant, virtuelium)", law));
+        }
     }
 
     void read_render(JsonObject r) {

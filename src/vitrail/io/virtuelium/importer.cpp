@@ -458,16 +458,12 @@ private:
     // FishEye (FishEyeCameraShape::getRay): pixel offset (x, y) from the centre, d = 2 |(x, y)| /
     // max(W, H), no ray beyond d = 1; direction normalize(cos(pi d), sin(pi d) x / max(W, H),
     // -sin(pi d) y / max(W, H)): +y to the right (vitrail's `mirror`), 180 degrees at the rim and
-    // 90 at d = 1/2, but not equidistant in between (the angle from the axis is
-    // atan2(sin(pi d) d / 2, cos(pi d))). vitrail's equidistant 360-degree fisheye is noted.
+    // 90 at d = 1/2, not equidistant in between: vitrail's fisheye with that law
+    // (scene/camera.h FisheyeLaw::Virtuelium).
     void fisheye(const XmlElement& g) {
         fixed_frame_camera(g, "fisheye");
-        m_camera["fov_deg"] = 360.0;
+        m_camera["fisheye_law"] = "virtuelium";
         m_camera["mirror"] = true;
-        note(fmt::format("{}:{}: <geometry type=\"FishEye\">: vitrail's fisheye is equidistant across the smaller "
-                         "image side; Virtuelium's angle from the axis is atan2(sin(pi d) d/2, cos(pi d)) at d = 2 r / "
-                         "max(W, H) (the same at the centre, d = 1/2 and the rim only)",
-                         m_path, g.line));
     }
     // Polar (PolarCameraShape::getRay): column i, row j -> phi = 2 pi (i/W - 1/2), theta = pi j/H,
     // direction (cos phi sin theta, sin phi sin theta, cos theta): vitrail's latlong looking along
