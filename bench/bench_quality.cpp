@@ -1,5 +1,5 @@
 // Image error against a reference, for the quality benchmark (bench/quality.sh; issue 13):
-//   bench_quality REF.exr IMG.exr [IMG.exr ...]
+//   bench_quality [--drop-top N] REF.exr IMG.exr [IMG.exr ...]
 // Each EXR is linear RGB with sRGB primaries (what `vitrail render -o X.exr` writes); it is
 // turned into CIE XYZ by the sRGB matrix (IEC 61966-2-1), a linear map, so the figures are
 // those of the film's XYZ. For each image, one line:
@@ -8,7 +8,9 @@
 //   RMS error of the chromaticity x, y (CIE 1931) over pixels with Y_ref > 1 % of the mean;
 //   mean Y / mean Y_ref - 1 (the bias of the mean);
 //   the share of the squared error of Y in the brightest 1 % and 5 % of the reference's pixels.
-// Prints figures, never asserts.
+// --drop-top N leaves out the reference's N brightest pixels (each image takes the reference's
+// values there): a firefly of the reference that no short render sees would otherwise be
+// most of every image's error. Prints figures, never asserts.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -104,25 +106,38 @@ double bright_share(const std::vector<Xyz>& a, const std::vector<Xyz>& ref, doub
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc < 3) {
-        std::fprintf(stderr, "usage: bench_quality REF.exr IMG.exr [IMG.exr ...]\n");
+    int first = 1;
+    size_t drop = 0;
+    if (argc > 2 && std::string(argv[1]) == "--drop-top") {
+        drop = static_cast<size_t>(std::max(0, std::atoi(argv[2])));
+        first = 3;
+    }
+    if (argc < first + 2) {
+        std::fprintf(stderr, "usage: bench_quality [--drop-top N] REF.exr IMG.exr [IMG.exr ...]\n");
         return 2;
     }
     try {
-        const ImageF ref_img = vitrail::io::read_exr(argv[1]);
+        const ImageF ref_img = vitrail::io::read_exr(argv[first]);
         const auto ref = to_xyz(ref_img);
+        std::vector<size_t> dropped(ref.size());
+        for (size_t i = 0; i < dropped.size(); ++i) dropped[i] = i;
+        drop = std::min(drop, dropped.size());
+        std::partial_sort(dropped.begin(), dropped.begin() + static_cast<std::ptrdiff_t>(drop), dropped.end(),
+                          [&](size_t a, size_t b) { return ref[a].y > ref[b].y; });
+        dropped.resize(drop);
         const auto ref8 = blocks(ref, ref_img.width, ref_img.height, 8);
         double ref_mean = 0;
         for (const Xyz& c : ref) ref_mean += c.y / ref.size();
         std::printf("%-40s %7s %7s %7s | %7s %7s %7s | %8s | %8s | %6s %6s\n", "image", "rX", "rY", "rZ", "rX8", "rY8",
                     "rZ8", "dxy", "bias", "top1%", "top5%");
-        for (int i = 2; i < argc; ++i) {
+        for (int i = first + 1; i < argc; ++i) {
             const ImageF img = vitrail::io::read_exr(argv[i]);
             if (img.width != ref_img.width || img.height != ref_img.height || img.channels < 3) {
                 std::fprintf(stderr, "%s: size or channels differ from the reference\n", argv[i]);
                 return 2;
             }
-            const auto p = to_xyz(img);
+            auto p = to_xyz(img);
+            for (size_t k : dropped) p[k] = ref[k];
             const Xyz e = rel_rmse(p, ref), e8 = rel_rmse(blocks(p, img.width, img.height, 8), ref8);
             double mean = 0;
             for (const Xyz& c : p) mean += c.y / p.size();

@@ -16,6 +16,7 @@
 #include "vitrail/io/image_io.h"
 #include "vitrail/io/mhdri.h"
 #include "vitrail/io/spectral_exr.h"
+#include "vitrail/render/denoise.h"
 
 namespace vitrail::app {
 
@@ -41,6 +42,9 @@ void add_output_options(CLI::App& cmd, OutputArgs& a) {
     cmd.add_flag("--spectral", a.spectral, "With -o X.exr: spectral radiance channels (Fichet et al. 2021 layout)");
     cmd.add_option("--bins", a.bins, "Spectral bins for --spectral and for -o X.mhdri")->capture_default_str();
     cmd.add_option("--observer", a.observer, "CIE observer: 2 (1931) or 10 (1964); default: the scene's (2)");
+    cmd.add_option("--denoise", a.denoise,
+                   "Filter the -o image (non-local means over each pixel's noise): on, off; default: on for a PNG, "
+                   "off for EXR and .mhdri (measured values); never the luminance map or sensors");
 }
 
 static bool parse_float(const std::string& s, double& v) {
@@ -96,6 +100,10 @@ void validate_output_args(const OutputArgs& a, OutputKind kind) {
     if (a.spectral && kind == OutputKind::Png)
         input_error("--spectral: needs an .exr output (-o X.exr; an .mhdri output is always spectral)");
     if (a.bins < 1 || a.bins > 512) input_error("--bins: {} is outside [1, 512]", a.bins);
+    if (!a.denoise.empty() && a.denoise != "on" && a.denoise != "off")
+        input_error("--denoise: expected on or off, got '{}'", a.denoise);
+    if (a.denoise == "on" && (a.spectral || kind == OutputKind::Mhdri))
+        input_error("--denoise: not for spectral images (--spectral, .mhdri)");
     if (a.observer != 0 && a.observer != 2 && a.observer != 10)
         input_error("--observer: expected 2 or 10, got {}", a.observer);
     if (!a.luminance_map.empty()) {
@@ -174,11 +182,24 @@ void check_finite(const ImageF& xyz) {
         if (!std::isfinite(v)) throw std::logic_error("non-finite value in the film");
 }
 
+ImageF output_xyz(const render::Film& film, const scene::Scene& scene, const OutputArgs& a, OutputKind kind) {
+    const bool on = a.denoise.empty() ? kind == OutputKind::Png : a.denoise == "on";
+    const int spp = scene.settings.spp;
+    if (!on) return film.xyz(spp);
+    if (!render::can_denoise(film, spp)) {
+        if (a.denoise == "on")
+            log::note("--denoise: not applied (sppm, or a pixel with fewer than 2 samples has no noise estimate)");
+        return film.xyz(spp);
+    }
+    return render::denoise_xyz(film, spp);
+}
+
 void write_outputs(const std::string& path, OutputKind kind, const render::Film& film, const scene::Scene& scene,
                    const OutputArgs& a) {
     const int spp = scene.settings.spp;
-    const ImageF xyz = film.xyz(spp);
-    check_finite(xyz);
+    const ImageF raw = film.xyz(spp);
+    check_finite(raw);
+    const ImageF xyz = output_xyz(film, scene, a, kind);
     const color::DevelopSettings d = develop_settings(a, scene);
     if (kind == OutputKind::Mhdri) {
         // Virtuelium's spectral image: the film's bins, W m^-2 sr^-1 nm^-1 (docs/virtuelium.md).
@@ -199,7 +220,7 @@ void write_outputs(const std::string& path, OutputKind kind, const render::Film&
         io::write_png8(path, color::develop(xyz, d, &ev), d.colorspace);
         log::note(fmt::format("exposure EV100 {:.2f}", ev));
     }
-    write_luminance_outputs(xyz, a);
+    write_luminance_outputs(raw, a);
 }
 
 }  // namespace vitrail::app

@@ -29,6 +29,7 @@ struct OutputArgs {
     bool spectral = false;               // -o X.exr --spectral: per-wavelength channels
     int bins = 16;
     int observer = 0;  // 2 (CIE 1931) or 10 (CIE 1964); 0: the scene's
+    std::string denoise;  // on | off; "": on for a PNG (display), off for EXR and .mhdri (render/denoise.h)
 };
 
 // An output path checked before rendering: its folder exists and is writable, and the path
@@ -54,5 +55,8 @@ std::optional<double> fixed_exposure_ev100(const scene::Scene& scene, const Outp
 const color::RgbColorSpace* output_colorspace(const scene::Scene& scene, const OutputArgs& args);
 void write_luminance_outputs(const ImageF& xyz, const OutputArgs& args);
 void check_finite(const ImageF& xyz);
+// The film's XYZ image for -o: denoised (render/denoise.h) when --denoise says so for this kind
+// of output and the film has its two halves, else film.xyz(spp).
+ImageF output_xyz(const render::Film& film, const scene::Scene& scene, const OutputArgs& args, OutputKind kind);
 
 }  // namespace vitrail::app

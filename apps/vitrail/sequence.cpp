@@ -123,7 +123,8 @@ SequenceResult render_sequence(const std::vector<SequenceFrame>& frames, const R
                 write_outputs(path, kind, *film, scene, frame_out);
                 result.last_written = path;
             }
-            xyz_frames.push_back(std::move(xyz));
+            // The image the frame's PNG shows (denoised unless --denoise off; render/denoise.h).
+            xyz_frames.push_back(output_xyz(*film, scene, out, kind));
             labels.push_back(frame_label(frames[f].iso_time, with_date));
             log::note(fmt::format("frame {} of {}: {} -> {}", f + 1, frames.size(), frames[f].iso_time, path));
         }

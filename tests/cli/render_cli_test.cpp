@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <tuple>
 #include <sstream>
 
@@ -311,6 +312,32 @@ TEST(Cli, ColourOutputs) {
     expect_bad_input("render --white-balance 1,0,1 -o " + tmp("x.png"), "a white X,Y,Z needs Y > 0");
     expect_bad_input("render --spectral -o " + tmp("x.png"), "--spectral");
     expect_bad_input("render --observer 5 -o " + tmp("x.png"), "--observer");
+}
+
+TEST(Cli, DenoiseFiltersThePictureNotTheMeasuredValues) {
+    // --denoise (render/denoise.h): on by default for a PNG, off for an EXR; the luminance map
+    // is never filtered; a bad value or a spectral image is one line, exit 2.
+    const std::string small = "render --width 32 --height 18 --spp 4 --quiet --exposure 10 ";
+    std::map<std::string, std::string> f;
+    for (const char* n : {"dn_default.png", "dn_off.png", "dn_on.png", "dn_lum_on.exr", "dn_lum_off.exr",
+                          "dn_default.exr", "dn_off.exr", "dn_on.exr", "x.png", "x.exr"})
+        f[n] = tmp(n);  // tmp() empties the path: each once
+    ASSERT_EQ(run_vitrail(small + "-o " + f["dn_default.png"] + " --luminance-map " + f["dn_lum_on.exr"]).exit_code, 0);
+    ASSERT_EQ(run_vitrail(small + "--denoise off -o " + f["dn_off.png"] + " --luminance-map " + f["dn_lum_off.exr"])
+                  .exit_code,
+              0);
+    ASSERT_EQ(run_vitrail(small + "--denoise on -o " + f["dn_on.png"]).exit_code, 0);
+    EXPECT_NE(slurp(f["dn_default.png"]), slurp(f["dn_off.png"]));
+    EXPECT_EQ(slurp(f["dn_default.png"]), slurp(f["dn_on.png"]));
+    EXPECT_EQ(slurp(f["dn_lum_on.exr"]), slurp(f["dn_lum_off.exr"]));
+    ASSERT_EQ(run_vitrail(small + "-o " + f["dn_default.exr"]).exit_code, 0);
+    ASSERT_EQ(run_vitrail(small + "--denoise off -o " + f["dn_off.exr"]).exit_code, 0);
+    ASSERT_EQ(run_vitrail(small + "--denoise on -o " + f["dn_on.exr"]).exit_code, 0);
+    EXPECT_FALSE(slurp(f["dn_off.exr"]).empty());
+    EXPECT_EQ(slurp(f["dn_default.exr"]), slurp(f["dn_off.exr"]));
+    EXPECT_NE(slurp(f["dn_on.exr"]), slurp(f["dn_off.exr"]));
+    expect_bad_input(small + "--denoise maybe -o " + f["x.png"], "--denoise");
+    expect_bad_input(small + "--denoise on --spectral -o " + f["x.exr"], "--denoise");
 }
 
 TEST(Cli, PixelSamplingOptionOverridesTheCameras) {

@@ -13,25 +13,7 @@
 namespace vitrail::render {
 namespace {
 
-// A diffuse sphere on a diffuse plane under a sun of 20 degrees (a soft shadow: next-event
-// estimation is noisy in the penumbra, indirect light between the two everywhere), seen with
-// the horizon across the image: above it the black sky has no noise at all.
-scene::Scene sphere_on_plane() {
-    Json j;
-    j["camera"] = {{"eye", {0, -7, 1.2}}, {"look_at", {0, 0, 1.2}}, {"up", {0, 0, 1}},
-                   {"fov_deg", 40},       {"width", 48},           {"height", 32}};
-    j["render"] = {{"spp", 4}, {"integrator", "path"}, {"max_depth", 6}};
-    j["materials"] = {{"grey", {{"type", "diffuse"}, {"reflectance", 0.6}}}};
-    j["meshes"] = Json::array({{{"file", "plane"}}, {{"file", "sphere"}}});
-    j["lights"] = Json::array({{{"type", "sun"},
-                                {"direction", {0.6, -0.3, 0.74}},
-                                {"irradiance", 5.0},
-                                {"angular_diameter_deg", 20}}});
-    scene::MeshMap m;
-    m["plane"] = test::quad_mesh({-50, -50, 0}, {100, 0, 0}, {0, 100, 0}, "grey");
-    m["sphere"] = test::sphere_mesh({0, 0, 1}, 1.0f, 24, 12, "grey");
-    return test::scene_from(j, m);
-}
+scene::Scene sphere_on_plane() { return test::sunlit_sphere_on_plane(); }
 
 struct Rendered {
     std::vector<double> y;  // luminance per pixel

@@ -70,6 +70,23 @@ scene::Scene scene_from(const Json& json, const scene::MeshMap& meshes) {
     return scene::load_scene_json(json, "test scene", ".", meshes);
 }
 
+scene::Scene sunlit_sphere_on_plane() {
+    Json j;
+    j["camera"] = {{"eye", {0, -7, 1.2}}, {"look_at", {0, 0, 1.2}}, {"up", {0, 0, 1}},
+                   {"fov_deg", 40},       {"width", 48},           {"height", 32}};
+    j["render"] = {{"spp", 4}, {"integrator", "path"}, {"max_depth", 6}};
+    j["materials"] = {{"grey", {{"type", "diffuse"}, {"reflectance", 0.6}}}};
+    j["meshes"] = Json::array({{{"file", "plane"}}, {{"file", "sphere"}}});
+    j["lights"] = Json::array({{{"type", "sun"},
+                                {"direction", {0.6, -0.3, 0.74}},
+                                {"irradiance", 5.0},
+                                {"angular_diameter_deg", 20}}});
+    scene::MeshMap m;
+    m["plane"] = quad_mesh({-50, -50, 0}, {100, 0, 0}, {0, 100, 0}, "grey");
+    m["sphere"] = sphere_mesh({0, 0, 1}, 1.0f, 24, 12, "grey");
+    return scene_from(j, m);
+}
+
 double channel_mean(const ImageF& img, int channel) {
     double s = 0;
     for (int y = 0; y < img.height; ++y)

@@ -21,6 +21,12 @@ geometry::TriangleMesh merge(const geometry::TriangleMesh& a, const geometry::Tr
 // Scene from JSON with meshes given in memory ("meshes": [{"file": NAME}] refers to them).
 scene::Scene scene_from(const Json& json, const scene::MeshMap& meshes);
 
+// A diffuse sphere on a diffuse plane under a sun of 20 degrees' disc (a soft shadow: next-event
+// estimation is noisy in the penumbra, indirect light between the two everywhere), seen at
+// 48 x 32 with the horizon across the image: above it the black sky has no noise at all. Path
+// tracing, 4 spp, max depth 6 (tests of the noise estimate and the denoiser).
+scene::Scene sunlit_sphere_on_plane();
+
 // Mean of one channel over an image.
 double channel_mean(const ImageF& img, int channel);
 

@@ -50,6 +50,12 @@ public:
     // ones (has_halves()), exact to the fixed-point quantum.
     double luminance_sum(size_t pixel) const { return double(m_xyz[3 * pixel + 1].load()) * m_quantum_xyz; }
     double odd_luminance_sum(size_t pixel) const { return double(m_half[pixel].load()) * m_quantum_xyz; }
+    // The samples pixel i holds when the film is read as holding `nominal` per pixel (after
+    // set_samples_done or set_samples_per_pixel; `nominal` otherwise).
+    double samples_held(size_t pixel, int nominal) const {
+        const double s = m_read_scale * (m_pixel_scale.empty() ? 1.0 : m_pixel_scale[pixel]);
+        return s > 0 ? nominal / s : 0.0;
+    }
     // Mean spectral radiance per bin (bins channels), W m^-2 sr^-1 nm^-1.
     ImageF spectral(int samples_per_pixel) const;
     std::vector<float> bin_centers_nm() const;
