@@ -49,8 +49,8 @@ double mean_y(const ImageF& a) {
 }
 
 TEST(Denoise, LowersTheErrorKeepsTheMeanAndTheNoiseFreeSky) {
-    const auto ref_film = render_film(1024, 1);
-    const ImageF ref = ref_film->xyz(1024);
+    const auto ref_film = render_film(512, 1);  // its own error: 0.142 x sqrt(4 / 512) = 0.013
+    const ImageF ref = ref_film->xyz(512);
     const auto film = render_film(4, 2);
     ASSERT_TRUE(can_denoise(*film, 4));
     const ImageF raw = film->xyz(4), dn = denoise_xyz(*film, 4);
