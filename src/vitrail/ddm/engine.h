@@ -41,6 +41,14 @@ using render::RayKind;
 inline float t_route(const PathState& ps) { return ps.t_route; }
 inline void set_t_route(PathState& ps, float t) { ps.t_route = t; }
 
+// DdmOptions::emulated_disk_mib_s (benchmarks, tests): the seconds a read of `bytes` lasts on
+// the emulated disk (0: none), and the wait that holds a read begun at t0 (render::now_s) until
+// then; the loader's loads and the in-core reads of a partition folder alike.
+inline double emulated_read_s(const DdmOptions& opt, double bytes) {
+    return opt.emulated_disk_mib_s > 0 ? bytes / (opt.emulated_disk_mib_s * 1048576.0) : 0.0;
+}
+void hold_emulated_read(const DdmOptions& opt, double bytes, double t0);
+
 inline double thread_cpu_s() {
     timespec ts{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);

@@ -68,8 +68,12 @@ double Run::predicted_inflow(int k) const {
 double Run::est_load_s(int k) const {
     const double bytes = double(m_dir.sub_models[k].file_bytes);
     if (m_counters.bytes_loaded > 0) return m_counters.load_s / double(m_counters.bytes_loaded) * bytes;
-    if (m_opt.emulated_disk_mib_s > 0) return bytes / (m_opt.emulated_disk_mib_s * 1048576.0);
-    return 0;
+    return emulated_read_s(m_opt, bytes);
+}
+
+void hold_emulated_read(const DdmOptions& opt, double bytes, double t0) {
+    const double left = emulated_read_s(opt, bytes) - (render::now_s() - t0);
+    if (left > 0) std::this_thread::sleep_for(std::chrono::duration<double>(left));
 }
 
 bool Run::resident_busy() const {
@@ -165,11 +169,7 @@ void Run::loader_loop() {
             std::unique_ptr<SubModel> model =
                 read_sub_model(m_folder, m_dir, target, geometry::BuildQuality::Medium, !s.checked);
             drop_page_cache(m_folder / m_dir.sub_models[target].file);
-            if (m_opt.emulated_disk_mib_s > 0) {
-                const double s_need = m_dir.sub_models[target].file_bytes / (m_opt.emulated_disk_mib_s * 1048576.0);
-                const double left = s_need - (render::now_s() - t0);
-                if (left > 0) std::this_thread::sleep_for(std::chrono::duration<double>(left));
-            }
+            hold_emulated_read(m_opt, double(m_dir.sub_models[target].file_bytes), t0);
             const double dt = render::now_s() - t0;
             lk.lock();
             m_counters.load_s += dt;

@@ -99,12 +99,7 @@ Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt
             if (!owns(k)) continue;
             const double r0 = render::now_s();
             m_loaded[k] = read_sub_model(m_folder, m_dir, k);
-            // The emulated disk holds an in-core read as the loader's loads (benchmarks).
-            if (opt.emulated_disk_mib_s > 0) {
-                const double need = m_dir.sub_models[k].file_bytes / (opt.emulated_disk_mib_s * 1048576.0);
-                const double left = need - (render::now_s() - r0);
-                if (left > 0) std::this_thread::sleep_for(std::chrono::duration<double>(left));
-            }
+            hold_emulated_read(opt, double(m_dir.sub_models[k].file_bytes), r0);
         }
         m_models = &m_loaded;
     }

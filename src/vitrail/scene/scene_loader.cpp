@@ -115,8 +115,6 @@ Material default_material(const io::ImportedMaterial* im, const std::string& nam
     return mat;
 }
 
-// A lat-long environment image as linear sRGB: an EXR's R, G, B channels, or an 8-bit PNG
-// decoded from the sRGB curve (docs/scene-format.md, "lights").
 // A mirror-ball sphere map (Virtuelium's Spherical environment, docs/scene-format.md "Lights")
 // resampled to a lat-long image of 2H x H texels: the texel of direction d is u = d_x/(2m) + 1/2,
 // v = d_y/(2m) + 1/2, m = |d + (0, 0, 1)|, v counted in rows from the top, bilinear between the
@@ -146,9 +144,10 @@ std::vector<float> sphere_map_to_latlong(const std::vector<float>& rgb, int w, i
     return out;
 }
 
-// "image" of an environment light: a lat-long image, or with "mapping": "sphere_map" a
-// mirror-ball one; a PNG's values sRGB-decoded, or read as linear with "encoding": "linear"
-// (Virtuelium's textures).
+// The "image" of an environment light as linear sRGB: an EXR's R, G, B channels, or an 8-bit
+// PNG decoded from the sRGB curve (read as linear with "encoding": "linear", as Virtuelium reads
+// its textures); a lat-long image, or with "mapping": "sphere_map" a mirror-ball one
+// (docs/scene-format.md, "lights").
 void load_environment_image(EnvironmentLight& env, const std::string& path, float scale, bool sphere_map,
                             bool linear_png) {
     check_regular_input(path, "environment image");

@@ -483,8 +483,8 @@ private:
             fail(m_path, c, fmt::format("refObserver=\"{}\": expected CIE_1931 or CIE_1964", obs));
         if (!c.has("rgbProfile")) fail(m_path, c, "a CIE colour handler needs rgbProfile=\"<matrix file>\"");
         const std::string profile = resolve(text(c, "rgbProfile"), m_path, c, "rgbProfile");
-        // sRGB is vitrail's default output; any other matrix is `--colorspace FILE` (a linear
-        // space with that matrix and its white, color/colorspace.h), in the notes.
+        // sRGB is vitrail's default output; any other matrix is the scene's "colorspace" (the
+        // file: a linear space with that matrix and its white, color/colorspace.h).
         const bool srgb = is_srgb_profile(profile, c);
         // The white adapted from: explicit XYZ (illumX/Y/Z, white_balance "X,Y,Z"), else an
         // illuminant file's white (illum), else a named illuminant (refIllum), else D65.
