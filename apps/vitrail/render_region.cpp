@@ -36,6 +36,19 @@ void apply_crop(const RegionArgs& a, scene::Camera& cam) {
     if (const char* why = cam.set_crop(r.x0, r.y0, r.x1, r.y1); *why) input_error("--crop {}: {}", a.crop, why);
 }
 
+namespace {
+
+// Whether frame pixel (x, y) has a camera ray: at its top-left corner for a camera whose
+// samples all go through it (Virtuelium's rays), else at its centre. A fisheye's pixels outside
+// its circle have none, and the spectrophotometer leaves them out of its mean, as Virtuelium's.
+bool pixel_has_ray(const scene::Camera& cam, int x, int y) {
+    const float off = cam.pixel_sampling == scene::PixelSampling::Corner ? 0.0f : 0.5f;
+    vitrail::Vec3f o, d;
+    return cam.ray(static_cast<float>(x) + off, static_cast<float>(y) + off, o, d);
+}
+
+}  // namespace
+
 int spectro_film_bins(const RegionArgs& a, const scene::Camera& cam, int image_bins) {
     if (a.spectro_rect.empty()) {
         if (!a.spectro_out.empty() || a.spectro_bins)
@@ -49,6 +62,11 @@ int spectro_film_bins(const RegionArgs& a, const scene::Camera& cam, int image_b
     const PixelRect r = parse_pixel_rect(a.spectro_rect, "--spectrophotometer", cam.full_width(), cam.full_height());
     if (r.x0 < cam.crop_x0 || r.y0 < cam.crop_y0 || r.x1 > cam.crop_x0 + cam.width || r.y1 > cam.crop_y0 + cam.height)
         input_error("--spectrophotometer {}: outside the --crop rectangle", a.spectro_rect);
+    bool seen = false;
+    for (int y = r.y0; y < r.y1 && !seen; ++y)
+        for (int x = r.x0; x < r.x1 && !seen; ++x) seen = pixel_has_ray(cam, x, y);
+    if (!seen) input_error("--spectrophotometer {}: no pixel of it has a camera ray (outside the fisheye's circle)",
+                           a.spectro_rect);
     if (a.spectro_bins && (*a.spectro_bins < 1 || *a.spectro_bins > 1000))
         input_error("--spectro-bins: {} is outside [1, 1000]", *a.spectro_bins);
     if (image_bins > 0) {
@@ -67,12 +85,14 @@ void write_spectrophotometer(const RegionArgs& a, const render::Film& film, cons
     const ImageF spec = film.spectral(scene.settings.spp);
     const int bins = film.spectral_bins();
     std::vector<double> sum(static_cast<size_t>(bins), 0.0);
+    double n = 0;
     for (int y = r.y0; y < r.y1; ++y)
         for (int x = r.x0; x < r.x1; ++x) {
+            if (!pixel_has_ray(cam, x, y)) continue;
             const float* p = spec.pixel(x - cam.crop_x0, y - cam.crop_y0);
             for (int b = 0; b < bins; ++b) sum[static_cast<size_t>(b)] += p[b];
+            n += 1;
         }
-    const double n = double(r.x1 - r.x0) * double(r.y1 - r.y0);
     const auto centers = film.bin_centers_nm();
     const float width_nm = film.range().width() / static_cast<float>(bins);
     std::string csv = "wavelength_nm,bin_min_nm,bin_max_nm,radiance_W_m2_sr_nm\n";

@@ -188,6 +188,49 @@ TEST(LightsCli, SpectrophotometerOfUniformPatch) {
     EXPECT_EQ(rows, 10);
 }
 
+TEST(LightsCli, SpectrophotometerAveragesOnlyThePixelsWithARay) {
+    // A narrow fisheye (40 degrees across its circle) looking down at the floor under the sun,
+    // its rays through the pixels' corners: every pixel whose corner is inside the circle sees the floor, of radiance rho E sin(60°) / pi; the frame's
+    // corners have no ray. The whole frame's mean is that radiance (Virtuelium's
+    // spectrophotometer), not diluted by the empty corners (about 21 % of the frame).
+    const double el = 60 * M_PI / 180;
+    json sun = json::array({{{"type", "sun"},
+                             {"direction", {std::cos(el), 0, std::sin(el)}},
+                             {"irradiance", 2},
+                             {"angular_diameter_deg", 0}}});
+    json cam = down_camera("fisheye");
+    cam["eye"] = {1.1, 1.1, 2};  // the circle sees the floor from 0.37 to 1.83 m: not the block
+    cam["look_at"] = {1.1, 1.1, 0};
+    cam["fov_deg"] = 40;
+    cam["pixel_sampling"] = "corner";  // Virtuelium's rays: each pixel has a ray or none
+    const std::string scene = scene_file("spectro_fish", cam, sun, "direct");
+    const std::string csv = dir() + "/spectro_fish.csv";
+    auto r = test::run_vitrail("render " + scene + " -q --spp 40 --wavelengths 300,1000 -o " + dir() +
+                               "/spectro_fish.png --spectrophotometer 0:0:24:16 --spectro-out " + csv +
+                               " --spectro-bins 10");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    int rows = 0;
+    const double expected = 0.5 * 2 * std::sin(el) / M_PI;
+    while (std::getline(in, line)) {
+        double c = 0, lo = 0, hi = 0, v = 0;
+        ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &c, &lo, &hi, &v), 4) << line;
+        EXPECT_NEAR(v, expected, 1e-5 * expected) << line;
+        ++rows;
+    }
+    EXPECT_EQ(rows, 10);
+    // A rectangle in a corner, outside the circle, has nothing to average.
+    fs::remove(csv);
+    r = test::run_vitrail("render " + scene + " -q --spp 1 -o " + dir() +
+                          "/spectro_fish2.png --spectrophotometer 0:0:2:2 --spectro-out " + csv);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("no pixel of it has a camera ray"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(csv));
+    EXPECT_FALSE(fs::exists(dir() + "/spectro_fish2.png"));
+}
+
 TEST(LightsCli, BadInputIsOneLineExit2) {
     json bad_cam = down_camera("perspective");
     bad_cam["type"] = "pinhole";

@@ -1161,6 +1161,55 @@ TEST(VirtueliumImport, SpectrumColourHandlerWritesAnMhdriWithAChannelPerBand) {
                                                           "350,750"}));
 }
 
+TEST(VirtueliumImport, SpectrophotometerAveragesTheWholeFrameAtTheBands) {
+    // Virtuelium's Spectrophotometer: the image is its nested handler's; its file, the mean
+    // spectral radiance over the frame at each band (Spectrophotometer.cpp). vitrail: the nested
+    // handler's mapping plus a whole-frame spectrophotometer whose bins are centred on the bands.
+    auto body = [](const std::string& handler) {
+        return std::string(R"(<scenery version="2" spectrum="bands4.xml"><renderer type="SimpleRenderer"/>
+  <camera resx="16" resy="12"><geometry type="Perspective"/>)") +
+               handler + "</camera>" + kLamp + "</scenery>";
+    };
+    const auto cie = import_scene(scene_file(
+        "spectro_cie.xml", body(R"(<colorhandler type="Spectrophotometer" resultfile="patch.txt" samples="4">
+      <colorhandler type="CIE" refObserver="CIE_1931" rgbProfile="srgb.txt"/></colorhandler>)")));
+    EXPECT_EQ(cie.render_options,
+              (std::vector<std::string>{"--spectrophotometer", "0:0:16:12", "--spectro-out", "patch.csv",
+                                        "--spectro-bins", "4", "--wavelengths", "350,750"}));
+    EXPECT_EQ(cie.scene["render"]["tonemap"], "none");  // the nested CIE handler's development
+    bool csv_noted = false, samples_noted = false;
+    for (const auto& n : cie.notes) {
+        csv_noted |= n.find("patch.csv") != std::string::npos && n.find("patch.txt") != std::string::npos;
+        samples_noted |= n.find("samples=\"4\"") != std::string::npos;
+    }
+    EXPECT_TRUE(csv_noted);
+    EXPECT_TRUE(samples_noted);
+    // Over a Spectrum handler the film's bins are the image's (--bins), shared.
+    const auto spec = import_scene(scene_file(
+        "spectro_spec.xml", body(R"(<colorhandler type="Spectrophotometer" resultfile="out/s.csv">
+      <colorhandler type="Spectrum"/></colorhandler>)")));
+    EXPECT_EQ(spec.render_options,
+              (std::vector<std::string>{"-o", "spectro_spec.mhdri", "--bins", "4", "--wavelengths", "350,750",
+                                        "--spectrophotometer", "0:0:16:12", "--spectro-out", "out/s.csv"}));
+    struct Bad {
+        const char *handler, *needle;
+    };
+    for (const Bad& b : {Bad{R"(<colorhandler type="Spectrophotometer" resultfile="r.csv"/>)", "one nested"},
+                         Bad{R"(<colorhandler type="Spectrophotometer"><colorhandler type="Spectrum"/></colorhandler>)",
+                             "resultfile"},
+                         Bad{R"(<colorhandler type="Spectrophotometer" resultfile="r.csv" samples="0">
+                                <colorhandler type="Spectrum"/></colorhandler>)",
+                             "samples"},
+                         Bad{R"(<colorhandler type="Spectrophotometer" resultfile="r.csv">
+                                <colorhandler type="Spectrophotometer" resultfile="q.csv">
+                                <colorhandler type="Spectrum"/></colorhandler></colorhandler>)",
+                             "inside a Spectrophotometer"}}) {
+        const std::string e = error_of(scene_file("spectro_bad.xml", body(b.handler)));
+        EXPECT_NE(e.find("spectro_bad.xml:"), std::string::npos) << e;
+        EXPECT_NE(e.find(b.needle), std::string::npos) << e;
+    }
+}
+
 // --- named materials, backface, infinite planes ------------------------------------------------
 
 TEST(VirtueliumImport, NamedMaterialsAreReusedByName) {

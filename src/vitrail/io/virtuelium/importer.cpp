@@ -399,6 +399,12 @@ private:
         };
         (this->*lookup(cameras, m_path, *geo, "camera").handler)(*geo);
         if (m_options.pixel_corner) m_camera["pixel_sampling"] = "corner";
+        colour_handler(*ch);
+        unread_note(m_path, e);
+    }
+
+    void colour_handler(const XmlElement& c) {
+        using H = void (Importer::*)(const XmlElement&);
         static const std::vector<TypeEntry<H>> handlers = {
             {"CIE", &Importer::cie_handler, ""},
             {"Spectrum", &Importer::spectrum_handler, ""},
@@ -406,10 +412,9 @@ private:
             {"SimpleRGB", nullptr, "the SimpleRGB colour handler"},
             {"Polarisation", nullptr, "polarisation carried along rays"},
             {"LinearPolarizer", nullptr, "polarisation carried along rays"},
-            {"Spectrophotometer", nullptr, "the spectrophotometer output"},
+            {"Spectrophotometer", &Importer::spectrophotometer_handler, ""},
         };
-        (this->*lookup(handlers, m_path, *ch, "colour handler").handler)(*ch);
-        unread_note(m_path, e);
+        (this->*lookup(handlers, m_path, c, "colour handler").handler)(c);
     }
 
     // origin, lookat and up of a Perspective or Orthoscopic camera, in metres (docs/virtuelium.md,
@@ -596,16 +601,62 @@ private:
     void spectrum_handler(const XmlElement& c) {
         auto& ro = m_out.render_options;
         ro = {"-o", fs::path(m_path).stem().string() + ".mhdri", "--bins", std::to_string(m_bands.size())};
+        band_range_option(c, ".mhdri channels");
+        unread_note(m_path, c);
+    }
+
+    // `--wavelengths` putting the centres of the film's bins (as many as the bands) on evenly
+    // spaced bands, appended to the render options; otherwise a note that `what` are bins over
+    // the band list's range.
+    void band_range_option(const XmlElement& c, const char* what) {
         const size_t n = m_bands.size();
         bool even = n >= 2;
         const double d = even ? (m_bands.back() - m_bands.front()) / static_cast<double>(n - 1) : 0;
         for (size_t i = 1; even && i < n; ++i) even = std::fabs(m_bands[i] - m_bands[i - 1] - d) <= 1e-6 * d;
+        auto& ro = m_out.render_options;
+        if (std::find(ro.begin(), ro.end(), "--wavelengths") != ro.end()) return;
         if (even && m_bands.front() - d / 2 >= 200 && m_bands.back() + d / 2 <= 2500)
             ro.insert(ro.end(), {"--wavelengths", fmt_num(m_bands.front() - d / 2) + "," + fmt_num(m_bands.back() + d / 2)});
         else
-            note(fmt::format("{}:{}: <colorhandler type=\"Spectrum\">: the bands are not evenly spaced: the "
-                             ".mhdri channels are {} bins over the band list's range, not at the bands",
-                             m_path, c.line, n));
+            note(fmt::format("{}:{}: <colorhandler type=\"{}\">: the bands are not evenly spaced: the {} are {} "
+                             "bins over the band list's range, not at the bands",
+                             m_path, c.line, text(c, "type"), what, n));
+    }
+
+    // Spectrophotometer (Spectrophotometer.cpp): the image is its nested handler's; it writes
+    // `resultfile`, the spectral radiance at each band averaged over every pixel that has a
+    // camera ray, divided once more by `samples` (default 1). vitrail's spectrophotometer over
+    // the whole frame (`--spectrophotometer 0:0:W:H`, docs/scene-format.md "Outputs") averages
+    // the same pixels, in bins centred on evenly spaced bands; its CSV holds the mean itself.
+    void spectrophotometer_handler(const XmlElement& c) {
+        const std::string result = text(c, "resultfile");
+        if (result.empty()) fail(m_path, c, "a Spectrophotometer needs resultfile=\"<output file>\"");
+        const double samples = number(m_path, c, "samples", 1);
+        if (!(samples >= 1 && samples == std::floor(samples))) fail(m_path, c, "samples must be an integer >= 1");
+        if (c.children.size() != 1 || c.children[0].name != "colorhandler")
+            fail(m_path, c,
+                 "a Spectrophotometer needs one nested <colorhandler> for its image (Virtuelium crashes without one)");
+        if (text(c.children[0], "type") == "Spectrophotometer")
+            fail(m_path, c.children[0], "a Spectrophotometer inside a Spectrophotometer: one spectrum per render");
+        colour_handler(c.children[0]);
+        fs::path csv(result);
+        if (csv.extension() != ".csv") {
+            csv.replace_extension(".csv");
+            note(fmt::format("{}:{}: <colorhandler type=\"Spectrophotometer\">: vitrail writes its spectrum as CSV "
+                             "(wavelength, bin bounds, W m^-2 sr^-1 nm^-1) to {}, not Virtuelium's text file {}",
+                             m_path, c.line, csv.string(), result));
+        }
+        if (samples != 1)
+            note(fmt::format("{}:{}: <colorhandler type=\"Spectrophotometer\" samples=\"{}\">: Virtuelium divides "
+                             "the mean radiance by samples once more; vitrail's CSV holds the mean",
+                             m_path, c.line, fmt_num(samples)));
+        auto& ro = m_out.render_options;
+        const bool spectral_image = std::find(ro.begin(), ro.end(), "--bins") != ro.end();
+        ro.insert(ro.end(), {"--spectrophotometer",
+                             fmt::format("0:0:{}:{}", m_camera["width"].get<int>(), m_camera["height"].get<int>()),
+                             "--spectro-out", csv.string()});
+        if (!spectral_image) ro.insert(ro.end(), {"--spectro-bins", std::to_string(m_bands.size())});
+        band_range_option(c, "spectrophotometer's values");
         unread_note(m_path, c);
     }
 
