@@ -96,6 +96,58 @@ TEST(Accel, PerTriangleGlobalIdsAndNearerFacesWin) {
     }
 }
 
+// Visibility by material (docs/scene-format.md, "visibility"): a camera_only surface is seen by
+// rays from the camera only, and blocks nothing else; a hidden_from_camera surface is seen by
+// every ray but those, and never wins a tie against them.
+TEST(Accel, VisibilityByMaterialDecidesWhichRaysSeeASurface) {
+    const Quad floor(0.0f), lamp(1.0f), ghost(0.0f);  // ghost: coincident with the floor, lower ids
+    const uint32_t floor_mat[2] = {0, 0}, lamp_mat[2] = {1, 1}, ghost_mat[2] = {2, 2};
+    // Materials 0: all, 1: camera_only, 2: hidden_from_camera.
+    const Visibility vis[3] = {Visibility::All, Visibility::CameraOnly, Visibility::HiddenFromCamera};
+    Accel a;
+    AccelMeshView f = floor.view(10), l = lamp.view(20), g = ghost.view(0);
+    f.material = floor_mat, l.material = lamp_mat, g.material = ghost_mat;
+    f.material_visibility = l.material_visibility = g.material_visibility = vis;
+    a.add_mesh(f);
+    a.add_mesh(l);
+    a.add_mesh(g);
+    a.commit();
+    for (Ray r : rays_down()) {
+        r.from_camera = true;
+        Hit h = a.intersect(r);
+        ASSERT_TRUE(h.valid());
+        EXPECT_EQ(h.mesh, 1u);  // the camera sees the lamp at z = 1
+        EXPECT_FLOAT_EQ(h.t, 1.0f);
+        r.t_lo = 1.5f;  // below the lamp: the floor, not the hidden face that ties with it
+        h = a.intersect(r);
+        ASSERT_TRUE(h.valid());
+        EXPECT_EQ(h.mesh, 0u);
+        r.from_camera = false;
+        r.t_lo = 0.0f;
+        h = a.intersect(r);  // any other ray: through the lamp, onto the hidden face (lower ids win the tie)
+        ASSERT_TRUE(h.valid());
+        EXPECT_EQ(h.mesh, 2u);
+        EXPECT_FLOAT_EQ(h.t, 2.0f);
+        r.t_hi = 1.5f;  // a shadow ray from above to below the lamp: the lamp does not block it
+        EXPECT_FALSE(a.occluded(r));
+        ShadowHits sh;
+        const uint8_t panes[3] = {0, 0, 0};
+        a.shadow(r, 0.0f, 1.5f, panes, sh);
+        EXPECT_FALSE(sh.blocked);
+    }
+    // Without the table every surface is seen by every ray.
+    Accel b;
+    f.material_visibility = l.material_visibility = g.material_visibility = nullptr;
+    b.add_mesh(f);
+    b.add_mesh(l);
+    b.add_mesh(g);
+    b.commit();
+    Ray r = rays_down()[37];
+    EXPECT_EQ(b.intersect(r).mesh, 1u);
+    r.t_hi = 1.5f;
+    EXPECT_TRUE(b.occluded(r));
+}
+
 }  // namespace
 }  // namespace vitrail::geometry
 

@@ -118,7 +118,8 @@ DomainBackend::DomainBackend(const scene::Scene& scene, const ReplicatedFigures*
     // Loading may fail on some ranks only (a sub-model file one rank owns): every rank learns it.
     m_comm->agree_on_errors([&] {
         m_session =
-            std::make_unique<detail::Session>(*src.directory, src, m_opt, ro.threads, m_comm->rank(), m_comm->ranks());
+            std::make_unique<detail::Session>(*src.directory, src, m_opt, ro.threads, m_comm->rank(), m_comm->ranks(),
+                                              scene.material_visibility);
     });
     m_t0 = render::now_s();
 }

@@ -115,7 +115,8 @@ void Run::batch_queries(const std::vector<PathState>& batch, Local& local) const
     for (size_t i = 0; i < n; ++i) {
         const PathState& ps = batch[i];
         local.t_exit[i] = route(m_dir, ps.org, ps.dir, t_route(ps)).t_exit;
-        local.rays[i] = {ps.org, ps.dir, ps.t_lo, query_far(local.t_exit[i], ps.t_hi)};
+        local.rays[i] = ps.ray();
+        local.rays[i].t_hi = query_far(local.t_exit[i], ps.t_hi);
     }
 }
 

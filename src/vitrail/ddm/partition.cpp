@@ -175,7 +175,9 @@ uint64_t Directory::duplicated_triangles() const {
     return t;
 }
 
-void SubModel::build_accel(geometry::BuildQuality quality) { m_accel = geometry::build_accel(meshes, quality); }
+void SubModel::build_accel(geometry::BuildQuality quality, const geometry::Visibility* visibility) {
+    m_accel = geometry::build_accel(meshes, quality, visibility);
+}
 
 scene::SurfacePoint SubModel::surface(const geometry::Hit& hit) const {
     // The same function as scene::Scene::surface, on the same vertex values.
@@ -322,7 +324,7 @@ Partition partition_scene(const scene::Scene& scene, int domains) {
     }
     for (int k = 0; k < domains; ++k) {
         SubModel& s = *p.sub_models[k];
-        s.build_accel();
+        s.build_accel(geometry::BuildQuality::High, scene.material_visibility.data());
         auto& info = d.sub_models[k];
         info.triangles = s.triangle_count();
         info.vertices = s.vertex_count();
@@ -401,7 +403,7 @@ std::unique_ptr<SubModel> read_sub_model_arrays(const fs::path& dir, const Direc
 std::unique_ptr<SubModel> read_sub_model(const fs::path& dir, const Directory& d, int sd,
                                          geometry::BuildQuality quality, bool checksum) {
     auto s = read_sub_model_arrays(dir, d, sd, checksum);
-    s->build_accel(quality);
+    s->build_accel(quality, d.material_visibility.empty() ? nullptr : d.material_visibility.data());
     return s;
 }
 

@@ -52,6 +52,10 @@ struct Directory {
     // The replicated part's geometry file (replicated_file.h), relative to the folder ("": none).
     std::string replicated_file;
     int64_t replicated_file_bytes = 0;
+    // The scene's materials' visibility (scene::Scene::material_visibility), which the sub-models'
+    // acceleration structures read; not in partition.json: set by the renderer from the scene it
+    // renders (a material's visibility may change without repartitioning). Empty: all visible.
+    std::vector<geometry::Visibility> material_visibility;
 
     int64_t largest_resident_bytes() const;
     int64_t total_resident_bytes() const;
@@ -79,7 +83,9 @@ public:
     std::vector<SubMesh> meshes;
 
     // Builds the BVH (call once after filling meshes).
-    void build_accel(geometry::BuildQuality quality = geometry::BuildQuality::High);
+    // visibility: by material index (null: every triangle seen by every ray).
+    void build_accel(geometry::BuildQuality quality = geometry::BuildQuality::High,
+                     const geometry::Visibility* visibility = nullptr);
     const geometry::Accel& accel() const { return *m_accel; }
     // Scene::surface for a hit in this sub-model, bit for bit (same vertices, same formulas).
     scene::SurfacePoint surface(const geometry::Hit& hit) const;

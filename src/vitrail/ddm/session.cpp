@@ -49,8 +49,10 @@ TempFolder& TempFolder::operator=(TempFolder&& o) noexcept {
 
 void Comm::drive(Run& run, int threads) { run.run(threads); }
 
-Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int threads, int rank, int ranks)
+Session::Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int threads, int rank, int ranks,
+                 const std::vector<geometry::Visibility>& visibility)
     : m_dir(dir), m_opt(opt), m_rank(rank), m_ranks(ranks), m_owners(round_robin_owners(dir.domains, ranks)) {
+    m_dir.material_visibility = visibility;
     const int K = m_dir.domains;
     const bool budget = opt.memory_budget_bytes > 0;
     if (budget && opt.memory_budget_bytes < m_dir.largest_resident_bytes())

@@ -87,7 +87,9 @@ class Session {
 public:
     // Errors (InputError) when the budget is smaller than the largest sub-model.
     // threads: worker threads per process (0: all hardware threads).
-    Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int threads, int rank, int ranks);
+    // visibility: the rendered scene's materials' (Directory::material_visibility).
+    Session(const Directory& dir, SubModelSource src, const DdmOptions& opt, int threads, int rank, int ranks,
+            const std::vector<geometry::Visibility>& visibility);
     Session(const Session&) = delete;
     Session& operator=(const Session&) = delete;
 

@@ -27,6 +27,7 @@ struct MeshData {
     const uint32_t* material;                           // per triangle (null: no panes)
     const AlphaMask* alpha;                             // cut-out over uvs (null: none)
     const Vec2f* uvs;                                   // per vertex, with alpha
+    const Visibility* visibility;                       // by material (null: every triangle All)
     const std::vector<std::unique_ptr<MeshData>>* all;  // every mesh of the Accel, by geometry id
     std::vector<float> enlarged;   // Embree's copy: each triangle's own 3 vertices, pushed outwards
     std::vector<uint32_t> serial;  // 0, 1, 2, ...: Embree's index buffer of the copy
@@ -51,6 +52,12 @@ struct MeshData {
         const float w = 1.0f - u - v;
         return alpha->at(a.x * w + b.x * u + c.x * v, a.y * w + b.y * u + c.y * v);
     }
+    // Whether a ray from the camera (or not) sees triangle prim (Visibility).
+    bool seen(uint32_t prim, bool from_camera) const {
+        if (!visibility) return true;
+        const Visibility v = visibility[material[prim]];
+        return v == Visibility::All || (v == Visibility::CameraOnly) == from_camera;
+    }
 };
 
 struct Accel::Impl {
@@ -71,6 +78,7 @@ struct RayFrame {
     int kx, ky, kz;
     float sx, sy, sz;
     float org[3];
+    bool from_camera = false;  // Ray::from_camera
     RayFrame() = default;
     RayFrame(const float (&o)[3], const float (&d)[3]) {
         const float ax = std::fabs(d[0]), ay = std::fabs(d[1]), az = std::fabs(d[2]);
@@ -87,7 +95,9 @@ struct RayFrame {
 
 inline RayFrame frame_of(const Ray& r) {
     const float o[3] = {r.org.x, r.org.y, r.org.z}, d[3] = {r.dir.x, r.dir.y, r.dir.z};
-    return RayFrame(o, d);
+    RayFrame f(o, d);
+    f.from_camera = r.from_camera;
+    return f;
 }
 
 struct TriHit {
@@ -191,7 +201,8 @@ void filter_intersect(const RTCFilterFunctionNArguments* args) {
         float p[3][3];
         m->load(prim, p);
         TriHit h;
-        bool take = watertight(fc->frames[id], p, b.t_lo, b.hit.valid() ? b.hit.t : b.t_hi, h);
+        bool take = watertight(fc->frames[id], p, b.t_lo, b.hit.valid() ? b.hit.t : b.t_hi, h) &&
+                    m->seen(prim, fc->frames[id].from_camera);
         if constexpr (kAlpha) take = take && m->present(prim, h.u, h.v);
         // Of faces at the same t (coplanar, overlapping), the lowest global primitive id wins.
         if (take && b.hit.valid() && h.t == b.hit.t && m->global(prim) >= (*m->all)[b.hit.mesh]->global(b.hit.prim))
@@ -221,7 +232,7 @@ void filter_occluded(const RTCFilterFunctionNArguments* args) {
         float p[3][3];
         m->load(prim, p);
         TriHit h;
-        bool take = watertight(fc->frames[id], p, b.t_lo, b.t_hi, h);
+        bool take = watertight(fc->frames[id], p, b.t_lo, b.t_hi, h) && m->seen(prim, fc->frames[id].from_camera);
         if constexpr (kAlpha) take = take && m->present(prim, h.u, h.v);
         if (!take) {
             args->valid[i] = 0;
@@ -309,6 +320,7 @@ uint32_t Accel::add_mesh(const AccelMeshView& mesh) {
                                                                  mesh.material,
                                                                  mesh.alpha,
                                                                  mesh.uvs,
+                                                                 nullptr,
                                                                  &m_impl->meshes,
                                                                  {},
                                                                  {},
@@ -317,6 +329,10 @@ uint32_t Accel::add_mesh(const AccelMeshView& mesh) {
         throw std::logic_error("Accel::add_mesh: an alpha cut-out needs the mesh's uvs");
     MeshData& md = *m_impl->meshes.back();
     const size_t n = mesh.triangle_count;
+    // The visibility test only for a mesh with a restricted triangle: the others pay nothing.
+    if (mesh.material && mesh.material_visibility)
+        for (size_t t = 0; t < n && !md.visibility; ++t)
+            if (mesh.material_visibility[mesh.material[t]] != Visibility::All) md.visibility = mesh.material_visibility;
     md.enlarged.resize(9 * n + 1);  // + 1: Embree reads vertices with 16-byte loads
     md.serial.resize(3 * n);
     md.own.resize(9 * n);

@@ -12,7 +12,8 @@
 // global primitive id wins, whatever order the traversal meets them in. The copies cost
 // 84 bytes per triangle (the enlarged one Embree builds on, 48, and the original vertices
 // per triangle the filters read, 36; counted in memory_bytes()). A mesh may carry an alpha
-// cut-out (AlphaMask): its triangles are absent where the mask says so, for every query.
+// cut-out (AlphaMask): its triangles are absent where the mask says so, for every query; and
+// its materials a Visibility: a triangle seen only by rays from the camera, or by all but those.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -43,6 +44,13 @@ struct AlphaMask {
     }
 };
 
+// Which rays see a material's surfaces (docs/scene-format.md, "visibility"): every ray; only
+// the rays from the camera (Ray::from_camera: a camera ray and the specular chain after it), a
+// shape seen but casting no shadow and lighting nothing, as Virtuelium's lamp geometry; or every
+// ray but those, an emitter the camera does not see. Decided in the filters, per triangle, so it
+// holds for every query and in every sub-model.
+enum class Visibility : uint8_t { All = 0, CameraOnly = 1, HiddenFromCamera = 2 };
+
 // Triangle data as Embree reads it: positions with one float of padding at the end of the
 // array (Embree reads vertex buffers with 16-byte loads), 3 indices per triangle.
 struct AccelMeshView {
@@ -60,6 +68,8 @@ struct AccelMeshView {
     // nothing, its triangles get the filters without the mask test).
     const AlphaMask* alpha = nullptr;
     const Vec2f* uvs = nullptr;
+    // Visibility by material index (with `material`; null: every triangle is seen by every ray).
+    const Visibility* material_visibility = nullptr;
 };
 
 // A thin pane a shadow ray crosses (Accel::shadow): its hit, and its global primitive id.
@@ -124,8 +134,10 @@ private:
 
 // An Accel over meshes that expose positions (padded float array), indices, vertex_count() and
 // triangle_count(): the whole scene's meshes and a sub-domain's sub-meshes alike.
+// material_visibility: by material index (null: all visible).
 template <typename Meshes>
-std::unique_ptr<Accel> build_accel(const Meshes& meshes, BuildQuality quality = BuildQuality::High) {
+std::unique_ptr<Accel> build_accel(const Meshes& meshes, BuildQuality quality = BuildQuality::High,
+                                   const Visibility* material_visibility = nullptr) {
     auto accel = std::make_unique<Accel>(quality);
     for (const auto& m : meshes) {
         AccelMeshView v;
@@ -138,7 +150,10 @@ std::unique_ptr<Accel> build_accel(const Meshes& meshes, BuildQuality quality = 
         else
             v.prim_offset = m.prim_offset;
         if constexpr (requires { m.material; })
-            if (m.material.size() == m.triangle_count()) v.material = m.material.data();
+            if (m.material.size() == m.triangle_count()) {
+                v.material = m.material.data();
+                v.material_visibility = material_visibility;
+            }
         if constexpr (requires { m.alpha; })
             if (m.alpha && m.uvs.size() == m.vertex_count()) {
                 v.alpha = m.alpha.get();

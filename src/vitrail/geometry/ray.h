@@ -15,6 +15,9 @@ struct Ray {
     Vec3f dir;  // unit length for camera/shading rays: t is then a distance in metres
     float t_lo = 0.0f;
     float t_hi = kInfinity;
+    // A camera ray or the specular chain that follows it (no diffuse vertex yet): it sees the
+    // surfaces of kCameraOnly materials and not those of kHiddenFromCamera ones (accel.h).
+    bool from_camera = false;
 };
 
 struct Hit {

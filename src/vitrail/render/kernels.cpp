@@ -79,7 +79,7 @@ PathState Kernels::camera_path(uint32_t x, uint32_t y, uint32_t sample) const {
     ps.kind = static_cast<uint8_t>(RayKind::Camera);
     ps.medium = kNoMedium;
     ps.seg_dist = 0.0f;
-    ps.flags = kFlagSpecular | (m_direct ? kFlagNoMis : 0);
+    ps.flags = kFlagSpecular | kFlagCameraChain | (m_direct ? kFlagNoMis : 0);
     ps.depth = 0;
     return ps;
 }

@@ -31,6 +31,8 @@ enum PathFlags : uint8_t {
     kFlagDiffuse = 32,          // Photon: a non-specular scattering happened (later photons are indirect)
     kFlagPhotonEntry = 64,      // Photon: it entered through the pane it was aimed at, a sheet passed, not a
                                 // scattering vertex (not counted toward max_depth; docs/photon-mapping.md)
+    kFlagCameraChain = 128,     // Camera: no non-specular vertex yet (the ray sees what the camera
+                                // sees: geometry::Visibility, Ray::from_camera)
 };
 
 struct PathState {
@@ -56,7 +58,9 @@ struct PathState {
     float t_route;       // domain decomposition: the exact t at which the segment entered its sub-domain
     float seg_dist;      // distance from the last scattering vertex, through pass-through sheets
 
-    geometry::Ray ray() const { return {org, dir, t_lo, t_hi}; }
+    geometry::Ray ray() const {
+        return {org, dir, t_lo, t_hi, kind == static_cast<uint8_t>(RayKind::Camera) && (flags & kFlagCameraChain) != 0};
+    }
 
     // Shadow: the solid-angle pdf of the light sample (0: a delta light, no MIS); toward the sky
     // (kFlagSkyShadow) the one-sample MIS pdf of dome and portal sampling, grown past each pane.

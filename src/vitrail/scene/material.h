@@ -26,6 +26,7 @@
 #include <memory>
 #include <string>
 
+#include "vitrail/geometry/accel.h"
 #include "vitrail/optics/bsdf.h"
 #include "vitrail/spectral/spectrum.h"
 
@@ -92,6 +93,9 @@ struct Material {
     bool emissive = false;
     DenseSpectrum emission{0.0f};  // radiance of the front side, W m^-2 sr^-1 nm^-1
     bool two_sided_emission = false;
+    // Which rays see it (key "visibility", geometry/accel.h): a camera_only material lights
+    // nothing and is never sampled as a light; hidden_from_camera is unseen by camera paths.
+    geometry::Visibility visibility = geometry::Visibility::All;
 
     // True when the material has no non-delta lobe (the integrator skips light sampling).
     bool is_specular() const { return model->is_specular(); }

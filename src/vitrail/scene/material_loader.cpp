@@ -210,6 +210,13 @@ Material parse_material(JsonObject& m, const std::string& name, const std::strin
         mat.emissive = mat.emission.max_value() > 0;
     }
     mat.two_sided_emission = m.boolean("two_sided", false);
+    const std::string vis = m.string("visibility", "all");
+    if (vis == "camera_only")
+        mat.visibility = geometry::Visibility::CameraOnly;
+    else if (vis == "hidden_from_camera")
+        mat.visibility = geometry::Visibility::HiddenFromCamera;
+    else if (vis != "all")
+        m.fail("visibility", fmt::format("'{}': expected all, camera_only or hidden_from_camera", vis));
     m.finish();
     return mat;
 }

@@ -42,7 +42,9 @@ void Scene::add_mesh(SceneMesh mesh) {
 }
 
 void Scene::finalize() {
-    m_accel = geometry::build_accel(meshes);
+    material_visibility.clear();
+    for (const Material& m : materials) material_visibility.push_back(m.visibility);
+    m_accel = geometry::build_accel(meshes, geometry::BuildQuality::High, material_visibility.data());
 
     // Emissive triangles, picked in proportion to area x peak radiance.
     area_lights = {};
@@ -51,7 +53,7 @@ void Scene::finalize() {
         const auto& m = meshes[mi];
         for (uint32_t t = 0; t < m.triangle_count(); ++t) {
             const Material& mat = materials[m.material[t]];
-            if (!mat.emissive) continue;
+            if (!mat.emissive || mat.visibility == geometry::Visibility::CameraOnly) continue;  // seen, not a light
             const float a = triangle_area(mi, t);
             area_lights.triangles.push_back({mi, t, a});
             total += a * mat.emission.max_value();

@@ -128,6 +128,8 @@ public:
     std::vector<Sensor> sensors;  // scene key "sensors" (scene/sensors.h, analysis/)
     Bounds3f bounds;
     SceneStats stats;
+    // The materials' visibility, by index (finalize(); the acceleration structures read it).
+    std::vector<geometry::Visibility> material_visibility;
 
     // Adds a mesh (materials already resolved to indices into `materials`).
     void add_mesh(SceneMesh mesh);

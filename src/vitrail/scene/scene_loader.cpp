@@ -236,7 +236,8 @@ public:
         if (m_scene.suns.empty() && !m_scene.sun_input && !m_scene.environment.present &&
             m_scene.local_lights.empty() && !m_scene.settings.ambient_irradiance) {
             bool any_emitter = false;
-            for (const auto& m : m_scene.materials) any_emitter |= m.emissive;
+            for (const auto& m : m_scene.materials)
+                any_emitter |= m.emissive && m.visibility != geometry::Visibility::CameraOnly;
             if (!any_emitter) log::warning(fmt::format("{}: the scene has no light; the image will be black", m_file));
         }
         m_scene.finalize();

@@ -121,8 +121,8 @@ bool LightSampler::emission(const scene::SurfacePoint& sp, Vec3f wo_world, float
     const bool front = dot(wo_world, sp.ng) > 0;
     if (!mat.emissive || !(front || mat.two_sided_emission)) return false;
     Le = mat.emission.sample(w);
-    light_pdf = 0.0f;
-    if (!m_scene.area_lights.empty()) {
+    light_pdf = 0.0f;  // camera_only: not a light, only camera paths see it, fully
+    if (!m_scene.area_lights.empty() && mat.visibility != geometry::Visibility::CameraOnly) {
         const float cos_l = std::fabs(dot(wo_world, sp.ng));
         const float pick = m_scene.area_lights.pick_pdf_of(sp.area, mat.emission.max_value());
         light_pdf = pick / sp.area * dist * dist / std::max(cos_l, 1e-8f);
