@@ -377,6 +377,50 @@ TEST(VirtueliumCli, PointSourceOverDiffuseFloorMatchesTheIntensityRule) {
     }
 }
 
+// What the camera sees of a source is its <geometry> (PhotonMappingRenderer/SimpleRenderer
+// CastRay): a plane source's shows P s_i / A, pi times the radiance it lights with; a point
+// source's P s_i / (8 pi^2 r^2), r its `radius`; a Null geometry nothing (the emitting rectangle
+// itself is not seen). lamp.xml's camera turned to look up at the lamp from the floor.
+TEST(VirtueliumCli, SourceGeometrySeenDirectlyShowsVirtueliumsRadiance) {
+    const std::string dir = data_dir("seen");
+    std::string text = test::slurp(test::test_data("virtuelium/lamp.xml"));
+    const std::string look = R"(originz="0.5"
+              lookatx="0" lookaty="0" lookatz="0")";
+    ASSERT_NE(text.find(look), std::string::npos);
+    text.replace(text.find(look), look.size(), R"(originz="0.1" lookatx="0" lookaty="0" lookatz="1")");
+    const std::string null_geo = R"(<source name="lamp">
+    <geometry type="Null"/>)";
+    ASSERT_NE(text.find(null_geo), std::string::npos);
+    const std::string plane = R"(<source type="Plane" spectrum="ramp_lamp.xml" power="100"
+            ox="-0.1" oy="-0.1" oz="1" ux="0.2" vy="0.2" normalz="-1" samples="10"/>)";
+    ASSERT_NE(text.find(plane), std::string::npos);
+    struct Case {
+        const char* name;
+        std::string geometry, source;
+        double factor;  // of P s_i
+    };
+    const std::string panel = R"(<geometry type="Plane" finite="1" originx="-0.1" originy="-0.1" originz="1"
+              ux="0.2" uy="0" uz="0" vx="0" vy="0.2" vz="0" normalx="0" normaly="0" normalz="-1"/>)";
+    const std::string ball = R"(<geometry type="Sphere" radius="0.05" centerx="0" centery="0" centerz="1"/>)";
+    const std::string point = R"(<source type="Point" spectrum="ramp_lamp.xml" power="100" originz="1" radius="0.03"/>)";
+    for (const Case& c : {Case{"plane", panel, plane, 1 / 0.04}, Case{"null", "<geometry type=\"Null\"/>", plane, 0},
+                          Case{"point", ball, point, 1 / (8 * M_PI * M_PI * 0.03 * 0.03)}}) {
+        std::string t = text;
+        t.replace(t.find(plane), plane.size(), c.source);
+        t.replace(t.find(null_geo), null_geo.size(), std::string("<source name=\"lamp\">\n    ") + c.geometry);
+        const std::string sc = (fs::path(dir) / (std::string(c.name) + ".xml")).string();
+        std::ofstream(sc) << t;
+        const std::string out = tmp(std::string(c.name) + ".exr");
+        const auto r = run_vitrail("render " + sc + " -o " + out + " --spectral --bins 3 --spp 64 -q");
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const auto got = mean_spectrum(io::read_spectral_exr(out).image);
+        for (int b = 0; b < 3; ++b) {  // the bins' means of a linear spectrum: their centres' values
+            const double s = (450.0 + 100 * b - 300) / 1000, expected = 100 * s * c.factor;
+            EXPECT_NEAR(got[b], expected, 0.01 * expected + 1e-9) << c.name << " " << b;
+        }
+    }
+}
+
 // A Mesh3 floor (Virtuelium's own mesh format) in place of lamp.xml's plane renders the lamp
 // rule's radiance as the plane does.
 TEST(VirtueliumCli, Mesh3FloorRendersLikeThePlane) {

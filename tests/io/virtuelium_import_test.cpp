@@ -446,6 +446,54 @@ TEST(VirtueliumImport, PointSourceIsAPointLightOfThePointsIntensity) {
     EXPECT_NE(bad.find(": <source>: radius must be > 0"), std::string::npos) << bad;
 }
 
+TEST(VirtueliumImport, SourceGeometryIsSeenOnlyByTheCamera) {
+    // A source's <geometry> is what the camera sees of it (docs/virtuelium.md, "Lights"): a
+    // camera_only surface of radiance P s_i / A over a Plane source (whose rectangle the camera
+    // does not see), P s_i / (8 pi^2 r^2) over a Point, black over a Surface source.
+    const auto s = import_scene(scene_file("shapes.xml", scene(R"(
+  <source name="panel"><geometry type="Sphere" radius="0.1" centerz="2"/>
+    <source type="Plane" spectrum="ramp_lamp.xml" power="100" ox="-0.1" oy="-0.1" oz="2" ux="0.2" vy="0.2" normalz="-1"/></source>
+  <source name="bulb"><geometry type="Sphere" radius="0.05" centerx="1" centerz="3"/>
+    <source type="Point" spectrum="ramp_lamp.xml" power="40" originx="1" originz="3" radius="0.1"/></source>
+  <source name="spot"><geometry type="Sphere" radius="0.05" centerx="-1" centerz="3"/>
+    <source type="Surface" spectrum="ramp_lamp.xml" power="40" ox="-1" oz="3" normalz="-1"/></source>)")));
+    // material -> meshes, by the source's line (the material's name ends with it)
+    const auto by_line = [](const std::string& a, const std::string& b) {
+        return std::stoi(a.substr(a.rfind('_') + 1)) < std::stoi(b.substr(b.rfind('_') + 1));
+    };
+    std::map<std::string, int, decltype(by_line)> shapes(by_line);
+    for (const auto& m : s.scene["meshes"]) {
+        const std::string mat = m["material"];
+        const auto& entry = s.scene["materials"][mat];
+        if (s.meshes.at(m["file"]).name == "source_shape") {
+            ++shapes[mat];
+            EXPECT_EQ(entry["visibility"], "camera_only") << mat;
+            EXPECT_EQ(entry["reflectance"], 0) << mat;
+        } else if (s.meshes.at(m["file"]).name == "plane_source") {
+            EXPECT_EQ(entry["visibility"], "hidden_from_camera") << mat;  // the emitting rectangle
+        }
+    }
+    ASSERT_EQ(shapes.size(), 3u);
+    std::vector<double> first;  // the 400 nm radiance of each shape, in source order
+    for (const auto& [mat, n] : shapes) {
+        EXPECT_EQ(n, 1);
+        const auto& entry = s.scene["materials"][mat];
+        double v400 = 0;
+        if (entry.contains("emission")) {
+            EXPECT_EQ(entry["two_sided"], true);
+            ASSERT_EQ(std::sscanf(file_named(s, entry["emission"]).text.c_str(), "wavelength_nm,value\n400,%lf", &v400),
+                      1);
+        }
+        first.push_back(v400);
+    }
+    EXPECT_NEAR(first[0], 100 * 0.1 / 0.04, 1e-6 * first[0]);
+    EXPECT_NEAR(first[1], 40 * 0.1 / (8 * M_PI * M_PI * 0.01), 1e-6 * first[1]);
+    EXPECT_EQ(first[2], 0.0);  // a Surface source's geometry is black
+    bool noted = false;
+    for (const auto& n : s.notes) noted |= n.find("blocks the other sources' shadow rays") != std::string::npos;
+    EXPECT_TRUE(noted);
+}
+
 TEST(VirtueliumImport, SurfaceSourceIsALambertianPointEmittingItsPowerIntoItsHalfSpace) {
     // A Surface source: vitrail's lambertian_point facing the normal, intensity along it
     // P s_i / pi (x scale^2, as a Point's): the Plane rule as its area vanishes.

@@ -1830,13 +1830,8 @@ private:
         }
         if (!geo || !emitter) fail(m_path, e, "a <source> needs a <geometry> and an inner <source type=...>");
         m_geo = {};
-        const TriangleMesh shape = geometry_element(*geo);
+        TriangleMesh shape = geometry_element(*geo);
         m_geo = {};
-        if (!shape.indices.empty())
-            note(
-                fmt::format("{}:{}: the source's visible <geometry> is not imported: in vitrail the emitter itself "
-                            "is what the camera sees",
-                            m_path, geo->line));
         using H = void (Importer::*)(const XmlElement&);
         static const std::vector<TypeEntry<H>> types = {
             {"Plane", &Importer::plane_source, ""},
@@ -1844,7 +1839,27 @@ private:
             {"Directionnal", &Importer::directional_source, ""},
             {"Surface", &Importer::surface_source, ""},
         };
+        m_shape_radiance.clear();
         (this->*lookup(types, m_path, *emitter, "source").handler)(*emitter);
+        // The source's <geometry> is what the camera sees of it (PhotonMappingRenderer::CastRay,
+        // SimpleRenderer::CastRay): rays from the camera and their specular chains only; it lights
+        // nothing and photons pass it. It shows m_shape_radiance from either side (Plane: P s_i / A,
+        // Point: P s_i / (8 pi^2 r^2)), black for Surface and Directionnal sources. vitrail: a
+        // camera_only material (docs/scene-format.md, "visibility"); it casts no shadow, where
+        // Virtuelium's blocks the other sources' shadow rays (noted).
+        if (!shape.indices.empty()) {
+            Json mat = {{"type", "diffuse"}, {"reflectance", 0}, {"visibility", "camera_only"}};
+            if (!m_shape_radiance.empty()) {
+                mat["emission"] = write_csv(fmt::format("source_shape_{}_radiance", e.line), {"value"}, {m_shape_radiance});
+                mat["two_sided"] = true;
+            }
+            add_mesh(std::move(shape), add_material(fmt::format("source_shape_{}", e.line), mat), "source_shape");
+            ++m_source_shapes;
+            if (m_source_shapes == 2)
+                note(fmt::format("{}:{}: a second source with a visible <geometry>: in Virtuelium each source's "
+                                 "geometry also blocks the other sources' shadow rays; in vitrail it casts no shadow",
+                                 m_path, geo->line));
+        }
         unread_note(m_path, *emitter);
         unread_note(m_path, e);
     }
@@ -1870,9 +1885,14 @@ private:
         return p;
     }
 
+    // The emitting rectangle of a plane source: the camera does not see it (it sees the source's
+    // <geometry>, source_element), every other ray does.
     std::string emitter_material(const std::string& base, const std::vector<double>& radiance) {
         const std::string csv = write_csv(base + "_radiance", {"value"}, {radiance});
-        return add_material(base, {{"type", "diffuse"}, {"reflectance", 0}, {"emission", csv}});
+        return add_material(base, {{"type", "diffuse"},
+                                   {"reflectance", 0},
+                                   {"emission", csv},
+                                   {"visibility", "hidden_from_camera"}});
     }
 
     void plane_source(const XmlElement& s) {
@@ -1890,8 +1910,10 @@ private:
         const double area = norm("u") * norm("v");
         if (!(area > 0) || !(length(cross(u, v)) > 0)) fail(m_path, s, "u and v span no area");
         if (!(length(n) > 0)) fail(m_path, s, "the normal is zero");
-        const std::string mat = emitter_material(fmt::format("plane_source_{}", s.line),
-                                                 plane_source_radiance(p, area, normalised_spectrum(s)));
+        const std::vector<double> radiance = plane_source_radiance(p, area, normalised_spectrum(s));
+        const std::string mat = emitter_material(fmt::format("plane_source_{}", s.line), radiance);
+        m_shape_radiance = radiance;  // seen on its geometry: P s_i / A, pi times what it lights with
+        for (double& x : m_shape_radiance) x *= kPiD;
         m_pending.push_back({o, u, v, n, mat, fmt::format("{}:{}", m_path, s.line)});
     }
 
@@ -1906,6 +1928,9 @@ private:
         const Vec3f o = vec(m_path, s, "origin", {0, 0, 0});
         const double r = number(m_path, s, "radius", 0.1);
         if (!(r > 0)) fail(m_path, s, "radius must be > 0");
+        // Seen on its geometry: P s_i / (2 pi A_s), A_s = 4 pi r^2 (scene units, PointLightSource).
+        m_shape_radiance = normalised_spectrum(s);
+        for (double& x : m_shape_radiance) x *= p / (8 * kPiD * kPiD * r * r);
         const float sc = static_cast<float>(m_scale);
         m_lights.push_back({{"type", "point"},
                             {"position", {o.x * sc, o.y * sc, o.z * sc}},
@@ -2109,6 +2134,8 @@ private:
     std::map<std::string, Medium> m_media;
     std::map<std::string, std::pair<TriangleMesh, GeoState>> m_library;
     std::vector<PendingQuad> m_pending;
+    std::vector<double> m_shape_radiance;  // what the camera sees on the current source's geometry (none: black)
+    int m_source_shapes = 0;
     std::vector<PendingMesh> m_meshes;
     ImportedScene m_out;
 };
