@@ -36,7 +36,8 @@ std::string fmt_lamp(float h) {
 
 // A 4 m x 4 m floor at z = 0 under a sun, seen from 3 m above, and the lamp of material `lamp`
 // at height h (none if null).
-std::string scene_file(const std::string& name, const json& lamp, float h, const json& floor) {
+std::string scene_file(const std::string& name, const json& lamp, float h, const json& floor,
+                       const json& environment = json()) {
     std::ofstream(dir() + "/floor.obj") << "v -2 -2 0\nv 2 -2 0\nv 2 2 0\nv -2 2 0\nf 1 2 3\nf 1 3 4\n";
     std::ofstream(dir() + "/lamp_" + name + ".obj") << fmt_lamp(h);
     json j;
@@ -50,6 +51,7 @@ std::string scene_file(const std::string& name, const json& lamp, float h, const
         j["meshes"].push_back({{"file", "lamp_" + name + ".obj"}, {"material", "lamp"}});
     }
     j["lights"] = json::array({{{"type", "sun"}, {"direction", {0.3, 0.2, 1}}, {"irradiance", 3}}});
+    if (!environment.is_null()) j["lights"].push_back(environment);
     const std::string path = dir() + "/" + name + ".json";
     std::ofstream(path) << j.dump(2);
     return path;
@@ -171,4 +173,28 @@ TEST(VisibilityCli, UnknownVisibilityIsOneLineExit2) {
     EXPECT_NE(r.err.find("visibility"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("camera_only"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(VisibilityCli, CameraOnlyEnvironmentIsABackdropThatLightsNothing) {
+    const json env = {{"type", "environment"}, {"radiance", 0.2}, {"visibility", "camera_only"}};
+    json lighting = env;
+    lighting.erase("visibility");
+    const ImageF none = render(scene_file("e_none", json(), 1, kDiffuse));
+    const ImageF backdrop = render(scene_file("e_backdrop", json(), 1, kDiffuse, env));
+    const ImageF lit = render(scene_file("e_lit", json(), 1, kDiffuse, lighting));
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) EXPECT_TRUE(same_but_rounding(backdrop, none, x, y)) << x << "," << y;
+    EXPECT_GT(lit.pixel(16, 16)[1], none.pixel(16, 16)[1] * 1.01f);  // the same environment lights the floor
+    // Over a mirror floor the camera sees it: every pixel (no sun in the view) shows the
+    // conductor's reflectance times 0.2 W m^-2 sr^-1 nm^-1, as with the lighting environment.
+    const ImageF m_none = render(scene_file("em_none", json(), 1, kMirror));
+    const ImageF m_backdrop = render(scene_file("em_backdrop", json(), 1, kMirror, env));
+    const ImageF m_lit = render(scene_file("em_lit", json(), 1, kMirror, lighting));
+    EXPECT_GT(m_backdrop.pixel(3, 3)[1], m_none.pixel(3, 3)[1] + 1.0f);
+    EXPECT_NEAR(m_backdrop.pixel(3, 3)[1], m_lit.pixel(3, 3)[1], 1e-4f * m_lit.pixel(3, 3)[1]);
+    const std::string bad = scene_file("e_bad", json(), 1, kDiffuse,
+                                       {{"type", "environment"}, {"radiance", 0.2}, {"visibility", "hidden_from_camera"}});
+    const auto r = test::run_vitrail("render " + bad + " -q -o " + dir() + "/e_bad.png");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("visibility"), std::string::npos) << r.err;
 }

@@ -691,6 +691,18 @@ TEST(VirtueliumImport, EnvironmentsBecomeEnvironmentLights) {
     EXPECT_EQ(e["encoding"], "linear");
     EXPECT_DOUBLE_EQ(e["scale"].get<double>(), 2.0);
     EXPECT_EQ(fs::path(e["image"].get<std::string>()), fs::absolute(fs::path(dir) / "ball.png").lexically_normal());
+    // Virtuelium's environment lights a surface only through final-gathering rays: under the
+    // SimpleRenderer (and PhotonMapping without nbsamples) a backdrop, camera_only.
+    EXPECT_EQ(l["visibility"], "camera_only");
+    EXPECT_EQ(e["visibility"], "camera_only");
+    auto photon = [&](const char* nbsamples) {
+        std::string t = with(R"(<environment type="Spectral" spectrum="ramp_lamp.xml" envpower="0.5"/>)");
+        t.replace(t.find(R"(<renderer type="SimpleRenderer">)"), 32,
+                  std::string(R"(<renderer type="PhotonMapping" nbsamples=")") + nbsamples + "\">");
+        return import_scene(scene_file(std::string("env_pm") + nbsamples + ".xml", t)).scene["lights"][0];
+    };
+    EXPECT_FALSE(photon("8").contains("visibility"));  // it lights through the gathering rays
+    EXPECT_EQ(photon("0")["visibility"], "camera_only");
     // Without power the default 0.01; errors name the file and the line.
     const std::string no_tex = error_of(scene_file("env_notex.xml", with(R"(<environment type="Spherical" name="nope"/>)")));
     EXPECT_NE(no_tex.find("env_notex.xml:1"), std::string::npos) << no_tex;

@@ -80,6 +80,9 @@ struct EnvironmentLight {
     bool present = false;
     bool is_sky = false;
     bool is_image = false;
+    // "visibility": "camera_only": only rays from the camera that escape see it (a backdrop):
+    // it lights nothing, is never sampled, emits no photons (docs/scene-format.md, "visibility").
+    bool camera_only = false;
     DenseSpectrum radiance{0.0f};  // constant background, W m^-2 sr^-1 nm^-1 (image: its mean)
     sun::SkyModel sky;             // when is_sky
 

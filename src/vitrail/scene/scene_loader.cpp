@@ -233,7 +233,8 @@ public:
             for (const auto& n : m_defaulted) names += (names.empty() ? "" : ", ") + n;
             log::note(fmt::format("{}: default materials for mesh materials not in the scene: {}", m_file, names));
         }
-        if (m_scene.suns.empty() && !m_scene.sun_input && !m_scene.environment.present &&
+        if (m_scene.suns.empty() && !m_scene.sun_input &&
+            (!m_scene.environment.present || m_scene.environment.camera_only) &&
             m_scene.local_lights.empty() && !m_scene.settings.ambient_irradiance) {
             bool any_emitter = false;
             for (const auto& m : m_scene.materials)
@@ -479,6 +480,12 @@ private:
         } else {
             l.fail("type",
                    fmt::format("unknown light type '{}' (sun, environment, point, spot, lambertian_point, beam)", type));
+        }
+        if (type == "environment") {
+            const std::string vis = l.string("visibility", "all");
+            if (vis != "all" && vis != "camera_only")
+                l.fail("visibility", fmt::format("'{}': an environment is all or camera_only", vis));
+            m_scene.environment.camera_only = vis == "camera_only";
         }
         l.finish();
     }

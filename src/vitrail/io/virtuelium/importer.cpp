@@ -276,6 +276,13 @@ private:
             if (c.name != "environment") fail(m_path, c, "not an element of <renderer> (environment)");
             environment_element(c);
         }
+        // Virtuelium never samples its environment as a light: rays that escape see it
+        // (PhotonMappingRenderer/SimpleRenderer CastRay), so it lights a diffuse surface only
+        // through final-gathering rays. Without them (SimpleRenderer, or nbsamples <= 0) it is a
+        // backdrop the camera sees directly and through mirrors: vitrail's camera_only
+        // environment (docs/scene-format.md, "visibility").
+        const bool gathers = type == "PhotonMapping" && number(m_path, e, "nbsamples", 0) > 0;
+        if (m_environment && !gathers) (*m_environment)["visibility"] = "camera_only";
         m_render = Json::object();
         m_render["max_depth"] = max_depth;
         m_render["spp"] = 1;  // Virtuelium traces one primary ray per pixel
@@ -320,8 +327,8 @@ private:
     // mirror-ball sphere map of a declared <texture> (read as linear, as Virtuelium reads its
     // textures) times envpower: vitrail's environment light with "mapping": "sphere_map"
     // (docs/scene-format.md, "Lights"). The texture may be declared after the renderer: the
-    // light is made at the end. The factor (envpower, unnormalised) is not checked against
-    // Virtuelium (its one environment scene lacks its files; docs/virtuelium.md).
+    // light is made at the end. The factor: SphericalEnvironment/SpectralEnvironment
+    // AddContribution, radiance envpower x S_i (V2EnvironmentParser: envpower 0.01 by default).
     void environment_element(const XmlElement& c) {
         if (m_environment) fail(m_path, c, "a second <environment> (Virtuelium takes one)");
         const std::string type = text(c, "type");

@@ -43,7 +43,7 @@ bool LightSampler::sample_area(Vec3f p, const VertexRandom& u, LightSample& out)
 
 bool LightSampler::sample_sky(Vec3f p, const VertexRandom& u, LightSample& out) const {
     const auto& env = m_scene.environment;
-    if (!env.present) return false;
+    if (!env.present || env.camera_only) return false;
     // One-sample MIS of the dome's own importance sampling and, when the scene has glass, of
     // sampling through a window portal (the sky of an interior arrives only through its
     // windows, but a bright circumsolar sky favours the dome's distribution: the mixture is

@@ -102,10 +102,16 @@ public:
     // have sampled dir with (computed only if the weight asks; portal_pdf: the portal part
     // summed along the ray, PathState::portal_pdf()).
     template <class Weight>
-    SampledSpectrum escaped(Vec3f dir, const SampledWavelengths& w, float portal_pdf, Weight&& weight) const {
+    // from_camera: a camera ray or its specular chain (a camera_only environment is seen by those
+    // only, and counts fully: it is never sampled).
+    SampledSpectrum escaped(Vec3f dir, const SampledWavelengths& w, float portal_pdf, Weight&& weight,
+                            bool from_camera = false) const {
         SampledSpectrum L(0.0f);
-        if (m_scene.environment.present)
-            L += m_scene.environment.eval(dir, w) * weight([&] { return sky_pdf(dir, portal_pdf); });
+        const auto& env = m_scene.environment;
+        if (env.present && !env.camera_only)
+            L += env.eval(dir, w) * weight([&] { return sky_pdf(dir, portal_pdf); });
+        else if (env.present && from_camera)
+            L += env.eval(dir, w);
         for (const auto& sun : m_scene.suns) {
             if (!sun.in_disk(dir)) continue;
             L += sun.irradiance.sample(w) * (weight([&] { return 1.0f / sun.solid_angle; }) / sun.solid_angle);

@@ -165,7 +165,7 @@ PhotonEmitter::PhotonEmitter(const scene::Scene& scene, std::span<const uint32_t
         const double p = integrate(bl.irradiance, range) * bl.cross_section;
         if (p > 0) m_sources.push_back(Source{Kind::Beam, i, p, 0.0, {}});
     }
-    if (scene.environment.present) {
+    if (scene.environment.present && !scene.environment.camera_only) {  // a backdrop emits no photons
         const double geo = m_glass.empty() ? 4 * kPiD * kPiD * m_radius * m_radius : 2 * kPiD * m_glass_area;
         // Mean radiance over directions (a sky varies): 256 fixed directions, 8 wavelengths.
         // Only the photon shares depend on it, so a rough value is enough.
