@@ -175,6 +175,7 @@ int run_render(const RenderArgs& a) {
         cam.pixel_sampling = a.pixel_sampling == "corner" ? scene::PixelSampling::Corner : scene::PixelSampling::Jitter;
     if (const char* why = cam.prepare(); *why) input_error("camera: {}", why);
     apply_crop(a.region, cam);
+    if (a.out.crop_frame && a.region.crop.empty()) input_error("--crop-frame: give the rectangle with --crop");
     if (stopping_rule && !a.spp)
         st.spp = static_cast<int>(std::clamp(1e12 / (double(cam.width) * cam.height), 1.0, double(kRuleMaxSpp)));
     if (!a.error_map.empty() && st.spp < 2 && st.integrator != scene::IntegratorKind::Sppm)
@@ -219,6 +220,8 @@ int run_render(const RenderArgs& a) {
     }
     if (frame_jds.size() > 1 && !a.region.spectro_rect.empty())
         input_error("--spectrophotometer: not with an image sequence (--time-range); render one --time");
+    if (frame_jds.size() > 1 && a.out.crop_frame)
+        input_error("--crop-frame: not with an image sequence (--time-range); render one --time");
     if (frame_jds.size() > 1) {
         std::vector<SequenceFrame> frames;
         for (double jd : frame_jds) frames.push_back({sun::format_iso8601(jd, utc_offset, calendar)});

@@ -45,6 +45,9 @@ void add_output_options(CLI::App& cmd, OutputArgs& a) {
     cmd.add_option("--denoise", a.denoise,
                    "Filter the -o image (non-local means over each pixel's noise): on, off; default: on for a PNG, "
                    "off for EXR and .mhdri (measured values); never the luminance map or sensors");
+    cmd.add_flag("--crop-frame", a.crop_frame,
+                 "With --crop: write -o, --luminance-map and --falsecolor at the full frame's size, black outside "
+                 "the crop (Virtuelium's -a)");
 }
 
 static bool parse_float(const std::string& s, double& v) {
@@ -162,10 +165,19 @@ const color::RgbColorSpace* output_colorspace(const scene::Scene& scene, const O
     return develop_settings(a, scene).colorspace;
 }
 
-void write_luminance_outputs(const ImageF& xyz, const OutputArgs& a) {
+// An image of the crop placed in the full frame, black elsewhere (--crop-frame); else itself.
+static ImageF in_frame(ImageF im, const OutputArgs& a, const scene::Camera* cam) {
+    if (!a.crop_frame || !cam || !cam->cropped()) return im;
+    ImageF f(cam->full_width(), cam->full_height(), im.channels);
+    for (int y = 0; y < im.height; ++y)
+        std::copy(im.pixel(0, y), im.pixel(0, y) + size_t(im.width) * im.channels, f.pixel(cam->crop_x0, cam->crop_y0 + y));
+    return f;
+}
+
+void write_luminance_outputs(const ImageF& xyz, const OutputArgs& a, const scene::Camera* cam) {
     if (a.luminance_map.empty() && a.falsecolor.empty()) return;
     const ImageF lum = color::luminance_of(xyz);
-    if (!a.luminance_map.empty()) io::write_exr(a.luminance_map, lum, {"Y"});
+    if (!a.luminance_map.empty()) io::write_exr(a.luminance_map, in_frame(lum, a, cam), {"Y"});
     if (!a.falsecolor.empty()) {
         double lo, hi;
         if (!a.falsecolor_range.empty()) {
@@ -173,7 +185,8 @@ void write_luminance_outputs(const ImageF& xyz, const OutputArgs& a) {
         } else {
             std::tie(lo, hi) = color::falsecolor_auto_range(lum);
         }
-        io::write_png8(a.falsecolor, color::falsecolor(lum, static_cast<float>(lo), static_cast<float>(hi)));
+        io::write_png8(a.falsecolor,
+                       in_frame(color::falsecolor(lum, static_cast<float>(lo), static_cast<float>(hi)), a, cam));
     }
 }
 
@@ -201,26 +214,30 @@ void write_outputs(const std::string& path, OutputKind kind, const render::Film&
     check_finite(raw);
     const ImageF xyz = output_xyz(film, scene, a, kind);
     const color::DevelopSettings d = develop_settings(a, scene);
+    const scene::Camera* cam = &scene.camera;
+    // The film's spectral bins as an image (in the frame with --crop-frame).
+    const auto spectral_image = [&] {
+        const ImageF s = in_frame(film.spectral(spp), a, cam);
+        io::SpectralImage si(s.width, s.height, film.bin_centers_nm());
+        si.data = s.data;
+        return si;
+    };
     if (kind == OutputKind::Mhdri) {
         // Virtuelium's spectral image: the film's bins, W m^-2 sr^-1 nm^-1 (docs/virtuelium.md).
-        io::SpectralImage si(film.width(), film.height(), film.bin_centers_nm());
-        si.data = film.spectral(spp).data;
-        io::write_mhdri(path, si);
+        io::write_mhdri(path, spectral_image());
     } else if (kind == OutputKind::Exr) {
-        const ImageF rgb = color::to_linear_rgb(xyz, d);
+        const ImageF rgb = in_frame(color::to_linear_rgb(xyz, d), a, cam);
         if (a.spectral) {
-            io::SpectralImage si(film.width(), film.height(), film.bin_centers_nm());
-            si.data = film.spectral(spp).data;
-            io::write_spectral_exr(path, si, &rgb, d.colorspace);
+            io::write_spectral_exr(path, spectral_image(), &rgb, d.colorspace);
         } else {
             io::write_exr(path, rgb, {}, d.colorspace);
         }
     } else {
         double ev = 0;
-        io::write_png8(path, color::develop(xyz, d, &ev), d.colorspace);
+        io::write_png8(path, in_frame(color::develop(xyz, d, &ev), a, cam), d.colorspace);
         log::note(fmt::format("exposure EV100 {:.2f}", ev));
     }
-    write_luminance_outputs(raw, a);
+    write_luminance_outputs(raw, a, cam);
 }
 
 }  // namespace vitrail::app

@@ -30,6 +30,7 @@ struct OutputArgs {
     int bins = 16;
     int observer = 0;  // 2 (CIE 1931) or 10 (CIE 1964); 0: the scene's
     std::string denoise;  // on | off; "": on for a PNG (display), off for EXR and .mhdri (render/denoise.h)
+    bool crop_frame = false;  // with --crop: the images at the full frame's size, black outside the crop
 };
 
 // An output path checked before rendering: its folder exists and is writable, and the path
@@ -53,7 +54,8 @@ ImageF develop_display(const ImageF& xyz, const scene::Scene& scene, const Outpu
                        std::optional<double> ev100 = std::nullopt, double* used_ev100 = nullptr);
 std::optional<double> fixed_exposure_ev100(const scene::Scene& scene, const OutputArgs& args);
 const color::RgbColorSpace* output_colorspace(const scene::Scene& scene, const OutputArgs& args);
-void write_luminance_outputs(const ImageF& xyz, const OutputArgs& args);
+// camera: the images' placement in the frame (--crop-frame; null: as they are).
+void write_luminance_outputs(const ImageF& xyz, const OutputArgs& args, const scene::Camera* camera = nullptr);
 void check_finite(const ImageF& xyz);
 // The film's XYZ image for -o: denoised (render/denoise.h) when --denoise says so for this kind
 // of output and the film has its two halves, else film.xyz(spp).

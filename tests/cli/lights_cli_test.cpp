@@ -104,6 +104,47 @@ TEST(LightsCli, CropEqualsTheFullRenderInEveryMode) {
     }
 }
 
+// --crop-frame writes the crop at its place in the full frame, black elsewhere (Virtuelium's
+// -a with -o): the EXR, the PNG and the luminance map.
+TEST(LightsCli, CropFrameWritesTheFullFrameBlackOutsideTheCrop) {
+    const std::string scene = scene_file("cropframe", down_camera("perspective"), all_lights(), "path");
+    const std::string crop = dir() + "/cf_crop.exr", framed = dir() + "/cf_frame.exr", lum = dir() + "/cf_lum.exr",
+                      png = dir() + "/cf_frame.png";
+    auto r = test::run_vitrail("render " + scene + " -q --crop 4:3:19:12 -o " + crop);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = test::run_vitrail("render " + scene + " -q --crop 4:3:19:12 --crop-frame --luminance-map " + lum + " -o " +
+                          framed);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = test::run_vitrail("render " + scene + " -q --crop 4:3:19:12 --crop-frame -o " + png);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const ImageF C = read_exr(crop), F = read_exr(framed), L = read_exr(lum), P = io::read_png(png);
+    ASSERT_EQ(F.width, 24);
+    ASSERT_EQ(F.height, 16);
+    ASSERT_EQ(L.width, 24);
+    ASSERT_EQ(P.width, 24);
+    ASSERT_EQ(P.height, 16);
+    int lit = 0;
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 24; ++x) {
+            const bool in = x >= 4 && x < 19 && y >= 3 && y < 12;
+            for (int c = 0; c < 3; ++c) {
+                if (in) {
+                    ASSERT_EQ(F.pixel(x, y)[c], C.pixel(x - 4, y - 3)[c]) << x << "," << y;
+                } else {
+                    ASSERT_EQ(F.pixel(x, y)[c], 0.0f) << x << "," << y;
+                    ASSERT_EQ(P.pixel(x, y)[c], 0.0f) << x << "," << y;
+                }
+            }
+            if (!in) ASSERT_EQ(L.pixel(x, y)[0], 0.0f);
+            lit += in && L.pixel(x, y)[0] > 0;
+        }
+    EXPECT_GT(lit, 100);
+    r = test::run_vitrail("render " + scene + " -q --crop-frame -o " + dir() + "/cf_bad.png");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("--crop-frame"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir() + "/cf_bad.png"));
+}
+
 // A fisheye's pixels outside its image circle have no camera ray (scene::Camera::ray): they are
 // not traced (render::RecordKernels::camera_sample, in one domain and in the sub-domains' engine,
 // ddm/engine_trace.cpp), where they were traced with zero weight before. The image is the same
