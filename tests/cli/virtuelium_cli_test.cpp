@@ -571,7 +571,7 @@ TEST(VirtueliumCli, DemoScenes) {
             {"Material_02.xml", {"layered"}},
             {"Pigment.xml", {"pigment_layer", "blend"}},
             {"Texture.xml", {"blend", "varnished_diffuse"}},
-            {"Map.xml", {"blend", "conductor", "diffuse"}}};
+            {"Map.xml", {"mix", "conductor", "diffuse"}}};
         if (auto it = types.find(s.filename().string()); it != types.end()) {
             const auto j = nlohmann::json::parse(test::slurp(dir + "/scene.json"));
             for (const auto& t : it->second) {

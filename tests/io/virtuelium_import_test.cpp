@@ -1164,22 +1164,9 @@ TEST(VirtueliumImport, DirectionnalIsABeamOfIrradiancePowerOverUTimesV) {
     EXPECT_NE(grazing.find("in the rectangle's plane"), std::string::npos) << grazing;
 }
 
-TEST(VirtueliumImport, MappedIsNestedBlendsWeightedByTheChildrensMaps) {
-    const std::string path = scene_file("mapped.xml", one_surface(kMedia, R"(<material type="Mapped">
-      <material type="Layered" map="mask.png"/>
-      <material type="MetalB" map="mask.png"><metal name="gold"/></material>
-    </material><medium name="grey"/>)"));
-    fs::copy_file(test::test_data("virtuelium/mask.png"), fs::path(path).parent_path() / "mask.png",
-                  fs::copy_options::overwrite_existing);
-    const auto s = import_scene(path);
-    const auto& m = material_of_type(s, "blend");
-    EXPECT_EQ(m["a"]["type"], "diffuse");
-    EXPECT_EQ(m["b"]["type"], "conductor");
-    const std::string tex = m["weight"]["texture"];
-    EXPECT_TRUE(fs::path(tex).is_absolute()) << tex;
-    EXPECT_EQ(fs::path(tex).filename(), "mask.png");
-    EXPECT_EQ(m["weight"]["channel"], "r");  // data, linear: as Virtuelium reads a map
-    // Three children: the third over the blend of the first two, each weighted by its own map.
+TEST(VirtueliumImport, MappedIsAMixWeightedByTheChildrensMaps) {
+    // MappedBRDF: f = sum_k f_k f_r,k with f_k child k's map (red channel, nearest texel, edge
+    // clamp), unnormalised, for any number of children: vitrail's mix.
     const std::string p3 = scene_file("mapped3.xml", one_surface(kMedia, R"(<material type="Mapped">
       <material type="Layered" map="mask.png"/>
       <material type="MetalB" map="mask.png"><metal name="gold"/></material>
@@ -1189,17 +1176,22 @@ TEST(VirtueliumImport, MappedIsNestedBlendsWeightedByTheChildrensMaps) {
         fs::copy_file(test::test_data("virtuelium/mask.png"), fs::path(p3).parent_path() / f,
                       fs::copy_options::overwrite_existing);
     const auto s3 = import_scene(p3);
-    const auto& outer = material_of_type(s3, "blend");
-    EXPECT_EQ(fs::path(outer["weight"]["texture"].get<std::string>()).filename(), "mask2.png");
-    EXPECT_EQ(outer["b"]["type"], "conductor");
-    EXPECT_GT(outer["b"]["roughness"].get<double>(), 0.0);
-    ASSERT_EQ(outer["a"]["type"], "blend");
-    EXPECT_EQ(outer["a"]["a"]["type"], "diffuse");
-    EXPECT_EQ(outer["a"]["b"]["type"], "conductor");
-    EXPECT_EQ(fs::path(outer["a"]["weight"]["texture"].get<std::string>()).filename(), "mask.png");
-    bool noted = false;
-    for (const auto& n : s3.notes) noted |= n.find("exclusive masks") != std::string::npos;
-    EXPECT_TRUE(noted);
+    const auto& m = material_of_type(s3, "mix");
+    const auto& c = m["components"];
+    ASSERT_EQ(c.size(), 3u);
+    EXPECT_EQ(c[0]["material"]["type"], "diffuse");
+    EXPECT_EQ(c[1]["material"]["type"], "conductor");
+    EXPECT_EQ(c[2]["material"]["type"], "conductor");
+    EXPECT_GT(c[2]["material"]["roughness"].get<double>(), 0.0);
+    for (size_t k = 0; k < 3; ++k) {
+        const auto& w = c[k]["weight"];
+        const std::string tex = w["texture"];
+        EXPECT_TRUE(fs::path(tex).is_absolute()) << tex;
+        EXPECT_EQ(fs::path(tex).filename(), k == 2 ? "mask2.png" : "mask.png");
+        EXPECT_EQ(w["channel"], "r");  // data, linear: as Virtuelium reads a map
+        EXPECT_EQ(w["filter"], "nearest");
+        EXPECT_EQ(w["wrap"], "clamp");
+    }
     const std::string one = error_of(scene_file(
         "mapped1.xml", one_surface(kMedia, R"(<material type="Mapped"><material type="Layered" map="mask.png"/></material><medium name="grey"/>)")));
     EXPECT_NE(one.find("needs two or more child materials"), std::string::npos) << one;

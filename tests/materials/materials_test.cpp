@@ -581,6 +581,11 @@ TEST(MaterialRegistry, EveryTypeParsesUnderItsOwnName) {
         {"varnished_diffuse", {{"type", "varnished_diffuse"}}},
         {"blend",
          {{"type", "blend"}, {"a", {{"type", "diffuse"}}}, {"b", {{"type", "conductor"}, {"material", "gold"}}}}},
+        {"mix",
+         {{"type", "mix"},
+          {"components",
+           {{{"material", {{"type", "diffuse"}}}, {"weight", 0.5}},
+            {{"material", {{"type", "conductor"}, {"material", "gold"}}}, {"weight", 0.5}}}}}},
         {"anisotropic_conductor", {{"type", "anisotropic_conductor"}, {"material", "gold"}}},
         {"diffuse_transmission", {{"type", "diffuse_transmission"}}},
         {"alloy",
@@ -1288,6 +1293,81 @@ TEST(MaterialBlend, ParseErrors) {
     expect_parse_error({{"type", "blend"}, {"a", d}, {"b", d}, {"weight", 1.5}}, "/materials/m/weight", "");
     expect_parse_error({{"type", "blend"}, {"a", d}, {"b", {{"type", "diffuse"}, {"emission", 1.0}}}},
                        "/materials/m/b/emission", "cannot emit");
+}
+
+// --- Mixes (scene/materials/mix.cpp) --------------------------------------------------------------
+
+namespace {
+Json mix_of(const std::vector<std::pair<Json, Json>>& parts) {
+    Json c = Json::array();
+    for (const auto& [m, w] : parts) c.push_back({{"material", m}, {"weight", w}});
+    return {{"type", "mix"}, {"components", c}};
+}
+}  // namespace
+
+TEST(MaterialMix, SumsItsComponentsWithUnnormalisedWeights) {
+    // Virtuelium's Mapped: f = sum_k w_k f_k, the weights summing to 1.3 here (no normalisation);
+    // the pdf is the mixture's by the weights' shares.
+    const auto w = at(430, 520, 610, 700);
+    const Json a = {{"type", "diffuse"}, {"reflectance", 0.6}};
+    const Json b = {{"type", "conductor"}, {"material", "copper"}, {"roughness", 0.4}};
+    const Json c = {{"type", "rough_diffuse"}, {"reflectance", 0.3}, {"sigma_deg", 30}};
+    const Material ma = parse(a), mb = parse(b), mc = parse(c);
+    const Material m = parse(mix_of({{a, 0.2}, {b, 0.5}, {c, 0.6}}));
+    EXPECT_FALSE(m.is_specular());
+    KeyedRng rng{KeyedRng::make_stream(79, 0, 0)};
+    for (int i = 0; i < 300; ++i) {
+        const Vec3f wo = direction(85.0f * rng.next(), 360.0f * rng.next());
+        const Vec3f wi = direction(85.0f * rng.next(), 360.0f * rng.next());
+        for (int k = 0; k < 4; ++k)
+            EXPECT_NEAR(m.eval(wo, wi, w)[k],
+                        0.2f * ma.eval(wo, wi, w)[k] + 0.5f * mb.eval(wo, wi, w)[k] + 0.6f * mc.eval(wo, wi, w)[k],
+                        1e-5f);
+        const float p = (0.2f * ma.pdf(wo, wi, w) + 0.5f * mb.pdf(wo, wi, w) + 0.6f * mc.pdf(wo, wi, w)) / 1.3f;
+        EXPECT_NEAR(m.pdf(wo, wi, w), p, 1e-5f * (1 + p));
+    }
+    for (const float theta : {30.0f, 75.0f}) {
+        const auto r = chi2_material(m, direction(theta, 10), w, 72);
+        EXPECT_TRUE(r.passed) << theta << ": " << r.to_string();
+    }
+    // Two weights summing to 1 are the blend of the same two.
+    const Material two = parse(mix_of({{a, 0.7}, {b, 0.3}}));
+    const Material blend = parse({{"type", "blend"}, {"a", a}, {"b", b}, {"weight", 0.3}});
+    const Vec3f wo = direction(40, 20), wi = direction(60, 200);
+    EXPECT_NEAR(two.eval(wo, wi, w)[1], blend.eval(wo, wi, w)[1], 1e-6f);
+    EXPECT_NEAR(two.pdf(wo, wi, w), blend.pdf(wo, wi, w), 1e-6f);
+}
+
+TEST(MaterialMix, DeltaComponentFurnaceZeroWeightsAndErrors) {
+    // A near-perfect mirror at 0.4 and white-ish diffuse at 0.9: the albedo is 0.4 F + 0.9 rho
+    // (more than either's share would give if normalised).
+    const auto w = at(550);
+    const Json mirror = {{"type", "conductor"}, {"eta", 0.05}, {"k", 20.0}};
+    const Json d = {{"type", "diffuse"}, {"reflectance", 0.6}};
+    const Material m = parse(mix_of({{mirror, 0.4}, {d, 0.9}}));
+    EXPECT_FALSE(m.is_specular());
+    EXPECT_TRUE(m.has_delta_lobe());
+    const Vec3f wo = direction(35, 0);
+    double sum = 0;
+    const int n = 100000;
+    for (int i = 0; i < n; ++i) {
+        KeyedRng rng{KeyedRng::make_stream(83, static_cast<uint64_t>(i), 0)};
+        const float ul = rng.next();
+        const Vec2f u{rng.next(), rng.next()};
+        const BsdfSample s = m.sample(wo, ul, u, w);
+        if (s.valid()) sum += s.f[0] * std::fabs(s.wi.z) / s.pdf;
+    }
+    EXPECT_NEAR(sum / n, 0.4 * optics::fr_conductor(wo.z, 0.05f, 20.0f) + 0.9 * 0.6, 6e-3);
+    // Weights all zero: black, no sample.
+    const Material none = parse(mix_of({{d, 0.0}, {d, 0.0}}));
+    EXPECT_EQ(none.eval(wo, direction(20, 0), w)[0], 0.0f);
+    EXPECT_FALSE(none.sample(wo, 0.5f, {0.5f, 0.5f}, w).valid());
+    expect_parse_error(mix_of({{d, 0.5}}), "/materials/m/components", "2 to 16");
+    expect_parse_error({{"type", "mix"}, {"components", {{{"material", d}}, {{"material", d}, {"weight", 1}}}}},
+                       "/materials/m/components/0/weight", "weight");
+    expect_parse_error(mix_of({{d, 0.5}, {{{"type", "thin_glass"}}, 0.5}}), "/materials/m/components/1/material/type",
+                       "reflect only");
+    expect_parse_error(mix_of({{d, 0.5}, {d, 1.5}}), "/materials/m/components/1/weight", "");
 }
 
 TEST(MaterialLayered, RoughOverMetalIsConductorWithTheStackAsFresnel) {

@@ -1321,35 +1321,26 @@ private:
         return add_material(fmt::format("blended_{}", m->line), acc);
     }
 
-    // Mapped: child materials c_1 .. c_n, each with a `map` image of its weight per texel ->
-    // nested `blend`s, c_k over the blend of the ones before with weight c_k's map (its red
-    // channel as data: the 8-bit value / 255, linear, as Virtuelium reads maps). That is
-    // Virtuelium's weighting exactly for two children whose maps sum to 1 (the first map is
-    // then 1 - the second) and for any number of exclusive masks (every texel white in one map
-    // only); other maps are noted (the format notes do not say how Virtuelium combines them).
+    // Mapped (MappedBRDF): child materials c_1 .. c_n, each with a `map` image of its weight
+    // per texel: f = sum_k f_k(u, v) f_r,k, f_k the map's red channel at the nearest texel
+    // ((int)(u W), edge-clamped; the 8-bit value / 255, linear), not normalised, for any number
+    // of children -> vitrail's `mix` of the children, each weighted by its map read so
+    // (docs/virtuelium.md, "Materials").
     std::string mapped(const Medium& out, const Medium& in, const XmlElement* m, const XmlElement& at) {
         if (m->has("name")) text(*m, "name");
         if (m->children.size() < 2) fail(m_path, *m, "a Mapped material needs two or more child materials");
-        Json acc;
-        for (size_t i = 0; i < m->children.size(); ++i) {
-            const XmlElement& c = m->children[i];
+        if (m->children.size() > 16) not_yet(m_path, *m, "a Mapped material of more than 16 children");
+        Json components = Json::array();
+        for (const auto& c : m->children) {
             if (c.name != "material") fail(m_path, c, "not an element of <material type=\"Mapped\"> (material)");
             if (!c.has("map")) fail(m_path, c, "a child of a Mapped material needs map=\"<image>\"");
             const std::string map = fs::absolute(resolve(text(c, "map"), m_path, c, "map")).string();
-            const Json part = blend_part(out, in, c, at);
-            acc = i == 0 ? part
-                         : Json{{"type", "blend"},
-                                {"a", acc},
-                                {"b", part},
-                                {"weight", {{"texture", map}, {"channel", "r"}}}};
+            components.push_back(
+                {{"material", blend_part(out, in, c, at)},
+                 {"weight", {{"texture", map}, {"channel", "r"}, {"filter", "nearest"}, {"wrap", "clamp"}}}});
         }
         unread_note(m_path, *m);
-        note(fmt::format("{}:{}: Mapped: each child after the first is blended over the ones before with its "
-                         "map's red channel as weight: Virtuelium's weights for {}",
-                         m_path, m->line,
-                         m->children.size() == 2 ? "two maps that sum to 1"
-                                                 : "exclusive masks (every texel white in one map only)"));
-        return add_material(fmt::format("mapped_{}", m->line), acc);
+        return add_material(fmt::format("mapped_{}", m->line), {{"type", "mix"}, {"components", components}});
     }
 
     // Textured (Virtuelium's TextureBRDF): `texture` (a declared <texture>) times `amount` as a

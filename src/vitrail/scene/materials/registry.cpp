@@ -17,6 +17,7 @@ namespace vitrail::scene::materials {
     X(anisotropic_conductor)      \
     X(alloy)                      \
     X(blend)                      \
+    X(mix)                        \
     X(diffuse_transmission)
 
 #define VITRAIL_DECLARE_PARSER(type) MaterialModelPtr parse_##type(JsonObject&, const ParseContext&);
