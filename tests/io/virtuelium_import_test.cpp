@@ -634,13 +634,26 @@ TEST(VirtueliumImport, ColourHandlerWhitesAsXyzAndTheScaleMethod) {
     EXPECT_NE(zero.find("illumY: a white needs Y > 0"), std::string::npos) << zero;
 }
 
+TEST(VirtueliumImport, PigmentMediumWithoutThicknessIsWhatVirtueliumRenders) {
+    // A Kubelka-Munk medium as a surface's inside without a <layer thickness>: Virtuelium's
+    // diffuse stack gives R = 0, T = 1 (thickness 0, its T never updated), or black when opaque.
+    const auto s = import_scene(scene_file("km0.xml", scene(R"(<medium name="p" pigments="km.xml"/>
+  <medium name="q" pigments="km.xml" opaque="1"/>
+  <surface><geometry type="Sphere" radius="1"/><medium name="p"/></surface>
+  <surface><geometry type="Sphere" radius="1" centerz="3"/><medium name="q"/></surface>)")));
+    const auto& m = s.scene["materials"];
+    EXPECT_EQ(m["p_no_thickness"], nlohmann::json({{"type", "diffuse_transmission"}, {"reflectance", 0}, {"transmittance", 1}}));
+    EXPECT_EQ(m["q_no_thickness"], nlohmann::json({{"type", "diffuse"}, {"reflectance", 0}}));
+    int noted = 0;
+    for (const auto& n : s.notes) noted += n.find("without a thickness") != std::string::npos;
+    EXPECT_EQ(noted, 2);
+}
+
 TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
     struct Case {
         std::string inner, needle;
     };
     const std::vector<Case> cases = {
-        {R"(<medium name="p" pigments="km.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="p"/></surface>)",
-         "not supported yet: Kubelka-Munk pigment media ('p') without a thickness"},
         {R"(<medium name="t" transmittance="grey50.xml" indices="glass.xml"/><surface><geometry type="Sphere" radius="1"/><medium name="t"/></surface>)",
          "not supported yet: a diffusely transmitting medium ('t') with indices or pigments"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Concentration"/></surface>)",

@@ -1005,11 +1005,19 @@ private:
                              double roughness, const XmlElement& where, const XmlElement& at) {
         if (!layers.empty()) return layer_stack(out, in, layers, roughness, where, at);
         const std::vector<double> n_out = outside_index(out, at);
-        if (in.pigments)
-            not_yet(m_path, at,
-                    fmt::format("Kubelka-Munk pigment media ('{}') without a thickness "
-                                "(<layer medium thickness>)",
-                                in.name));
+        if (in.pigments) {
+            // Virtuelium's diffuse stack (LayeredSystemComputer computeDiffuseReflectance): a
+            // Kubelka-Munk medium of thickness 0 over nothing reflects R = 0 and transmits T = 1
+            // (its T is never updated), and an opaque one has its transmission cleared: a sheet
+            // that passes all light diffusely, or black.
+            note(fmt::format("{}:{}: the Kubelka-Munk medium '{}' as a surface's inside, without a thickness: as "
+                             "Virtuelium renders it, {} (give it a <layer medium thickness> for paint)",
+                             m_path, at.line, in.name,
+                             in.opaque ? "black (reflects nothing)" : "a sheet transmitting all light diffusely"));
+            if (in.opaque) return add_material(in.name + "_no_thickness", {{"type", "diffuse"}, {"reflectance", 0}});
+            return add_material(in.name + "_no_thickness",
+                                {{"type", "diffuse_transmission"}, {"reflectance", 0}, {"transmittance", 1}});
+        }
         if (in.transmits) {
             note(
                 fmt::format("{}:{}: the diffusely transmitting medium '{}' as a surface's inside: vitrail's sheet "
