@@ -121,10 +121,19 @@ TEST(VisibilityCli, CameraOnlyEmitterIsSeenButLightsNothingAndCastsNoShadow) {
     EXPECT_GT(out, 700);
     // The visible light does light the floor (the test would pass vacuously otherwise).
     EXPECT_FALSE(same_pixel(lit, none, 2, 2));
-    // 3 sub-domains: the same image.
-    const ImageF seen3 = render(scene_file("seen", with_visibility(kGlow, "camera_only"), 1, kDiffuse), "--domains 3");
+    // 3 sub-domains, and a partition folder read out of core: the same image.
+    const std::string scene = scene_file("seen", with_visibility(kGlow, "camera_only"), 1, kDiffuse);
+    const ImageF seen3 = render(scene, "--domains 3");
+    const std::string part = dir() + "/seen_part";
+    fs::remove_all(part);
+    const auto r = test::run_vitrail("partition " + scene + " --domains 3 -o " + part + " -q");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const ImageF seen_ooc = render(part, "--memory-budget 1");
     for (int y = 0; y < 32; ++y)
-        for (int x = 0; x < 32; ++x) EXPECT_TRUE(same_pixel(seen, seen3, x, y)) << x << "," << y;
+        for (int x = 0; x < 32; ++x) {
+            EXPECT_TRUE(same_pixel(seen, seen3, x, y)) << x << "," << y;
+            EXPECT_TRUE(same_pixel(seen, seen_ooc, x, y)) << x << "," << y;
+        }
 }
 
 TEST(VisibilityCli, CameraOnlyEmitterIsSeenInAMirror) {

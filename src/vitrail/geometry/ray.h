@@ -16,7 +16,7 @@ struct Ray {
     float t_lo = 0.0f;
     float t_hi = kInfinity;
     // A camera ray or the specular chain that follows it (no diffuse vertex yet): it sees the
-    // surfaces of kCameraOnly materials and not those of kHiddenFromCamera ones (accel.h).
+    // surfaces of Visibility::CameraOnly materials and not those of HiddenFromCamera ones (accel.h).
     bool from_camera = false;
 };
 

@@ -96,9 +96,9 @@ void CameraVertex::continue_path(bool roulette, bool delta_only) {
         n.bsdf_pdf = bs.pdf;
         n.seg_dist = 0.0f;
         n.set_portal_pdf(0.0f);
-        n.flags = static_cast<uint8_t>((ps.flags & ~(kFlagSpecular | kFlagCameraChain)) |
-                                       (bs.is_specular() ? ps.flags & kFlagCameraChain : 0) |
-                                       (bs.is_specular() ? kFlagSpecular : 0));
+        // A specular vertex keeps the camera chain (what the camera sees, Ray::from_camera).
+        n.flags = static_cast<uint8_t>(ps.flags & ~(kFlagSpecular | kFlagCameraChain));
+        if (bs.is_specular()) n.flags |= static_cast<uint8_t>(kFlagSpecular | (ps.flags & kFlagCameraChain));
         // Refraction through a dielectric: entering (front) puts the path inside its medium,
         // leaving takes it out. Next-event estimation never samples the transmitted side, so
         // an emitter found through a rough refraction counts fully (no MIS split with it).
