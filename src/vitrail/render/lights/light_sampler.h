@@ -101,9 +101,9 @@ public:
     // points into, each part times weight(pdf), pdf() giving what next-event estimation would
     // have sampled dir with (computed only if the weight asks; portal_pdf: the portal part
     // summed along the ray, PathState::portal_pdf()).
-    template <class Weight>
     // from_camera: a camera ray or its specular chain (a camera_only environment is seen by those
     // only, and counts fully: it is never sampled).
+    template <class Weight>
     SampledSpectrum escaped(Vec3f dir, const SampledWavelengths& w, float portal_pdf, Weight&& weight,
                             bool from_camera = false) const {
         SampledSpectrum L(0.0f);
