@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <tuple>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -53,6 +55,29 @@ json down_camera(const char* type) {
     if (std::string(type) == "fisheye") c["fov_deg"] = 180;
     if (std::string(type) == "orthographic") c["view_height_m"] = 3;
     return c;
+}
+
+// A point-like sun of irradiance 2 at elevation el (radians), from +x.
+json sun_at(double el) {
+    return json::array({{{"type", "sun"},
+                         {"direction", {std::cos(el), 0, std::sin(el)}},
+                         {"irradiance", 2},
+                         {"angular_diameter_deg", 0}}});
+}
+
+// The spectrophotometer's CSV rows (bin_min_nm, bin_max_nm, radiance), its header checked.
+std::vector<std::tuple<double, double, double>> spectro_rows(const std::string& csv) {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "wavelength_nm,bin_min_nm,bin_max_nm,radiance_W_m2_sr_nm");
+    std::vector<std::tuple<double, double, double>> rows;
+    while (std::getline(in, line)) {
+        double c = 0, lo = 0, hi = 0, v = 0;
+        EXPECT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &c, &lo, &hi, &v), 4) << line;
+        rows.emplace_back(lo, hi, v);
+    }
+    return rows;
 }
 
 json all_lights() {
@@ -198,10 +223,7 @@ TEST(LightsCli, SpectrophotometerOfUniformPatch) {
     // the range) so that each of the 10 bins receives exactly 16 wavelengths per pixel, with
     // the flat wavelength pdf of a range beyond 360-830 nm (docs/color.md).
     const double el = 60 * M_PI / 180;
-    json sun = json::array({{{"type", "sun"},
-                             {"direction", {std::cos(el), 0, std::sin(el)}},
-                             {"irradiance", 2},
-                             {"angular_diameter_deg", 0}}});
+    const json sun = sun_at(el);
     json cam = down_camera("orthographic");
     cam["eye"] = {1.2, 1.2, 3};
     cam["look_at"] = {1.2, 1.2, 0};
@@ -213,32 +235,22 @@ TEST(LightsCli, SpectrophotometerOfUniformPatch) {
                                " --spectrophotometer 4:3:20:13 --spectro-out " +
                                csv + " --spectro-bins 10");
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    std::ifstream in(csv);
-    std::string line;
-    std::getline(in, line);
-    EXPECT_EQ(line, "wavelength_nm,bin_min_nm,bin_max_nm,radiance_W_m2_sr_nm");
-    int rows = 0;
     const double expected = 0.5 * 2 * std::sin(el) / M_PI;
-    while (std::getline(in, line)) {
-        double c = 0, lo = 0, hi = 0, v = 0;
-        ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &c, &lo, &hi, &v), 4) << line;
+    const auto rows = spectro_rows(csv);
+    EXPECT_EQ(rows.size(), 10u);
+    for (const auto& [lo, hi, v] : rows) {
         EXPECT_NEAR(hi - lo, 70.0, 1e-3);
-        EXPECT_NEAR(v, expected, 1e-5 * expected) << line;
-        ++rows;
+        EXPECT_NEAR(v, expected, 1e-5 * expected) << lo;
     }
-    EXPECT_EQ(rows, 10);
 }
 
 TEST(LightsCli, SpectrophotometerAveragesOnlyThePixelsWithARay) {
     // A narrow fisheye (40 degrees across its circle) looking down at the floor under the sun,
-    // its rays through the pixels' corners: every pixel whose corner is inside the circle sees the floor, of radiance rho E sin(60°) / pi; the frame's
-    // corners have no ray. The whole frame's mean is that radiance (Virtuelium's
+    // its rays through the pixels' corners: every pixel whose corner is inside the circle sees
+    // the floor, of radiance rho E sin(60°) / pi; the frame's corners have no ray. The whole frame's mean is that radiance (Virtuelium's
     // spectrophotometer), not diluted by the empty corners (about 21 % of the frame).
     const double el = 60 * M_PI / 180;
-    json sun = json::array({{{"type", "sun"},
-                             {"direction", {std::cos(el), 0, std::sin(el)}},
-                             {"irradiance", 2},
-                             {"angular_diameter_deg", 0}}});
+    const json sun = sun_at(el);
     json cam = down_camera("fisheye");
     cam["eye"] = {1.1, 1.1, 2};  // the circle sees the floor from 0.37 to 1.83 m: not the block
     cam["look_at"] = {1.1, 1.1, 0};
@@ -250,18 +262,10 @@ TEST(LightsCli, SpectrophotometerAveragesOnlyThePixelsWithARay) {
                                "/spectro_fish.png --spectrophotometer 0:0:24:16 --spectro-out " + csv +
                                " --spectro-bins 10");
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    std::ifstream in(csv);
-    std::string line;
-    std::getline(in, line);
-    int rows = 0;
     const double expected = 0.5 * 2 * std::sin(el) / M_PI;
-    while (std::getline(in, line)) {
-        double c = 0, lo = 0, hi = 0, v = 0;
-        ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &c, &lo, &hi, &v), 4) << line;
-        EXPECT_NEAR(v, expected, 1e-5 * expected) << line;
-        ++rows;
-    }
-    EXPECT_EQ(rows, 10);
+    const auto rows = spectro_rows(csv);
+    EXPECT_EQ(rows.size(), 10u);
+    for (const auto& [lo, hi, v] : rows) EXPECT_NEAR(v, expected, 1e-5 * expected) << lo;
     // A rectangle in a corner, outside the circle, has nothing to average.
     fs::remove(csv);
     r = test::run_vitrail("render " + scene + " -q --spp 1 -o " + dir() +

@@ -1221,6 +1221,23 @@ TEST(MaterialAlloyAndAnisotropic, ParseErrors) {
 
 // --- Blends (scene/materials/blend.cpp) ----------------------------------------------------------
 
+namespace {
+// The directional albedo at wo of the first wavelength, estimated from 100 000 samples of the
+// material's own sampling (a delta lobe included) with keyed stream `seed`.
+double sampled_albedo(const Material& m, Vec3f wo, const SampledWavelengths& w, uint64_t seed) {
+    double sum = 0;
+    const int n = 100000;
+    for (int i = 0; i < n; ++i) {
+        KeyedRng rng{KeyedRng::make_stream(seed, static_cast<uint64_t>(i), 0)};
+        const float ul = rng.next();
+        const Vec2f u{rng.next(), rng.next()};
+        const BsdfSample s = m.sample(wo, ul, u, w);
+        if (s.valid()) sum += s.f[0] * std::fabs(s.wi.z) / s.pdf;
+    }
+    return sum / n;
+}
+}  // namespace
+
 TEST(MaterialBlend, MixesEvalPdfAndSamples) {
     const auto w = at(430, 520, 610, 700);
     const Json a = {{"type", "diffuse"}, {"reflectance", 0.6}};
@@ -1259,16 +1276,7 @@ TEST(MaterialBlend, DeltaComponentAndFurnaceAndTexture) {
     const Material m =
         parse({{"type", "blend"}, {"a", mirror}, {"b", {{"type", "diffuse"}, {"reflectance", 0.6}}}, {"weight", 0.3}});
     const Vec3f wo = direction(35, 0);
-    double sum = 0;
-    const int n = 100000;
-    for (int i = 0; i < n; ++i) {
-        KeyedRng rng{KeyedRng::make_stream(73, static_cast<uint64_t>(i), 0)};
-        const float ul = rng.next();
-        const Vec2f u{rng.next(), rng.next()};
-        const BsdfSample s = m.sample(wo, ul, u, w);
-        if (s.valid()) sum += s.f[0] * std::fabs(s.wi.z) / s.pdf;
-    }
-    EXPECT_NEAR(sum / n, 0.7 * optics::fr_conductor(wo.z, 0.05f, 20.0f) + 0.3 * 0.6, 5e-3);
+    EXPECT_NEAR(sampled_albedo(m, wo, w, 73), 0.7 * optics::fr_conductor(wo.z, 0.05f, 20.0f) + 0.3 * 0.6, 5e-3);
     // A weight texture: black (w = 0) on the left half, white (w = 1) on the right.
     ImageF img(2, 1, 3);
     img.data = {0, 0, 0, 1, 1, 1};
@@ -1348,16 +1356,7 @@ TEST(MaterialMix, DeltaComponentFurnaceZeroWeightsAndErrors) {
     EXPECT_FALSE(m.is_specular());
     EXPECT_TRUE(m.has_delta_lobe());
     const Vec3f wo = direction(35, 0);
-    double sum = 0;
-    const int n = 100000;
-    for (int i = 0; i < n; ++i) {
-        KeyedRng rng{KeyedRng::make_stream(83, static_cast<uint64_t>(i), 0)};
-        const float ul = rng.next();
-        const Vec2f u{rng.next(), rng.next()};
-        const BsdfSample s = m.sample(wo, ul, u, w);
-        if (s.valid()) sum += s.f[0] * std::fabs(s.wi.z) / s.pdf;
-    }
-    EXPECT_NEAR(sum / n, 0.4 * optics::fr_conductor(wo.z, 0.05f, 20.0f) + 0.9 * 0.6, 6e-3);
+    EXPECT_NEAR(sampled_albedo(m, wo, w, 83), 0.4 * optics::fr_conductor(wo.z, 0.05f, 20.0f) + 0.9 * 0.6, 6e-3);
     // Weights all zero: black, no sample.
     const Material none = parse(mix_of({{d, 0.0}, {d, 0.0}}));
     EXPECT_EQ(none.eval(wo, direction(20, 0), w)[0], 0.0f);
