@@ -658,10 +658,6 @@ TEST(VirtueliumImport, WhatVitrailDoesNotHaveYetIsNamed) {
          "not supported yet: a diffusely transmitting medium ('t') with indices or pigments"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Concentration"/></surface>)",
          "<material type=\"Concentration\"> (concentration maps)"},
-        {R"(<texture name="t" file="tex.png"/><medium name="g" spectrum="grey50.xml"/><surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t" tileU="2" tileV="2" modeU="repeat"/><medium name="g"/></surface>)",
-         "not supported yet: tiling (tileU, tileV > 1) without repeat or mirror on that axis"},
-        {R"(<texture name="t" file="tex.png"/><medium name="c" indices="gold_kappa.xml" opaque="1"/><surface><geometry type="Sphere" radius="1"/><material type="Textured" texture="t"/><medium name="c"/></surface>)",
-         "not supported yet: a Textured material with alpha off over a 'conductor'"},
         {R"(<surface><geometry type="Sphere" radius="1"/><material type="Depolarized"/></surface>)",
          "<material type=\"Depolarized\">"},
         {R"(<medium name="g" indices="glass.xml"/><surface><geometry type="Sphere" radius="1" backface="1"/><medium name="g"/></surface>)",
@@ -925,7 +921,21 @@ TEST(VirtueliumImport, TexturedIsALinearTextureOrAnAlphaBlendWithTiledUvs) {
     EXPECT_EQ(blend["weight"]["channel"], "r");
     EXPECT_EQ(blend["weight"]["wrap"], "repeat");
     EXPECT_TRUE(std::any_of(b.notes.begin(), b.notes.end(),
-                            [](const std::string& n) { return n.find("specular directions") != std::string::npos; }));
+                            [](const std::string& n) { return n.find("only the child's diffuse part") != std::string::npos; }));
+    // Mode off with tiling above 1: u' = tileU u as it is, clamped to the edge texel beyond 1
+    // (Virtuelium's Image::getPixel); alpha off over a metal: the texture alone, noted.
+    const auto c = import_scene(with_png(scene_file(
+        "tex_clamp.xml",
+        one_surface(tex + R"(<medium name="c" indices="gold_kappa.xml" opaque="1"/>)",
+                    R"(<material type="Textured" texture="t" tileU="2" tileV="2" modeU="repeat"/><medium name="c"/>)"))));
+    const nlohmann::json* cm = nullptr;
+    for (const auto& [name, v] : c.scene["materials"].items())
+        if (name.rfind("textured_", 0) == 0) cm = &v;
+    ASSERT_NE(cm, nullptr) << c.scene.dump();
+    EXPECT_EQ((*cm)["type"], "diffuse");
+    EXPECT_EQ((*cm)["reflectance"]["wrap"], nlohmann::json::array({"repeat", "clamp"}));
+    EXPECT_TRUE(std::any_of(c.notes.begin(), c.notes.end(),
+                            [](const std::string& n) { return n.find("alpha=\"off\" over a 'conductor'") != std::string::npos; }));
     // Errors: an undeclared texture, a <texture> without its file, a missing image: file:line.
     EXPECT_NE(
         error_of(scene_file("tex_undeclared.xml",

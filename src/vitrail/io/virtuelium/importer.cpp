@@ -1375,8 +1375,6 @@ private:
             return v == "repeat" || v == "mirror" ? v : std::string("off");
         };
         const std::string mode_u = mode("modeU"), mode_v = mode("modeV");
-        if ((mode_u == "off" && tile_u > 1) || (mode_v == "off" && tile_v > 1))
-            not_yet(m_path, *m, "tiling (tileU, tileV > 1) without repeat or mirror on that axis");
         const bool alpha = text(*m, "alpha") == "on";
         if (m->children.size() > 1) fail(m_path, *m, "a Textured material has at most one child <material>");
         if (m->children.size() == 1 && m->children[0].name != "material")
@@ -1385,8 +1383,8 @@ private:
                                                : m_materials.at(material_for(out, in, &m->children[0], at));
         unread_note(m_path, *m);
         set_uv_tile({static_cast<float>(tile_u), static_cast<float>(tile_v)}, *m);
-        // Virtuelium wraps u and v each by its own mode (TextureBRDF); off leaves them in [0, 1] (tiling
-        // above 1 is refused), where vitrail's clamp changes nothing.
+        // Virtuelium wraps u and v each by its own mode (TextureBRDF); off leaves u' = tileU u as it
+        // is, and beyond 1 its image look-up clamps to the edge texel (Image::getPixel): vitrail's clamp.
         auto wrap_of = [](const std::string& mode) { return mode == "off" ? std::string("clamp") : mode; };
         const Json wrap = mode_u == mode_v ? Json(wrap_of(mode_u)) : Json::array({wrap_of(mode_u), wrap_of(mode_v)});
         const Json texture = {
@@ -1399,20 +1397,24 @@ private:
         const std::string child_type = child.value("type", "");
         const bool diffuse_child =
             child_type == "diffuse" || child_type == "rough_diffuse" || child_type == "pigment_layer";
+        // TextureBRDF is flagged diffuse-only, so a Textured surface never traces its child's
+        // specular lobe; with alpha off the child is ignored but for the final-gathering rays it
+        // makes (TextureBRDF getRandomDiffuseRay): a purely specular child makes none.
         if (!alpha) {
             if (!diffuse_child)
-                not_yet(m_path, *m,
-                        fmt::format("a Textured material with alpha off over a '{}' (Virtuelium then gives the "
-                                    "texture's Lambert value to the child's specular directions)",
-                                    child_type));
+                note(fmt::format("{}:{}: Textured alpha=\"off\" over a '{}': the texture alone, as Virtuelium "
+                                 "shades it; under PhotonMapping Virtuelium's gathering rays come from the child, so "
+                                 "a specular child leaves the texture without indirect light there",
+                                 m_path, m->line, child_type));
             return add_material(fmt::format("textured_{}", m->line), texture);
         }
         if (transmits(child))
             not_yet(m_path, *m, "a Textured alpha blend over a transmitting material (vitrail's blend reflects only)");
         if (!diffuse_child)
             note(
-                fmt::format("{}:{}: Textured alpha=\"on\" over a specular '{}': Virtuelium also adds the texture's "
-                            "Lambert value along the child's specular directions (not reproduced)",
+                fmt::format("{}:{}: Textured alpha=\"on\" over a '{}': Virtuelium blends only the child's diffuse "
+                            "part (its Textured is diffuse-only and never traces the child's specular lobe); "
+                            "vitrail's blend keeps the child whole",
                             m_path, m->line, child_type));
         const Json weight = {{"texture", t->second}, {"channel", "r"}, {"wrap", wrap}};
         return add_material(fmt::format("textured_{}", m->line),
