@@ -58,9 +58,11 @@ struct PathState {
     float t_route;       // domain decomposition: the exact t at which the segment entered its sub-domain
     float seg_dist;      // distance from the last scattering vertex, through pass-through sheets
 
-    geometry::Ray ray() const {
-        return {org, dir, t_lo, t_hi, kind == static_cast<uint8_t>(RayKind::Camera) && (flags & kFlagCameraChain) != 0};
+    // A camera record still on the camera's chain (kFlagCameraChain): it sees what the camera sees.
+    bool from_camera() const {
+        return kind == static_cast<uint8_t>(RayKind::Camera) && (flags & kFlagCameraChain) != 0;
     }
+    geometry::Ray ray() const { return {org, dir, t_lo, t_hi, from_camera()}; }
 
     // Shadow: the solid-angle pdf of the light sample (0: a delta light, no MIS); toward the sky
     // (kFlagSkyShadow) the one-sample MIS pdf of dome and portal sampling, grown past each pane.

@@ -54,7 +54,7 @@ public:
     // weight(pdf), pdf() the pdf of next-event estimation for that direction (0: none).
     template <class Weight>
     void deposit_escaped(Weight&& weight) {
-        deposit(m_beta * m_lights.escaped(m_ps.dir, m_w, m_ps.portal_pdf(), weight, m_ps.ray().from_camera));
+        deposit(m_beta * m_lights.escaped(m_ps.dir, m_w, m_ps.portal_pdf(), weight, m_ps.from_camera()));
     }
     // A hit: deposits the emission of the surface toward the ray times weight(pdf), pdf() the
     // pdf of area-light sampling for that point (0: none).

@@ -39,33 +39,20 @@ public:
     }
     SampledSpectrum eval(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool front,
                          TransportMode mode) const override {
-        SampledSpectrum f(0.0f);
-        for (size_t k = 0; k < m_parts.size(); ++k) {
-            const SampledSpectrum wk = m_w[k].sample(w, uv);
-            if (wk.is_black()) continue;
-            f += wk * m_parts[k]->eval(wo, wi, w, uv, front, mode);
-        }
-        return f;
+        return eval_with(weights(w, uv), wo, wi, w, uv, front, mode);
     }
     float pdf(Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool front) const override {
-        float means[kMaxParts], total = 0;
-        shares(w, uv, means, total);
-        if (!(total > 0)) return 0.0f;
-        float p = 0;
-        for (size_t k = 0; k < m_parts.size(); ++k)
-            if (means[k] > 0) p += means[k] / total * m_parts[k]->pdf(wo, wi, w, uv, front);
-        return p;
+        return pdf_with(weights(w, uv), wo, wi, w, uv, front);
     }
     BsdfSample sample(Vec3f wo, float u_lobe, Vec2f u, const SampledWavelengths& w, Vec2f uv, bool front,
                       TransportMode mode) const override {
-        float means[kMaxParts], total = 0;
-        shares(w, uv, means, total);
-        if (!(total > 0)) return {};
+        const Weights ws = weights(w, uv);  // the textures read once per sample
+        if (!(ws.total > 0)) return {};
         // Component k covers [c_k, c_k + p_k) of u_lobe, which is re-used within it.
         size_t k = 0;
         float lo = 0, p = 0;
         for (; k < m_parts.size(); ++k) {
-            p = means[k] / total;
+            p = ws.mean[k] / ws.total;
             if (p > 0 && (u_lobe < lo + p || k + 1 == m_parts.size())) break;
             lo += p;
         }
@@ -74,12 +61,12 @@ public:
         BsdfSample s = m_parts[k]->sample(wo, u2, u, w, uv, front, mode);
         if (!(s.pdf > 0.0f)) return {};
         if (s.is_specular()) {
-            s.f *= m_w[k].sample(w, uv);
+            s.f *= ws.w[k];
             s.pdf *= p;
             return s;
         }
-        s.f = eval(wo, s.wi, w, uv, front, mode);
-        s.pdf = pdf(wo, s.wi, w, uv, front);
+        s.f = eval_with(ws, wo, s.wi, w, uv, front, mode);
+        s.pdf = pdf_with(ws, wo, s.wi, w, uv, front);
         return s;
     }
     float max_albedo() const override {
@@ -91,13 +78,34 @@ public:
     static constexpr size_t kMaxParts = 16;
 
 private:
-    // Each component's mean weight over the path's wavelengths, and their sum.
-    void shares(const SampledWavelengths& w, Vec2f uv, float* means, float& total) const {
-        total = 0;
+    // The components' weights at uv, their means over the path's wavelengths, and the means' sum.
+    struct Weights {
+        SampledSpectrum w[kMaxParts];
+        float mean[kMaxParts];
+        float total = 0;
+    };
+    Weights weights(const SampledWavelengths& w, Vec2f uv) const {
+        Weights ws;
         for (size_t k = 0; k < m_parts.size(); ++k) {
-            means[k] = std::max(0.0f, m_w[k].sample(w, uv).average());
-            total += means[k];
+            ws.w[k] = m_w[k].sample(w, uv);
+            ws.mean[k] = std::max(0.0f, ws.w[k].average());
+            ws.total += ws.mean[k];
         }
+        return ws;
+    }
+    SampledSpectrum eval_with(const Weights& ws, Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool front,
+                              TransportMode mode) const {
+        SampledSpectrum f(0.0f);
+        for (size_t k = 0; k < m_parts.size(); ++k)
+            if (!ws.w[k].is_black()) f += ws.w[k] * m_parts[k]->eval(wo, wi, w, uv, front, mode);
+        return f;
+    }
+    float pdf_with(const Weights& ws, Vec3f wo, Vec3f wi, const SampledWavelengths& w, Vec2f uv, bool front) const {
+        if (!(ws.total > 0)) return 0.0f;
+        float p = 0;
+        for (size_t k = 0; k < m_parts.size(); ++k)
+            if (ws.mean[k] > 0) p += ws.mean[k] / ws.total * m_parts[k]->pdf(wo, wi, w, uv, front);
+        return p;
     }
 
     std::vector<MaterialModelPtr> m_parts;
